@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.18)
+project(laxray VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(LAXRAY_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(LAXRAY_BENCHMARKS "Build the Google Benchmark suite" ON)
+if(LAXRAY_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(embree 3 REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(OpenMP REQUIRED)
+find_package(ZLIB REQUIRED)
+
+# engine + policies: one static library; every .cpp below engine/ (except the CLI) and policies/
+file(GLOB LAXRAY_CORE_SOURCES CONFIGURE_DEPENDS engine/*.cpp policies/*.cpp)
+list(FILTER LAXRAY_CORE_SOURCES EXCLUDE REGEX ".*_cgal\\.cpp$")
+add_library(laxray_core STATIC ${LAXRAY_CORE_SOURCES})
+target_include_directories(laxray_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(laxray_core PUBLIC LAXRAY_VERSION="${PROJECT_VERSION}")
+target_link_libraries(laxray_core PUBLIC embree Eigen3::Eigen nlohmann_json::nlohmann_json
+                                         OpenMP::OpenMP_CXX ZLIB::ZLIB)
+target_compile_options(laxray_core PRIVATE -Wall -Wextra)
+
+# the command-line tool: build/laxray
+file(GLOB LAXRAY_CLI_SOURCES CONFIGURE_DEPENDS engine/cli/*.cpp)
+add_executable(laxray ${LAXRAY_CLI_SOURCES})
+target_link_libraries(laxray PRIVATE laxray_core)
+target_compile_options(laxray PRIVATE -Wall -Wextra)
+set_target_properties(laxray PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+enable_testing()
+add_subdirectory(tests)
+if(LAXRAY_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

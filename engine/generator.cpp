@@ -1,0 +1,213 @@
+#include "engine/generator.hpp"
+
+#include <cmath>
+#include <set>
+
+#include "engine/error.hpp"
+#include "engine/renderer.hpp"
+#include "engine/rng.hpp"
+#include "engine/scene_io.hpp"
+
+namespace laxray {
+
+namespace {
+
+// occluder colours: no greens, so the target stays the only green object (HSV segmentation)
+const std::array<uint8_t, 3> kPalette[] = {{200, 60, 50},  {60, 90, 200},  {220, 160, 40},
+                                           {150, 70, 160}, {90, 90, 90},   {230, 120, 150},
+                                           {120, 80, 40},  {60, 170, 200}, {240, 230, 210},
+                                           {200, 100, 20}};
+const std::array<uint8_t, 3> kTargetColor = {30, 200, 60};
+
+void check_range(double lo, double hi, const char* name) {
+  if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo > 0) || hi < lo)
+    throw Error(std::string("generator: ") + name + " range must be positive with min <= max");
+}
+
+void check_config(const GeneratorConfig& c) {
+  if (c.occluders < 0 || c.occluders > 200)
+    throw Error("generator: occluders must be in [0, 200] (got " + std::to_string(c.occluders) + ")");
+  check_range(c.cuboid_side_min, c.cuboid_side_max, "cuboid_side");
+  check_range(c.cuboid_height, c.cuboid_height, "cuboid_height");
+  check_range(c.cylinder_radius_min, c.cylinder_radius_max, "cylinder_radius");
+  check_range(c.cylinder_height_min, c.cylinder_height_max, "cylinder_height");
+  if (c.cylinder_sides < 3 || c.cylinder_sides > Prism::kMaxSides)
+    throw Error("generator: cylinder_sides must be in [3, 64]");
+  if (!(c.cylinder_probability >= 0 && c.cylinder_probability <= 1))
+    throw Error("generator: cylinder_probability must be in [0, 1]");
+  if (!(c.view_cone_probability >= 0 && c.view_cone_probability <= 1))
+    throw Error("generator: view_cone_probability must be in [0, 1]");
+  if (!(c.max_visible_fraction >= 0 && c.max_visible_fraction <= 1))
+    throw Error("generator: max_visible_fraction must be in [0, 1]");
+  if (!(c.min_gap >= 0) || !std::isfinite(c.min_gap)) throw Error("generator: min_gap must be >= 0");
+  if (c.max_tries_per_object < 1 || c.max_attempts < 1)
+    throw Error("generator: max_tries_per_object and max_attempts must be >= 1");
+}
+
+// Place objects one at a time into a scene under construction.
+struct Placer {
+  const GeneratorConfig& config;
+  Scene& scene;
+  Rng& rng;
+  std::vector<Vec2> world;  // world footprints of the placed objects, flat
+
+  bool fits(const std::vector<Vec2>& fp, double x, double z, std::vector<Vec2>& out) const {
+    out.clear();
+    for (const Vec2& p : fp) out.push_back({x + p.x, z + p.z});
+    const Box2 b = polygon_bounds({out.data(), out.size()});
+    const Box2 in = shelf_interior(config.shelf);
+    const double side = config.blade_thickness;
+    if (b.min_x < in.min_x + side || b.max_x > in.max_x - side || b.min_z < in.min_z ||
+        b.max_z > in.max_z)
+      return false;
+    const SceneModel& m = scene.model;
+    for (size_t i = 0; i < m.object_count(); ++i) {
+      const PolygonView other{world.data() + m.footprint_offset[i], m.footprint_count[i]};
+      if (polygons_separation({out.data(), out.size()}, other) < config.min_gap + 1e-9) return false;
+    }
+    return true;
+  }
+
+  // try to place a footprint; the x range is either the whole interior or the target's cone
+  bool place(ObjectKind kind, std::vector<Vec2> fp, double height, std::array<uint8_t, 3> color,
+             bool in_cone) {
+    if (config.random_yaw) {
+      const double a = rng.uniform(0, 2 * M_PI), c = std::cos(a), s = std::sin(a);
+      for (Vec2& p : fp) p = {c * p.x - s * p.z, s * p.x + c * p.z};
+    }
+    const Box2 fb = polygon_bounds({fp.data(), fp.size()});
+    const Box2 in = shelf_interior(config.shelf);
+    std::vector<Vec2> out;
+    for (int t = 0; t < config.max_tries_per_object; ++t) {
+      double x, z;
+      if (in_cone && scene.model.target >= 0) {
+        // in front of the target, on the camera's line of sight to it (x interpolated between
+        // the camera and the target), jittered by the target's half width
+        const int ti = scene.model.target;
+        const double tz = scene.state.z[ti], tx = scene.state.x[ti];
+        const double cz = config.camera.position[2], cx = config.camera.position[0];
+        z = rng.uniform(in.min_z - fb.min_z, std::max(in.min_z - fb.min_z, tz - 0.02));
+        const double f = (z - cz) / (tz - cz);
+        const double half = 0.5 * std::max(fb.max_x - fb.min_x, 0.05);
+        x = cx + f * (tx - cx) + rng.uniform(-half, half);
+      } else {
+        x = rng.uniform(in.min_x - fb.min_x, in.max_x - fb.max_x);
+        z = rng.uniform(in.min_z - fb.min_z, in.max_z - fb.max_z);
+      }
+      if (!fits(fp, x, z, out)) continue;
+      scene.model.add_object(kind, fp, height, color);
+      scene.state.x.push_back(x);
+      scene.state.z.push_back(z);
+      scene.state.yaw.push_back(0.0);
+      // footprints are stored already rotated, so the pose keeps yaw 0
+      for (const Vec2& p : fp) world.push_back({x + p.x, z + p.z});
+      return true;
+    }
+    return false;
+  }
+};
+
+}  // namespace
+
+Scene generate_scene(const GeneratorConfig& config, uint64_t seed) {
+  check_config(config);
+  const TargetShape target = target_for_aspect_ratio(config.target_aspect_ratio);
+  for (int attempt = 0; attempt < config.max_attempts; ++attempt) {
+    Rng rng(stream_key(seed, {static_cast<uint64_t>(attempt)}));
+    Scene scene;
+    scene.model.shelf = config.shelf;
+    scene.model.camera = config.camera;
+    scene.model.blade_thickness = config.blade_thickness;
+    Placer placer{config, scene, rng, {}};
+    bool ok = placer.place(ObjectKind::kTarget, box_footprint(target.width, target.depth),
+                           target.height, kTargetColor, false);
+    for (int i = 0; ok && i < config.occluders; ++i) {
+      const bool cone = rng.uniform() < config.view_cone_probability;
+      const auto color = kPalette[rng.uniform_int(0, 9)];
+      if (rng.uniform() < config.cylinder_probability) {
+        const double r = rng.uniform(config.cylinder_radius_min, config.cylinder_radius_max);
+        const double h = rng.uniform(config.cylinder_height_min, config.cylinder_height_max);
+        ok = placer.place(ObjectKind::kCylinder, regular_polygon_footprint(r, config.cylinder_sides),
+                          h, color, cone);
+      } else {
+        const double a = rng.uniform(config.cuboid_side_min, config.cuboid_side_max);
+        ok = placer.place(ObjectKind::kCuboid, box_footprint(a, a), config.cuboid_height, color, cone);
+      }
+    }
+    if (!ok) continue;
+    validate_scene(scene);
+    // occlusion requirement, with the exact definition the renderer reports
+    Renderer renderer(scene.model);
+    renderer.set_state(scene.state);
+    Frame frame;
+    renderer.render(frame);
+    if (target_visible_fraction(scene.model, scene.state, frame) <= config.max_visible_fraction)
+      return scene;
+  }
+  throw Error("generator: could not place the target and " + std::to_string(config.occluders) +
+              " occluders (target hidden to at most " + std::to_string(config.max_visible_fraction) +
+              ") in " + std::to_string(config.max_attempts) +
+              " attempts; use fewer or smaller objects or relax max_visible_fraction");
+}
+
+Json generator_config_to_json(const GeneratorConfig& c) {
+  return Json{{"shelf", shelf_to_json(c.shelf)},
+              {"camera", camera_to_json(c.camera)},
+              {"blade_thickness", c.blade_thickness},
+              {"occluders", c.occluders},
+              {"cylinder_probability", c.cylinder_probability},
+              {"cuboid_side_min", c.cuboid_side_min},
+              {"cuboid_side_max", c.cuboid_side_max},
+              {"cuboid_height", c.cuboid_height},
+              {"cylinder_radius_min", c.cylinder_radius_min},
+              {"cylinder_radius_max", c.cylinder_radius_max},
+              {"cylinder_height_min", c.cylinder_height_min},
+              {"cylinder_height_max", c.cylinder_height_max},
+              {"cylinder_sides", c.cylinder_sides},
+              {"random_yaw", c.random_yaw},
+              {"target_aspect_ratio", c.target_aspect_ratio},
+              {"min_gap", c.min_gap},
+              {"max_visible_fraction", c.max_visible_fraction},
+              {"view_cone_probability", c.view_cone_probability},
+              {"max_tries_per_object", c.max_tries_per_object},
+              {"max_attempts", c.max_attempts}};
+}
+
+GeneratorConfig generator_config_from_json(const Json& j, const std::string& src) {
+  if (!j.is_object()) throw Error(src + ": generator config must be a JSON object");
+  GeneratorConfig c;
+  const std::set<std::string> known = [] {
+    std::set<std::string> k;
+    for (auto& [key, v] : generator_config_to_json(GeneratorConfig{}).items()) k.insert(key);
+    return k;
+  }();
+  for (auto& [key, v] : j.items())
+    if (!known.count(key)) throw Error(src + ": unknown generator key \"" + key + "\"");
+  if (j.contains("shelf")) c.shelf = shelf_from_json(j["shelf"], src + ".shelf");
+  if (j.contains("camera")) c.camera = camera_from_json(j["camera"], src + ".camera");
+  c.blade_thickness = get_number_or(j, "blade_thickness", src, c.blade_thickness);
+  c.occluders = get_int_or(j, "occluders", src, c.occluders);
+  c.cylinder_probability = get_number_or(j, "cylinder_probability", src, c.cylinder_probability);
+  c.cuboid_side_min = get_number_or(j, "cuboid_side_min", src, c.cuboid_side_min);
+  c.cuboid_side_max = get_number_or(j, "cuboid_side_max", src, c.cuboid_side_max);
+  c.cuboid_height = get_number_or(j, "cuboid_height", src, c.cuboid_height);
+  c.cylinder_radius_min = get_number_or(j, "cylinder_radius_min", src, c.cylinder_radius_min);
+  c.cylinder_radius_max = get_number_or(j, "cylinder_radius_max", src, c.cylinder_radius_max);
+  c.cylinder_height_min = get_number_or(j, "cylinder_height_min", src, c.cylinder_height_min);
+  c.cylinder_height_max = get_number_or(j, "cylinder_height_max", src, c.cylinder_height_max);
+  c.cylinder_sides = get_int_or(j, "cylinder_sides", src, c.cylinder_sides);
+  if (j.contains("random_yaw")) {
+    if (!j["random_yaw"].is_boolean()) throw Error(src + ".random_yaw must be true or false");
+    c.random_yaw = j["random_yaw"].get<bool>();
+  }
+  c.target_aspect_ratio = get_number_or(j, "target_aspect_ratio", src, c.target_aspect_ratio);
+  c.min_gap = get_number_or(j, "min_gap", src, c.min_gap);
+  c.max_visible_fraction = get_number_or(j, "max_visible_fraction", src, c.max_visible_fraction);
+  c.view_cone_probability = get_number_or(j, "view_cone_probability", src, c.view_cone_probability);
+  c.max_tries_per_object = get_int_or(j, "max_tries_per_object", src, c.max_tries_per_object);
+  c.max_attempts = get_int_or(j, "max_attempts", src, c.max_attempts);
+  if (!(c.blade_thickness > 0)) throw Error(src + ".blade_thickness must be positive");
+  return c;
+}
+
+}  // namespace laxray

@@ -1,0 +1,51 @@
+#pragma once
+// Seeded scene generation (paper §IV-A, §V): the target is placed first, then N occluders, each
+// by rejection sampling without collision with the others, the target or the walls, and at
+// least the blade thickness from the side walls. By default the target must start fully hidden
+// from the camera; a whole scene is redrawn (bounded attempts) until it is.
+#include <cstdint>
+#include <string>
+
+#include "engine/json_util.hpp"
+#include "engine/scene.hpp"
+
+namespace laxray {
+
+struct GeneratorConfig {
+  Shelf shelf;
+  Camera camera;
+  double blade_thickness = 0.01;  // m; minimum clearance from the side walls
+  int occluders = 4;
+
+  // families (§V): cuboids with square base U(min, max), fixed height; cylinders as regular
+  // n-gons, radius U(min, max), height U(min, max)
+  double cylinder_probability = 0.5;
+  double cuboid_side_min = 0.02, cuboid_side_max = 0.10, cuboid_height = 0.10;
+  double cylinder_radius_min = 0.02, cylinder_radius_max = 0.05;
+  double cylinder_height_min = 0.10, cylinder_height_max = 0.20;
+  int cylinder_sides = 16;
+  bool random_yaw = false;  // the paper translates objects only; true draws yaw U(0, 2pi)
+
+  double target_aspect_ratio = 1.0;  // height : width (see target_for_aspect_ratio)
+  double min_gap = 0.0;              // minimum clearance between objects (m)
+
+  // occlusion: the target's visible fraction at t = 0 must not exceed this (0 = fully hidden)
+  double max_visible_fraction = 0.0;
+  // each occluder is placed in the target's view cone (in front of it, overlapping its line of
+  // sight) with this probability, uniformly elsewhere otherwise; this makes hidden targets
+  // likely without fixing where the occluders go
+  double view_cone_probability = 0.5;
+
+  int max_tries_per_object = 200;  // placements tried per object in one attempt
+  int max_attempts = 2000;         // whole-scene attempts before giving up
+};
+
+// overrides from a scenario JSON object (unknown keys are an error naming them)
+GeneratorConfig generator_config_from_json(const Json& json, const std::string& source);
+Json generator_config_to_json(const GeneratorConfig& config);
+
+// Generate a scene from (config, seed). Deterministic: the same inputs give the same scene on
+// any machine. Throws laxray::Error when the request cannot be met within max_attempts.
+Scene generate_scene(const GeneratorConfig& config, uint64_t seed);
+
+}  // namespace laxray

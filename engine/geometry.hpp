@@ -1,0 +1,65 @@
+#pragma once
+// 2D convex-polygon geometry in the shelf floor plane (x lateral, z depth) and ray/prism
+// intersection. This is the hot-path geometry: pushes, the renderer's target mask and the
+// occupancy oracle all use it. Polygons are counter-clockwise when seen from above (+y).
+#include <cstddef>
+#include <limits>
+#include <vector>
+
+namespace laxray {
+
+struct Vec2 {
+  double x = 0, z = 0;
+};
+inline Vec2 operator+(Vec2 a, Vec2 b) { return {a.x + b.x, a.z + b.z}; }
+inline Vec2 operator-(Vec2 a, Vec2 b) { return {a.x - b.x, a.z - b.z}; }
+inline Vec2 operator*(double s, Vec2 a) { return {s * a.x, s * a.z}; }
+inline double dot(Vec2 a, Vec2 b) { return a.x * b.x + a.z * b.z; }
+inline double cross(Vec2 a, Vec2 b) { return a.x * b.z - a.z * b.x; }
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// a view on n vertices stored contiguously (the scene's flat footprint arrays)
+struct PolygonView {
+  const Vec2* v = nullptr;
+  size_t n = 0;
+};
+
+// signed area; positive for counter-clockwise polygons
+double polygon_area(PolygonView p);
+// true when p is strictly convex and counter-clockwise (seen from +y, with x right, z away)
+bool polygon_is_convex_ccw(PolygonView p);
+
+// separating-axis test: true when the interiors overlap by more than `tolerance` along every
+// axis (touching polygons do not overlap)
+bool polygons_overlap(PolygonView a, PolygonView b, double tolerance = 1e-9);
+// smallest gap between the polygons along the best separating axis (negative when overlapping:
+// then minus the penetration depth); a cheap clearance measure, exact for axis-aligned boxes
+double polygons_separation(PolygonView a, PolygonView b);
+
+// exact time of impact when polygon a translates by t*dir (t in [0, t_max]) towards a static
+// b: the smallest t at which they touch, or kInf when they never do within t_max. Polygons that
+// already touch and move towards each other return 0; ones moving apart return kInf.
+double sweep_time_of_impact(PolygonView a, PolygonView b, Vec2 dir, double t_max,
+                            double tolerance = 1e-9);
+
+// bounds of a polygon
+struct Box2 {
+  double min_x = kInf, min_z = kInf, max_x = -kInf, max_z = -kInf;
+};
+Box2 polygon_bounds(PolygonView p);
+
+// A convex prism: footprint (world, CCW) extruded from y = 0 to y = height, as half-spaces
+// n.x * x + n.z * z <= c for every edge, ready for ray clipping.
+struct Prism {
+  static constexpr int kMaxSides = 64;
+  int sides = 0;
+  double nx[kMaxSides], nz[kMaxSides], c[kMaxSides];
+  double height = 0;
+};
+Prism make_prism(PolygonView footprint_world, double height);
+
+// ray origin o, direction d (both world): parameter t of the first entry into the prism, or kInf
+double ray_prism_entry(const Prism& prism, const double o[3], const double d[3]);
+
+}  // namespace laxray

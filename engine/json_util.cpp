@@ -1,0 +1,65 @@
+#include "engine/json_util.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "engine/error.hpp"
+
+namespace laxray {
+
+Json read_json_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open file");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  try {
+    return Json::parse(buffer.str());
+  } catch (const Json::parse_error& e) {
+    throw Error(path + ": malformed JSON at byte " + std::to_string(e.byte));
+  }
+}
+
+const Json& require_key(const Json& obj, const char* key, const std::string& path) {
+  if (!obj.is_object()) throw Error(path + " must be a JSON object");
+  auto it = obj.find(key);
+  if (it == obj.end()) throw Error("missing key " + path + "." + key);
+  return *it;
+}
+
+double as_number(const Json& v, const std::string& path) {
+  if (!v.is_number()) throw Error(path + " must be a number");
+  const double d = v.get<double>();
+  if (!std::isfinite(d)) throw Error(path + " must be finite");
+  return d;
+}
+
+double get_number(const Json& obj, const char* key, const std::string& path) {
+  return as_number(require_key(obj, key, path), path + "." + key);
+}
+
+double get_number_or(const Json& obj, const char* key, const std::string& path, double fallback) {
+  if (!obj.is_object()) throw Error(path + " must be a JSON object");
+  return obj.contains(key) ? get_number(obj, key, path) : fallback;
+}
+
+int get_int(const Json& obj, const char* key, const std::string& path) {
+  const Json& v = require_key(obj, key, path);
+  if (!v.is_number_integer()) throw Error(path + "." + key + " must be an integer");
+  const auto i = v.get<int64_t>();
+  if (i < -1000000000 || i > 1000000000) throw Error(path + "." + key + " is out of range");
+  return static_cast<int>(i);
+}
+
+int get_int_or(const Json& obj, const char* key, const std::string& path, int fallback) {
+  if (!obj.is_object()) throw Error(path + " must be a JSON object");
+  return obj.contains(key) ? get_int(obj, key, path) : fallback;
+}
+
+std::string get_string(const Json& obj, const char* key, const std::string& path) {
+  const Json& v = require_key(obj, key, path);
+  if (!v.is_string()) throw Error(path + "." + key + " must be a string");
+  return v.get<std::string>();
+}
+
+}  // namespace laxray

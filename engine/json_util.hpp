@@ -1,0 +1,23 @@
+#pragma once
+// Strict, field-naming accessors for nlohmann::json: every bad value becomes a laxray::Error
+// that names the field path, never a crash or a silent default.
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace laxray {
+
+using Json = nlohmann::json;
+
+// parse a JSON file; the error names the file and the parser's position
+Json read_json_file(const std::string& path);
+
+const Json& require_key(const Json& obj, const char* key, const std::string& path);
+double get_number(const Json& obj, const char* key, const std::string& path);
+double get_number_or(const Json& obj, const char* key, const std::string& path, double fallback);
+int get_int(const Json& obj, const char* key, const std::string& path);
+int get_int_or(const Json& obj, const char* key, const std::string& path, int fallback);
+std::string get_string(const Json& obj, const char* key, const std::string& path);
+// a JSON number at a location (element of an array)
+double as_number(const Json& value, const std::string& path);
+
+}  // namespace laxray

@@ -1,0 +1,67 @@
+#pragma once
+// Embree renderer: depth, segmentation and colour of a shelf scene seen from its camera.
+// One Embree device per process. A Renderer owns one Embree scene: the shelf (static) and all
+// objects merged into one triangle mesh whose vertices are rewritten per state, so updating to
+// a new rollout state is a vertex copy plus a cheap rebuild. A Renderer is used by one thread
+// at a time; different threads use different Renderers.
+#include <cstdint>
+#include <vector>
+
+#include "engine/camera.hpp"
+#include "engine/scene.hpp"
+
+namespace laxray {
+
+// segmentation ids
+constexpr uint8_t kSegBackground = 0;  // no surface hit (outside the shelf)
+constexpr uint8_t kSegShelf = 1;       // any shelf board
+constexpr uint8_t kSegObjectBase = 2;  // object i has id 2 + i
+inline uint8_t seg_id_of_object(int i) { return static_cast<uint8_t>(kSegObjectBase + i); }
+
+// the images of one observation
+struct Frame {
+  int width = 0, height = 0;
+  std::vector<float> depth;   // (height x width) camera z in metres, 0 = no return
+  std::vector<uint8_t> seg;   // (height x width) segmentation ids above
+  std::vector<float> shade;   // (height x width) Lambert factor in [0, 1] for colour images
+};
+
+class Renderer {
+ public:
+  explicit Renderer(const SceneModel& model);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  // move the objects to a state (vertex update + scene commit)
+  void set_state(const SceneState& state);
+  // hide objects (e.g. the target, for the reference oracle); applies at the next set_state
+  void set_hidden(int object, bool hidden);
+  // trace every pixel with 4x4 ray packets
+  void render(Frame& out, bool with_shade = false) const;
+
+  const SceneModel& model() const { return model_; }
+  const PinholeCamera& camera() const { return camera_; }
+
+ private:
+  const SceneModel& model_;
+  PinholeCamera camera_;
+  void* scene_ = nullptr;                // RTCScene
+  void* objects_ = nullptr;              // RTCGeometry of the merged object mesh
+  unsigned objects_id_ = 0, shelf_id_ = 0;
+  std::vector<uint32_t> vertex_offset_;  // (n_objects) first vertex of object i in the mesh
+  std::vector<int> triangle_object_;     // (n_triangles) object of each mesh triangle
+  std::vector<char> hidden_;             // (n_objects)
+};
+
+// colour image (height x width x 3, sRGB) from a frame: per-object colours, shelf light grey
+void colorize(const SceneModel& model, const Frame& frame, std::vector<uint8_t>& rgb);
+
+// visible target pixels / pixels of the target rendered alone (0 when the target projects
+// onto no pixel)
+double target_visible_fraction(const SceneModel& model, const SceneState& state,
+                               const Frame& frame);
+// pixels of the target rendered alone
+int target_alone_pixels(const SceneModel& model, const SceneState& state);
+
+}  // namespace laxray

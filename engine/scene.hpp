@@ -1,0 +1,108 @@
+#pragma once
+// The scene: a constant model (shelf, camera, object shapes) shared by every rollout, and a
+// small mutable state (object poses) that each rollout owns. Shapes are structure-of-arrays.
+//
+// Frames. The shelf frame has its origin on the floor at the centre of the front opening:
+// x lateral (to the right as the camera sees it), y up, z into the shelf (away from the
+// camera). The interior is x in [-width/2, width/2], y in [0, height], z in [0, depth].
+// Footprints live in the (x, z) floor plane and are counter-clockwise when drawn with x to
+// the right and z up the page. The camera frame is the RGB-D convention: x right, y down,
+// z forward; depth is the camera-frame z of a surface point.
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "engine/geometry.hpp"
+
+namespace laxray {
+
+struct Shelf {
+  double width = 0.50;           // interior, along x (m)
+  double depth = 0.56;           // interior, along z (m)
+  double height = 0.40;          // interior, along y (m)
+  double wall_thickness = 0.02;  // side, back, floor and top boards (m)
+};
+
+struct Camera {
+  int width = 256, height = 256;        // image size (pixels)
+  double fx = 190, fy = 190;            // focal lengths (pixels)
+  double cx = 128, cy = 128;            // principal point (pixels; pixel centres at i + 0.5)
+  std::array<double, 3> position = {0.0, 0.10, -0.45};  // shelf frame (m)
+  double yaw_deg = 0;    // rotation about the shelf's y axis (positive turns the view to +x)
+  double pitch_deg = 0;  // rotation about the camera's x axis (positive looks down)
+};
+
+// the world-from-camera rotation (row-major 3x3) of a camera's yaw and pitch
+std::array<double, 9> camera_rotation(const Camera& camera);
+
+enum class ObjectKind : uint8_t { kTarget = 0, kCuboid = 1, kCylinder = 2, kPolygon = 3 };
+const char* object_kind_name(ObjectKind kind);
+
+// Constant description of a scene. Object i's footprint (object frame, CCW, centred near its
+// origin) is footprint[footprint_offset[i] .. footprint_offset[i] + footprint_count[i]).
+struct SceneModel {
+  Shelf shelf;
+  Camera camera;
+  double blade_thickness = 0.01;  // m; also the generator's minimum wall clearance
+
+  std::vector<ObjectKind> kind;                  // (n_objects)
+  std::vector<uint32_t> footprint_offset;        // (n_objects)
+  std::vector<uint32_t> footprint_count;         // (n_objects)
+  std::vector<Vec2> footprint;                   // (total vertices) object frame
+  std::vector<double> height;                    // (n_objects) m
+  std::vector<std::array<uint8_t, 3>> color;     // (n_objects) sRGB
+  int target = -1;                               // index of the one target object
+
+  size_t object_count() const { return kind.size(); }
+  PolygonView local_footprint(size_t i) const {
+    return {footprint.data() + footprint_offset[i], footprint_count[i]};
+  }
+  // append an object, returning its index
+  size_t add_object(ObjectKind kind, const std::vector<Vec2>& footprint_ccw, double height,
+                    std::array<uint8_t, 3> color);
+};
+
+// Mutable per-rollout state: one planar pose per object.
+struct SceneState {
+  std::vector<double> x;    // (n_objects) m, shelf frame
+  std::vector<double> z;    // (n_objects) m
+  std::vector<double> yaw;  // (n_objects) rad, about +y; positive turns +x towards +z
+  bool operator==(const SceneState& o) const { return x == o.x && z == o.z && yaw == o.yaw; }
+};
+
+// A scene as stored in a file: model plus the state it starts in.
+struct Scene {
+  SceneModel model;
+  SceneState state;
+};
+
+// world footprints of every object for a state, flat like the model's (same offsets)
+void world_footprints(const SceneModel& model, const SceneState& state,
+                      std::vector<Vec2>& out);  // (total vertices)
+// one object's world footprint
+std::vector<Vec2> world_footprint(const SceneModel& model, const SceneState& state, size_t i);
+
+// the four interior wall limits as polygons can touch them
+Box2 shelf_interior(const Shelf& shelf);
+
+// Throws laxray::Error naming the first problem: non-positive or non-finite sizes, a camera that
+// cannot image, non-convex footprints, not exactly one target, objects outside the shelf or
+// overlapping each other.
+void validate_scene(const Scene& scene);
+
+// Shapes of the paper's object families.
+std::vector<Vec2> box_footprint(double size_x, double size_z);
+std::vector<Vec2> regular_polygon_footprint(double radius, int sides);
+
+// The five cuboid targets used by the perception work. The aspect ratio is height : width of
+// the target's silhouette seen from the camera (width = lateral extent; its depth along z equals
+// its width). Every target keeps the frontal area of the paper's 0.07 m cube:
+// width = 0.07 / sqrt(r), height = 0.07 * sqrt(r); r = 1 is the 0.07 m cube.
+struct TargetShape {
+  double width = 0.07, depth = 0.07, height = 0.07;
+};
+TargetShape target_for_aspect_ratio(double height_over_width);
+extern const double kTargetAspectRatios[5];  // 0.5, 1, 2, 3, 4
+
+}  // namespace laxray

@@ -1,0 +1,23 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+# the Catch2 main is compiled once, in its own translation unit
+add_library(laxray_catch_main STATIC catch_main.cpp)
+target_link_libraries(laxray_catch_main PUBLIC Catch2::Catch2)
+
+file(GLOB LAXRAY_TEST_SOURCES CONFIGURE_DEPENDS test_*.cpp)
+add_executable(laxray_tests ${LAXRAY_TEST_SOURCES})
+target_link_libraries(laxray_tests PRIVATE laxray_core laxray_catch_main)
+target_compile_definitions(laxray_tests PRIVATE LAXRAY_CLI="$<TARGET_FILE:laxray>"
+                                                LAXRAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(laxray_tests laxray)
+catch_discover_tests(laxray_tests)
+
+# CGAL stays in its own test binary: its headers cost ~30 s and >1 GB to compile
+find_package(CGAL QUIET)
+file(GLOB LAXRAY_CGAL_TESTS CONFIGURE_DEPENDS cgal_*.cpp)
+if(CGAL_FOUND AND LAXRAY_CGAL_TESTS)
+  add_executable(laxray_cgal_tests ${LAXRAY_CGAL_TESTS})
+  target_link_libraries(laxray_cgal_tests PRIVATE laxray_core laxray_catch_main CGAL::CGAL)
+  catch_discover_tests(laxray_cgal_tests)
+endif()
