@@ -21,6 +21,16 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(ZLIB REQUIRED)
 
+# Policies and perception decide from observations only: they may use the engine's geometry,
+# camera and image code but never the simulator's state, pushes, renderer or generator.
+file(GLOB_RECURSE LAXRAY_POLICY_FILES CONFIGURE_DEPENDS policies/*.hpp policies/*.cpp)
+foreach(f ${LAXRAY_POLICY_FILES})
+  file(STRINGS ${f} forbidden REGEX "#include \"engine/(scene|scene_io|push|renderer|generator|rollout)[.]hpp\"")
+  if(forbidden)
+    message(FATAL_ERROR "${f} includes simulator state (${forbidden}): policies see observations only")
+  endif()
+endforeach()
+
 # engine + policies: one static library; every .cpp below engine/ (except the CLI) and policies/
 file(GLOB LAXRAY_CORE_SOURCES CONFIGURE_DEPENDS engine/*.cpp policies/*.cpp)
 list(FILTER LAXRAY_CORE_SOURCES EXCLUDE REGEX ".*_cgal\\.cpp$")

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "engine/geometry.hpp"
-#include "engine/scene.hpp"
+#include "engine/shelf.hpp"
 
 namespace laxray {
 
