@@ -119,6 +119,29 @@ double sweep_time_of_impact(PolygonView a, PolygonView b, Vec2 dir, double t_max
   return std::max(0.0, t_enter);
 }
 
+std::vector<Vec2> place_footprint(PolygonView local, double x, double z, double yaw) {
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  std::vector<Vec2> out(local.n);
+  for (size_t k = 0; k < local.n; ++k) out[k] = place_point(local.v[k], x, z, c, s);
+  return out;
+}
+
+double ray_box_entry(const double lo[3], const double hi[3], const double o[3], const double d[3]) {
+  double t_near = 0, t_far = kInf;
+  for (int a = 0; a < 3; ++a) {
+    if (std::abs(d[a]) < 1e-15) {
+      if (o[a] < lo[a] || o[a] > hi[a]) return kInf;
+      continue;
+    }
+    double t0 = (lo[a] - o[a]) / d[a], t1 = (hi[a] - o[a]) / d[a];
+    if (t0 > t1) std::swap(t0, t1);
+    t_near = std::max(t_near, t0);
+    t_far = std::min(t_far, t1);
+    if (t_near > t_far) return kInf;
+  }
+  return t_near;
+}
+
 Prism make_prism(PolygonView f, double height) {
   Prism prism;
   prism.sides = static_cast<int>(std::min<size_t>(f.n, Prism::kMaxSides));

@@ -43,6 +43,15 @@ double polygons_separation(PolygonView a, PolygonView b);
 double sweep_time_of_impact(PolygonView a, PolygonView b, Vec2 dir, double t_max,
                             double tolerance = 1e-9);
 
+// a footprint placed at (x, z) and turned by yaw (rad, positive turns +x towards +z)
+inline Vec2 place_point(Vec2 p, double x, double z, double cos_yaw, double sin_yaw) {
+  return {x + cos_yaw * p.x - sin_yaw * p.z, z + sin_yaw * p.x + cos_yaw * p.z};
+}
+std::vector<Vec2> place_footprint(PolygonView local, double x, double z, double yaw);
+
+// ray entry parameter into an axis-aligned box [lo, hi] (kInf when missed; 0 when inside)
+double ray_box_entry(const double lo[3], const double hi[3], const double o[3], const double d[3]);
+
 // bounds of a polygon
 struct Box2 {
   double min_x = kInf, min_z = kInf, max_x = -kInf, max_z = -kInf;

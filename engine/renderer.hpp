@@ -42,6 +42,9 @@ class Renderer {
 
   const SceneModel& model() const { return model_; }
   const PinholeCamera& camera() const { return camera_; }
+  // the Embree scene (an RTCScene) for benchmarks that trace it directly: owned by this
+  // Renderer, current after set_state; not for use by simulator code
+  void* embree_scene() const { return scene_; }
 
  private:
   const SceneModel& model_;

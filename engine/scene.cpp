@@ -56,24 +56,15 @@ size_t SceneModel::add_object(ObjectKind k, const std::vector<Vec2>& fp, double 
 void world_footprints(const SceneModel& m, const SceneState& s, std::vector<Vec2>& out) {
   out.resize(m.footprint.size());
   for (size_t i = 0; i < m.object_count(); ++i) {
-    // rotate by yaw (positive turns +x towards +z), then translate
     const double c = std::cos(s.yaw[i]), sn = std::sin(s.yaw[i]);
     const uint32_t o = m.footprint_offset[i];
-    for (uint32_t k = 0; k < m.footprint_count[i]; ++k) {
-      const Vec2 p = m.footprint[o + k];
-      out[o + k] = {s.x[i] + c * p.x - sn * p.z, s.z[i] + sn * p.x + c * p.z};
-    }
+    for (uint32_t k = 0; k < m.footprint_count[i]; ++k)
+      out[o + k] = place_point(m.footprint[o + k], s.x[i], s.z[i], c, sn);
   }
 }
 
 std::vector<Vec2> world_footprint(const SceneModel& m, const SceneState& s, size_t i) {
-  const double c = std::cos(s.yaw[i]), sn = std::sin(s.yaw[i]);
-  std::vector<Vec2> out;
-  const PolygonView local = m.local_footprint(i);
-  for (size_t k = 0; k < local.n; ++k)
-    out.push_back({s.x[i] + c * local.v[k].x - sn * local.v[k].z,
-                   s.z[i] + sn * local.v[k].x + c * local.v[k].z});
-  return out;
+  return place_footprint(m.local_footprint(i), s.x[i], s.z[i], s.yaw[i]);
 }
 
 Box2 shelf_interior(const Shelf& shelf) {

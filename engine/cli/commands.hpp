@@ -11,5 +11,6 @@ using Run = std::function<void()>;
 Run add_scene_command(CLI::App& app);
 Run add_render_command(CLI::App& app);
 Run add_push_command(CLI::App& app);
+Run add_occupancy_command(CLI::App& app);
 
 }  // namespace laxray::cli

@@ -1,0 +1,40 @@
+#include "policies/distribution.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace laxray {
+
+std::vector<double> collapse_columns(const std::vector<double>& p2d, int width, int height) {
+  std::vector<double> p(static_cast<size_t>(width), 0.0);
+  for (int v = 0; v < height; ++v)
+    for (int u = 0; u < width; ++u) p[u] += p2d[static_cast<size_t>(v) * width + u];
+  return p;
+}
+
+std::vector<double> history_update(const std::vector<double>& previous,
+                                   const std::vector<double>& current) {
+  if (previous.empty()) return current;
+  std::vector<double> out(current.size());
+  double mass = 0;
+  for (size_t i = 0; i < current.size(); ++i) {
+    out[i] = std::min(previous[i], current[i]);
+    mass += out[i];
+  }
+  return mass > 0 ? out : current;
+}
+
+double entropy(const std::vector<double>& p) {
+  double total = 0;
+  for (double v : p) total += v;
+  if (!(total > 0)) return 0;
+  double h = 0;
+  for (double v : p)
+    if (v > 0) {
+      const double q = v / total;
+      h -= q * std::log(q);
+    }
+  return h;
+}
+
+}  // namespace laxray

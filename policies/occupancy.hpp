@@ -1,0 +1,105 @@
+#pragma once
+// The exact occupancy oracle (paper §IV-A): the distribution of pixels the hidden target can
+// occupy, over a uniform grid of target poses on the shelf floor, computed from an observation
+// alone (depth, target mask, camera, shelf, target shape) so that it runs on a real camera's
+// images and on DER-n's predicted observations.
+//
+// A grid pose is consistent with an observation when the target placed there would leave the
+// depth image unchanged (within `depth_tolerance`), i.e. on every pixel of its silhouette:
+//   - where the target is not seen: it is hidden, depth >= observed depth - tolerance;
+//   - where the target is seen: the silhouette covers the pixel and its depth is within
+//     tolerance of the observed depth;
+// and every seen target pixel is covered. Missing depth (0) puts no constraint on a pixel that
+// is not seen as target (the sensor saw nothing there, so it may hide the target), and on a
+// target pixel only requires coverage.
+// The distribution is the normalised sum of the silhouettes (target rendered alone) of the
+// consistent poses. When no pose is consistent (sensor noise, segmentation errors) it falls
+// back to all grid poses and reports consistent_poses = 0.
+#include <cstdint>
+#include <vector>
+
+#include "engine/camera.hpp"
+#include "engine/shelf.hpp"
+#include "policies/observation.hpp"
+
+namespace laxray {
+
+// Target poses: nx translations along x, nz along z, nrot rotations about the vertical axis;
+// pose index = (rot * nz + iz) * nx + ix. With r the radius of the target's footprint's
+// circumscribed circle, x spans [-width/2 + r, width/2 - r] and z spans [r, depth - r] (every
+// rotation then stays inside the walls); rotations are k * pi / nrot (a cuboid's footprint
+// repeats after pi). With the default straight-ahead camera these are the camera's x and z
+// axes, as in the paper.
+struct PoseGrid {
+  int nx = 17, nz = 22, nrot = 8;
+  int size() const { return nx * nz * nrot; }
+};
+
+struct TargetPose {
+  double x = 0, z = 0, yaw = 0;
+};
+TargetPose grid_pose(const PoseGrid& grid, const Shelf& shelf, const TargetShape& target, int index);
+
+// Silhouettes of the target rendered alone at every grid pose: per pose, one span of pixels
+// per image row (a convex prism's silhouette is convex) and the depth of each covered pixel.
+// Depends only on camera, shelf, target and grid: build it once, share it (read-only) between
+// threads and reuse it for every observation of the same set-up.
+class SilhouetteCache {
+ public:
+  SilhouetteCache(const Camera& camera, const Shelf& shelf, const TargetShape& target,
+                  const PoseGrid& grid);
+
+  struct PoseSilhouette {
+    PixelRect rect;        // bounding pixel rectangle
+    float zmin = 0;        // nearest depth of the silhouette
+    uint32_t span_offset;  // first row span in spans_ (rows rect.v0 .. rect.v1 - 1)
+    uint32_t depth_offset; // first covered pixel's depth in depths_
+    uint32_t pixel_count;  // covered pixels
+  };
+  struct Span {
+    int16_t u0, u1;  // covered pixels [u0, u1) of a row; u0 == u1 when the row is empty
+  };
+
+  const PoseGrid& grid() const { return grid_; }
+  const Camera& camera() const { return camera_; }
+  const Shelf& shelf() const { return shelf_; }
+  const TargetShape& target() const { return target_; }
+  const PoseSilhouette& pose(int i) const { return poses_[static_cast<size_t>(i)]; }
+  const Span* spans(int i) const { return spans_.data() + poses_[static_cast<size_t>(i)].span_offset; }
+  const float* depths(int i) const { return depths_.data() + poses_[static_cast<size_t>(i)].depth_offset; }
+  // does this cache describe the observation's camera, shelf and target?
+  bool matches(const Observation& obs) const;
+
+ private:
+  Camera camera_;
+  Shelf shelf_;
+  TargetShape target_;
+  PoseGrid grid_;
+  std::vector<PoseSilhouette> poses_;  // (grid size)
+  std::vector<Span> spans_;            // (sum of rect heights)
+  std::vector<float> depths_;          // (sum of covered pixels)
+};
+
+struct OccupancyOptions {
+  double depth_tolerance = 0.005;  // m; above the 1 mm quantisation of depth PNGs
+};
+
+struct Occupancy {
+  int width = 0, height = 0;
+  int total_poses = 0, consistent_poses = 0;
+  std::vector<uint8_t> consistent;  // (total_poses) 1 = consistent
+  std::vector<double> p2d;          // (height x width) sums to 1
+  std::vector<double> p1d;          // (width) P(x) = sum over y of p2d
+  double entropy = 0;               // entropy of p1d (natural log)
+};
+
+// per-pose consistency test, the core of the oracle
+std::vector<uint8_t> consistent_poses(const Observation& obs, const SilhouetteCache& cache,
+                                      const OccupancyOptions& options = {});
+// the distribution of a set of consistent poses (shared by the fast and the reference oracle)
+Occupancy occupancy_from_poses(const SilhouetteCache& cache, std::vector<uint8_t> consistent);
+// both steps; validates the observation and that the cache matches it
+Occupancy compute_occupancy(const Observation& obs, const SilhouetteCache& cache,
+                            const OccupancyOptions& options = {});
+
+}  // namespace laxray
