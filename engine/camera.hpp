@@ -26,6 +26,21 @@ struct PinholeCamera {
   }
   // camera-frame coordinates of a world point
   void to_camera(const double p[3], double out[3]) const;
+  // world point seen at pixel (u, v) (centre) with the given depth
+  void back_project(double u, double v, double depth, double out[3]) const {
+    double d[3];
+    ray_direction(u, v, d);
+    for (int k = 0; k < 3; ++k) out[k] = origin[k] + depth * d[k];
+  }
+  // pixel coordinates (continuous; pixel i spans [i, i + 1)) of a world point in front
+  bool project(const double p[3], double& u, double& v) const {
+    double c[3];
+    to_camera(p, c);
+    if (c[2] <= 1e-9) return false;
+    u = intrinsics.fx * c[0] / c[2] + intrinsics.cx;
+    v = intrinsics.fy * c[1] / c[2] + intrinsics.cy;
+    return true;
+  }
 };
 
 // Pixel rectangle [u0, u1) x [v0, v1), clipped to the image; empty when u0 >= u1 or v0 >= v1.

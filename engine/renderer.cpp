@@ -1,9 +1,12 @@
 #include "engine/renderer.hpp"
 
 #include <embree3/rtcore.h>
+#include <emmintrin.h>
 #include <pmmintrin.h>
 #include <xmmintrin.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <mutex>
@@ -40,7 +43,8 @@ void set_ftz_daz() {
 }
 
 // append an axis-aligned box as 12 triangles
-void add_box(std::vector<float>& v, std::vector<unsigned>& t, const float lo[3], const float hi[3]) {
+void add_box(std::vector<float>& v, std::vector<unsigned>& t, const float lo[3],
+             const float hi[3]) {
   const unsigned base = static_cast<unsigned>(v.size() / 3);
   for (int k = 0; k < 8; ++k) {
     v.push_back(k & 1 ? hi[0] : lo[0]);
@@ -71,8 +75,10 @@ Renderer::Renderer(const SceneModel& model) : model_(model), camera_(model.camer
                 H = static_cast<float>(s.height), T = static_cast<float>(s.wall_thickness);
     std::vector<float> v;
     std::vector<unsigned> t;
-    const float boards[5][6] = {{-W - T, -T, 0, -W, H + T, D + T}, {W, -T, 0, W + T, H + T, D + T},
-                                {-W - T, -T, D, W + T, H + T, D + T}, {-W - T, -T, 0, W + T, 0, D + T},
+    const float boards[5][6] = {{-W - T, -T, 0, -W, H + T, D + T},
+                                {W, -T, 0, W + T, H + T, D + T},
+                                {-W - T, -T, D, W + T, H + T, D + T},
+                                {-W - T, -T, 0, W + T, 0, D + T},
                                 {-W - T, H, 0, W + T, H + T, D + T}};
     for (const auto& b : boards) add_box(v, t, b, b + 3);
     RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
@@ -90,11 +96,12 @@ Renderer::Renderer(const SceneModel& model) : model_(model), camera_(model.camer
   // object prisms: 2n vertices (bottom ring, top ring), n-2 triangles per cap, 2n per side
   std::vector<unsigned> tris;
   unsigned vertices = 0;
+  seg_lut_ = {kSegBackground, kSegShelf};
   for (size_t i = 0; i < model.object_count(); ++i) {
     const unsigned n = model.footprint_count[i], b = vertices;
     vertex_offset_.push_back(b);
     for (unsigned k = 1; k + 1 < n; ++k) {
-      tris.insert(tris.end(), {b, b + k + 1, b + k});          // bottom
+      tris.insert(tris.end(), {b, b + k + 1, b + k});              // bottom
       tris.insert(tris.end(), {b + n, b + n + k, b + n + k + 1});  // top
     }
     for (unsigned k = 0; k < n; ++k) {
@@ -102,7 +109,7 @@ Renderer::Renderer(const SceneModel& model) : model_(model), camera_(model.camer
       tris.insert(tris.end(), {b + k, b + k1, b + n + k1});
       tris.insert(tris.end(), {b + k, b + n + k1, b + n + k});
     }
-    while (triangle_object_.size() < tris.size() / 3) triangle_object_.push_back(static_cast<int>(i));
+    seg_lut_.resize(2 + tris.size() / 3, seg_id_of_object(static_cast<int>(i)));
     vertices += 2 * n;
   }
   hidden_.assign(model.object_count(), 0);
@@ -115,6 +122,24 @@ Renderer::Renderer(const SceneModel& model) : model_(model), camera_(model.camer
               tris.data(), tris.size() * sizeof(unsigned));
   objects_ = g;
   objects_id_ = rtcAttachGeometry(scene, g);
+
+  // the per-column and per-row products of ray_direction (same operations, same rounding,
+  // under the FTZ/DAZ mode that render() uses; the caller's mode is restored)
+  const unsigned csr = _mm_getcsr();
+  set_ftz_daz();
+  const Camera& k = camera_.intrinsics;
+  const std::array<double, 9>& R = camera_.R;
+  ray_col_.resize(3 * static_cast<size_t>(std::max(0, k.width)));
+  ray_row_.resize(3 * static_cast<size_t>(std::max(0, k.height)));
+  for (int u = 0; u < k.width; ++u) {
+    const double a = (static_cast<double>(u) + 0.5 - k.cx) / k.fx;
+    for (int c = 0; c < 3; ++c) ray_col_[static_cast<size_t>(c) * k.width + u] = R[3 * c] * a;
+  }
+  for (int v = 0; v < k.height; ++v) {
+    const double b = (static_cast<double>(v) + 0.5 - k.cy) / k.fy;
+    for (int c = 0; c < 3; ++c) ray_row_[static_cast<size_t>(c) * k.height + v] = R[3 * c + 1] * b;
+  }
+  _mm_setcsr(csr);
 }
 
 Renderer::~Renderer() {
@@ -122,7 +147,9 @@ Renderer::~Renderer() {
   rtcReleaseScene(static_cast<RTCScene>(scene_));
 }
 
-void Renderer::set_hidden(int object, bool hidden) { hidden_.at(static_cast<size_t>(object)) = hidden; }
+void Renderer::set_hidden(int object, bool hidden) {
+  hidden_.at(static_cast<size_t>(object)) = hidden;
+}
 
 void Renderer::set_state(const SceneState& state) {
   RTCGeometry g = static_cast<RTCGeometry>(objects_);
@@ -153,35 +180,69 @@ void Renderer::set_state(const SceneState& state) {
 void Renderer::render(Frame& out, bool with_shade) const {
   set_ftz_daz();
   const Camera& k = camera_.intrinsics;
-  out.width = k.width;
-  out.height = k.height;
-  const size_t pixels = static_cast<size_t>(k.width) * k.height;
-  out.depth.assign(pixels, 0.0f);
-  out.seg.assign(pixels, kSegBackground);
-  if (with_shade) out.shade.assign(pixels, 0.0f);
+  const int W = k.width, H = k.height;
+  out.width = W;
+  out.height = H;
+  const size_t pixels = static_cast<size_t>(W) * H;
+  // every pixel is written below (0 / background where nothing is hit): no clearing pass
+  out.depth.resize(pixels);
+  out.seg.resize(pixels);
+  if (with_shade) out.shade.resize(pixels);
+  float* const depth = out.depth.data();
+  uint8_t* const seg = out.seg.data();
+  float* const shade = with_shade ? out.shade.data() : nullptr;
+  const uint8_t* const seg_lut = seg_lut_.data();
+  const unsigned shelf_id = shelf_id_, objects_id = objects_id_;
+
   RTCScene scene = static_cast<RTCScene>(scene_);
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  const float ox = static_cast<float>(camera_.origin[0]), oy = static_cast<float>(camera_.origin[1]),
+  const float ox = static_cast<float>(camera_.origin[0]),
+              oy = static_cast<float>(camera_.origin[1]),
               oz = static_cast<float>(camera_.origin[2]);
+  const double* const col[3] = {ray_col_.data(), ray_col_.data() + W, ray_col_.data() + 2 * W};
+  const double* const row[3] = {ray_row_.data(), ray_row_.data() + H, ray_row_.data() + 2 * H};
+  const double r2[3] = {camera_.R[2], camera_.R[5], camera_.R[8]};
 
-  // 4x4 pixel tiles, one 16-ray packet each
-  for (int v0 = 0; v0 < k.height; v0 += 4)
-    for (int u0 = 0; u0 < k.width; u0 += 4) {
-      alignas(64) RTCRayHit16 rh;
-      alignas(64) int valid[16];
+  alignas(64) RTCRayHit16 rh;
+  alignas(64) int valid[16];
+  std::memset(&rh, 0, sizeof rh);  // hit fields of missed lanes stay determinate
+
+  // 4x4 pixel tiles, one 16-ray packet each; lane l is pixel (u0 + l % 4, v0 + l / 4)
+  for (int v0 = 0; v0 < H; v0 += 4)
+    for (int u0 = 0; u0 < W; u0 += 4) {
+      const bool full = u0 + 4 <= W && v0 + 4 <= H;
+      // directions: (R[3c] a + R[3c+1] b) + R[3c+2] in double, as ray_direction, then float
+      if (full) {
+        // two lanes per SSE2 double op; addpd / cvtpd2ps round exactly as addsd / cvtsd2ss
+        float* const dir[3] = {rh.ray.dir_x, rh.ray.dir_y, rh.ray.dir_z};
+        for (int c = 0; c < 3; ++c) {
+          const __m128d a01 = _mm_loadu_pd(col[c] + u0), a23 = _mm_loadu_pd(col[c] + u0 + 2);
+          const __m128d z = _mm_set1_pd(r2[c]);
+          for (int r = 0; r < 4; ++r) {
+            const __m128d b = _mm_set1_pd(row[c][v0 + r]);
+            const __m128 lo = _mm_cvtpd_ps(_mm_add_pd(_mm_add_pd(a01, b), z));
+            const __m128 hi = _mm_cvtpd_ps(_mm_add_pd(_mm_add_pd(a23, b), z));
+            _mm_store_ps(dir[c] + 4 * r, _mm_movelh_ps(lo, hi));
+          }
+        }
+        for (int l = 0; l < 16; ++l) valid[l] = -1;
+      } else {
+        // an edge tile: lanes outside the image get a clamped (never traced) ray
+        for (int l = 0; l < 16; ++l) {
+          const int u = u0 + (l & 3), v = v0 + (l >> 2);
+          valid[l] = (u < W && v < H) ? -1 : 0;
+          const int uc = std::min(u, W - 1), vc = std::min(v, H - 1);
+          rh.ray.dir_x[l] = static_cast<float>(col[0][uc] + row[0][vc] + r2[0]);
+          rh.ray.dir_y[l] = static_cast<float>(col[1][uc] + row[1][vc] + r2[1]);
+          rh.ray.dir_z[l] = static_cast<float>(col[2][uc] + row[2][vc] + r2[2]);
+        }
+      }
       for (int l = 0; l < 16; ++l) {
-        const int u = u0 + (l & 3), v = v0 + (l >> 2);
-        valid[l] = (u < k.width && v < k.height) ? -1 : 0;
-        double d[3];
-        camera_.ray_direction(u, v, d);
         rh.ray.org_x[l] = ox;
         rh.ray.org_y[l] = oy;
         rh.ray.org_z[l] = oz;
-        rh.ray.dir_x[l] = static_cast<float>(d[0]);
-        rh.ray.dir_y[l] = static_cast<float>(d[1]);
-        rh.ray.dir_z[l] = static_cast<float>(d[2]);
         rh.ray.tnear[l] = 0.0f;
         rh.ray.tfar[l] = INFINITY;
         rh.ray.mask[l] = 0xFFFFFFFF;
@@ -190,20 +251,53 @@ void Renderer::render(Frame& out, bool with_shade) const {
         rh.hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
       }
       rtcIntersect16(valid, scene, &context, &rh);
-      for (int l = 0; l < 16; ++l) {
-        if (!valid[l] || rh.hit.geomID[l] == RTC_INVALID_GEOMETRY_ID) continue;
-        const size_t p = static_cast<size_t>(v0 + (l >> 2)) * k.width + (u0 + (l & 3));
-        out.depth[p] = rh.ray.tfar[l];
-        out.seg[p] = rh.hit.geomID[l] == shelf_id_
-                         ? kSegShelf
-                         : seg_id_of_object(triangle_object_[rh.hit.primID[l]]);
-        if (with_shade) {
+
+      // the packet's outputs, lane order (quad r = tile row r); misses are depth 0, background
+      alignas(64) float d16[16];
+      alignas(64) uint32_t i16[16];  // seg_lut_ index per lane
+      {
+        const __m128i miss = _mm_set1_epi32(-1), obj = _mm_set1_epi32(static_cast<int>(objects_id)),
+                      shelf = _mm_set1_epi32(static_cast<int>(shelf_id)), two = _mm_set1_epi32(2),
+                      one = _mm_set1_epi32(1);
+        for (int q = 0; q < 4; ++q) {
+          const __m128i g = _mm_load_si128(reinterpret_cast<const __m128i*>(rh.hit.geomID + 4 * q));
+          const __m128i prim =
+              _mm_load_si128(reinterpret_cast<const __m128i*>(rh.hit.primID + 4 * q));
+          const __m128 hit = _mm_castsi128_ps(_mm_andnot_si128(_mm_cmpeq_epi32(g, miss), miss));
+          // +0.0f (all bits clear) on a miss, tfar on a hit
+          _mm_store_ps(d16 + 4 * q, _mm_and_ps(_mm_load_ps(rh.ray.tfar + 4 * q), hit));
+          const __m128i idx =
+              _mm_or_si128(_mm_and_si128(_mm_cmpeq_epi32(g, obj), _mm_add_epi32(prim, two)),
+                           _mm_and_si128(_mm_cmpeq_epi32(g, shelf), one));
+          _mm_store_si128(reinterpret_cast<__m128i*>(i16 + 4 * q), idx);
+        }
+      }
+      alignas(64) float c16[16];
+      if (with_shade)
+        for (int l = 0; l < 16; ++l) {
           // |cos| between the ray and the geometric normal, with some ambient light
           const float nx = rh.hit.Ng_x[l], ny = rh.hit.Ng_y[l], nz = rh.hit.Ng_z[l];
           const float dx = rh.ray.dir_x[l], dy = rh.ray.dir_y[l], dz = rh.ray.dir_z[l];
           const float c = std::abs(nx * dx + ny * dy + nz * dz) /
                           std::sqrt((nx * nx + ny * ny + nz * nz) * (dx * dx + dy * dy + dz * dz));
-          out.shade[p] = 0.35f + 0.65f * c;
+          c16[l] = rh.hit.geomID[l] != RTC_INVALID_GEOMETRY_ID ? 0.35f + 0.65f * c : 0.0f;
+        }
+      if (full) {
+        for (int r = 0; r < 4; ++r) {
+          const size_t p = static_cast<size_t>(v0 + r) * W + u0;
+          std::memcpy(depth + p, d16 + 4 * r, 4 * sizeof(float));
+          const uint8_t s4[4] = {seg_lut[i16[4 * r]], seg_lut[i16[4 * r + 1]],
+                                 seg_lut[i16[4 * r + 2]], seg_lut[i16[4 * r + 3]]};
+          std::memcpy(seg + p, s4, 4);
+          if (with_shade) std::memcpy(shade + p, c16 + 4 * r, 4 * sizeof(float));
+        }
+      } else {
+        for (int l = 0; l < 16; ++l) {
+          if (!valid[l]) continue;
+          const size_t p = static_cast<size_t>(v0 + (l >> 2)) * W + (u0 + (l & 3));
+          depth[p] = d16[l];
+          seg[p] = seg_lut[i16[l]];
+          if (with_shade) shade[p] = c16[l];
         }
       }
     }

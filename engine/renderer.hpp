@@ -16,14 +16,16 @@ namespace laxray {
 constexpr uint8_t kSegBackground = 0;  // no surface hit (outside the shelf)
 constexpr uint8_t kSegShelf = 1;       // any shelf board
 constexpr uint8_t kSegObjectBase = 2;  // object i has id 2 + i
-inline uint8_t seg_id_of_object(int i) { return static_cast<uint8_t>(kSegObjectBase + i); }
+inline uint8_t seg_id_of_object(int i) {
+  return static_cast<uint8_t>(kSegObjectBase + i);
+}
 
 // the images of one observation
 struct Frame {
   int width = 0, height = 0;
-  std::vector<float> depth;   // (height x width) camera z in metres, 0 = no return
-  std::vector<uint8_t> seg;   // (height x width) segmentation ids above
-  std::vector<float> shade;   // (height x width) Lambert factor in [0, 1] for colour images
+  std::vector<float> depth;  // (height x width) camera z in metres, 0 = no return
+  std::vector<uint8_t> seg;  // (height x width) segmentation ids above
+  std::vector<float> shade;  // (height x width) Lambert factor in [0, 1] for colour images
 };
 
 class Renderer {
@@ -49,12 +51,17 @@ class Renderer {
  private:
   const SceneModel& model_;
   PinholeCamera camera_;
-  void* scene_ = nullptr;                // RTCScene
-  void* objects_ = nullptr;              // RTCGeometry of the merged object mesh
+  void* scene_ = nullptr;    // RTCScene
+  void* objects_ = nullptr;  // RTCGeometry of the merged object mesh
   unsigned objects_id_ = 0, shelf_id_ = 0;
   std::vector<uint32_t> vertex_offset_;  // (n_objects) first vertex of object i in the mesh
-  std::vector<int> triangle_object_;     // (n_triangles) object of each mesh triangle
-  std::vector<char> hidden_;             // (n_objects)
+  // (2 + n_triangles) segmentation ids: [0] background, [1] shelf, [2 + t] object mesh triangle t
+  std::vector<uint8_t> seg_lut_;
+  std::vector<char> hidden_;  // (n_objects)
+  // separable parts of camera_.ray_direction, so render() needs no division per ray:
+  // direction component c of pixel (u, v) is ray_col_[3u + c] + ray_row_[3v + c] + R[3c + 2]
+  std::vector<double> ray_col_;  // (width x 3) R[3c] * (u + 0.5 - cx) / fx
+  std::vector<double> ray_row_;  // (height x 3) R[3c + 1] * (v + 0.5 - cy) / fy
 };
 
 // colour image (height x width x 3, sRGB) from a frame: per-object colours, shelf light grey

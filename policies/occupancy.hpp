@@ -52,6 +52,7 @@ class SilhouetteCache {
   struct PoseSilhouette {
     PixelRect rect;        // bounding pixel rectangle
     float zmin = 0;        // nearest depth of the silhouette
+    float zmax = 0;        // farthest depth of the silhouette
     uint32_t span_offset;  // first row span in spans_ (rows rect.v0 .. rect.v1 - 1)
     uint32_t depth_offset; // first covered pixel's depth in depths_
     uint32_t pixel_count;  // covered pixels
@@ -67,6 +68,18 @@ class SilhouetteCache {
   const PoseSilhouette& pose(int i) const { return poses_[static_cast<size_t>(i)]; }
   const Span* spans(int i) const { return spans_.data() + poses_[static_cast<size_t>(i)].span_offset; }
   const float* depths(int i) const { return depths_.data() + poses_[static_cast<size_t>(i)].depth_offset; }
+  // per row of a pose's rectangle (rows rect.v0 .. rect.v1 - 1, parallel to spans(i)): the
+  // nearest and farthest depth of the row's span (+inf / -inf for an empty row) and the index of
+  // the row's first covered pixel in depths(i)
+  const float* row_zmin(int i) const { return row_zmin_.data() + poses_[static_cast<size_t>(i)].span_offset; }
+  const float* row_zmax(int i) const { return row_zmax_.data() + poses_[static_cast<size_t>(i)].span_offset; }
+  const uint32_t* row_depth_index(int i) const {
+    return row_depth_.data() + poses_[static_cast<size_t>(i)].span_offset;
+  }
+  // the union of every pose's rectangle (no silhouette pixel lies outside it) and the widest
+  // row span of any pose
+  const PixelRect& band() const { return band_; }
+  int max_span_width() const { return max_span_; }
   // does this cache describe the observation's camera, shelf and target?
   bool matches(const Observation& obs) const;
 
@@ -78,6 +91,10 @@ class SilhouetteCache {
   std::vector<PoseSilhouette> poses_;  // (grid size)
   std::vector<Span> spans_;            // (sum of rect heights)
   std::vector<float> depths_;          // (sum of covered pixels)
+  std::vector<float> row_zmin_, row_zmax_;  // (sum of rect heights) parallel to spans_
+  std::vector<uint32_t> row_depth_;         // (sum of rect heights) parallel to spans_
+  PixelRect band_;
+  int max_span_ = 0;
 };
 
 struct OccupancyOptions {
@@ -93,7 +110,15 @@ struct Occupancy {
   double entropy = 0;               // entropy of p1d (natural log)
 };
 
-// per-pose consistency test, the core of the oracle
+// Per-pose consistency test, the core of the oracle. Exact (the rule above, in float
+// arithmetic: a hidden pixel fails when depth > target depth + tolerance) and fast: the seen
+// target pixels are checked first (only poses whose rectangle holds them), then each row of the
+// silhouette is decided from the maximum observed depth over its span (a range-maximum table
+// built once per observation): at most the row's nearest target depth + tolerance accepts the
+// row, above its farthest + tolerance rejects the pose, and only rows in between are checked
+// pixel by pixel. Throws laxray::Error when the images do not have the camera's size or the
+// cache was built for another camera, shelf or target (no per-pixel validation: that is
+// compute_occupancy's).
 std::vector<uint8_t> consistent_poses(const Observation& obs, const SilhouetteCache& cache,
                                       const OccupancyOptions& options = {});
 // the distribution of a set of consistent poses (shared by the fast and the reference oracle)

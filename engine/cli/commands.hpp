@@ -12,5 +12,6 @@ Run add_scene_command(CLI::App& app);
 Run add_render_command(CLI::App& app);
 Run add_push_command(CLI::App& app);
 Run add_occupancy_command(CLI::App& app);
+Run add_rollout_command(CLI::App& app);
 
 }  // namespace laxray::cli

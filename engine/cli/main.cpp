@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   add(laxray::cli::add_render_command);
   add(laxray::cli::add_push_command);
   add(laxray::cli::add_occupancy_command);
+  add(laxray::cli::add_rollout_command);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,88 @@
+// laxray rollout: run one policy on one scene; trace.json and filmstrip.png.
+#include <cstdio>
+#include <memory>
+
+#include "engine/atomic_file.hpp"
+#include "engine/camera.hpp"
+#include "engine/cli/commands.hpp"
+#include "engine/plot.hpp"
+#include "engine/rollout.hpp"
+#include "engine/scene_io.hpp"
+
+namespace laxray::cli {
+
+namespace {
+
+// one filmstrip column: colour image with the blade and push arrow over the depth image with
+// P_t (yellow), P'_{t-1} (blue) and P'_t (white) along its bottom (paper Fig. 6)
+Image8 filmstrip_column(const Camera& camera, const StepFrame& f) {
+  const int W = camera.width, H = camera.height;
+  Image8 color{W, H, 3, f.rgb};
+  if (f.has_action) {
+    const PinholeCamera cam(camera);
+    const double* q = f.action.q_shelf;
+    const double tip[3] = {q[0] + f.action.distance, q[1], q[2]};
+    const double top[3] = {q[0], q[1] + 0.06, q[2]};
+    double u0, v0, u1, v1, ut, vt;
+    if (cam.project(q, u0, v0) && cam.project(tip, u1, v1) && cam.project(top, ut, vt)) {
+      const Rgb green{40, 255, 80};
+      draw_line(color, u0, v0, ut, vt, green, 3);  // the blade
+      draw_line(color, u0, vt, u1, vt, green, 1);  // the push
+      const double s = u1 > u0 ? -4 : 4;
+      draw_line(color, u1, vt, u1 + s, vt - 3, green, 1);
+      draw_line(color, u1, vt, u1 + s, vt + 3, green, 1);
+    }
+  }
+  Image8 depth = depth_to_image(f.depth, W, H);
+  std::vector<std::vector<double>> curves;
+  std::vector<Rgb> colors;
+  if (!f.p1d.empty()) {
+    curves = {f.p1d, f.history_before.empty() ? f.p1d : f.history_before, f.history_after};
+    colors = {{255, 220, 0}, {60, 140, 255}, {255, 255, 255}};
+  }
+  const Image8 strip = plot_strip(W, 48, curves, colors.empty() ? std::vector<Rgb>{{0, 0, 0}} : colors);
+  return stack_vertical({color, depth, strip}, 2);
+}
+
+}  // namespace
+
+Run add_rollout_command(CLI::App& app) {
+  struct Options {
+    std::string scene, policy, out;
+    int horizon = 1, max_actions = 10;
+    double reveal = 0.9;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand("rollout", "run a policy on a scene: trace.json + filmstrip.png");
+  sub->add_option("scene", opt->scene, "scene file")->required();
+  sub->add_option("--policy", opt->policy, "scan, gupta, mdar, dar, der, der1, der2, der3, ...")->required();
+  sub->add_option("--horizon", opt->horizon, "DER-n horizon n (with --policy der)");
+  sub->add_option("--max-actions", opt->max_actions, "action budget");
+  sub->add_option("--reveal", opt->reveal, "visible fraction that counts as revealed");
+  sub->add_option("--out", opt->out, "output folder")->required();
+  return [opt] {
+    const Scene scene = read_scene_file(opt->scene);
+    OraclePerception perception;
+    PolicyOptions options;
+    options.horizon = opt->horizon;
+    std::unique_ptr<Policy> policy = make_policy(opt->policy, perception, options);
+    RolloutConfig config;
+    config.max_actions = opt->max_actions;
+    config.reveal = opt->reveal;
+    config.keep_frames = true;
+    ensure_output_dir(opt->out);
+    const RolloutResult r = run_rollout(scene, *policy, config);
+    Json trace = rollout_to_json(r, true);
+    trace["scene"] = opt->scene;
+    trace["trace_hash"] = trace_hash(r);
+    std::vector<Image8> columns;
+    for (const StepFrame& f : r.frames) columns.push_back(filmstrip_column(scene.model.camera, f));
+    write_png8(opt->out + "/filmstrip.png", stack_horizontal(columns, 4));
+    write_file_atomic(opt->out + "/trace.json", trace.dump(2) + "\n");
+    std::printf("%s: %s after %zu actions (%s), visible %.3f, %.3f s -> %s\n", r.policy.c_str(),
+                r.success ? "success" : "failure", r.steps.size(), r.termination.c_str(),
+                r.final_visible_fraction, r.seconds, opt->out.c_str());
+  };
+}
+
+}  // namespace laxray::cli

@@ -1,0 +1,31 @@
+#pragma once
+// Candidate pushes (paper §IV-B): for each visible object up to two, one from each edge of its
+// mask, where the blade fits beside the object (and on its way in from the shelf opening) and
+// the object has room to move. The distance is how far the object can go before it would touch
+// another observed object (or the seen target) or a wall: pushes never run into known things.
+#include <cstdint>
+#include <vector>
+
+#include "policies/objects.hpp"
+#include "policies/observation.hpp"
+
+namespace laxray {
+
+struct CandidateOptions {
+  double blade_height = 0.02;         // m above the floor: low, so objects slide, not topple
+  double min_push_distance = 0.005;   // m; shorter pushes are not worth an action
+};
+
+struct PushAction {
+  uint8_t label = kNoObject;  // the pushed object's label in the observation
+  int side = 0;               // -1: blade at the mask's left edge (pushes +x); +1: right edge (pushes -x)
+  double q_shelf[3] = {0, 0, 0};   // blade start point, shelf frame (m)
+  double q_camera[3] = {0, 0, 0};  // the same point in the camera frame (m)
+  double distance = 0;             // signed push distance along the shelf's x axis (m)
+  int pixel_shift = 0;             // predicted shift of the object's mask in the image (pixels)
+};
+
+std::vector<PushAction> candidate_pushes(const Observation& obs, const SceneEstimate& est,
+                                         const CandidateOptions& options = {});
+
+}  // namespace laxray

@@ -1,0 +1,64 @@
+#include "policies/policy.hpp"
+
+#include <cctype>
+
+#include "engine/error.hpp"
+#include "policies/distribution.hpp"
+#include "policies/policy_common.hpp"
+
+namespace laxray {
+
+void record_history(Decision& d, PolicyMemory& memory, bool use_history) {
+  d.history_before = memory.history;
+  d.history_after = use_history ? history_update(memory.history, d.p1d) : d.p1d;
+  d.entropy = entropy(d.history_after);
+  memory.history = d.history_after;
+}
+
+std::vector<double> occluder_occupancy(const Observation& obs) {
+  const int W = obs.width();
+  std::vector<double> p(static_cast<size_t>(W), 0.0);
+  double total = 0;
+  for (size_t i = 0; i < obs.pixels(); ++i)
+    if (obs.labels[i] != kNoObject) {
+      p[i % static_cast<size_t>(W)] += 1;
+      total += 1;
+    }
+  if (total > 0)
+    for (double& v : p) v /= total;
+  return p;
+}
+
+namespace {
+
+// "der" + digits -> horizon, or 0 when the name is not of that form
+int der_horizon(const std::string& name) {
+  if (name.size() <= 3 || name.compare(0, 3, "der") != 0) return 0;
+  for (size_t i = 3; i < name.size(); ++i)
+    if (!std::isdigit(static_cast<unsigned char>(name[i]))) return 0;
+  if (name.size() > 6) return 0;
+  return std::stoi(name.substr(3));
+}
+
+}  // namespace
+
+std::string canonical_policy_name(const std::string& name, int horizon) {
+  if (name == "der") return "der" + std::to_string(horizon);
+  return name;
+}
+
+std::unique_ptr<Policy> make_policy(const std::string& name, Perception& perception,
+                                    PolicyOptions options) {
+  if (name == "scan") return make_scan_policy(perception, options);
+  if (name == "dar" || name == "mdar" || name == "gupta")
+    return make_area_reduction_policy(name, perception, options);
+  if (name == "der" || der_horizon(name) > 0) {
+    if (name != "der") options.horizon = der_horizon(name);
+    if (options.horizon < 1 || options.horizon > 10)
+      throw Error("policy " + name + ": the DER horizon must be in [1, 10]");
+    return make_der_policy(perception, options);
+  }
+  throw Error("unknown policy \"" + name + "\" (scan, gupta, mdar, dar, der, der1, der2, der3, ...)");
+}
+
+}  // namespace laxray

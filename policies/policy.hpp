@@ -1,0 +1,59 @@
+#pragma once
+// Search policies (paper §IV-B, baselines §VI-B). A policy decides one push from an
+// observation and its own memory; it never sees simulator state.
+//
+// Tie-breaking, everywhere: candidates are ordered by ascending object label, then left-edge
+// blade (pushing +x) before right-edge blade; among equal scores (within 1e-12) the first wins.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "policies/candidates.hpp"
+#include "policies/perception.hpp"
+
+namespace laxray {
+
+// the policy's own history, carried from step to step
+struct PolicyMemory {
+  std::vector<double> history;  // P'_{t-1} (empty before the first step)
+  int scan_direction = 0;       // Scan: +1 / -1 once chosen at t = 0
+  bool scan_reversed = false;   // Scan: already switched to the second direction
+};
+
+struct Decision {
+  bool has_action = false;
+  PushAction action;
+  int candidates = 0;                   // candidate pushes considered
+  double score = 0;                     // the chosen action's score (policy-specific)
+  std::vector<double> p1d;              // P_t
+  std::vector<double> history_before;   // P'_{t-1} (empty at t = 0)
+  std::vector<double> history_after;    // P'_t
+  double entropy = 0;                   // c_t of P'_t
+  int consistent_poses = 0;             // of the perception's distribution (-1 when none used)
+};
+
+class Policy {
+ public:
+  virtual ~Policy() = default;
+  virtual std::string name() const = 0;
+  virtual Decision decide(const Observation& obs, PolicyMemory& memory) = 0;
+};
+
+struct PolicyOptions {
+  CandidateOptions candidates;
+  int horizon = 1;  // DER-n's n
+};
+
+// "scan", "gupta", "mdar", "dar", "der" (with options.horizon), or "derN" for N >= 1.
+// Throws laxray::Error naming the policy when unknown.
+std::unique_ptr<Policy> make_policy(const std::string& name, Perception& perception,
+                                    PolicyOptions options = {});
+// the canonical name of a policy request ("der" with horizon 2 -> "der2")
+std::string canonical_policy_name(const std::string& name, int horizon);
+
+// DAR's score of one push on a 1D distribution: sum_x I_o(x) P(x) before minus after the mask
+// moves by the action's pixel shift (positive = the push uncovers mass)
+double area_reduction(const ObjectEstimate& object, const PushAction& action,
+                      const std::vector<double>& p);
+
+}  // namespace laxray

@@ -1,0 +1,25 @@
+#pragma once
+// Pieces shared by the policy implementations (not part of the public policy API).
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "policies/objects.hpp"
+#include "policies/policy.hpp"
+
+namespace laxray {
+
+// fill d.history_before / history_after / entropy from d.p1d and the memory, and update the
+// memory; without history (M-DAR) P'_t = P_t
+void record_history(Decision& d, PolicyMemory& memory, bool use_history);
+
+// Gupta-2013's occupancy: no target-shape prior, the target may be behind any seen occluder
+// pixel: P(x) proportional to the occluder pixels in column x
+std::vector<double> occluder_occupancy(const Observation& obs);
+
+std::unique_ptr<Policy> make_area_reduction_policy(const std::string& which, Perception& perception,
+                                                   PolicyOptions options);
+std::unique_ptr<Policy> make_scan_policy(Perception& perception, PolicyOptions options);
+std::unique_ptr<Policy> make_der_policy(Perception& perception, PolicyOptions options);
+
+}  // namespace laxray

@@ -1,0 +1,92 @@
+// DAR, M-DAR and Gupta-2013: push the object whose move uncovers the most distribution mass.
+#include <cmath>
+
+#include "policies/distribution.hpp"
+#include "policies/policy_common.hpp"
+
+namespace laxray {
+
+double area_reduction(const ObjectEstimate& o, const PushAction& a, const std::vector<double>& p) {
+  const int W = static_cast<int>(p.size());
+  double before = 0, after = 0;
+  for (int u = o.u_min; u <= o.u_max; ++u) {
+    if (!o.columns[static_cast<size_t>(u)]) continue;
+    before += p[static_cast<size_t>(u)];
+    const int moved = u + a.pixel_shift;
+    if (moved >= 0 && moved < W) after += p[static_cast<size_t>(moved)];
+  }
+  return before - after;
+}
+
+namespace {
+
+// columns of a mask shifted by s that fall on the seen target's columns
+int target_overlap(const ObjectEstimate& o, const ObjectEstimate& target, int shift) {
+  int n = 0;
+  const int W = static_cast<int>(o.columns.size());
+  for (int u = o.u_min; u <= o.u_max; ++u) {
+    const int m = u + shift;
+    if (o.columns[static_cast<size_t>(u)] && m >= 0 && m < W && target.columns[static_cast<size_t>(m)]) ++n;
+  }
+  return n;
+}
+
+class AreaReductionPolicy : public Policy {
+ public:
+  enum class Prior { kTargetShape, kOccludersOnly };
+  AreaReductionPolicy(std::string name, Perception& perception, PolicyOptions options, bool history,
+                      Prior prior)
+      : name_(std::move(name)), perception_(perception), options_(options), history_(history), prior_(prior) {}
+  std::string name() const override { return name_; }
+
+  Decision decide(const Observation& obs, PolicyMemory& memory) override {
+    Decision d;
+    if (prior_ == Prior::kTargetShape) {
+      const Occupancy occ = perception_.predict(obs);
+      d.p1d = occ.p1d;
+      d.consistent_poses = occ.consistent_poses;
+    } else {
+      d.p1d = occluder_occupancy(obs);
+      d.consistent_poses = -1;
+    }
+    record_history(d, memory, history_);
+    const SceneEstimate est = estimate_objects(obs);
+    const std::vector<PushAction> cands = candidate_pushes(obs, est, options_.candidates);
+    d.candidates = static_cast<int>(cands.size());
+    double best = -INFINITY;
+    for (const PushAction& a : cands) {
+      const ObjectEstimate& o = *est.find(a.label);
+      // never cover a partially revealed target more (only objects in front of it can)
+      if (est.target_seen && o.z_front < est.target.z_front &&
+          target_overlap(o, est.target, a.pixel_shift) > target_overlap(o, est.target, 0))
+        continue;
+      const double score = area_reduction(o, a, d.history_after);
+      if (score > best + 1e-12) {
+        best = score;
+        d.action = a;
+        d.has_action = true;
+        d.score = score;
+      }
+    }
+    return d;
+  }
+
+ private:
+  std::string name_;
+  Perception& perception_;
+  PolicyOptions options_;
+  bool history_;
+  Prior prior_;
+};
+
+}  // namespace
+
+std::unique_ptr<Policy> make_area_reduction_policy(const std::string& which, Perception& perception,
+                                                   PolicyOptions options) {
+  using P = AreaReductionPolicy;
+  if (which == "dar") return std::make_unique<P>("dar", perception, options, true, P::Prior::kTargetShape);
+  if (which == "mdar") return std::make_unique<P>("mdar", perception, options, false, P::Prior::kTargetShape);
+  return std::make_unique<P>("gupta", perception, options, true, P::Prior::kOccludersOnly);
+}
+
+}  // namespace laxray

@@ -1,0 +1,100 @@
+// DER-n: choose the first push of the sequence predicted to leave the lowest entropy of the
+// history-encoded distribution n steps ahead. Each push's next observation is predicted by
+// translating the object's pixels (predict.hpp) and its distribution by the same perception.
+// Beyond the first level the sequence continues greedily: at each predicted observation the
+// push with the lowest one-step predicted entropy is taken ("the best action at each level").
+// A branch with no candidate left keeps the entropy it reached.
+#include <cmath>
+
+#include "policies/distribution.hpp"
+#include "policies/policy_common.hpp"
+#include "policies/predict.hpp"
+
+namespace laxray {
+
+namespace {
+
+class DerPolicy : public Policy {
+ public:
+  DerPolicy(Perception& perception, PolicyOptions options) : perception_(perception), options_(options) {}
+  std::string name() const override { return "der" + std::to_string(options_.horizon); }
+
+  Decision decide(const Observation& obs, PolicyMemory& memory) override {
+    Decision d;
+    const Occupancy occ = perception_.predict(obs);
+    d.p1d = occ.p1d;
+    d.consistent_poses = occ.consistent_poses;
+    record_history(d, memory, true);
+    if (empty_depth_.empty() || !same_setup(obs)) {
+      empty_depth_ = empty_shelf_depth(obs.camera, obs.shelf);
+      setup_camera_ = obs.camera;
+      setup_shelf_ = obs.shelf;
+    }
+    const SceneEstimate est = estimate_objects(obs);
+    const std::vector<PushAction> cands = candidate_pushes(obs, est, options_.candidates);
+    d.candidates = static_cast<int>(cands.size());
+    double best = INFINITY;
+    for (const PushAction& a : cands) {
+      const Observation next = predict_after_push(obs, empty_depth_, a);
+      std::vector<double> h = history_update(d.history_after, perception_.predict(next).p1d);
+      const double score = continue_greedy(next, h, options_.horizon - 1);
+      if (score < best - 1e-12) {
+        best = score;
+        d.action = a;
+        d.has_action = true;
+        d.score = score;
+      }
+    }
+    return d;
+  }
+
+ private:
+  // entropy after `levels` more greedy predicted pushes from (obs, history)
+  double continue_greedy(const Observation& obs, std::vector<double> history, int levels) {
+    Observation current = obs;
+    for (int level = 0; level < levels; ++level) {
+      const SceneEstimate est = estimate_objects(current);
+      const std::vector<PushAction> cands = candidate_pushes(current, est, options_.candidates);
+      double best = INFINITY;
+      Observation best_obs;
+      std::vector<double> best_history;
+      for (const PushAction& a : cands) {
+        Observation next = predict_after_push(current, empty_depth_, a);
+        std::vector<double> h = history_update(history, perception_.predict(next).p1d);
+        const double e = entropy(h);
+        if (e < best - 1e-12) {
+          best = e;
+          best_obs = std::move(next);
+          best_history = std::move(h);
+        }
+      }
+      if (cands.empty()) break;
+      current = std::move(best_obs);
+      history = std::move(best_history);
+    }
+    return entropy(history);
+  }
+
+  bool same_setup(const Observation& obs) const {
+    const Camera &a = obs.camera, &b = setup_camera_;
+    return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy &&
+           a.cx == b.cx && a.cy == b.cy && a.position == b.position && a.yaw_deg == b.yaw_deg &&
+           a.pitch_deg == b.pitch_deg && obs.shelf.width == setup_shelf_.width &&
+           obs.shelf.depth == setup_shelf_.depth && obs.shelf.height == setup_shelf_.height &&
+           obs.shelf.wall_thickness == setup_shelf_.wall_thickness;
+  }
+
+  Perception& perception_;
+  PolicyOptions options_;
+  std::vector<float> empty_depth_;  // (height x width) empty-shelf depth of the set-up
+  Camera setup_camera_;  // the set-up empty_depth_ was computed for
+  Shelf setup_shelf_;
+};
+
+}  // namespace
+
+std::unique_ptr<Policy> make_der_policy(Perception& perception, PolicyOptions options) {
+  return std::make_unique<DerPolicy>(perception, options);
+}
+
+}  // namespace laxray

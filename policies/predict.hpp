@@ -1,0 +1,16 @@
+#pragma once
+// DER-n's model of a push (paper §IV-B): the next observation is predicted by translating the
+// pushed object's pixels across the image. Pixels it uncovers are assumed to show the empty
+// shelf (maximum depth) unless a partially observed object lies behind them: then that object
+// is extended into them from the side it was seen on (its own depth and label).
+#include <vector>
+
+#include "policies/candidates.hpp"
+
+namespace laxray {
+
+// `empty_depth` is empty_shelf_depth(obs.camera, obs.shelf), computed once per set-up
+Observation predict_after_push(const Observation& obs, const std::vector<float>& empty_depth,
+                               const PushAction& action);
+
+}  // namespace laxray
