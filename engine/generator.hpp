@@ -27,7 +27,9 @@ struct GeneratorConfig {
   bool random_yaw = false;  // the paper translates objects only; true draws yaw U(0, 2pi)
 
   double target_aspect_ratio = 1.0;  // height : width (see target_for_aspect_ratio)
-  double min_gap = 0.0;              // minimum clearance between objects (m)
+  // minimum clearance between objects (m): the blade thickness by default, so that every
+  // object can be reached by the blade at t = 0 (our choice; the paper states it for walls)
+  double min_gap = 0.01;
 
   // occlusion: the target's visible fraction at t = 0 must not exceed this (0 = fully hidden)
   double max_visible_fraction = 0.0;

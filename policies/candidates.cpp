@@ -51,6 +51,8 @@ std::vector<PushAction> candidate_pushes(const Observation& obs, const SceneEsti
         // boxes that already overlap in x (estimation error) block the push entirely
         if (b->x_min < o.x_max - 1e-9 && b->x_max > o.x_min + 1e-9) room = 0;
       }
+      // stop a blade's width short of the obstacle so the object can still be reached later
+      room -= blade;
       if (room < options.min_push_distance) continue;
       PushAction a;
       a.label = o.label;

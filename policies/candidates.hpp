@@ -2,7 +2,9 @@
 // Candidate pushes (paper §IV-B): for each visible object up to two, one from each edge of its
 // mask, where the blade fits beside the object (and on its way in from the shelf opening) and
 // the object has room to move. The distance is how far the object can go before it would touch
-// another observed object (or the seen target) or a wall: pushes never run into known things.
+// another observed object (or the seen target) or a wall, less one blade thickness (our choice:
+// a push that closes a gap completely leaves objects no blade can reach again); pushes never run
+// into known things.
 #include <cstdint>
 #include <vector>
 
@@ -13,7 +15,7 @@ namespace laxray {
 
 struct CandidateOptions {
   double blade_height = 0.02;         // m above the floor: low, so objects slide, not topple
-  double min_push_distance = 0.005;   // m; shorter pushes are not worth an action
+  double min_push_distance = 0.01;    // m; shorter pushes are within estimation error
 };
 
 struct PushAction {

@@ -18,7 +18,7 @@ namespace {
 void add_pixel(ObjectEstimate& e, const PinholeCamera& cam, int u, int v, float depth) {
   if (e.pixels == 0) {
     e.u_min = e.u_max = u;
-    e.x_min = e.z_front = e.y_max = INFINITY;
+    e.x_min = e.z_front = e.z_front_depth = INFINITY;
     e.x_max = -INFINITY;
     e.y_max = -INFINITY;
   }
@@ -33,6 +33,7 @@ void add_pixel(ObjectEstimate& e, const PinholeCamera& cam, int u, int v, float 
   e.x_max = std::max(e.x_max, p[0]);
   e.y_max = std::max(e.y_max, p[1]);
   e.z_front = std::min(e.z_front, p[2]);
+  e.z_front_depth = std::min(e.z_front_depth, static_cast<double>(depth));
 }
 
 }  // namespace
@@ -56,14 +57,24 @@ SceneEstimate estimate_objects(const Observation& obs) {
         add_pixel(e, cam, u, v, obs.depth[p]);
       }
     }
+  // pixel centres sit up to half a pixel inside the true silhouette: widen by that much
+  auto widen = [&](ObjectEstimate& e) {
+    const double half_pixel = 0.5 * e.z_front_depth / obs.camera.fx;
+    e.x_min -= half_pixel;
+    e.x_max += half_pixel;
+  };
   for (ObjectEstimate& e : by_label) {
     if (e.pixels == 0) continue;
     if (!std::isfinite(e.x_min)) continue;  // no depth at all: nothing to reason with
+    widen(e);
     e.z_back = e.z_front + (e.x_max - e.x_min);
     est.objects.push_back(std::move(e));
   }
   est.target_seen = est.target.pixels > 0 && std::isfinite(est.target.x_min);
-  if (est.target_seen) est.target.z_back = est.target.z_front + obs.target.depth;
+  if (est.target_seen) {
+    widen(est.target);
+    est.target.z_back = est.target.z_front + obs.target.depth;
+  }
   return est;
 }
 

@@ -18,6 +18,7 @@ struct ObjectEstimate {
   double z_front = 0;            // nearest seen surface along z (m)
   double z_back = 0;             // estimated: z_front + (x_max - x_min), or the target's depth
   double y_max = 0;              // highest seen point (m)
+  double z_front_depth = 0;      // nearest camera depth of the mask (m)
   double mid_depth() const { return 0.5 * (z_front + z_back); }
 };
 

@@ -15,6 +15,39 @@ void record_history(Decision& d, PolicyMemory& memory, bool use_history) {
   memory.history = d.history_after;
 }
 
+CandidateSet policy_candidates(const Observation& obs, PolicyMemory& memory,
+                               const CandidateOptions& options) {
+  CandidateSet set;
+  set.estimate = estimate_objects(obs);
+  if (memory.has_last) {
+    // the last push was futile when its object's mask still spans the same columns
+    const ObjectEstimate* o = set.estimate.find(memory.last.label);
+    const bool moved = !o || o->u_min != memory.last_u_min || o->u_max != memory.last_u_max;
+    if (moved)
+      memory.futile.clear();
+    else
+      memory.futile.push_back(memory.last);
+    memory.has_last = false;
+  }
+  for (const PushAction& a : candidate_pushes(obs, set.estimate, options)) {
+    bool futile = false;
+    for (const PolicyMemory::Attempt& f : memory.futile) futile |= f.label == a.label && f.side == a.side;
+    if (!futile) set.pushes.push_back(a);
+  }
+  return set;
+}
+
+void remember_push(PolicyMemory& memory, const Decision& d, const SceneEstimate& estimate) {
+  if (!d.has_action) return;
+  const ObjectEstimate* o = estimate.find(d.action.label);
+  memory.has_last = o != nullptr;
+  memory.last = {d.action.label, d.action.side};
+  if (o) {
+    memory.last_u_min = o->u_min;
+    memory.last_u_max = o->u_max;
+  }
+}
+
 std::vector<double> occluder_occupancy(const Observation& obs) {
   const int W = obs.width();
   std::vector<double> p(static_cast<size_t>(W), 0.0);

@@ -18,6 +18,18 @@ struct PolicyMemory {
   std::vector<double> history;  // P'_{t-1} (empty before the first step)
   int scan_direction = 0;       // Scan: +1 / -1 once chosen at t = 0
   bool scan_reversed = false;   // Scan: already switched to the second direction
+  // Futile pushes: a push after which the pushed object's mask did not move (an unseen object
+  // or the hidden target blocked it) is not repeated until some push moves its object again.
+  // Observation-only bookkeeping, the same for every policy (our addition: without it every
+  // policy would repeat a blocked push until its budget runs out).
+  struct Attempt {
+    uint8_t label = 0;
+    int side = 0;
+  };
+  std::vector<Attempt> futile;
+  bool has_last = false;
+  Attempt last;
+  int last_u_min = 0, last_u_max = 0;  // the pushed mask's columns before the last push
 };
 
 struct Decision {

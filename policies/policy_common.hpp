@@ -13,6 +13,17 @@ namespace laxray {
 // memory; without history (M-DAR) P'_t = P_t
 void record_history(Decision& d, PolicyMemory& memory, bool use_history);
 
+// the observation's objects and the candidate pushes a policy may choose from, after updating
+// the memory's futile pushes (was the last push futile?) and dropping them
+struct CandidateSet {
+  SceneEstimate estimate;
+  std::vector<PushAction> pushes;
+};
+CandidateSet policy_candidates(const Observation& obs, PolicyMemory& memory,
+                               const CandidateOptions& options);
+// remember the chosen push so the next decision can tell whether it moved anything
+void remember_push(PolicyMemory& memory, const Decision& d, const SceneEstimate& estimate);
+
 // Gupta-2013's occupancy: no target-shape prior, the target may be behind any seen occluder
 // pixel: P(x) proportional to the occluder pixels in column x
 std::vector<double> occluder_occupancy(const Observation& obs);

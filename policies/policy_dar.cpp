@@ -50,8 +50,9 @@ class AreaReductionPolicy : public Policy {
       d.consistent_poses = -1;
     }
     record_history(d, memory, history_);
-    const SceneEstimate est = estimate_objects(obs);
-    const std::vector<PushAction> cands = candidate_pushes(obs, est, options_.candidates);
+    const CandidateSet set = policy_candidates(obs, memory, options_.candidates);
+    const SceneEstimate& est = set.estimate;
+    const std::vector<PushAction>& cands = set.pushes;
     d.candidates = static_cast<int>(cands.size());
     double best = -INFINITY;
     for (const PushAction& a : cands) {
@@ -68,6 +69,7 @@ class AreaReductionPolicy : public Policy {
         d.score = score;
       }
     }
+    remember_push(memory, d, est);
     return d;
   }
 

@@ -30,8 +30,8 @@ class DerPolicy : public Policy {
       setup_camera_ = obs.camera;
       setup_shelf_ = obs.shelf;
     }
-    const SceneEstimate est = estimate_objects(obs);
-    const std::vector<PushAction> cands = candidate_pushes(obs, est, options_.candidates);
+    const CandidateSet set = policy_candidates(obs, memory, options_.candidates);
+    const std::vector<PushAction>& cands = set.pushes;
     d.candidates = static_cast<int>(cands.size());
     double best = INFINITY;
     for (const PushAction& a : cands) {
@@ -45,6 +45,7 @@ class DerPolicy : public Policy {
         d.score = score;
       }
     }
+    remember_push(memory, d, set.estimate);
     return d;
   }
 

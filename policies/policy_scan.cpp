@@ -22,8 +22,8 @@ class ScanPolicy : public Policy {
     d.consistent_poses = occ.consistent_poses;
     record_history(d, memory, true);
     if (memory.scan_direction == 0) memory.scan_direction = less_occluded_side(obs);
-    const SceneEstimate est = estimate_objects(obs);
-    const std::vector<PushAction> cands = candidate_pushes(obs, est, options_.candidates);
+    const CandidateSet set = policy_candidates(obs, memory, options_.candidates);
+    const std::vector<PushAction>& cands = set.pushes;
     d.candidates = static_cast<int>(cands.size());
     for (int pass = 0; pass < 2 && !d.has_action; ++pass) {
       for (const PushAction& a : cands)
@@ -41,6 +41,7 @@ class ScanPolicy : public Policy {
         break;
       }
     }
+    remember_push(memory, d, set.estimate);
     return d;
   }
 
