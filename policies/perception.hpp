@@ -7,11 +7,18 @@
 
 namespace laxray {
 
+// kObserved: a real observation; the distribution always has mass (if no pose fits exactly,
+// the best-explaining ones are used). kHypothetical: a policy's predicted observation (DER-n):
+// poses that explain it as well as the last real observation was explained (exactly, or with
+// as few violating pixels) keep their mass; when none does, the prediction is that the target
+// would have been seen wherever it could have been, and the distribution is all zero.
+enum class PredictMode { kObserved, kHypothetical };
+
 class Perception {
  public:
   virtual ~Perception() = default;
   virtual const char* name() const = 0;
-  virtual Occupancy predict(const Observation& obs) = 0;
+  virtual Occupancy predict(const Observation& obs, PredictMode mode = PredictMode::kObserved) = 0;
 };
 
 // The exact geometric oracle. The silhouette cache depends only on camera, shelf and target:
@@ -23,12 +30,13 @@ class OraclePerception : public Perception {
                             std::shared_ptr<const SilhouetteCache> cache = nullptr)
       : grid_(grid), options_(options), cache_(std::move(cache)) {}
   const char* name() const override { return "oracle"; }
-  Occupancy predict(const Observation& obs) override;
+  Occupancy predict(const Observation& obs, PredictMode mode = PredictMode::kObserved) override;
 
  private:
   PoseGrid grid_;
   OccupancyOptions options_;
   std::shared_ptr<const SilhouetteCache> cache_;
+  int observed_violations_ = 0;  // fewest violating pixels of the last real observation
 };
 
 }  // namespace laxray

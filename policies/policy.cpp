@@ -19,14 +19,24 @@ CandidateSet policy_candidates(const Observation& obs, PolicyMemory& memory,
                                const CandidateOptions& options) {
   CandidateSet set;
   set.estimate = estimate_objects(obs);
+  auto columns_now = [&](uint8_t label, int& u0, int& u1) {
+    const ObjectEstimate* o = set.estimate.find(label);
+    u0 = o ? o->u_min : -1;
+    u1 = o ? o->u_max : -1;
+  };
+  // a futile entry lapses once its object's mask has moved (pushed along by another push)
+  std::vector<PolicyMemory::Attempt> kept;
+  for (const PolicyMemory::Attempt& f : memory.futile) {
+    int u0, u1;
+    columns_now(f.label, u0, u1);
+    if (u0 == f.u_min && u1 == f.u_max) kept.push_back(f);
+  }
+  memory.futile = kept;
   if (memory.has_last) {
     // the last push was futile when its object's mask still spans the same columns
-    const ObjectEstimate* o = set.estimate.find(memory.last.label);
-    const bool moved = !o || o->u_min != memory.last_u_min || o->u_max != memory.last_u_max;
-    if (moved)
-      memory.futile.clear();
-    else
-      memory.futile.push_back(memory.last);
+    int u0, u1;
+    columns_now(memory.last.label, u0, u1);
+    if (u0 == memory.last.u_min && u1 == memory.last.u_max) memory.futile.push_back(memory.last);
     memory.has_last = false;
   }
   for (const PushAction& a : candidate_pushes(obs, set.estimate, options)) {
@@ -41,11 +51,7 @@ void remember_push(PolicyMemory& memory, const Decision& d, const SceneEstimate&
   if (!d.has_action) return;
   const ObjectEstimate* o = estimate.find(d.action.label);
   memory.has_last = o != nullptr;
-  memory.last = {d.action.label, d.action.side};
-  if (o) {
-    memory.last_u_min = o->u_min;
-    memory.last_u_max = o->u_max;
-  }
+  if (o) memory.last = {d.action.label, d.action.side, o->u_min, o->u_max};
 }
 
 std::vector<double> occluder_occupancy(const Observation& obs) {

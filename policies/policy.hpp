@@ -19,17 +19,17 @@ struct PolicyMemory {
   int scan_direction = 0;       // Scan: +1 / -1 once chosen at t = 0
   bool scan_reversed = false;   // Scan: already switched to the second direction
   // Futile pushes: a push after which the pushed object's mask did not move (an unseen object
-  // or the hidden target blocked it) is not repeated until some push moves its object again.
-  // Observation-only bookkeeping, the same for every policy (our addition: without it every
-  // policy would repeat a blocked push until its budget runs out).
+  // or the hidden target blocked it) is not repeated while that object's mask stays where it
+  // was. Observation-only bookkeeping, the same for every policy (our addition: without it
+  // every policy would repeat a blocked push until its budget runs out).
   struct Attempt {
     uint8_t label = 0;
     int side = 0;
+    int u_min = 0, u_max = 0;  // the object's mask columns when the push failed
   };
   std::vector<Attempt> futile;
   bool has_last = false;
-  Attempt last;
-  int last_u_min = 0, last_u_max = 0;  // the pushed mask's columns before the last push
+  Attempt last;  // the last push, with its object's mask columns before it
 };
 
 struct Decision {

@@ -3,7 +3,9 @@
 // translating the object's pixels (predict.hpp) and its distribution by the same perception.
 // Beyond the first level the sequence continues greedily: at each predicted observation the
 // push with the lowest one-step predicted entropy is taken ("the best action at each level").
-// A branch with no candidate left keeps the entropy it reached.
+// A branch with no candidate left keeps the entropy it reached. Pushes whose predicted entropies
+// tie (within 1e-9: the prediction sees no difference) are ranked by DAR's area reduction on
+// P'_t (our choice; otherwise DER would push back and forth among equally uninformative moves).
 #include <cmath>
 
 #include "policies/distribution.hpp"
@@ -33,13 +35,15 @@ class DerPolicy : public Policy {
     const CandidateSet set = policy_candidates(obs, memory, options_.candidates);
     const std::vector<PushAction>& cands = set.pushes;
     d.candidates = static_cast<int>(cands.size());
-    double best = INFINITY;
+    double best = INFINITY, best_reduction = -INFINITY;
     for (const PushAction& a : cands) {
       const Observation next = predict_after_push(obs, empty_depth_, a);
-      std::vector<double> h = history_update(d.history_after, perception_.predict(next).p1d);
+      std::vector<double> h = history_update(d.history_after, perception_.predict(next, PredictMode::kHypothetical).p1d);
       const double score = continue_greedy(next, h, options_.horizon - 1);
-      if (score < best - 1e-12) {
-        best = score;
+      const double reduction = area_reduction(*set.estimate.find(a.label), a, d.history_after);
+      if (score < best - 1e-9 || (score <= best + 1e-9 && reduction > best_reduction + 1e-12)) {
+        best = std::min(best, score);
+        best_reduction = reduction;
         d.action = a;
         d.has_action = true;
         d.score = score;
@@ -61,7 +65,7 @@ class DerPolicy : public Policy {
       std::vector<double> best_history;
       for (const PushAction& a : cands) {
         Observation next = predict_after_push(current, empty_depth_, a);
-        std::vector<double> h = history_update(history, perception_.predict(next).p1d);
+        std::vector<double> h = history_update(history, perception_.predict(next, PredictMode::kHypothetical).p1d);
         const double e = entropy(h);
         if (e < best - 1e-12) {
           best = e;

@@ -1,0 +1,20 @@
+#pragma once
+// When no grid pose reproduces an observation exactly (a partially seen target whose true pose
+// lies between grid poses, sensor noise), the oracle perception uses the poses that explain it
+// best: the fewest violating pixels, counted with the same per-pixel rules as the exact test
+// (a seen target pixel not covered or at the wrong depth; a silhouette pixel where the target
+// would be seen but is not).
+#include <vector>
+
+#include "policies/occupancy.hpp"
+
+namespace laxray {
+
+// violating pixels of every grid pose, (grid size)
+std::vector<int> pose_violations(const Observation& obs, const SilhouetteCache& cache,
+                                 const OccupancyOptions& options = {});
+// 1 for the poses with the minimum violation count, (grid size)
+std::vector<uint8_t> best_explaining_poses(const Observation& obs, const SilhouetteCache& cache,
+                                           const OccupancyOptions& options = {});
+
+}  // namespace laxray
