@@ -14,7 +14,11 @@ std::vector<double> collapse_columns(const std::vector<double>& p2d, int width, 
 // errors) the history restarts from P_t.
 std::vector<double> history_update(const std::vector<double>& previous, const std::vector<double>& current);
 
-// c = -sum q log q over the normalised q = P / sum(P) (0 log 0 = 0); 0 for an empty P
+// c = -sum q log q over q = P / sum(P) (0 log 0 = 0), 0 for an all-zero P. Normalising makes
+// c measure the spread of the remaining hypotheses, not the mass the min-encoding lost (with
+// the paper's unnormalised form, a push that merely spreads P_t over more columns would lower
+// c through the min); an all-zero prediction (DER-n: the target would have been seen) has
+// c = 0, the best outcome.
 double entropy(const std::vector<double>& p);
 
 }  // namespace laxray
