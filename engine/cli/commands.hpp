@@ -13,5 +13,7 @@ Run add_render_command(CLI::App& app);
 Run add_push_command(CLI::App& app);
 Run add_occupancy_command(CLI::App& app);
 Run add_rollout_command(CLI::App& app);
+Run add_bench_command(CLI::App& app);
+Run add_merge_command(CLI::App& app);
 
 }  // namespace laxray::cli

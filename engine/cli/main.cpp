@@ -21,6 +21,8 @@ int main(int argc, char** argv) {
   add(laxray::cli::add_push_command);
   add(laxray::cli::add_occupancy_command);
   add(laxray::cli::add_rollout_command);
+  add(laxray::cli::add_bench_command);
+  add(laxray::cli::add_merge_command);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,117 @@
+#pragma once
+// The bench (paper §VI-B, Table I): every (policy, occluder count, scene) rollout of a protocol,
+// in parallel (OpenMP, dynamic scheduling), on seeded scenes that every policy shares (a paired
+// design). Scene k of occluder count n is generate_scene(generator with occluders = n,
+// stream_key(seed, {n, k})). Results are stored by task index, so everything but the timing is
+// the same for any thread count, any shard split (after merge) and a resumed run.
+// Output schema: bench/BENCH_SCHEMA.md.
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "engine/bench_stats.hpp"
+#include "engine/generator.hpp"
+#include "engine/json_util.hpp"
+#include "policies/candidates.hpp"
+#include "policies/occupancy.hpp"
+
+namespace laxray {
+
+constexpr const char* kBenchFormat = "laxray.bench/1";
+
+struct BenchConfig {
+  std::vector<std::string> policies = {"scan", "gupta", "mdar", "dar", "der1", "der2", "der3"};
+  std::vector<int> occluders = {2, 4, 6, 8};
+  int scenes = 50;  // per occluder count
+  uint64_t seed = 0;
+  int max_actions = 10;
+  double reveal = 0.9;
+  std::vector<int> horizons;  // DER sweep: adds der<h>; folded into policies by finalize
+  std::string perception = "oracle";
+  GeneratorConfig generator;  // its `occluders` is set per scene
+  PoseGrid pose_grid;
+  OccupancyOptions occupancy;
+  CandidateOptions candidates;
+  int shard_index = 0, shard_count = 1;
+};
+
+// Apply the keys of a scenario file (or of a result's "config"): policies (array or comma
+// string), occluders, scenes, seed, max_actions, reveal, horizons, perception, shard ("i/n" or
+// {index, count}), generator, oracle {nx, nz, nrot, depth_tolerance}, candidates {blade_height,
+// min_push_distance}; "format", "version", "description" and "comment" are ignored. Unknown
+// keys and bad values are errors naming them, prefixed by `source`.
+void apply_bench_config_json(BenchConfig& config, const Json& json, const std::string& source);
+// Validate and canonicalise: folds horizons into policies ("der" -> "der1"), rejects unknown or
+// repeated policies and occluder counts, bad ranges, and perceptions that are not available.
+void finalize_bench_config(BenchConfig& config);
+// everything needed to rerun (with the program version); no horizons (already folded in)
+Json bench_config_to_json(const BenchConfig& config);
+// "i/n" with 0 <= i < n; throws a clear error otherwise
+void parse_shard(const std::string& text, int& index, int& count);
+
+// the rollouts a configuration asks for (its shard only), in output order: policies, then
+// occluder counts (config order), then scene index
+struct BenchTask {
+  int policy = 0;  // index into config.policies
+  int occluders_index = 0;
+  int scene = 0;
+  uint64_t scene_seed = 0;
+};
+std::vector<BenchTask> bench_tasks(const BenchConfig& config);
+uint64_t bench_scene_seed(uint64_t seed, int occluders, int scene);
+// a rollout's key (policy, occluders, scene), the task index of each key, and its description
+// for errors: "rollout (dar, 4 occluders, scene 7)"
+using BenchTaskKey = std::tuple<std::string, int, int>;
+std::map<BenchTaskKey, size_t> bench_task_index(const BenchConfig& config,
+                                                const std::vector<BenchTask>& tasks);
+std::string describe_rollout(const BenchTaskKey& key);
+
+struct BenchRunOptions {
+  int threads = 0;                    // 0: the OpenMP default
+  std::vector<RolloutRecord> resume;  // finished rollouts to keep (checked against the tasks)
+  // progress lines (done/total, rate, ETA), at most every progress_interval seconds; null: quiet
+  std::function<void(const std::string&)> progress;
+  double progress_interval = 2.0;
+  // called with the partial result (complete = false) at most every checkpoint_interval seconds
+  std::function<void(const Json&)> checkpoint;
+  double checkpoint_interval = 30.0;
+};
+
+struct BenchResult {
+  BenchConfig config;
+  std::vector<RolloutRecord> rollouts;  // in task order
+  Json timing;
+};
+
+// Throws laxray::Error naming the rollout (policy, occluders, scene, seed) that failed.
+BenchResult run_bench(const BenchConfig& config, const BenchRunOptions& options = {});
+
+// (implemented in bench_stats.cpp, with the statistics)
+// the result file: format, complete, config, cells, average, paired, rollouts, timing
+Json bench_result_json(const BenchConfig& config, const std::vector<RolloutRecord>& rollouts,
+                       const Json& timing, bool complete = true);
+Json bench_result_json(const BenchResult& result);
+
+// the configuration a result file was written with (finalized), and its rollouts
+BenchConfig bench_config_from_result(const Json& result, const std::string& source);
+std::vector<RolloutRecord> bench_rollouts_from_result(const Json& result,
+                                                      const std::string& source);
+
+// Merge shard results: configurations must agree apart from the shard; together the rollouts
+// must cover the unsharded protocol exactly once. The result equals the unsharded run's apart
+// from timing. `sources` name the inputs in errors.
+Json merge_bench_results(const std::vector<Json>& parts, const std::vector<std::string>& sources);
+
+// Throws unless `path` can be written: its folder exists and is writable and it is not a folder
+// (checked before a long run, so a bad path fails at once and leaves no file). `option` names
+// the flag in the error.
+void check_output_path(const std::string& path, const std::string& option);
+// write the result JSON (`out`) and the Markdown report (`markdown`), atomically; empty paths
+// are skipped. Returns the Markdown.
+std::string write_bench_files(const Json& result, const std::string& out,
+                              const std::string& markdown);
+
+}  // namespace laxray
