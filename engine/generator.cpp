@@ -178,7 +178,9 @@ GeneratorConfig generator_config_from_json(const Json& j, const std::string& src
   GeneratorConfig c;
   const std::set<std::string> known = [] {
     std::set<std::string> k;
-    for (auto& [key, v] : generator_config_to_json(GeneratorConfig{}).items()) k.insert(key);
+    // keep the JSON alive: a range-for over items() of a temporary dangles (before C++23)
+    const Json defaults = generator_config_to_json(GeneratorConfig{});
+    for (auto& [key, v] : defaults.items()) k.insert(key);
     return k;
   }();
   for (auto& [key, v] : j.items())

@@ -13,12 +13,16 @@ double polygon_area(PolygonView p) {
 
 bool polygon_is_convex_ccw(PolygonView p) {
   if (p.n < 3) return false;
+  // every turn is a left turn, and the edge direction turns once in all (2 pi): a star polygon
+  // such as a pentagram also turns left everywhere but winds twice (4 pi)
+  double turning = 0;
   for (size_t i = 0; i < p.n; ++i) {
     const Vec2 e0 = p.v[(i + 1) % p.n] - p.v[i];
     const Vec2 e1 = p.v[(i + 2) % p.n] - p.v[(i + 1) % p.n];
     if (!(cross(e0, e1) > 0)) return false;
+    turning += std::atan2(cross(e0, e1), dot(e0, e1));
   }
-  return polygon_area(p) > 0;
+  return turning < 3 * M_PI && polygon_area(p) > 0;
 }
 
 Box2 polygon_bounds(PolygonView p) {
