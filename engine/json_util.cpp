@@ -17,6 +17,9 @@ Json read_json_file(const std::string& path) {
     return Json::parse(buffer.str());
   } catch (const Json::parse_error& e) {
     throw Error(path + ": malformed JSON at byte " + std::to_string(e.byte));
+  } catch (const Json::exception& e) {
+    // e.g. a number too large for a double (1e400)
+    throw Error(path + ": unreadable JSON (" + std::string(e.what()) + ")");
   }
 }
 
