@@ -12,7 +12,8 @@ std::vector<double> collapse_columns(const std::vector<double>& p2d, int width, 
 // column (its total is at most 1). First step (empty previous): P'_t = P_t. If the minimum has
 // no mass left (history and present disagree everywhere: possible only with perception
 // errors) the history restarts from P_t.
-std::vector<double> history_update(const std::vector<double>& previous, const std::vector<double>& current);
+std::vector<double> history_update(const std::vector<double>& previous,
+                                   const std::vector<double>& current);
 
 // c = -sum q log q over q = P / sum(P) (0 log 0 = 0), 0 for an all-zero P. Normalising makes
 // c measure the spread of the remaining hypotheses, not the mass the min-encoding lost (with

@@ -15,6 +15,15 @@
 // The distribution is the normalised sum of the silhouettes (target rendered alone) of the
 // consistent poses. When no pose is consistent (sensor noise, segmentation errors) it falls
 // back to all grid poses and reports consistent_poses = 0.
+//
+// Against the reference (engine/observe.hpp: render the whole scene with the target moved to
+// each pose, compare every pixel), which decides the same thing from renders: the silhouettes
+// here come from the analytic ray/prism intersection (double, rounded to float), the
+// reference's from Embree's float triangle meshes, so a pixel whose centre lies within ~1e-6 px
+// of a silhouette edge, or a depth difference within ~1e-6 m of the tolerance, may be decided
+// differently: a tie within the depth tolerance. None occurs in the tests, which require the
+// same poses. Missing depth cannot differ on rendered scenes: the shelf encloses every pose, so
+// no silhouette pixel is a no-return pixel of a render.
 #include <cstdint>
 #include <vector>
 
@@ -38,7 +47,8 @@ struct PoseGrid {
 struct TargetPose {
   double x = 0, z = 0, yaw = 0;
 };
-TargetPose grid_pose(const PoseGrid& grid, const Shelf& shelf, const TargetShape& target, int index);
+TargetPose grid_pose(const PoseGrid& grid, const Shelf& shelf, const TargetShape& target,
+                     int index);
 
 // Silhouettes of the target rendered alone at every grid pose: per pose, one span of pixels
 // per image row (a convex prism's silhouette is convex) and the depth of each covered pixel.
@@ -50,12 +60,12 @@ class SilhouetteCache {
                   const PoseGrid& grid);
 
   struct PoseSilhouette {
-    PixelRect rect;        // bounding pixel rectangle
-    float zmin = 0;        // nearest depth of the silhouette
-    float zmax = 0;        // farthest depth of the silhouette
-    uint32_t span_offset;  // first row span in spans_ (rows rect.v0 .. rect.v1 - 1)
-    uint32_t depth_offset; // first covered pixel's depth in depths_
-    uint32_t pixel_count;  // covered pixels
+    PixelRect rect;         // bounding pixel rectangle
+    float zmin = 0;         // nearest depth of the silhouette
+    float zmax = 0;         // farthest depth of the silhouette
+    uint32_t span_offset;   // first row span in spans_ (rows rect.v0 .. rect.v1 - 1)
+    uint32_t depth_offset;  // first covered pixel's depth in depths_
+    uint32_t pixel_count;   // covered pixels
   };
   struct Span {
     int16_t u0, u1;  // covered pixels [u0, u1) of a row; u0 == u1 when the row is empty
@@ -66,13 +76,21 @@ class SilhouetteCache {
   const Shelf& shelf() const { return shelf_; }
   const TargetShape& target() const { return target_; }
   const PoseSilhouette& pose(int i) const { return poses_[static_cast<size_t>(i)]; }
-  const Span* spans(int i) const { return spans_.data() + poses_[static_cast<size_t>(i)].span_offset; }
-  const float* depths(int i) const { return depths_.data() + poses_[static_cast<size_t>(i)].depth_offset; }
+  const Span* spans(int i) const {
+    return spans_.data() + poses_[static_cast<size_t>(i)].span_offset;
+  }
+  const float* depths(int i) const {
+    return depths_.data() + poses_[static_cast<size_t>(i)].depth_offset;
+  }
   // per row of a pose's rectangle (rows rect.v0 .. rect.v1 - 1, parallel to spans(i)): the
   // nearest and farthest depth of the row's span (+inf / -inf for an empty row) and the index of
   // the row's first covered pixel in depths(i)
-  const float* row_zmin(int i) const { return row_zmin_.data() + poses_[static_cast<size_t>(i)].span_offset; }
-  const float* row_zmax(int i) const { return row_zmax_.data() + poses_[static_cast<size_t>(i)].span_offset; }
+  const float* row_zmin(int i) const {
+    return row_zmin_.data() + poses_[static_cast<size_t>(i)].span_offset;
+  }
+  const float* row_zmax(int i) const {
+    return row_zmax_.data() + poses_[static_cast<size_t>(i)].span_offset;
+  }
   const uint32_t* row_depth_index(int i) const {
     return row_depth_.data() + poses_[static_cast<size_t>(i)].span_offset;
   }
@@ -80,6 +98,7 @@ class SilhouetteCache {
   // row span of any pose
   const PixelRect& band() const { return band_; }
   int max_span_width() const { return max_span_; }
+  int max_rect_height() const { return max_rect_height_; }
   // does this cache describe the observation's camera, shelf and target?
   bool matches(const Observation& obs) const;
 
@@ -88,13 +107,13 @@ class SilhouetteCache {
   Shelf shelf_;
   TargetShape target_;
   PoseGrid grid_;
-  std::vector<PoseSilhouette> poses_;  // (grid size)
-  std::vector<Span> spans_;            // (sum of rect heights)
-  std::vector<float> depths_;          // (sum of covered pixels)
+  std::vector<PoseSilhouette> poses_;       // (grid size)
+  std::vector<Span> spans_;                 // (sum of rect heights)
+  std::vector<float> depths_;               // (sum of covered pixels)
   std::vector<float> row_zmin_, row_zmax_;  // (sum of rect heights) parallel to spans_
   std::vector<uint32_t> row_depth_;         // (sum of rect heights) parallel to spans_
   PixelRect band_;
-  int max_span_ = 0;
+  int max_span_ = 0, max_rect_height_ = 0;
 };
 
 struct OccupancyOptions {
@@ -110,20 +129,29 @@ struct Occupancy {
   double entropy = 0;               // entropy of p1d (natural log)
 };
 
-// Per-pose consistency test, the core of the oracle. Exact (the rule above, in float
-// arithmetic: a hidden pixel fails when depth > target depth + tolerance) and fast: the seen
-// target pixels are checked first (only poses whose rectangle holds them), then each row of the
-// silhouette is decided from the maximum observed depth over its span (a range-maximum table
-// built once per observation): at most the row's nearest target depth + tolerance accepts the
-// row, above its farthest + tolerance rejects the pose, and only rows in between are checked
-// pixel by pixel. Throws laxray::Error when the images do not have the camera's size or the
-// cache was built for another camera, shelf or target (no per-pixel validation: that is
-// compute_occupancy's).
+// Per-pose consistency test, the core of the oracle. Exact: the rule above in float arithmetic
+// (a hidden pixel fails when depth > target depth + tolerance, a seen one when
+// |target depth - depth| > tolerance), the same set of poses as checking every silhouette pixel
+// (tests/test_occupancy.cpp checks it against such a brute force and against the reference).
+// Fast: the seen target pixels first (only for poses whose rectangle holds their bounding box),
+// then range maxima of the observed depth E (0 on seen target pixels and missing depth), from
+// tables built once per observation over the band of image rows and columns any pose reaches:
+//   - max E over the pose's rectangle <= its nearest target depth + tolerance: consistent;
+//   - else row by row, max E over the row's span <= the row's nearest depth + tolerance: the
+//     row hides it; > the row's farthest depth + tolerance: inconsistent; in between: the
+//     row's pixels one by one.
+// Throws laxray::Error when the depth or target mask does not have the camera's size or the
+// cache was built for another camera, shelf or target. No per-pixel validation (that is
+// compute_occupancy's); an unvalidated NaN depth counts as missing. Per-thread scratch memory
+// is kept between calls; safe to call from several threads at once.
 std::vector<uint8_t> consistent_poses(const Observation& obs, const SilhouetteCache& cache,
                                       const OccupancyOptions& options = {});
-// the distribution of a set of consistent poses (shared by the fast and the reference oracle)
+// the distribution of a set of consistent poses (shared by the fast and the reference oracle):
+// p2d = coverage count / total coverage, p1d = collapse_columns(p2d) (bit for bit), entropy of
+// p1d; `consistent` must hold one flag per grid pose (laxray::Error otherwise)
 Occupancy occupancy_from_poses(const SilhouetteCache& cache, std::vector<uint8_t> consistent);
-// both steps; validates the observation and that the cache matches it
+// both steps; validates the observation (validate_observation's checks, with its messages; the
+// per-pixel depth scan vectorised), the tolerance (finite, >= 0) and that the cache matches it
 Occupancy compute_occupancy(const Observation& obs, const SilhouetteCache& cache,
                             const OccupancyOptions& options = {});
 
