@@ -1,0 +1,177 @@
+// Rollouts: each termination rule, every policy on an easy scene and on a packed one, and the
+// trace hash's determinism.
+#include <catch2/catch.hpp>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/observe.hpp"
+#include "engine/renderer.hpp"
+#include "engine/rollout.hpp"
+#include "engine/scene.hpp"
+#include "policies/perception.hpp"
+#include "policies/policy.hpp"
+
+using namespace laxray;
+
+namespace {
+
+const char* const kPolicies[] = {"scan", "gupta", "mdar", "dar", "der1", "der2", "der3"};
+
+// a scene built by hand on the default shelf (x in [-0.25, 0.25], z in [0, 0.56]) and camera
+struct Builder {
+  Scene scene;
+  int add(ObjectKind kind, const std::vector<Vec2>& fp, double x, double z, double height) {
+    const int i = static_cast<int>(scene.model.add_object(kind, fp, height, {100, 100, 100}));
+    scene.state.x.push_back(x);
+    scene.state.z.push_back(z);
+    scene.state.yaw.push_back(0);
+    return i;
+  }
+  // a 0.10 m tall box spanning x in [x0, x1], centred at depth z, sz deep
+  int box(double x0, double x1, double z, double sz = 0.06) {
+    return add(ObjectKind::kCuboid, box_footprint(x1 - x0, sz), 0.5 * (x0 + x1), z, 0.10);
+  }
+  // the default 0.07 m cube target
+  int target(double x, double z) {
+    return add(ObjectKind::kTarget, box_footprint(0.07, 0.07), x, z, 0.07);
+  }
+};
+
+std::shared_ptr<const SilhouetteCache> shared_cache() {
+  static const auto cache =
+      std::make_shared<const SilhouetteCache>(Camera{}, Shelf{}, TargetShape{}, PoseGrid{});
+  return cache;
+}
+
+RolloutResult rollout(const Scene& scene, const std::string& policy, int max_actions = 10) {
+  OraclePerception perception(PoseGrid{}, OccupancyOptions{}, shared_cache());
+  const std::unique_ptr<Policy> p = make_policy(policy, perception);
+  RolloutConfig config;
+  config.max_actions = max_actions;
+  return run_rollout(scene, *p, config);
+}
+
+// the target right behind one box, free room on both sides of it
+Scene easy_scene() {
+  Builder b;
+  b.target(0.0, 0.40);
+  b.box(-0.06, 0.06, 0.10);
+  validate_scene(b.scene);
+  return b.scene;
+}
+
+// five boxes wall to wall, 1 mm apart and 5 mm from the walls: no blade fits anywhere
+Scene packed_scene() {
+  Builder b;
+  b.target(0.0, 0.45);
+  for (int i = 0; i < 5; ++i) b.box(-0.245 + 0.098 * i, -0.245 + 0.098 * i + 0.097, 0.10);
+  validate_scene(b.scene);
+  return b.scene;
+}
+
+Observation observe(const Scene& scene) {
+  Renderer r(scene.model);
+  r.set_state(scene.state);
+  Frame f;
+  r.render(f);
+  return make_observation(scene.model, f);
+}
+
+}  // namespace
+
+TEST_CASE("rollout: a target visible at t = 0 takes no step", "[rollout]") {
+  Builder b;
+  b.target(0.0, 0.40);
+  b.box(0.12, 0.20, 0.10);
+  validate_scene(b.scene);
+  for (const char* name : kPolicies) {
+    INFO(name);
+    const RolloutResult r = rollout(b.scene, name);
+    CHECK(r.termination == "revealed");
+    CHECK(r.success);
+    CHECK(r.steps.empty());
+    CHECK(r.initial_visible_fraction >= 0.9);
+    CHECK(r.final_visible_fraction == r.initial_visible_fraction);
+  }
+}
+
+TEST_CASE("rollout: every policy reveals the target behind one box", "[rollout]") {
+  const Scene scene = easy_scene();
+  for (const char* name : kPolicies) {
+    INFO(name);
+    const RolloutResult r = rollout(scene, name);
+    CHECK(r.initial_visible_fraction < 0.9);
+    CHECK(r.termination == "revealed");
+    CHECK(r.success);
+    REQUIRE_FALSE(r.steps.empty());
+    CHECK(r.steps.size() <= 3);
+    CHECK(r.final_visible_fraction >= 0.9);
+    CHECK(r.steps.back().visible_fraction == r.final_visible_fraction);
+    for (const StepRecord& s : r.steps) {
+      CHECK(s.object == 1);  // the only occluder
+      CHECK(s.actual_distance == Approx(s.action.distance).margin(1e-6));
+      CHECK(s.candidates > 0);
+    }
+  }
+}
+
+TEST_CASE("rollout: no candidate push ends the rollout, for every policy", "[rollout]") {
+  const Scene scene = packed_scene();
+  const Observation obs = observe(scene);
+  OraclePerception perception(PoseGrid{}, OccupancyOptions{}, shared_cache());
+  for (const char* name : kPolicies) {
+    INFO(name);
+    PolicyMemory memory;
+    const Decision d = make_policy(name, perception)->decide(obs, memory);
+    CHECK_FALSE(d.has_action);
+    CHECK(d.candidates == 0);
+    const RolloutResult r = rollout(scene, name);
+    CHECK(r.termination == "no_action");
+    CHECK_FALSE(r.success);
+    CHECK(r.steps.empty());
+    CHECK(r.final_visible_fraction < 0.9);
+  }
+}
+
+TEST_CASE("rollout: the action budget ends the rollout", "[rollout]") {
+  // two boxes one behind the other, both in front of the target: one push cannot reveal it
+  Builder b;
+  b.target(0.0, 0.47);
+  b.box(-0.06, 0.06, 0.10);
+  b.box(-0.06, 0.06, 0.30);
+  validate_scene(b.scene);
+  for (const char* name : {"dar", "der1"}) {
+    INFO(name);
+    const RolloutResult one = rollout(b.scene, name, 1);
+    CHECK(one.termination == "budget");
+    CHECK_FALSE(one.success);
+    CHECK(one.steps.size() == 1);
+    CHECK(one.final_visible_fraction < 0.9);
+    // with the default budget the same policy gets there
+    const RolloutResult ten = rollout(b.scene, name, 10);
+    CHECK(ten.termination == "revealed");
+    CHECK(ten.steps.size() > 1);
+  }
+  const RolloutResult none = rollout(b.scene, "dar", 0);
+  CHECK(none.termination == "budget");
+  CHECK(none.steps.empty());
+}
+
+TEST_CASE("rollout: the same rollout twice gives the same trace hash", "[rollout]") {
+  Builder b;
+  b.target(0.0, 0.47);
+  b.box(-0.06, 0.06, 0.10);
+  b.box(-0.06, 0.06, 0.30);
+  b.box(0.12, 0.18, 0.15);
+  validate_scene(b.scene);
+  for (const char* name : {"dar", "der2", "scan"}) {
+    INFO(name);
+    const RolloutResult r1 = rollout(b.scene, name), r2 = rollout(b.scene, name);
+    CHECK(trace_hash(r1) == trace_hash(r2));
+    CHECK(rollout_to_json(r1, false).dump() == rollout_to_json(r2, false).dump());
+    // the hash sees the trace: a shorter budget changes it
+    CHECK(trace_hash(rollout(b.scene, name, 1)) != trace_hash(r1));
+  }
+  CHECK(trace_hash(rollout(b.scene, "dar")) != trace_hash(rollout(b.scene, "mdar")));
+}
