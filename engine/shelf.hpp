@@ -14,13 +14,23 @@ struct Shelf {
 };
 
 struct Camera {
-  int width = 256, height = 256;        // image size (pixels)
-  double fx = 190, fy = 190;            // focal lengths (pixels)
-  double cx = 128, cy = 128;            // principal point (pixels; pixel centres at i + 0.5)
+  int width = 256, height = 256;  // image size (pixels)
+  double fx = 190, fy = 190;      // focal lengths (pixels)
+  double cx = 128, cy = 128;      // principal point (pixels; pixel centres at i + 0.5)
   std::array<double, 3> position = {0.0, 0.10, -0.45};  // shelf frame (m)
   double yaw_deg = 0;    // rotation about the shelf's y axis (positive turns the view to +x)
   double pitch_deg = 0;  // rotation about the camera's x axis (positive looks down)
 };
+
+inline bool operator==(const Shelf& a, const Shelf& b) {
+  return a.width == b.width && a.depth == b.depth && a.height == b.height &&
+         a.wall_thickness == b.wall_thickness;
+}
+inline bool operator==(const Camera& a, const Camera& b) {
+  return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy &&
+         a.cx == b.cx && a.cy == b.cy && a.position == b.position && a.yaw_deg == b.yaw_deg &&
+         a.pitch_deg == b.pitch_deg;
+}
 
 // the world-from-camera rotation (row-major 3x3) of a camera's yaw and pitch
 std::array<double, 9> camera_rotation(const Camera& camera);

@@ -104,11 +104,8 @@ SilhouetteCache::SilhouetteCache(const Camera& camera, const Shelf& shelf,
 }
 
 bool SilhouetteCache::matches(const Observation& obs) const {
-  const Camera& a = camera_;
-  const Camera& b = obs.camera;
-  return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy &&
-         a.cx == b.cx && a.cy == b.cy && a.position == b.position && a.yaw_deg == b.yaw_deg &&
-         a.pitch_deg == b.pitch_deg && shelf_.width == obs.shelf.width &&
+  // the silhouettes do not depend on the boards' thickness
+  return camera_ == obs.camera && shelf_.width == obs.shelf.width &&
          shelf_.depth == obs.shelf.depth && shelf_.height == obs.shelf.height &&
          target_.width == obs.target.width && target_.depth == obs.target.depth &&
          target_.height == obs.target.height;

@@ -18,7 +18,8 @@ namespace {
 
 class DerPolicy : public Policy {
  public:
-  DerPolicy(Perception& perception, PolicyOptions options) : perception_(perception), options_(options) {}
+  DerPolicy(Perception& perception, PolicyOptions options)
+      : perception_(perception), options_(options) {}
   std::string name() const override { return "der" + std::to_string(options_.horizon); }
 
   Decision decide(const Observation& obs, PolicyMemory& memory) override {
@@ -38,7 +39,8 @@ class DerPolicy : public Policy {
     double best = INFINITY, best_reduction = -INFINITY;
     for (const PushAction& a : cands) {
       const Observation next = predict_after_push(obs, empty_depth_, a);
-      std::vector<double> h = history_update(d.history_after, perception_.predict(next, PredictMode::kHypothetical).p1d);
+      std::vector<double> h = history_update(
+          d.history_after, perception_.predict(next, PredictMode::kHypothetical).p1d);
       const double score = continue_greedy(next, h, options_.horizon - 1);
       const double reduction = area_reduction(*set.estimate.find(a.label), a, d.history_after);
       if (score < best - 1e-9 || (score <= best + 1e-9 && reduction > best_reduction + 1e-12)) {
@@ -65,7 +67,8 @@ class DerPolicy : public Policy {
       std::vector<double> best_history;
       for (const PushAction& a : cands) {
         Observation next = predict_after_push(current, empty_depth_, a);
-        std::vector<double> h = history_update(history, perception_.predict(next, PredictMode::kHypothetical).p1d);
+        std::vector<double> h =
+            history_update(history, perception_.predict(next, PredictMode::kHypothetical).p1d);
         const double e = entropy(h);
         if (e < best - 1e-12) {
           best = e;
@@ -81,18 +84,13 @@ class DerPolicy : public Policy {
   }
 
   bool same_setup(const Observation& obs) const {
-    const Camera &a = obs.camera, &b = setup_camera_;
-    return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy &&
-           a.cx == b.cx && a.cy == b.cy && a.position == b.position && a.yaw_deg == b.yaw_deg &&
-           a.pitch_deg == b.pitch_deg && obs.shelf.width == setup_shelf_.width &&
-           obs.shelf.depth == setup_shelf_.depth && obs.shelf.height == setup_shelf_.height &&
-           obs.shelf.wall_thickness == setup_shelf_.wall_thickness;
+    return obs.camera == setup_camera_ && obs.shelf == setup_shelf_;
   }
 
   Perception& perception_;
   PolicyOptions options_;
   std::vector<float> empty_depth_;  // (height x width) empty-shelf depth of the set-up
-  Camera setup_camera_;  // the set-up empty_depth_ was computed for
+  Camera setup_camera_;             // the set-up empty_depth_ was computed for
   Shelf setup_shelf_;
 };
 

@@ -11,6 +11,7 @@
 #include "engine/scene.hpp"
 #include "policies/perception.hpp"
 #include "policies/policy.hpp"
+#include "tests/hand_scenes.hpp"
 
 using namespace laxray;
 
@@ -18,31 +19,8 @@ namespace {
 
 const char* const kPolicies[] = {"scan", "gupta", "mdar", "dar", "der1", "der2", "der3"};
 
-// a scene built by hand on the default shelf (x in [-0.25, 0.25], z in [0, 0.56]) and camera
-struct Builder {
-  Scene scene;
-  int add(ObjectKind kind, const std::vector<Vec2>& fp, double x, double z, double height) {
-    const int i = static_cast<int>(scene.model.add_object(kind, fp, height, {100, 100, 100}));
-    scene.state.x.push_back(x);
-    scene.state.z.push_back(z);
-    scene.state.yaw.push_back(0);
-    return i;
-  }
-  // a 0.10 m tall box spanning x in [x0, x1], centred at depth z, sz deep
-  int box(double x0, double x1, double z, double sz = 0.06) {
-    return add(ObjectKind::kCuboid, box_footprint(x1 - x0, sz), 0.5 * (x0 + x1), z, 0.10);
-  }
-  // the default 0.07 m cube target
-  int target(double x, double z) {
-    return add(ObjectKind::kTarget, box_footprint(0.07, 0.07), x, z, 0.07);
-  }
-};
-
-std::shared_ptr<const SilhouetteCache> shared_cache() {
-  static const auto cache =
-      std::make_shared<const SilhouetteCache>(Camera{}, Shelf{}, TargetShape{}, PoseGrid{});
-  return cache;
-}
+using test::Builder;
+using test::shared_cache;
 
 RolloutResult rollout(const Scene& scene, const std::string& policy, int max_actions = 10) {
   OraclePerception perception(PoseGrid{}, OccupancyOptions{}, shared_cache());
