@@ -32,8 +32,7 @@ void write_file_atomic(const std::string& path, const std::string& bytes) {
 void ensure_output_dir(const std::string& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec || !std::filesystem::is_directory(dir))
-    throw Error(dir + ": cannot create output folder");
+  if (ec || !std::filesystem::is_directory(dir)) throw Error(dir + ": cannot create output folder");
   if (::access(dir.c_str(), W_OK) != 0) throw Error(dir + ": output folder is not writable");
 }
 

@@ -51,7 +51,8 @@ void render_prism_depth(const PinholeCamera& cam, const Prism& prism, const Pixe
       double d[3];
       cam.ray_direction(u, v, d);
       const double t = ray_prism_entry(prism, o, d);
-      if (t < kInf) out[static_cast<size_t>(v - rect.v0) * w + (u - rect.u0)] = static_cast<float>(t);
+      if (t < kInf)
+        out[static_cast<size_t>(v - rect.v0) * w + (u - rect.u0)] = static_cast<float>(t);
     }
 }
 

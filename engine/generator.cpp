@@ -13,10 +13,9 @@ namespace laxray {
 namespace {
 
 // occluder colours: no greens, so the target stays the only green object (HSV segmentation)
-const std::array<uint8_t, 3> kPalette[] = {{200, 60, 50},  {60, 90, 200},  {220, 160, 40},
-                                           {150, 70, 160}, {90, 90, 90},   {230, 120, 150},
-                                           {120, 80, 40},  {60, 170, 200}, {240, 230, 210},
-                                           {200, 100, 20}};
+const std::array<uint8_t, 3> kPalette[] = {
+    {200, 60, 50},   {60, 90, 200}, {220, 160, 40}, {150, 70, 160},  {90, 90, 90},
+    {230, 120, 150}, {120, 80, 40}, {60, 170, 200}, {240, 230, 210}, {200, 100, 20}};
 const std::array<uint8_t, 3> kTargetColor = {30, 200, 60};
 
 void check_range(double lo, double hi, const char* name) {
@@ -26,7 +25,8 @@ void check_range(double lo, double hi, const char* name) {
 
 void check_config(const GeneratorConfig& c) {
   if (c.occluders < 0 || c.occluders > 200)
-    throw Error("generator: occluders must be in [0, 200] (got " + std::to_string(c.occluders) + ")");
+    throw Error("generator: occluders must be in [0, 200] (got " + std::to_string(c.occluders) +
+                ")");
   check_range(c.cuboid_side_min, c.cuboid_side_max, "cuboid_side");
   check_range(c.cuboid_height, c.cuboid_height, "cuboid_height");
   check_range(c.cylinder_radius_min, c.cylinder_radius_max, "cylinder_radius");
@@ -39,7 +39,8 @@ void check_config(const GeneratorConfig& c) {
     throw Error("generator: view_cone_probability must be in [0, 1]");
   if (!(c.max_visible_fraction >= 0 && c.max_visible_fraction <= 1))
     throw Error("generator: max_visible_fraction must be in [0, 1]");
-  if (!(c.min_gap >= 0) || !std::isfinite(c.min_gap)) throw Error("generator: min_gap must be >= 0");
+  if (!(c.min_gap >= 0) || !std::isfinite(c.min_gap))
+    throw Error("generator: min_gap must be >= 0");
   if (c.max_tries_per_object < 1 || c.max_attempts < 1)
     throw Error("generator: max_tries_per_object and max_attempts must be >= 1");
 }
@@ -63,7 +64,8 @@ struct Placer {
     const SceneModel& m = scene.model;
     for (size_t i = 0; i < m.object_count(); ++i) {
       const PolygonView other{world.data() + m.footprint_offset[i], m.footprint_count[i]};
-      if (polygons_separation({out.data(), out.size()}, other) < config.min_gap + 1e-9) return false;
+      if (polygons_separation({out.data(), out.size()}, other) < config.min_gap + 1e-9)
+        return false;
     }
     return true;
   }
@@ -127,11 +129,12 @@ Scene generate_scene(const GeneratorConfig& config, uint64_t seed) {
       if (rng.uniform() < config.cylinder_probability) {
         const double r = rng.uniform(config.cylinder_radius_min, config.cylinder_radius_max);
         const double h = rng.uniform(config.cylinder_height_min, config.cylinder_height_max);
-        ok = placer.place(ObjectKind::kCylinder, regular_polygon_footprint(r, config.cylinder_sides),
-                          h, color, cone);
+        ok = placer.place(ObjectKind::kCylinder,
+                          regular_polygon_footprint(r, config.cylinder_sides), h, color, cone);
       } else {
         const double a = rng.uniform(config.cuboid_side_min, config.cuboid_side_max);
-        ok = placer.place(ObjectKind::kCuboid, box_footprint(a, a), config.cuboid_height, color, cone);
+        ok = placer.place(ObjectKind::kCuboid, box_footprint(a, a), config.cuboid_height, color,
+                          cone);
       }
     }
     if (!ok) continue;
@@ -145,8 +148,9 @@ Scene generate_scene(const GeneratorConfig& config, uint64_t seed) {
       return scene;
   }
   throw Error("generator: could not place the target and " + std::to_string(config.occluders) +
-              " occluders (target hidden to at most " + std::to_string(config.max_visible_fraction) +
-              ") in " + std::to_string(config.max_attempts) +
+              " occluders (target hidden to at most " +
+              std::to_string(config.max_visible_fraction) + ") in " +
+              std::to_string(config.max_attempts) +
               " attempts; use fewer or smaller objects or relax max_visible_fraction");
 }
 

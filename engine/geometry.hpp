@@ -11,11 +11,21 @@ namespace laxray {
 struct Vec2 {
   double x = 0, z = 0;
 };
-inline Vec2 operator+(Vec2 a, Vec2 b) { return {a.x + b.x, a.z + b.z}; }
-inline Vec2 operator-(Vec2 a, Vec2 b) { return {a.x - b.x, a.z - b.z}; }
-inline Vec2 operator*(double s, Vec2 a) { return {s * a.x, s * a.z}; }
-inline double dot(Vec2 a, Vec2 b) { return a.x * b.x + a.z * b.z; }
-inline double cross(Vec2 a, Vec2 b) { return a.x * b.z - a.z * b.x; }
+inline Vec2 operator+(Vec2 a, Vec2 b) {
+  return {a.x + b.x, a.z + b.z};
+}
+inline Vec2 operator-(Vec2 a, Vec2 b) {
+  return {a.x - b.x, a.z - b.z};
+}
+inline Vec2 operator*(double s, Vec2 a) {
+  return {s * a.x, s * a.z};
+}
+inline double dot(Vec2 a, Vec2 b) {
+  return a.x * b.x + a.z * b.z;
+}
+inline double cross(Vec2 a, Vec2 b) {
+  return a.x * b.z - a.z * b.x;
+}
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 

@@ -29,8 +29,8 @@ void put_chunk(std::string& png, const char type[4], const std::string& payload)
   std::string body(type, 4);
   body += payload;
   png += body;
-  put_u32(png, static_cast<uint32_t>(
-                   crc32(0, reinterpret_cast<const Bytef*>(body.data()), static_cast<uInt>(body.size()))));
+  put_u32(png, static_cast<uint32_t>(crc32(0, reinterpret_cast<const Bytef*>(body.data()),
+                                           static_cast<uInt>(body.size()))));
 }
 
 }  // namespace
@@ -49,7 +49,8 @@ std::string encode_png(const uint8_t* data, int w, int h, int channels, int bit_
   uLongf packed_size = compressBound(static_cast<uLong>(raw.size()));
   std::string packed(packed_size, '\0');
   if (compress2(reinterpret_cast<Bytef*>(&packed[0]), &packed_size,
-                reinterpret_cast<const Bytef*>(raw.data()), static_cast<uLong>(raw.size()), 6) != Z_OK)
+                reinterpret_cast<const Bytef*>(raw.data()), static_cast<uLong>(raw.size()),
+                6) != Z_OK)
     throw Error("png: compression failed");
   packed.resize(packed_size);
 
@@ -85,7 +86,8 @@ std::vector<uint16_t> depth_to_mm(const std::vector<float>& depth) {
   std::vector<uint16_t> mm(depth.size());
   for (size_t i = 0; i < depth.size(); ++i) {
     const double v = std::lround(static_cast<double>(depth[i]) * 1000.0);
-    if (!(v >= 0) || v > 65535) throw Error("depth image: value out of the 16-bit millimetre range");
+    if (!(v >= 0) || v > 65535)
+      throw Error("depth image: value out of the 16-bit millimetre range");
     mm[i] = static_cast<uint16_t>(v);
   }
   return mm;

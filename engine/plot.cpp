@@ -49,7 +49,8 @@ void overlay_heat(Image8& img, const std::vector<double>& map) {
     const double a = 0.75 * std::sqrt(map[p] / hi);
     const double heat[3] = {255, 220, 0};
     for (int k = 0; k < 3; ++k)
-      img.data[3 * p + k] = static_cast<uint8_t>(std::lround((1 - a) * img.data[3 * p + k] + a * heat[k]));
+      img.data[3 * p + k] =
+          static_cast<uint8_t>(std::lround((1 - a) * img.data[3 * p + k] + a * heat[k]));
   }
 }
 

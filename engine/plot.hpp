@@ -22,7 +22,8 @@ Image8 stack_horizontal(const std::vector<Image8>& parts, int gap = 0);
 // scaled by the largest value of all curves
 Image8 plot_strip(int width, int height, const std::vector<std::vector<double>>& curves,
                   const std::vector<Rgb>& colors);
-void draw_line(Image8& image, double x0, double y0, double x1, double y1, Rgb color, int thickness = 1);
+void draw_line(Image8& image, double x0, double y0, double x1, double y1, Rgb color,
+               int thickness = 1);
 void fill_rect(Image8& image, int u0, int v0, int u1, int v1, Rgb color);
 
 }  // namespace laxray

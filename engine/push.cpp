@@ -31,7 +31,8 @@ PushResult push_object(const SceneModel& m, SceneState& s, int object, Vec2 dir,
   if (!std::isfinite(distance) || distance < 0)
     throw Error("push: distance must be finite and non-negative");
   const double len = std::sqrt(dir.x * dir.x + dir.z * dir.z);
-  if (!(len > 1e-12) || !std::isfinite(len)) throw Error("push: direction must be a non-zero 2D vector");
+  if (!(len > 1e-12) || !std::isfinite(len))
+    throw Error("push: direction must be a non-zero 2D vector");
   dir = (1.0 / len) * dir;
 
   PushResult result;
@@ -50,11 +51,13 @@ PushResult push_object(const SceneModel& m, SceneState& s, int object, Vec2 dir,
   while (remaining > 0) {
     // earliest event of the moving group: a wall, the target, or a resting object
     double t_wall = kInf;
-    for (int i : result.carried) t_wall = std::min(t_wall, wall_time_of_impact(poly(i), inside, dir));
+    for (int i : result.carried)
+      t_wall = std::min(t_wall, wall_time_of_impact(poly(i), inside, dir));
     double t_hit = kInf;
     for (int i : result.carried)
       for (int j = 0; j < n; ++j)
-        if (!moving[j]) t_hit = std::min(t_hit, sweep_time_of_impact(poly(i), poly(j), dir, remaining));
+        if (!moving[j])
+          t_hit = std::min(t_hit, sweep_time_of_impact(poly(i), poly(j), dir, remaining));
     const double t = std::min({t_wall, t_hit, remaining});
 
     // advance the whole group by t

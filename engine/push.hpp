@@ -10,8 +10,8 @@
 namespace laxray {
 
 struct PushResult {
-  double moved = 0;               // distance actually travelled by the pushed object (m)
-  std::vector<int> carried;       // objects that moved, the pushed one first, in contact order
+  double moved = 0;          // distance actually travelled by the pushed object (m)
+  std::vector<int> carried;  // objects that moved, the pushed one first, in contact order
   enum class Stop { kCompleted, kWall, kTarget } stop = Stop::kCompleted;
 };
 

@@ -81,18 +81,19 @@ RolloutResult run_rollout(const Scene& scene, Policy& policy, const RolloutConfi
 Json rollout_to_json(const RolloutResult& r, bool with_timing) {
   Json actions = Json::array();
   for (const StepRecord& s : r.steps) {
-    Json a{{"object", s.object},
-           {"label", s.action.label},
-           {"blade_side", s.action.side < 0 ? "left" : "right"},
-           {"blade_point_shelf", {s.action.q_shelf[0], s.action.q_shelf[1], s.action.q_shelf[2]}},
-           {"blade_point_camera", {s.action.q_camera[0], s.action.q_camera[1], s.action.q_camera[2]}},
-           {"requested_distance", s.action.distance},
-           {"actual_distance", s.actual_distance},
-           {"predicted_pixel_shift", s.action.pixel_shift},
-           {"objects_moved", s.carried},
-           {"candidates", s.candidates},
-           {"entropy", s.entropy},
-           {"visible_fraction", s.visible_fraction}};
+    Json a{
+        {"object", s.object},
+        {"label", s.action.label},
+        {"blade_side", s.action.side < 0 ? "left" : "right"},
+        {"blade_point_shelf", {s.action.q_shelf[0], s.action.q_shelf[1], s.action.q_shelf[2]}},
+        {"blade_point_camera", {s.action.q_camera[0], s.action.q_camera[1], s.action.q_camera[2]}},
+        {"requested_distance", s.action.distance},
+        {"actual_distance", s.actual_distance},
+        {"predicted_pixel_shift", s.action.pixel_shift},
+        {"objects_moved", s.carried},
+        {"candidates", s.candidates},
+        {"entropy", s.entropy},
+        {"visible_fraction", s.visible_fraction}};
     if (with_timing) a["decision_seconds"] = s.decision_seconds;
     actions.push_back(a);
   }

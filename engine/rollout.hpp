@@ -16,25 +16,25 @@ namespace laxray {
 
 struct RolloutConfig {
   int max_actions = 10;
-  double reveal = 0.9;  // visible fraction that counts as revealed
+  double reveal = 0.9;       // visible fraction that counts as revealed
   bool keep_frames = false;  // keep each step's images and distributions (for filmstrips)
 };
 
 struct StepRecord {
-  int object = -1;                 // simulator object pushed (the action's label mapped back)
-  PushAction action;               // as the policy chose it (requested distance, blade point)
-  double actual_distance = 0;      // signed distance the object actually moved (m)
-  int carried = 0;                 // objects that moved, the pushed one included
-  double visible_fraction = 0;     // after the push
-  double entropy = 0;              // c_t of the decision
+  int object = -1;              // simulator object pushed (the action's label mapped back)
+  PushAction action;            // as the policy chose it (requested distance, blade point)
+  double actual_distance = 0;   // signed distance the object actually moved (m)
+  int carried = 0;              // objects that moved, the pushed one included
+  double visible_fraction = 0;  // after the push
+  double entropy = 0;           // c_t of the decision
   int candidates = 0;
-  double decision_seconds = 0;     // timing: not part of the trace hash
+  double decision_seconds = 0;  // timing: not part of the trace hash
 };
 
 // images and distributions of one step, for pictures
 struct StepFrame {
-  std::vector<float> depth;              // (height x width) before the push
-  std::vector<uint8_t> rgb;              // (height x width x 3) before the push
+  std::vector<float> depth;  // (height x width) before the push
+  std::vector<uint8_t> rgb;  // (height x width x 3) before the push
   std::vector<double> p1d, history_before, history_after;
   bool has_action = false;
   PushAction action;

@@ -11,10 +11,14 @@ const double kTargetAspectRatios[5] = {0.5, 1.0, 2.0, 3.0, 4.0};
 
 const char* object_kind_name(ObjectKind kind) {
   switch (kind) {
-    case ObjectKind::kTarget: return "target";
-    case ObjectKind::kCuboid: return "cuboid";
-    case ObjectKind::kCylinder: return "cylinder";
-    case ObjectKind::kPolygon: return "polygon";
+    case ObjectKind::kTarget:
+      return "target";
+    case ObjectKind::kCuboid:
+      return "cuboid";
+    case ObjectKind::kCylinder:
+      return "cylinder";
+    case ObjectKind::kPolygon:
+      return "polygon";
   }
   return "?";
 }
@@ -27,7 +31,7 @@ std::array<double, 9> camera_rotation(const Camera& c) {
   // pitched axes before yaw
   const double xa[3] = {1, 0, 0};
   const double ya[3] = {0, -cp, -sp};  // image-down tilts back towards the camera
-  const double za[3] = {0, -sp, cp};  // forward tilts down
+  const double za[3] = {0, -sp, cp};   // forward tilts down
   auto yawed = [&](const double a[3], double out[3]) {
     out[0] = cw * a[0] + sw * a[2];
     out[1] = a[1];

@@ -28,13 +28,13 @@ struct SceneModel {
   Camera camera;
   double blade_thickness = 0.01;  // m; also the generator's minimum wall clearance
 
-  std::vector<ObjectKind> kind;                  // (n_objects)
-  std::vector<uint32_t> footprint_offset;        // (n_objects)
-  std::vector<uint32_t> footprint_count;         // (n_objects)
-  std::vector<Vec2> footprint;                   // (total vertices) object frame
-  std::vector<double> height;                    // (n_objects) m
-  std::vector<std::array<uint8_t, 3>> color;     // (n_objects) sRGB
-  int target = -1;                               // index of the one target object
+  std::vector<ObjectKind> kind;               // (n_objects)
+  std::vector<uint32_t> footprint_offset;     // (n_objects)
+  std::vector<uint32_t> footprint_count;      // (n_objects)
+  std::vector<Vec2> footprint;                // (total vertices) object frame
+  std::vector<double> height;                 // (n_objects) m
+  std::vector<std::array<uint8_t, 3>> color;  // (n_objects) sRGB
+  int target = -1;                            // index of the one target object
 
   size_t object_count() const { return kind.size(); }
   PolygonView local_footprint(size_t i) const {
@@ -76,6 +76,5 @@ void validate_scene(const Scene& scene);
 // Shapes of the paper's object families.
 std::vector<Vec2> box_footprint(double size_x, double size_z);
 std::vector<Vec2> regular_polygon_footprint(double radius, int sides);
-
 
 }  // namespace laxray

@@ -6,9 +6,15 @@
 namespace laxray {
 
 Json camera_to_json(const Camera& c) {
-  return Json{{"width", c.width},       {"height", c.height},     {"fx", c.fx},
-              {"fy", c.fy},             {"cx", c.cx},             {"cy", c.cy},
-              {"position", c.position}, {"yaw_deg", c.yaw_deg}, {"pitch_deg", c.pitch_deg}};
+  return Json{{"width", c.width},
+              {"height", c.height},
+              {"fx", c.fx},
+              {"fy", c.fy},
+              {"cx", c.cx},
+              {"cy", c.cy},
+              {"position", c.position},
+              {"yaw_deg", c.yaw_deg},
+              {"pitch_deg", c.pitch_deg}};
 }
 
 Camera camera_from_json(const Json& j, const std::string& path) {
@@ -99,8 +105,8 @@ Scene scene_from_json(const Json& j, const std::string& source) {
     for (size_t k = 0; k < fp.size(); ++k) {
       if (!fp[k].is_array() || fp[k].size() != 2)
         throw Error(path + ".footprint[" + std::to_string(k) + "] must be [x, z]");
-      pts.push_back({as_number(fp[k][0], path + ".footprint"),
-                     as_number(fp[k][1], path + ".footprint")});
+      pts.push_back(
+          {as_number(fp[k][0], path + ".footprint"), as_number(fp[k][1], path + ".footprint")});
     }
     const double height = get_number(o, "height", path);
     const Json& col = require_key(o, "color", path);
@@ -126,7 +132,9 @@ Scene scene_from_json(const Json& j, const std::string& source) {
   return scene;
 }
 
-Scene read_scene_file(const std::string& path) { return scene_from_json(read_json_file(path), path); }
+Scene read_scene_file(const std::string& path) {
+  return scene_from_json(read_json_file(path), path);
+}
 
 void write_scene_file(const Scene& scene, const std::string& path) {
   write_file_atomic(path, scene_to_json(scene).dump(1) + "\n");

@@ -10,7 +10,9 @@ namespace laxray {
 namespace {
 
 // do the z ranges [a0, a1] and [b0, b1] overlap (strictly)?
-inline bool overlaps(double a0, double a1, double b0, double b1) { return a0 < b1 && b0 < a1; }
+inline bool overlaps(double a0, double a1, double b0, double b1) {
+  return a0 < b1 && b0 < a1;
+}
 
 // the obstacles a push must not run into: every other object's box and the seen target's box
 std::vector<const ObjectEstimate*> obstacles(const SceneEstimate& est, const ObjectEstimate& self) {
@@ -39,7 +41,8 @@ std::vector<PushAction> candidate_pushes(const Observation& obs, const SceneEsti
       if (slot_x0 < -wall || slot_x1 > wall) continue;
       bool blocked = false;
       for (const ObjectEstimate* b : others)
-        if (overlaps(slot_x0, slot_x1, b->x_min, b->x_max) && overlaps(0.0, q_z, b->z_front, b->z_back))
+        if (overlaps(slot_x0, slot_x1, b->x_min, b->x_max) &&
+            overlaps(0.0, q_z, b->z_front, b->z_back))
           blocked = true;
       if (blocked) continue;
       // free run along the push direction until another known box or the wall

@@ -14,13 +14,13 @@
 namespace laxray {
 
 struct CandidateOptions {
-  double blade_height = 0.02;         // m above the floor: low, so objects slide, not topple
-  double min_push_distance = 0.01;    // m; shorter pushes are within estimation error
+  double blade_height = 0.02;       // m above the floor: low, so objects slide, not topple
+  double min_push_distance = 0.01;  // m; shorter pushes are within estimation error
 };
 
 struct PushAction {
   uint8_t label = kNoObject;  // the pushed object's label in the observation
-  int side = 0;               // -1: blade at the mask's left edge (pushes +x); +1: right edge (pushes -x)
+  int side = 0;  // -1: blade at the mask's left edge (pushes +x); +1: right edge (pushes -x)
   double q_shelf[3] = {0, 0, 0};   // blade start point, shelf frame (m)
   double q_camera[3] = {0, 0, 0};  // the same point in the camera frame (m)
   double distance = 0;             // signed push distance along the shelf's x axis (m)

@@ -10,9 +10,9 @@
 namespace laxray {
 
 struct ObjectEstimate {
-  uint8_t label = kNoObject;   // kNoObject for the target's estimate
+  uint8_t label = kNoObject;  // kNoObject for the target's estimate
   int pixels = 0;
-  int u_min = 0, u_max = -1;   // mask columns [u_min, u_max]
+  int u_min = 0, u_max = -1;     // mask columns [u_min, u_max]
   std::vector<uint8_t> columns;  // (width) 1 where the mask has a pixel in that column: I_o(x)
   double x_min = 0, x_max = 0;   // shelf-frame lateral extent of the seen surface (m)
   double z_front = 0;            // nearest seen surface along z (m)

@@ -30,9 +30,11 @@ void validate_observation(const Observation& obs) {
 std::vector<float> empty_shelf_depth(const Camera& camera, const Shelf& s) {
   // the same five boards as the renderer
   const double W = s.width / 2, D = s.depth, H = s.height, T = s.wall_thickness;
-  const double boards[5][6] = {{-W - T, -T, 0, -W, H + T, D + T}, {W, -T, 0, W + T, H + T, D + T},
+  const double boards[5][6] = {{-W - T, -T, 0, -W, H + T, D + T},
+                               {W, -T, 0, W + T, H + T, D + T},
                                {-W - T, -T, D, W + T, H + T, D + T},
-                               {-W - T, -T, 0, W + T, 0, D + T}, {-W - T, H, 0, W + T, H + T, D + T}};
+                               {-W - T, -T, 0, W + T, 0, D + T},
+                               {-W - T, H, 0, W + T, H + T, D + T}};
   const PinholeCamera cam(camera);
   std::vector<float> depth(static_cast<size_t>(camera.width) * camera.height, 0.0f);
   const double o[3] = {cam.origin[0], cam.origin[1], cam.origin[2]};

@@ -20,10 +20,10 @@ struct Observation {
   TargetShape target;
   double blade_thickness = 0.01;  // m
 
-  std::vector<float> depth;           // (height x width) camera z in metres, 0 = missing
-  std::vector<uint8_t> labels;        // (height x width) object label, kNoObject elsewhere;
-                                      // the target's pixels carry kNoObject here
-  std::vector<uint8_t> target_mask;   // (height x width) 1 where the target is seen
+  std::vector<float> depth;          // (height x width) camera z in metres, 0 = missing
+  std::vector<uint8_t> labels;       // (height x width) object label, kNoObject elsewhere;
+                                     // the target's pixels carry kNoObject here
+  std::vector<uint8_t> target_mask;  // (height x width) 1 where the target is seen
 
   int width() const { return camera.width; }
   int height() const { return camera.height; }

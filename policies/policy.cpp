@@ -41,7 +41,8 @@ CandidateSet policy_candidates(const Observation& obs, PolicyMemory& memory,
   }
   for (const PushAction& a : candidate_pushes(obs, set.estimate, options)) {
     bool futile = false;
-    for (const PolicyMemory::Attempt& f : memory.futile) futile |= f.label == a.label && f.side == a.side;
+    for (const PolicyMemory::Attempt& f : memory.futile)
+      futile |= f.label == a.label && f.side == a.side;
     if (!futile) set.pushes.push_back(a);
   }
   return set;
@@ -97,7 +98,8 @@ std::unique_ptr<Policy> make_policy(const std::string& name, Perception& percept
       throw Error("policy " + name + ": the DER horizon must be in [1, 10]");
     return make_der_policy(perception, options);
   }
-  throw Error("unknown policy \"" + name + "\" (scan, gupta, mdar, dar, der, der1, der2, der3, ...)");
+  throw Error("unknown policy \"" + name +
+              "\" (scan, gupta, mdar, dar, der, der1, der2, der3, ...)");
 }
 
 }  // namespace laxray

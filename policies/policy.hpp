@@ -35,13 +35,13 @@ struct PolicyMemory {
 struct Decision {
   bool has_action = false;
   PushAction action;
-  int candidates = 0;                   // candidate pushes considered
-  double score = 0;                     // the chosen action's score (policy-specific)
-  std::vector<double> p1d;              // P_t
-  std::vector<double> history_before;   // P'_{t-1} (empty at t = 0)
-  std::vector<double> history_after;    // P'_t
-  double entropy = 0;                   // c_t of P'_t
-  int consistent_poses = 0;             // of the perception's distribution (-1 when none used)
+  int candidates = 0;                  // candidate pushes considered
+  double score = 0;                    // the chosen action's score (policy-specific)
+  std::vector<double> p1d;             // P_t
+  std::vector<double> history_before;  // P'_{t-1} (empty at t = 0)
+  std::vector<double> history_after;   // P'_t
+  double entropy = 0;                  // c_t of P'_t
+  int consistent_poses = 0;            // of the perception's distribution (-1 when none used)
 };
 
 class Policy {

@@ -26,7 +26,9 @@ int target_overlap(const ObjectEstimate& o, const ObjectEstimate& target, int sh
   const int W = static_cast<int>(o.columns.size());
   for (int u = o.u_min; u <= o.u_max; ++u) {
     const int m = u + shift;
-    if (o.columns[static_cast<size_t>(u)] && m >= 0 && m < W && target.columns[static_cast<size_t>(m)]) ++n;
+    if (o.columns[static_cast<size_t>(u)] && m >= 0 && m < W &&
+        target.columns[static_cast<size_t>(m)])
+      ++n;
   }
   return n;
 }
@@ -36,7 +38,11 @@ class AreaReductionPolicy : public Policy {
   enum class Prior { kTargetShape, kOccludersOnly };
   AreaReductionPolicy(std::string name, Perception& perception, PolicyOptions options, bool history,
                       Prior prior)
-      : name_(std::move(name)), perception_(perception), options_(options), history_(history), prior_(prior) {}
+      : name_(std::move(name)),
+        perception_(perception),
+        options_(options),
+        history_(history),
+        prior_(prior) {}
   std::string name() const override { return name_; }
 
   Decision decide(const Observation& obs, PolicyMemory& memory) override {
@@ -86,8 +92,10 @@ class AreaReductionPolicy : public Policy {
 std::unique_ptr<Policy> make_area_reduction_policy(const std::string& which, Perception& perception,
                                                    PolicyOptions options) {
   using P = AreaReductionPolicy;
-  if (which == "dar") return std::make_unique<P>("dar", perception, options, true, P::Prior::kTargetShape);
-  if (which == "mdar") return std::make_unique<P>("mdar", perception, options, false, P::Prior::kTargetShape);
+  if (which == "dar")
+    return std::make_unique<P>("dar", perception, options, true, P::Prior::kTargetShape);
+  if (which == "mdar")
+    return std::make_unique<P>("mdar", perception, options, false, P::Prior::kTargetShape);
   return std::make_unique<P>("gupta", perception, options, true, P::Prior::kOccludersOnly);
 }
 

@@ -12,7 +12,8 @@ namespace {
 
 class ScanPolicy : public Policy {
  public:
-  ScanPolicy(Perception& perception, PolicyOptions options) : perception_(perception), options_(options) {}
+  ScanPolicy(Perception& perception, PolicyOptions options)
+      : perception_(perception), options_(options) {}
   std::string name() const override { return "scan"; }
 
   Decision decide(const Observation& obs, PolicyMemory& memory) override {

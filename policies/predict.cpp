@@ -33,8 +33,10 @@ Observation predict_after_push(const Observation& obs, const std::vector<float>&
       for (int k = u; k < end; ++k) {
         // the nearer side's object extends into the run; split the run when both sides qualify
         int src = -1;
-        if (left && (!right || k - u < end - k)) src = u - 1;
-        else if (right) src = end;
+        if (left && (!right || k - u < end - k))
+          src = u - 1;
+        else if (right)
+          src = end;
         const size_t p = row + k;
         next.target_mask[p] = 0;
         if (src >= 0) {

@@ -19,8 +19,8 @@
 #include "policies/distribution.hpp"
 #include "policies/perception.hpp"
 #include "policies/policy.hpp"
-#include "tests/hand_scenes.hpp"
 #include "policies/predict.hpp"
+#include "tests/hand_scenes.hpp"
 
 using namespace laxray;
 

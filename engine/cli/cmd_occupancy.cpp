@@ -5,8 +5,8 @@
 #include <memory>
 
 #include "engine/atomic_file.hpp"
-#include "engine/error.hpp"
 #include "engine/cli/commands.hpp"
+#include "engine/error.hpp"
 #include "engine/observe.hpp"
 #include "engine/plot.hpp"
 #include "engine/scene_io.hpp"
@@ -20,10 +20,12 @@ Run add_occupancy_command(CLI::App& app) {
     double tolerance = 0.005;
   };
   auto opt = std::make_shared<Options>();
-  CLI::App* sub = app.add_subcommand("occupancy", "target occupancy distribution: occupancy.json + .png");
+  CLI::App* sub =
+      app.add_subcommand("occupancy", "target occupancy distribution: occupancy.json + .png");
   sub->add_option("scene", opt->scene, "scene file")->required();
   sub->add_option("--out", opt->out, "output folder")->required();
-  sub->add_flag("--reference", opt->reference, "use the slow reference oracle (renders every pose)");
+  sub->add_flag("--reference", opt->reference,
+                "use the slow reference oracle (renders every pose)");
   sub->add_option("--depth-tolerance", opt->tolerance, "depth agreement tolerance (m)");
   return [opt] {
     const Scene scene = read_scene_file(opt->scene);
@@ -38,27 +40,30 @@ Run add_occupancy_command(CLI::App& app) {
     const SilhouetteCache cache(obs.camera, obs.shelf, obs.target, PoseGrid{});
     const OccupancyOptions options{opt->tolerance};
     const auto t0 = std::chrono::steady_clock::now();
-    const Occupancy occ = opt->reference
-                              ? occupancy_from_poses(cache, reference_consistent_poses(scene, cache, options))
-                              : compute_occupancy(obs, cache, options);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const Occupancy occ =
+        opt->reference
+            ? occupancy_from_poses(cache, reference_consistent_poses(scene, cache, options))
+            : compute_occupancy(obs, cache, options);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     Json p2d = Json::array();
     for (int v = 0; v < occ.height; ++v)
       p2d.push_back(std::vector<double>(occ.p2d.begin() + static_cast<long>(v) * occ.width,
                                         occ.p2d.begin() + static_cast<long>(v + 1) * occ.width));
-    const Json out{{"scene", opt->scene},
-                   {"oracle", opt->reference ? "reference" : "fast"},
-                   {"depth_tolerance", opt->tolerance},
-                   {"grid", {{"nx", cache.grid().nx}, {"nz", cache.grid().nz}, {"nrot", cache.grid().nrot}}},
-                   {"width", occ.width},
-                   {"height", occ.height},
-                   {"total_poses", occ.total_poses},
-                   {"consistent_poses", occ.consistent_poses},
-                   {"entropy", occ.entropy},
-                   {"seconds", seconds},
-                   {"p1d", occ.p1d},
-                   {"p2d", p2d}};
+    const Json out{
+        {"scene", opt->scene},
+        {"oracle", opt->reference ? "reference" : "fast"},
+        {"depth_tolerance", opt->tolerance},
+        {"grid", {{"nx", cache.grid().nx}, {"nz", cache.grid().nz}, {"nrot", cache.grid().nrot}}},
+        {"width", occ.width},
+        {"height", occ.height},
+        {"total_poses", occ.total_poses},
+        {"consistent_poses", occ.consistent_poses},
+        {"entropy", occ.entropy},
+        {"seconds", seconds},
+        {"p1d", occ.p1d},
+        {"p2d", p2d}};
     // the picture: depth with the 2D distribution overlaid, P(x) along the bottom
     Image8 picture = depth_to_image(frame.depth, frame.width, frame.height);
     overlay_heat(picture, occ.p2d);

@@ -31,16 +31,17 @@ Run add_render_command(CLI::App& app) {
     write_depth_png(opt->out + "/depth.png", frame.depth, frame.width, frame.height);
     write_png8(opt->out + "/seg.png", {frame.width, frame.height, 1, frame.seg});
     write_png8(opt->out + "/rgb.png", {frame.width, frame.height, 3, rgb});
-    const Json info{{"scene", opt->scene},
-                    {"width", frame.width},
-                    {"height", frame.height},
-                    {"camera", camera_to_json(scene.model.camera)},
-                    {"target_object", scene.model.target},
-                    {"target_visible_fraction", visible},
-                    {"target_alone_pixels", target_alone_pixels(scene.model, scene.state)},
-                    {"segmentation_ids",
-                     {{"background", kSegBackground}, {"shelf", kSegShelf}, {"object_base", kSegObjectBase}}},
-                    {"depth_png", "uint16 millimetres, 0 = no return"}};
+    const Json info{
+        {"scene", opt->scene},
+        {"width", frame.width},
+        {"height", frame.height},
+        {"camera", camera_to_json(scene.model.camera)},
+        {"target_object", scene.model.target},
+        {"target_visible_fraction", visible},
+        {"target_alone_pixels", target_alone_pixels(scene.model, scene.state)},
+        {"segmentation_ids",
+         {{"background", kSegBackground}, {"shelf", kSegShelf}, {"object_base", kSegObjectBase}}},
+        {"depth_png", "uint16 millimetres, 0 = no return"}};
     write_file_atomic(opt->out + "/render.json", info.dump(2) + "\n");
     std::printf("rendered %dx%d, target visible fraction %.4f -> %s\n", frame.width, frame.height,
                 visible, opt->out.c_str());

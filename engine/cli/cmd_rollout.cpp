@@ -40,7 +40,8 @@ Image8 filmstrip_column(const Camera& camera, const StepFrame& f) {
     curves = {f.p1d, f.history_before.empty() ? f.p1d : f.history_before, f.history_after};
     colors = {{255, 220, 0}, {60, 140, 255}, {255, 255, 255}};
   }
-  const Image8 strip = plot_strip(W, 48, curves, colors.empty() ? std::vector<Rgb>{{0, 0, 0}} : colors);
+  const Image8 strip =
+      plot_strip(W, 48, curves, colors.empty() ? std::vector<Rgb>{{0, 0, 0}} : colors);
   return stack_vertical({color, depth, strip}, 2);
 }
 
@@ -53,9 +54,11 @@ Run add_rollout_command(CLI::App& app) {
     double reveal = 0.9;
   };
   auto opt = std::make_shared<Options>();
-  CLI::App* sub = app.add_subcommand("rollout", "run a policy on a scene: trace.json + filmstrip.png");
+  CLI::App* sub =
+      app.add_subcommand("rollout", "run a policy on a scene: trace.json + filmstrip.png");
   sub->add_option("scene", opt->scene, "scene file")->required();
-  sub->add_option("--policy", opt->policy, "scan, gupta, mdar, dar, der, der1, der2, der3, ...")->required();
+  sub->add_option("--policy", opt->policy, "scan, gupta, mdar, dar, der, der1, der2, der3, ...")
+      ->required();
   sub->add_option("--horizon", opt->horizon, "DER-n horizon n (with --policy der)");
   sub->add_option("--max-actions", opt->max_actions, "action budget");
   sub->add_option("--reveal", opt->reveal, "visible fraction that counts as revealed");

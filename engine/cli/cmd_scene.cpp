@@ -24,7 +24,8 @@ Run add_scene_command(CLI::App& app) {
     GeneratorConfig config;
     if (!opt->config.empty()) {
       const Json j = read_json_file(opt->config);
-      config = generator_config_from_json(j.contains("generator") ? j["generator"] : j, opt->config);
+      config =
+          generator_config_from_json(j.contains("generator") ? j["generator"] : j, opt->config);
     }
     config.occluders = opt->occluders;
     const Scene scene = generate_scene(config, opt->seed);
