@@ -55,6 +55,16 @@ void remember_push(PolicyMemory& memory, const Decision& d, const SceneEstimate&
   if (o) memory.last = {d.action.label, d.action.side, o->u_min, o->u_max};
 }
 
+Decision perceive(Perception& perception, const Observation& obs, PolicyMemory& memory,
+                  bool use_history) {
+  Decision d;
+  const Occupancy occ = perception.predict(obs);
+  d.p1d = occ.p1d;
+  d.consistent_poses = occ.consistent_poses;
+  record_history(d, memory, use_history);
+  return d;
+}
+
 std::vector<double> occluder_occupancy(const Observation& obs) {
   const int W = obs.width();
   std::vector<double> p(static_cast<size_t>(W), 0.0);

@@ -9,6 +9,10 @@
 
 namespace laxray {
 
+// a decision's distributions from the perception: P_t, P'_{t-1}, P'_t and c_t (memory updated)
+Decision perceive(Perception& perception, const Observation& obs, PolicyMemory& memory,
+                  bool use_history);
+
 // fill d.history_before / history_after / entropy from d.p1d and the memory, and update the
 // memory; without history (M-DAR) P'_t = P_t
 void record_history(Decision& d, PolicyMemory& memory, bool use_history);

@@ -48,14 +48,12 @@ class AreaReductionPolicy : public Policy {
   Decision decide(const Observation& obs, PolicyMemory& memory) override {
     Decision d;
     if (prior_ == Prior::kTargetShape) {
-      const Occupancy occ = perception_.predict(obs);
-      d.p1d = occ.p1d;
-      d.consistent_poses = occ.consistent_poses;
+      d = perceive(perception_, obs, memory, history_);
     } else {
       d.p1d = occluder_occupancy(obs);
       d.consistent_poses = -1;
+      record_history(d, memory, history_);
     }
-    record_history(d, memory, history_);
     const CandidateSet set = policy_candidates(obs, memory, options_.candidates);
     const SceneEstimate& est = set.estimate;
     const std::vector<PushAction>& cands = set.pushes;

@@ -23,11 +23,7 @@ class DerPolicy : public Policy {
   std::string name() const override { return "der" + std::to_string(options_.horizon); }
 
   Decision decide(const Observation& obs, PolicyMemory& memory) override {
-    Decision d;
-    const Occupancy occ = perception_.predict(obs);
-    d.p1d = occ.p1d;
-    d.consistent_poses = occ.consistent_poses;
-    record_history(d, memory, true);
+    Decision d = perceive(perception_, obs, memory, true);
     if (empty_depth_.empty() || !same_setup(obs)) {
       empty_depth_ = empty_shelf_depth(obs.camera, obs.shelf);
       setup_camera_ = obs.camera;

@@ -17,11 +17,7 @@ class ScanPolicy : public Policy {
   std::string name() const override { return "scan"; }
 
   Decision decide(const Observation& obs, PolicyMemory& memory) override {
-    Decision d;
-    const Occupancy occ = perception_.predict(obs);
-    d.p1d = occ.p1d;
-    d.consistent_poses = occ.consistent_poses;
-    record_history(d, memory, true);
+    Decision d = perceive(perception_, obs, memory, true);
     if (memory.scan_direction == 0) memory.scan_direction = less_occluded_side(obs);
     const CandidateSet set = policy_candidates(obs, memory, options_.candidates);
     const std::vector<PushAction>& cands = set.pushes;
