@@ -37,6 +37,9 @@ void put_chunk(std::string& png, const char type[4], const std::string& payload)
 
 std::string encode_png(const uint8_t* data, int w, int h, int channels, int bit_depth) {
   if (w <= 0 || h <= 0) throw Error("png: image size must be positive");
+  const int color_type = channels == 1 ? 0 : channels == 3 ? 2 : channels == 4 ? 6 : -1;
+  if (color_type < 0) throw Error("png: unsupported channel count");
+  if (bit_depth != 8 && bit_depth != 16) throw Error("png: bit depth must be 8 or 16");
   const size_t bytes_per_px = static_cast<size_t>(channels) * (bit_depth / 8);
   const size_t row = static_cast<size_t>(w) * bytes_per_px;
   // scanlines, each preceded by filter type 0 (none); 16-bit samples are big-endian
@@ -58,8 +61,6 @@ std::string encode_png(const uint8_t* data, int w, int h, int channels, int bit_
   std::string ihdr;
   put_u32(ihdr, static_cast<uint32_t>(w));
   put_u32(ihdr, static_cast<uint32_t>(h));
-  const int color_type = channels == 1 ? 0 : channels == 3 ? 2 : channels == 4 ? 6 : -1;
-  if (color_type < 0) throw Error("png: unsupported channel count");
   ihdr += static_cast<char>(bit_depth);
   ihdr += static_cast<char>(color_type);
   ihdr += std::string(3, '\0');  // compression, filter, interlace

@@ -16,7 +16,9 @@ catch_discover_tests(laxray_tests)
 # CGAL stays in its own test binary: its headers cost ~30 s and >1 GB to compile
 find_package(CGAL QUIET)
 file(GLOB LAXRAY_CGAL_TESTS CONFIGURE_DEPENDS cgal_*.cpp)
-if(CGAL_FOUND AND LAXRAY_CGAL_TESTS)
+# (not in the sanitizer build: CGAL's arrangement iterators trip UBSan's vptr check inside CGAL's
+# own headers)
+if(CGAL_FOUND AND LAXRAY_CGAL_TESTS AND NOT LAXRAY_SANITIZE)
   add_executable(laxray_cgal_tests ${LAXRAY_CGAL_TESTS})
   target_link_libraries(laxray_cgal_tests PRIVATE laxray_core laxray_catch_main CGAL::CGAL)
   catch_discover_tests(laxray_cgal_tests)
