@@ -194,9 +194,9 @@ TEST_CASE("cli: non-positive and non-finite sizes", "[cli]") {
   check_bad_scene(text, {"malformed JSON"});
 }
 
-// 1e400 does not fit a double: hard requirements of every bad input (non-zero exit, one line,
-// nothing written) hold today
-TEST_CASE("cli: a number too large for a double fails cleanly", "[cli]") {
+// 1e400 does not fit a double; nlohmann 3.11 throws out_of_range.406, not parse_error, and
+// read_json_file must still turn it into a one-line laxray::Error naming the file
+TEST_CASE("cli: a number too large for a double is a bad input naming the file", "[cli]") {
   Json j = base_scene();
   j["shelf"]["depth"] = "__HUGE__";
   std::string text = j.dump();
@@ -206,25 +206,10 @@ TEST_CASE("cli: a number too large for a double fails cleanly", "[cli]") {
   const Result r =
       run(dir, "render '" + dir.file("huge.json") + "' --out '" + dir.file("out") + "'");
   INFO(r.err);
-  CHECK(r.code != 0);
+  CHECK(r.code == 1);
   CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+  CHECK_THAT(r.err, Catch::Contains("huge.json"));
   check_nothing_written(dir, dir.file("out"));
-}
-
-// nlohmann 3.11 throws out_of_range.406 ("number overflow parsing '1e400'"), not parse_error:
-// read_json_file must turn it into a laxray::Error naming the file
-TEST_CASE("cli: 1e400 is reported as a bad input naming the file", "[cli]") {
-  Json j = base_scene();
-  j["shelf"]["depth"] = "__HUGE__";
-  std::string text = j.dump();
-  text.replace(text.find("\"__HUGE__\""), 10, "1e400");
-  TempDir dir;
-  write_text(dir.file("huge.json"), text);
-  const Result r =
-      run(dir, "render '" + dir.file("huge.json") + "' --out '" + dir.file("out") + "'");
-  INFO(r.err);
-  REQUIRE(r.code == 1);
-  REQUIRE_THAT(r.err, Catch::Contains("huge.json"));
 }
 
 TEST_CASE("cli: invalid scenes", "[cli]") {

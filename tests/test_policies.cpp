@@ -190,15 +190,21 @@ TEST_CASE("mdar undoes its push where dar's history does not", "[policies]") {
   CHECK(dar.steps.size() < mdar.steps.size());
 }
 
-// DER-1 and DAR by their definitions: DAR takes the push with the largest area reduction,
-// DER-1 the one with the lowest predicted entropy; here those are different pushes
-TEST_CASE("der1 and dar choose differently by their definitions", "[policies]") {
+// the target behind a far box, with a near box on each side: several candidate pushes
+static Builder three_box_scene() {
   Builder b;
   b.target(0.05, 0.45);
   b.box(-0.17, -0.07, 0.10);
   b.box(0.0, 0.10, 0.28, 0.06);
   b.box(0.12, 0.19, 0.10);
   validate_scene(b.scene);
+  return b;
+}
+
+// DER-1 and DAR by their definitions: DAR takes the push with the largest area reduction,
+// DER-1 the one with the lowest predicted entropy; here those are different pushes
+TEST_CASE("der1 and dar choose differently by their definitions", "[policies]") {
+  Builder b = three_box_scene();
   REQUIRE(visible(b.scene) < 0.05);
   const Observation obs = observe(b.scene);
   OraclePerception perception(PoseGrid{}, OccupancyOptions{}, shared_cache());
@@ -251,12 +257,7 @@ TEST_CASE("make_policy: names", "[policies]") {
 // the observation boundary at run time: a decision from a rendered frame equals the decision on
 // the same observation after its depth went through a 16-bit millimetre PNG
 TEST_CASE("policies decide the same after a depth PNG round trip", "[policies]") {
-  Builder b;
-  b.target(0.05, 0.45);
-  b.box(-0.17, -0.07, 0.10);
-  b.box(0.0, 0.10, 0.28, 0.06);
-  b.box(0.12, 0.19, 0.10);
-  validate_scene(b.scene);
+  Builder b = three_box_scene();
   const Observation obs = observe(b.scene);
   const std::string path = (std::filesystem::temp_directory_path() /
                             ("laxray_policy_depth_" + std::to_string(::getpid()) + ".png"))
