@@ -20,6 +20,13 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(ZLIB REQUIRED)
+# OpenCV DNN is the ONNX runtime of the learned perception. Debian's -dev packages of the
+# modules used (libopencv-{core,dnn,imgproc}-dev) ship no CMake config (libopencv-dev, which
+# does, pulls every module), so the headers and libraries are found directly.
+find_path(OPENCV_INCLUDE_DIR opencv2/dnn.hpp PATH_SUFFIXES opencv4 REQUIRED)
+find_library(OPENCV_CORE_LIBRARY opencv_core REQUIRED)
+find_library(OPENCV_DNN_LIBRARY opencv_dnn REQUIRED)
+find_library(OPENCV_IMGPROC_LIBRARY opencv_imgproc REQUIRED)
 
 # Policies and perception decide from observations only: they may use the engine's geometry,
 # camera and image code but never the simulator's state, pushes, renderer or generator.
@@ -38,7 +45,9 @@ add_library(laxray_core STATIC ${LAXRAY_CORE_SOURCES})
 target_include_directories(laxray_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(laxray_core PUBLIC LAXRAY_VERSION="${PROJECT_VERSION}")
 target_link_libraries(laxray_core PUBLIC embree Eigen3::Eigen nlohmann_json::nlohmann_json
-                                         OpenMP::OpenMP_CXX ZLIB::ZLIB)
+                                         OpenMP::OpenMP_CXX ZLIB::ZLIB ${OPENCV_DNN_LIBRARY}
+                                         ${OPENCV_IMGPROC_LIBRARY} ${OPENCV_CORE_LIBRARY})
+target_include_directories(laxray_core SYSTEM PUBLIC ${OPENCV_INCLUDE_DIR})
 target_compile_options(laxray_core PRIVATE -Wall -Wextra)
 
 # the command-line tool: build/laxray

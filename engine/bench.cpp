@@ -20,6 +20,7 @@
 #include "engine/observe.hpp"
 #include "engine/rng.hpp"
 #include "engine/rollout.hpp"
+#include "policies/fcn_perception.hpp"
 #include "policies/perception.hpp"
 #include "policies/policy.hpp"
 
@@ -66,17 +67,21 @@ int horizon_of(const std::string& p) {
   return p.size() > 3 && p.compare(0, 3, "der") == 0 ? std::atoi(p.c_str() + 3) : 0;
 }
 
-// the oracle, timing its own calls (a subclass, so the policies still see an OraclePerception)
-class TimedOraclePerception : public OraclePerception {
+// a perception that times its own calls, around the oracle or the FCN
+class TimedPerception : public Perception {
  public:
-  using OraclePerception::OraclePerception;
+  explicit TimedPerception(Perception& inner) : inner_(inner) {}
+  const char* name() const override { return inner_.name(); }
   Occupancy predict(const Observation& obs, PredictMode mode = PredictMode::kObserved) override {
     const auto t0 = Clock::now();
-    Occupancy o = OraclePerception::predict(obs, mode);
+    Occupancy o = inner_.predict(obs, mode);
     seconds += seconds_since(t0);
     return o;
   }
   double seconds = 0;
+
+ private:
+  Perception& inner_;
 };
 
 struct PolicyTiming {
@@ -104,8 +109,8 @@ void parse_shard(const std::string& text, int& index, int& count) {
 void apply_bench_config_json(BenchConfig& c, const Json& j, const std::string& src) {
   check_keys(j,
              {"format", "version", "description", "comment", "policies", "occluders", "scenes",
-              "seed", "max_actions", "reveal", "horizons", "perception", "shard", "generator",
-              "oracle", "candidates"},
+              "seed", "max_actions", "reveal", "horizons", "perception", "fcn_model", "shard",
+              "generator", "oracle", "candidates"},
              src, "bench");
   if (j.contains("policies")) {
     const Json& p = j["policies"];
@@ -134,6 +139,7 @@ void apply_bench_config_json(BenchConfig& c, const Json& j, const std::string& s
   c.max_actions = get_int_or(j, "max_actions", src, c.max_actions);
   c.reveal = get_number_or(j, "reveal", src, c.reveal);
   if (j.contains("perception")) c.perception = get_string(j, "perception", src);
+  if (j.contains("fcn_model")) c.fcn_model = get_string(j, "fcn_model", src);
   if (j.contains("shard")) {
     const Json& s = j["shard"];
     if (s.is_string()) {
@@ -194,11 +200,7 @@ void finalize_bench_config(BenchConfig& c) {
   if (c.scenes < 1) throw Error("bench: scenes must be >= 1");
   if (c.max_actions < 0) throw Error("bench: max_actions must be >= 0");
   if (!(c.reveal > 0 && c.reveal <= 1)) throw Error("bench: reveal must be in (0, 1]");
-  if (c.perception == "fcn")
-    throw Error(
-        "perception \"fcn\" is not available yet (the learned FCN has not landed); use "
-        "--perception oracle");
-  if (c.perception != "oracle")
+  if (c.perception != "oracle" && c.perception != "fcn")
     throw Error("bench: unknown perception \"" + c.perception + "\" (oracle, fcn)");
   if (c.shard_count < 1 || c.shard_index < 0 || c.shard_index >= c.shard_count)
     throw Error("bench: shard " + std::to_string(c.shard_index) + "/" +
@@ -212,7 +214,7 @@ void finalize_bench_config(BenchConfig& c) {
 Json bench_config_to_json(const BenchConfig& c) {
   Json gen = generator_config_to_json(c.generator);
   gen.erase("occluders");  // set per scene from "occluders"
-  return Json{{"version", LAXRAY_VERSION},
+  Json out{{"version", LAXRAY_VERSION},
               {"policies", c.policies},
               {"occluders", c.occluders},
               {"scenes", c.scenes},
@@ -230,6 +232,8 @@ Json bench_config_to_json(const BenchConfig& c) {
               {"candidates",
                {{"blade_height", c.candidates.blade_height},
                 {"min_push_distance", c.candidates.min_push_distance}}}};
+  if (c.perception == "fcn") out["fcn_model"] = c.fcn_model;
+  return out;
 }
 
 uint64_t bench_scene_seed(uint64_t seed, int occluders, int scene) {
@@ -314,6 +318,10 @@ BenchResult run_bench(const BenchConfig& config_in, const BenchRunOptions& optio
           "): " + scene_errors[u]);
   const double generation_seconds = seconds_since(t_start);
 
+  // the learned perception's model, loaded (and checked) once, shared read-only
+  std::shared_ptr<const FcnModel> fcn_model;
+  if (cfg.perception == "fcn") fcn_model = std::make_shared<const FcnModel>(cfg.fcn_model);
+
   // one silhouette cache per distinct camera / shelf / target set-up, shared read-only
   const auto t_cache = Clock::now();
   std::vector<std::shared_ptr<const SilhouetteCache>> caches;
@@ -382,7 +390,10 @@ BenchResult run_bench(const BenchConfig& config_in, const BenchRunOptions& optio
     const BenchTask& t = tasks[i];
     try {
       const size_t u = static_cast<size_t>(slot[unit_of(t)]);
-      TimedOraclePerception perception(cfg.pose_grid, cfg.occupancy, caches[cache_of[u]]);
+      OraclePerception oracle(cfg.pose_grid, cfg.occupancy, caches[cache_of[u]]);
+      std::unique_ptr<FcnPerception> fcn;
+      if (fcn_model) fcn = std::make_unique<FcnPerception>(fcn_model);
+      TimedPerception perception(fcn ? static_cast<Perception&>(*fcn) : oracle);
       PolicyOptions po;
       po.candidates = cfg.candidates;
       std::unique_ptr<Policy> policy = make_policy(cfg.policies[t.policy], perception, po);

@@ -18,7 +18,7 @@ Run add_bench_command(CLI::App& app) {
     int scenes = 50, threads = 0, max_actions = 10;
     uint64_t seed = 0;
     double reveal = 0.9;
-    std::string perception = "oracle", config, shard, out, markdown;
+    std::string perception = "oracle", fcn_model, config, shard, out, markdown;
     bool resume = false, quiet = false;
   };
   auto opt = std::make_shared<Options>();
@@ -42,6 +42,8 @@ Run add_bench_command(CLI::App& app) {
           ->delimiter(',');
   auto* o_perception =
       sub->add_option("--perception", opt->perception, "oracle | fcn (default oracle)");
+  auto* o_fcn_model = sub->add_option("--fcn-model", opt->fcn_model,
+                                      "ONNX model for --perception fcn (default models/fcn.onnx)");
   sub->add_option("--config", opt->config,
                   "scenario JSON (scenarios/*.json) with any of these options and a \"generator\" "
                   "object; flags override it");
@@ -63,6 +65,7 @@ Run add_bench_command(CLI::App& app) {
     if (o_reveal->count()) config.reveal = opt->reveal;
     if (o_horizons->count()) config.horizons = opt->horizons;
     if (o_perception->count()) config.perception = opt->perception;
+    if (o_fcn_model->count()) config.fcn_model = opt->fcn_model;
     if (o_shard->count()) parse_shard(opt->shard, config.shard_index, config.shard_count);
     finalize_bench_config(config);
     if (opt->threads < 0) throw Error("--threads must be >= 1");

@@ -10,6 +10,7 @@
 #include "engine/observe.hpp"
 #include "engine/plot.hpp"
 #include "engine/scene_io.hpp"
+#include "policies/fcn_perception.hpp"
 
 namespace laxray::cli {
 
@@ -18,6 +19,7 @@ Run add_occupancy_command(CLI::App& app) {
     std::string scene, out;
     bool reference = false;
     double tolerance = 0.005;
+    std::string perception = "oracle", fcn_model = "models/fcn.onnx";
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub =
@@ -27,10 +29,19 @@ Run add_occupancy_command(CLI::App& app) {
   sub->add_flag("--reference", opt->reference,
                 "use the slow reference oracle (renders every pose)");
   sub->add_option("--depth-tolerance", opt->tolerance, "depth agreement tolerance (m)");
+  sub->add_option("--perception", opt->perception, "oracle | fcn (default oracle)");
+  sub->add_option("--fcn-model", opt->fcn_model, "ONNX model for --perception fcn");
   return [opt] {
     const Scene scene = read_scene_file(opt->scene);
     if (!(opt->tolerance >= 0) || !std::isfinite(opt->tolerance))
       throw Error("--depth-tolerance must be a non-negative number");
+    if (opt->perception != "oracle" && opt->perception != "fcn")
+      throw Error("--perception must be oracle or fcn (got \"" + opt->perception + "\")");
+    if (opt->perception == "fcn" && opt->reference)
+      throw Error("--reference is the oracle's; it cannot be combined with --perception fcn");
+    std::unique_ptr<FcnPerception> fcn;
+    if (opt->perception == "fcn")
+      fcn = std::make_unique<FcnPerception>(std::make_shared<const FcnModel>(opt->fcn_model));
     ensure_output_dir(opt->out);
     Renderer renderer(scene.model);
     renderer.set_state(scene.state);
@@ -41,7 +52,8 @@ Run add_occupancy_command(CLI::App& app) {
     const OccupancyOptions options{opt->tolerance};
     const auto t0 = std::chrono::steady_clock::now();
     const Occupancy occ =
-        opt->reference
+        fcn              ? fcn->predict(obs)
+        : opt->reference
             ? occupancy_from_poses(cache, reference_consistent_poses(scene, cache, options))
             : compute_occupancy(obs, cache, options);
     const double seconds =
@@ -53,7 +65,8 @@ Run add_occupancy_command(CLI::App& app) {
                                         occ.p2d.begin() + static_cast<long>(v + 1) * occ.width));
     const Json out{
         {"scene", opt->scene},
-        {"oracle", opt->reference ? "reference" : "fast"},
+        {"perception", opt->perception},
+        {"oracle", fcn ? "none" : opt->reference ? "reference" : "fast"},
         {"depth_tolerance", opt->tolerance},
         {"grid", {{"nx", cache.grid().nx}, {"nz", cache.grid().nz}, {"nrot", cache.grid().nrot}}},
         {"width", occ.width},
@@ -70,6 +83,12 @@ Run add_occupancy_command(CLI::App& app) {
     const Image8 strip = plot_strip(frame.width, 48, {occ.p1d}, {{255, 220, 0}});
     write_png8(opt->out + "/occupancy.png", stack_vertical({picture, strip}));
     write_file_atomic(opt->out + "/occupancy.json", out.dump() + "\n");
+    if (fcn)
+      std::printf("fcn (channel %g), entropy %.4f, %.3f ms -> %s\n",
+                  fcn->model().aspect_ratios()[static_cast<size_t>(
+                      fcn->model().channel_for(obs.target.height / obs.target.width))],
+                  occ.entropy, 1e3 * seconds, opt->out.c_str());
+    else
     std::printf("%d of %d poses consistent, entropy %.4f, %.3f ms -> %s\n", occ.consistent_poses,
                 occ.total_poses, occ.entropy, 1e3 * seconds, opt->out.c_str());
   };

@@ -5,9 +5,11 @@
 #include "engine/atomic_file.hpp"
 #include "engine/camera.hpp"
 #include "engine/cli/commands.hpp"
+#include "engine/error.hpp"
 #include "engine/plot.hpp"
 #include "engine/rollout.hpp"
 #include "engine/scene_io.hpp"
+#include "policies/fcn_perception.hpp"
 
 namespace laxray::cli {
 
@@ -52,6 +54,7 @@ Run add_rollout_command(CLI::App& app) {
     std::string scene, policy, out;
     int horizon = 1, max_actions = 10;
     double reveal = 0.9;
+    std::string perception = "oracle", fcn_model = "models/fcn.onnx";
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub =
@@ -63,9 +66,17 @@ Run add_rollout_command(CLI::App& app) {
   sub->add_option("--max-actions", opt->max_actions, "action budget");
   sub->add_option("--reveal", opt->reveal, "visible fraction that counts as revealed");
   sub->add_option("--out", opt->out, "output folder")->required();
+  sub->add_option("--perception", opt->perception, "oracle | fcn (default oracle)");
+  sub->add_option("--fcn-model", opt->fcn_model, "ONNX model for --perception fcn");
   return [opt] {
     const Scene scene = read_scene_file(opt->scene);
-    OraclePerception perception;
+    if (opt->perception != "oracle" && opt->perception != "fcn")
+      throw Error("--perception must be oracle or fcn (got \"" + opt->perception + "\")");
+    OraclePerception oracle;
+    std::unique_ptr<FcnPerception> fcn;
+    if (opt->perception == "fcn")
+      fcn = std::make_unique<FcnPerception>(std::make_shared<const FcnModel>(opt->fcn_model));
+    Perception& perception = fcn ? static_cast<Perception&>(*fcn) : oracle;
     PolicyOptions options;
     options.horizon = opt->horizon;
     std::unique_ptr<Policy> policy = make_policy(opt->policy, perception, options);

@@ -15,5 +15,6 @@ Run add_occupancy_command(CLI::App& app);
 Run add_rollout_command(CLI::App& app);
 Run add_bench_command(CLI::App& app);
 Run add_merge_command(CLI::App& app);
+Run add_dataset_command(CLI::App& app);
 
 }  // namespace laxray::cli

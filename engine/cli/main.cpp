@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   add(laxray::cli::add_rollout_command);
   add(laxray::cli::add_bench_command);
   add(laxray::cli::add_merge_command);
+  add(laxray::cli::add_dataset_command);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

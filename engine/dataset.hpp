@@ -1,0 +1,62 @@
+#pragma once
+// The learned perception's dataset (paper §IV-A): seeded scenes with the target placed first
+// and N ~ U(min, max) occluders, each seen from `views` cameras drawn from a box of camera
+// poses around the bench camera (a pool of poses sampled once, so that the oracle's tables are
+// built once per pose); per view the network input (engine/../policies/net_input.hpp)
+// and the exact oracle's distribution for each of the five target aspect ratios.
+//
+// Splits: "train" and "val" share the training object families, split 4:1 by scene (scene k
+// is validation when k % 5 == 4, so no scene has views in both); "test" uses occluder shapes
+// never used in training (DatasetConfig::test_generator). Scene k of a split draws everything
+// from stream_key(seed, {split, k, ...}): the files are the same for any thread count.
+//
+// Layout of DIR (format laxray.dataset/1, read with numpy alone; see scripts/fcn_data.py):
+//   dataset.json          configuration, counts, file list
+//   <split>/depth.npy     (N, H, W) uint16, nearest depth per block in mm, 0 = missing
+//   <split>/mask.npy      (N, H, W) uint8, 1 where the target is seen
+//   <split>/label.npy     (N, 5, H, W) uint8, oracle distribution per aspect ratio
+//                         (kTargetAspectRatios order), scaled so its maximum is 255
+//   <split>/meta.json     per tuple: scene, view, scene seed, occluders, true aspect ratio,
+//                         visible fraction, camera (pool index), consistent poses per ratio
+// Every file is written to a temporary name and renamed when complete.
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "engine/generator.hpp"
+
+namespace laxray {
+
+constexpr const char* kDatasetFormat = "laxray.dataset/1";
+
+struct CameraRange {
+  double x_min = -0.04, x_max = 0.04;      // m, shelf frame
+  double y_min = 0.07, y_max = 0.13;       // m
+  double z_min = -0.48, z_max = -0.42;     // m
+  double yaw_min = -4, yaw_max = 4;        // degrees
+  double pitch_min = -3, pitch_max = 6;    // degrees (positive looks down)
+};
+
+struct DatasetConfig {
+  int scenes = 6000;       // train + validation scenes
+  int test_scenes = 2000;  // held-out-shape scenes
+  int views = 5;           // camera poses per scene
+  int camera_pool = 48;    // poses sampled once from `cameras`; each view draws one of them
+  int min_occluders = 10, max_occluders = 20;
+  int net_width = 128, net_height = 128;
+  uint64_t seed = 0;
+  int threads = 0;  // 0 = OpenMP default
+  CameraRange cameras;
+  GeneratorConfig generator;       // train/val families; occluders, aspect ratio set per scene
+  GeneratorConfig test_generator;  // test families (set by default_dataset_config)
+};
+
+// the documented defaults: bench camera and shelf, the paper's families for train/val, and for
+// test pentagonal prisms and taller, wider cuboids (families and sizes not in training)
+DatasetConfig default_dataset_config();
+
+// progress(done scenes, total scenes); called from one thread at a time
+void write_dataset(const DatasetConfig& config, const std::string& dir,
+                   const std::function<void(int, int)>& progress = {});
+
+}  // namespace laxray

@@ -1,0 +1,153 @@
+#include "policies/fcn_perception.hpp"
+
+#include <atomic>
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/dnn.hpp>
+
+#include "engine/error.hpp"
+#include "policies/distribution.hpp"
+#include "policies/net_input.hpp"
+
+namespace laxray {
+
+namespace {
+
+std::atomic<unsigned long> next_serial{1};
+
+// the card beside the model: models/fcn.onnx -> models/fcn.json
+std::string card_path(const std::string& onnx) {
+  const size_t dot = onnx.rfind('.');
+  const size_t slash = onnx.rfind('/');
+  const bool has_ext = dot != std::string::npos && (slash == std::string::npos || dot > slash);
+  return (has_ext ? onnx.substr(0, dot) : onnx) + ".json";
+}
+
+// one network per thread, rebuilt when the thread switches to another model
+struct ThreadNet {
+  unsigned long serial = 0;
+  cv::dnn::Net net;
+};
+thread_local ThreadNet thread_net;
+
+cv::dnn::Net build_net(const std::vector<unsigned char>& onnx) {
+  cv::dnn::Net net = cv::dnn::readNetFromONNX(onnx);
+  net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
+  net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
+  return net;
+}
+
+std::vector<float> forward(cv::dnn::Net& net, const std::vector<float>& input, int width,
+                           int height, int channels, const std::string& path) {
+  const int in_shape[4] = {1, kNetInputChannels, height, width};
+  const cv::Mat blob(4, in_shape, CV_32F, const_cast<float*>(input.data()));
+  net.setInput(blob);
+  const cv::Mat out = net.forward();
+  if (out.dims != 4 || out.size[0] != 1 || out.size[1] != channels || out.size[2] != height ||
+      out.size[3] != width || out.type() != CV_32F)
+    throw Error(path + ": the network's output is not 1x" + std::to_string(channels) + "x" +
+                std::to_string(height) + "x" + std::to_string(width) + " float");
+  const cv::Mat flat = out.isContinuous() ? out : out.clone();
+  const float* p = flat.ptr<float>();
+  return std::vector<float>(p, p + static_cast<size_t>(channels) * width * height);
+}
+
+}  // namespace
+
+FcnModel::FcnModel(const std::string& onnx_path) : path_(onnx_path) {
+  // one OpenCV thread per network: callers parallelise over rollouts (OpenMP) instead
+  cv::setNumThreads(1);
+  // the card: input size and the aspect ratio of each output channel
+  const std::string card = card_path(onnx_path);
+  std::ifstream card_in(card);
+  if (!card_in) throw Error(card + ": cannot open the model card (the .json beside the model)");
+  nlohmann::json j;
+  try {
+    card_in >> j;
+    const auto shape = j.at("input").at("shape").get<std::vector<int>>();
+    if (shape.size() != 4 || shape[0] != 1 || shape[1] != kNetInputChannels || shape[2] < 8 ||
+        shape[3] < 8 || shape[2] > 4096 || shape[3] > 4096)
+      throw Error("");
+    height_ = shape[2];
+    width_ = shape[3];
+    ratios_ = j.at("output").at("aspect_ratios").get<std::vector<double>>();
+  } catch (const std::exception&) {
+    throw Error(card + ": not a model card (needs input.shape = [1, 2, H, W] with 8 <= H, W <= "
+                       "4096 and output.aspect_ratios)");
+  }
+  if (ratios_.empty() || ratios_.size() > 64)
+    throw Error(card + ": output.aspect_ratios must list 1 to 64 ratios");
+  for (double r : ratios_)
+    if (!(r > 0) || !std::isfinite(r))
+      throw Error(card + ": output.aspect_ratios must be positive numbers");
+
+  std::ifstream in(onnx_path, std::ios::binary);
+  if (!in) throw Error(onnx_path + ": cannot open the ONNX model");
+  onnx_.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  if (onnx_.empty()) throw Error(onnx_path + ": the ONNX model file is empty");
+  // parse and run once on zeros: corrupt files and wrong shapes fail here, not mid-run
+  try {
+    cv::dnn::Net net = build_net(onnx_);
+    if (net.empty()) throw Error(onnx_path + ": OpenCV read no network from the file");
+    (void)forward(net, std::vector<float>(static_cast<size_t>(kNetInputChannels) * width_ * height_),
+                  width_, height_, static_cast<int>(ratios_.size()), onnx_path);
+  } catch (const cv::Exception& e) {
+    throw Error(onnx_path + ": not a usable ONNX model for a 1x2x" + std::to_string(height_) +
+                "x" + std::to_string(width_) + " input (OpenCV: " + e.msg.substr(0, 200) + ")");
+  }
+  serial_ = next_serial.fetch_add(1);
+}
+
+FcnModel::~FcnModel() = default;
+
+int FcnModel::channel_for(double aspect_ratio) const {
+  int best = 0;
+  for (size_t i = 1; i < ratios_.size(); ++i)
+    if (std::abs(std::log(ratios_[i] / aspect_ratio)) <
+        std::abs(std::log(ratios_[static_cast<size_t>(best)] / aspect_ratio)))
+      best = static_cast<int>(i);
+  return best;
+}
+
+std::vector<float> FcnModel::run(const std::vector<float>& input) const {
+  if (input.size() != static_cast<size_t>(kNetInputChannels) * width_ * height_)
+    throw Error(path_ + ": input of the wrong size for the network");
+  if (thread_net.serial != serial_) {
+    thread_net.net = build_net(onnx_);
+    thread_net.serial = serial_;
+  }
+  try {
+    return forward(thread_net.net, input, width_, height_, static_cast<int>(ratios_.size()),
+                   path_);
+  } catch (const cv::Exception& e) {
+    throw Error(path_ + ": OpenCV failed to run the network (" + e.msg.substr(0, 200) + ")");
+  }
+}
+
+Occupancy FcnPerception::predict(const Observation& obs, PredictMode) {
+  validate_observation(obs);
+  const int nw = model_->width(), nh = model_->height();
+  const std::vector<float> out = model_->run(net_input(obs, nw, nh));
+  // the channel of the nearest aspect ratio, back at the camera's resolution
+  const int ch = model_->channel_for(obs.target.height / obs.target.width);
+  const size_t plane = static_cast<size_t>(nw) * nh;
+  std::vector<float> map(out.begin() + static_cast<long>(ch * plane),
+                         out.begin() + static_cast<long>((ch + 1) * plane));
+  for (float& v : map) v = std::isfinite(v) && v > 0 ? v : 0.0f;
+  Occupancy occ;
+  occ.width = obs.width();
+  occ.height = obs.height();
+  occ.p2d = expand_blocks(map, nw, nh, occ.width, occ.height);
+  double total = 0;
+  for (double v : occ.p2d) total += v;
+  if (total > 0)
+    for (double& v : occ.p2d) v /= total;
+  occ.p1d = collapse_columns(occ.p2d, occ.width, occ.height);
+  occ.entropy = entropy(occ.p1d);
+  return occ;
+}
+
+}  // namespace laxray

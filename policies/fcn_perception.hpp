@@ -1,0 +1,55 @@
+#pragma once
+// The learned perception (paper §IV-A): the FCN trained by scripts/train_fcn.py, exported to
+// ONNX and run with OpenCV DNN. Input and output follow policies/net_input.hpp: the observation
+// reduced to the network's size (nearest depth, target mask), one output map per target aspect
+// ratio; the channel of the ratio closest to the observed target's (in log ratio) is expanded
+// back to the camera's image and normalised into the distribution.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "policies/perception.hpp"
+
+namespace laxray {
+
+// A loaded model: the ONNX bytes and the shapes from its model card (the .json beside the
+// .onnx: input.shape = [1, 2, H, W], output.aspect_ratios). Checked on load by running it once.
+// Throws laxray::Error naming the file when the model or its card is missing, unreadable or
+// corrupt, or the network does not map a 1x2xHxW input to a 1xKxHxW output with K = the card's
+// aspect ratios. Immutable: share one between threads.
+class FcnModel {
+ public:
+  explicit FcnModel(const std::string& onnx_path);
+  ~FcnModel();
+  const std::string& path() const { return path_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
+  const std::vector<double>& aspect_ratios() const { return ratios_; }
+  // the output channel used for a target of this height : width ratio
+  int channel_for(double aspect_ratio) const;
+  // (K x H x W) network output for a (2 x H x W) input; each thread runs its own copy of the
+  // network (OpenCV nets are not re-entrant), built on the thread's first call
+  std::vector<float> run(const std::vector<float>& input) const;
+
+ private:
+  std::string path_;
+  std::vector<unsigned char> onnx_;
+  int width_ = 0, height_ = 0;
+  std::vector<double> ratios_;
+  unsigned long serial_ = 0;  // identifies this model in the per-thread network cache
+};
+
+class FcnPerception : public Perception {
+ public:
+  explicit FcnPerception(std::shared_ptr<const FcnModel> model) : model_(std::move(model)) {}
+  const char* name() const override { return "fcn"; }
+  const FcnModel& model() const { return *model_; }
+  // the same for observed and predicted images (the network only sees images); reports
+  // total_poses = consistent_poses = 0 (no pose grid); an all-zero output gives zero mass
+  Occupancy predict(const Observation& obs, PredictMode mode = PredictMode::kObserved) override;
+
+ private:
+  std::shared_ptr<const FcnModel> model_;
+};
+
+}  // namespace laxray

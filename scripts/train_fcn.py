@@ -1,0 +1,266 @@
+#!/usr/bin/python3
+"""Train the learned occupancy perception (paper section IV-A) on a `laxray dataset` folder.
+
+A fully convolutional network with a ResNet backbone (BasicBlock encoder, skip-connected
+decoder) maps the network input of policies/net_input.hpp -- channel 0 the nearest depth of
+each block in metres (0 = missing), channel 1 the target mask -- to one occupancy map per
+target aspect ratio (0.5, 1, 2, 3, 4: X-RAY's one channel per ratio), each in [0, 1] after a
+sigmoid and compared with the oracle's distribution scaled to a maximum of 1.
+
+Writes models/fcn.onnx (static 1 x 2 x H x W input, as OpenCV DNN needs), models/fcn.json
+(the model card) and tests/data/fcn_vectors/*.npy (inputs and PyTorch outputs the C++ test
+compares against). Run through scripts/train_fcn, which sets the CPU fixes of FIELD_NOTES.
+Reads the dataset with numpy alone: DIR/<split>/{depth,mask,label}.npy and meta.json.
+"""
+import argparse
+import json
+import os
+import sys
+import time
+
+import numpy as np
+import torch
+import torch.nn as nn
+import torch.nn.functional as F
+
+RATIOS = [0.5, 1.0, 2.0, 3.0, 4.0]
+
+
+def load_split(root, split, limit=None):
+    """(depth u16 mm, mask u8, label u8) arrays of one split, memory-mapped"""
+    d = np.load(os.path.join(root, split, "depth.npy"), mmap_mode="r")
+    m = np.load(os.path.join(root, split, "mask.npy"), mmap_mode="r")
+    l = np.load(os.path.join(root, split, "label.npy"), mmap_mode="r")
+    if limit is not None:
+        d, m, l = d[:limit], m[:limit], l[:limit]
+    return d, m, l
+
+
+def to_input(depth_mm, mask):
+    """the network input exactly as policies/net_input.hpp builds it"""
+    depth = torch.from_numpy(np.asarray(depth_mm, dtype=np.float32) / 1000.0)
+    mask = torch.from_numpy(np.asarray(mask, dtype=np.float32))
+    return torch.stack([depth, mask], dim=1)
+
+
+class BasicBlock(nn.Module):
+    """ResNet's basic block: two 3x3 convolutions with a residual connection"""
+
+    def __init__(self, cin, cout, stride=1):
+        super().__init__()
+        self.conv1 = nn.Conv2d(cin, cout, 3, stride, 1, bias=False)
+        self.bn1 = nn.BatchNorm2d(cout)
+        self.conv2 = nn.Conv2d(cout, cout, 3, 1, 1, bias=False)
+        self.bn2 = nn.BatchNorm2d(cout)
+        self.skip = None
+        if stride != 1 or cin != cout:
+            self.skip = nn.Sequential(nn.Conv2d(cin, cout, 1, stride, bias=False), nn.BatchNorm2d(cout))
+
+    def forward(self, x):
+        y = F.relu(self.bn1(self.conv1(x)))
+        y = self.bn2(self.conv2(y))
+        return F.relu(y + (x if self.skip is None else self.skip(x)))
+
+
+class Up(nn.Module):
+    """decoder step: bilinear x2, concatenate the encoder's skip, 3x3 convolution"""
+
+    def __init__(self, cin, cskip, cout):
+        super().__init__()
+        self.conv = nn.Sequential(nn.Conv2d(cin + cskip, cout, 3, 1, 1, bias=False),
+                                  nn.BatchNorm2d(cout), nn.ReLU(inplace=True))
+
+    def forward(self, x, skip):
+        x = F.interpolate(x, scale_factor=2, mode="bilinear", align_corners=False)
+        return self.conv(torch.cat([x, skip], dim=1))
+
+
+class OccupancyFCN(nn.Module):
+    def __init__(self, widths=(24, 48, 96, 128), outputs=len(RATIOS)):
+        super().__init__()
+        c1, c2, c3, c4 = widths
+        self.input_norm = nn.BatchNorm2d(2)  # learns the depth scale; a fixed affine once exported
+        self.stem = nn.Sequential(nn.Conv2d(2, c1, 3, 2, 1, bias=False), nn.BatchNorm2d(c1),
+                                  nn.ReLU(inplace=True))            # H/2
+        self.layer1 = BasicBlock(c1, c1)                            # H/2
+        self.layer2 = BasicBlock(c1, c2, 2)                         # H/4
+        self.layer3 = BasicBlock(c2, c3, 2)                         # H/8
+        self.layer4 = BasicBlock(c3, c4, 2)                         # H/16
+        self.up3 = Up(c4, c3, c3)
+        self.up2 = Up(c3, c2, c2)
+        self.up1 = Up(c2, c1, c1)
+        self.head = nn.Conv2d(c1, outputs, 1)
+
+    def logits(self, x):
+        x = self.input_norm(x)
+        s1 = self.layer1(self.stem(x))
+        s2 = self.layer2(s1)
+        s3 = self.layer3(s2)
+        y = self.layer4(s3)
+        y = self.up1(self.up2(self.up3(y, s3), s2), s1)
+        return F.interpolate(self.head(y), scale_factor=2, mode="bilinear", align_corners=False)
+
+    def forward(self, x):
+        return torch.sigmoid(self.logits(x))
+
+
+def iou(pred, gt, threshold=0.1, tolerance=0.2):
+    """The paper's IoU (section VI-A, after X-RAY) of one map against the ground truth, both
+    scaled to a maximum of 1: positives are pixels above `threshold`; a pixel matches when it is
+    within `tolerance` of the ground truth; IoU = matched positives / (pixels - matched
+    negatives). Same definition as engine/perception_eval.cpp."""
+    p = pred / pred.max() if pred.max() > 0 else pred
+    g = gt / gt.max() if gt.max() > 0 else gt
+    positive = p > threshold
+    match = np.abs(p - g) <= tolerance
+    tp = np.count_nonzero(positive & match)
+    tn = np.count_nonzero(~positive & match)
+    rest = p.size - tn
+    return 1.0 if rest == 0 else tp / rest
+
+
+def evaluate(model, split, batch=64):
+    """mean IoU per aspect-ratio channel over a split"""
+    d, m, l = split
+    model.eval()
+    scores = [[] for _ in RATIOS]
+    with torch.no_grad():
+        for b in range(0, len(d), batch):
+            out = model(to_input(d[b:b + batch], m[b:b + batch])).numpy()
+            lab = np.asarray(l[b:b + batch], dtype=np.float32) / 255.0
+            for i in range(out.shape[0]):
+                for r in range(len(RATIOS)):
+                    scores[r].append(iou(out[i, r], lab[i, r]))
+    model.train()
+    per_ratio = [float(np.mean(s)) for s in scores]
+    return float(np.mean(per_ratio)), per_ratio
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--data", required=True, help="laxray dataset folder")
+    ap.add_argument("--out", default="models", help="folder for fcn.onnx and fcn.json")
+    ap.add_argument("--vectors", default="tests/data/fcn_vectors", help="test vector folder")
+    ap.add_argument("--epochs", type=float, default=10.0)
+    ap.add_argument("--widths", default="24,48,96,128", help="channels of the four stages")
+    ap.add_argument("--batch", type=int, default=32)
+    ap.add_argument("--lr", type=float, default=2e-3)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--limit", type=int, default=None, help="use only the first N tuples per split")
+    ap.add_argument("--eval-limit", type=int, default=2000, help="validation tuples per epoch")
+    args = ap.parse_args()
+
+    torch.set_num_threads(args.threads)
+    torch.manual_seed(args.seed)
+    rng = np.random.default_rng(args.seed)
+    meta = json.load(open(os.path.join(args.data, "dataset.json")))
+    height, width = meta["height"], meta["width"]
+    assert meta["aspect_ratios"] == RATIOS, "dataset aspect ratios differ from the model's"
+
+    # the training split in memory (a few GB); validation and test stay memory-mapped
+    t_load = time.time()
+    train = [np.ascontiguousarray(a) for a in load_split(args.data, "train", args.limit)]
+    val = load_split(args.data, "val", args.limit)
+    test = load_split(args.data, "test", args.limit)
+    n = len(train[0])
+    print(f"train {n}, val {len(val[0])}, test {len(test[0])} tuples of {width}x{height}; "
+          f"loaded in {time.time() - t_load:.0f} s", flush=True)
+
+    widths = tuple(int(w) for w in args.widths.split(","))
+    model = OccupancyFCN(widths)
+    params = sum(p.numel() for p in model.parameters())
+    steps = int(args.epochs * n / args.batch)
+    opt = torch.optim.AdamW(model.parameters(), lr=args.lr, weight_decay=1e-4)
+    sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=args.lr, total_steps=steps, pct_start=0.1)
+    print(f"{params} parameters, {steps} steps of {args.batch}", flush=True)
+
+    t0 = time.time()
+    history = []
+    best = (-1.0, None)
+    steps_per_epoch = max(1, n // args.batch)
+    step = 0
+    while step < steps:
+        order = rng.permutation(n)
+        for b in range(0, n - args.batch + 1, args.batch):
+            if step >= steps:
+                break
+            idx = np.sort(order[b:b + args.batch])
+            x = to_input(train[0][idx], train[1][idx])
+            y = torch.from_numpy(train[2][idx].astype(np.float32) / 255.0)
+            # left-right mirror: the shelf and the camera range are symmetric about x = 0
+            flip = torch.from_numpy(rng.random(len(idx)) < 0.5)
+            x[flip] = x[flip].flip(-1)
+            y[flip] = y[flip].flip(-1)
+            loss = F.binary_cross_entropy_with_logits(model.logits(x), y)
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            sched.step()
+            step += 1
+            if step % 50 == 0:
+                el = time.time() - t0
+                print(f"step {step}/{steps} loss {loss.item():.5f} {el / step:.2f} s/step "
+                      f"eta {el / step * (steps - step) / 60:.0f} min", flush=True)
+            if step % steps_per_epoch == 0 or step == steps:
+                v, _ = evaluate(model, tuple(a[:args.eval_limit] for a in val))
+                history.append({"step": step, "seconds": time.time() - t0, "val_iou": v})
+                print(f"epoch {step / steps_per_epoch:.2f}: val IoU {v:.4f}", flush=True)
+                if v > best[0]:
+                    best = (v, {k: t.clone() for k, t in model.state_dict().items()})
+    train_seconds = time.time() - t0
+    model.load_state_dict(best[1])
+    model.eval()
+
+    val_iou, val_per = evaluate(model, val)
+    test_iou, test_per = evaluate(model, test)
+    print(f"val IoU {val_iou:.4f} {val_per}\ntest IoU {test_iou:.4f} {test_per}", flush=True)
+
+    # ONNX with a static input shape (OpenCV DNN rejects dynamic axes)
+    os.makedirs(args.out, exist_ok=True)
+    onnx_path = os.path.join(args.out, "fcn.onnx")
+    dummy = torch.zeros(1, 2, height, width)
+    torch.onnx.export(model, dummy, onnx_path + ".tmp", input_names=["input"],
+                      output_names=["occupancy"], opset_version=11, do_constant_folding=True)
+    os.replace(onnx_path + ".tmp", onnx_path)
+
+    # test vectors: a few validation and test inputs (with missing depth) and PyTorch's outputs
+    os.makedirs(args.vectors, exist_ok=True)
+    picks = [(val, 0), (val, 1), (test, 0), (test, 3)]
+    inputs = torch.cat([to_input(s[0][i:i + 1], s[1][i:i + 1]) for s, i in picks])
+    inputs[1, 0, :8, :16] = 0  # a missing-depth patch
+    with torch.no_grad():
+        outputs = model(inputs).numpy()
+    np.save(os.path.join(args.vectors, "input.npy"), inputs.numpy().astype(np.float32))
+    np.save(os.path.join(args.vectors, "output.npy"), outputs.astype(np.float32))
+
+    card = {
+        "format": "laxray.model/1",
+        "file": "fcn.onnx",
+        "architecture": "ResNet-BasicBlock FCN, U-Net skips, sigmoid output",
+        "widths": list(widths),
+        "parameters": params,
+        "input": {"shape": [1, 2, height, width], "channels": ["depth_m", "target_mask"]},
+        "output": {"shape": [1, len(RATIOS), height, width], "aspect_ratios": RATIOS},
+        "dataset": {"path": args.data, "seed": meta["seed"], "scenes": meta["scenes"],
+                    "test_scenes": meta["test_scenes"], "counts": meta["counts"],
+                    "views": meta["views"], "version": meta["version"]},
+        "training": {"epochs": args.epochs, "steps": steps, "batch": args.batch,
+                     "optimizer": "AdamW, one-cycle lr", "max_lr": args.lr,
+                     "loss": "binary cross-entropy against the oracle map scaled to max 1",
+                     "augmentation": "left-right mirror", "threads": args.threads,
+                     "seed": args.seed, "seconds": round(train_seconds, 1),
+                     "torch": torch.__version__, "history": history},
+        "iou": {"definition": "paper VI-A: positives > 0.1 of max, match within 0.2",
+                "val": val_iou, "val_per_ratio": val_per,
+                "test": test_iou, "test_per_ratio": test_per},
+    }
+    with open(os.path.join(args.out, "fcn.json.tmp"), "w") as f:
+        json.dump(card, f, indent=2)
+        f.write("\n")
+    os.replace(os.path.join(args.out, "fcn.json.tmp"), os.path.join(args.out, "fcn.json"))
+    print(f"wrote {onnx_path} ({os.path.getsize(onnx_path)} bytes) in {train_seconds:.0f} s")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
