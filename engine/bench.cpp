@@ -110,8 +110,9 @@ void apply_bench_config_json(BenchConfig& c, const Json& j, const std::string& s
   check_keys(j,
              {"format", "version", "description", "comment", "policies", "occluders", "scenes",
               "seed", "max_actions", "reveal", "horizons", "perception", "fcn_model", "shard",
-              "generator", "oracle", "candidates"},
+              "generator", "oracle", "candidates", "noise"},
              src, "bench");
+  if (j.contains("noise")) c.noise = noise_model_from_json(j["noise"], src + ".noise");
   if (j.contains("policies")) {
     const Json& p = j["policies"];
     if (p.is_string()) {
@@ -233,6 +234,7 @@ Json bench_config_to_json(const BenchConfig& c) {
                {{"blade_height", c.candidates.blade_height},
                 {"min_push_distance", c.candidates.min_push_distance}}}};
   if (c.perception == "fcn") out["fcn_model"] = c.fcn_model;
+  if (c.noise.enabled()) out["noise"] = noise_model_to_json(c.noise);
   return out;
 }
 
@@ -400,6 +402,8 @@ BenchResult run_bench(const BenchConfig& config_in, const BenchRunOptions& optio
       RolloutConfig rc;
       rc.max_actions = cfg.max_actions;
       rc.reveal = cfg.reveal;
+      rc.noise = &cfg.noise;
+      rc.noise_key = t.scene_seed;
       const RolloutResult r = run_rollout(scenes[u], *policy, rc);
       RolloutRecord rec{cfg.policies[t.policy],
                         cfg.occluders[static_cast<size_t>(t.occluders_index)],

@@ -15,6 +15,7 @@
 #include "engine/bench_stats.hpp"
 #include "engine/generator.hpp"
 #include "engine/json_util.hpp"
+#include "engine/noise.hpp"
 #include "policies/candidates.hpp"
 #include "policies/occupancy.hpp"
 
@@ -37,12 +38,14 @@ struct BenchConfig {
   OccupancyOptions occupancy;
   CandidateOptions candidates;
   int shard_index = 0, shard_count = 1;
+  NoiseModel noise;  // sensor noise (engine/noise.hpp); rollout key = the scene's seed
 };
 
 // Apply the keys of a scenario file (or of a result's "config"): policies (array or comma
 // string), occluders, scenes, seed, max_actions, reveal, horizons, perception, shard ("i/n" or
 // {index, count}), generator, oracle {nx, nz, nrot, depth_tolerance}, candidates {blade_height,
-// min_push_distance}; "format", "version", "description" and "comment" are ignored. Unknown
+// min_push_distance}, noise (engine/noise.hpp; written back only when it is not all zero);
+// "format", "version", "description" and "comment" are ignored. Unknown
 // keys and bad values are errors naming them, prefixed by `source`.
 void apply_bench_config_json(BenchConfig& config, const Json& json, const std::string& source);
 // Validate and canonicalise: folds horizons into policies ("der" -> "der1"), rejects unknown or

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 
 #include "engine/atomic_file.hpp"
 #include "engine/error.hpp"
@@ -98,27 +100,89 @@ void write_depth_png(const std::string& path, const std::vector<float>& depth, i
   write_png16(path, depth_to_mm(depth), w, h);
 }
 
-std::vector<float> read_depth_png(const std::string& path, int& w, int& h) {
+namespace {
+
+std::string read_bytes(const std::string& path, const char* what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open " + what);
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+// the PNG's header, checked (size within kMaxPngSide) before any pixel is decoded; returns the
+// bytes for stb_image, without empty IDAT chunks (legal, but an empty first IDAT makes stb_image
+// memcpy to a null pointer: undefined behaviour, found by tests/fuzz/fuzz_png)
+std::string checked_png(const std::string& bytes, const std::string& source, const char* what) {
+  const auto* p = reinterpret_cast<const stbi_uc*>(bytes.data());
+  int w = 0, h = 0, c = 0;
+  if (bytes.size() > (1u << 30) ||
+      !stbi_info_from_memory(p, static_cast<int>(bytes.size()), &w, &h, &c))
+    throw Error(source + ": cannot read " + what + " (" +
+                (bytes.size() > (1u << 30) ? "file too large" : stbi_failure_reason()) + ")");
+  if (w > kMaxPngSide || h > kMaxPngSide)
+    throw Error(source + ": " + what + " is " + std::to_string(w) + "x" + std::to_string(h) +
+                " pixels, more than " + std::to_string(kMaxPngSide) + " on a side");
+  // every chunk (length, type, data, CRC) must lie inside the file up to IEND: stb_image
+  // reallocates its buffer to a chunk's stated length before reading it, so a 1 kB file
+  // claiming a 1 GB IDAT would cost a 2 GB allocation (found by tests/fuzz/fuzz_png)
+  std::string png = bytes.substr(0, 8);
+  size_t at = 8;
+  while (at < bytes.size()) {
+    if (bytes.size() - at < 12) break;  // stb_image reports what is missing
+    const size_t length = (size_t(p[at]) << 24) | (size_t(p[at + 1]) << 16) |
+                          (size_t(p[at + 2]) << 8) | size_t(p[at + 3]);
+    if (length > bytes.size() - at - 12)
+      throw Error(source + ": cannot read " + what + " (truncated: a " + std::to_string(length) +
+                  "-byte chunk in a " + std::to_string(bytes.size()) + "-byte file)");
+    const bool iend = std::memcmp(&p[at + 4], "IEND", 4) == 0;
+    if (length > 0 || std::memcmp(&p[at + 4], "IDAT", 4) != 0) png.append(bytes, at, 12 + length);
+    at += 12 + length;
+    if (iend) break;
+  }
+  if (at < bytes.size()) png.append(bytes, at, std::string::npos);
+  return png;
+}
+
+}  // namespace
+
+std::vector<float> decode_depth_png(const std::string& bytes, const std::string& source, int& w,
+                                    int& h) {
+  const std::string png = checked_png(bytes, source, "depth PNG");
+  const auto* p = reinterpret_cast<const stbi_uc*>(png.data());
+  const int len = static_cast<int>(png.size());
+  if (!stbi_is_16_bit_from_memory(p, len))
+    throw Error(source + ": depth PNG must be 16-bit millimetres (found 8-bit)");
   int channels = 0;
-  stbi_us* px = stbi_load_16(path.c_str(), &w, &h, &channels, 1);
-  if (!px) throw Error(path + ": cannot read depth PNG (" + stbi_failure_reason() + ")");
-  const bool eight_bit = !stbi_is_16_bit(path.c_str());
+  stbi_us* px = stbi_load_16_from_memory(p, len, &w, &h, &channels, 1);
+  if (!px) throw Error(source + ": cannot read depth PNG (" + stbi_failure_reason() + ")");
   std::vector<float> depth(static_cast<size_t>(w) * h);
   for (size_t i = 0; i < depth.size(); ++i) depth[i] = static_cast<float>(px[i]) / 1000.0f;
   stbi_image_free(px);
-  if (eight_bit) throw Error(path + ": depth PNG must be 16-bit millimetres (found 8-bit)");
   return depth;
 }
 
-Image8 read_png8(const std::string& path, int channels) {
+std::vector<float> read_depth_png(const std::string& path, int& w, int& h) {
+  return decode_depth_png(read_bytes(path, "depth PNG"), path, w, h);
+}
+
+Image8 decode_png8(const std::string& bytes, const std::string& source, int channels) {
+  if (channels < 1 || channels > 4) throw Error(source + ": PNG channel count must be 1 to 4");
+  const std::string png = checked_png(bytes, source, "PNG");
+  const auto* p = reinterpret_cast<const stbi_uc*>(png.data());
   Image8 img;
   int file_channels = 0;
-  stbi_uc* px = stbi_load(path.c_str(), &img.width, &img.height, &file_channels, channels);
-  if (!px) throw Error(path + ": cannot read PNG (" + stbi_failure_reason() + ")");
+  stbi_uc* px = stbi_load_from_memory(p, static_cast<int>(png.size()), &img.width, &img.height,
+                                      &file_channels, channels);
+  if (!px) throw Error(source + ": cannot read PNG (" + stbi_failure_reason() + ")");
   img.channels = channels;
   img.data.assign(px, px + static_cast<size_t>(img.width) * img.height * channels);
   stbi_image_free(px);
   return img;
+}
+
+Image8 read_png8(const std::string& path, int channels) {
+  return decode_png8(read_bytes(path, "PNG"), path, channels);
 }
 
 }  // namespace laxray

@@ -25,5 +25,11 @@ void write_depth_png(const std::string& path, const std::vector<float>& depth_m,
 std::vector<float> read_depth_png(const std::string& path, int& width, int& height);
 // read any PNG as 8-bit with the given channel count (1 or 3)
 Image8 read_png8(const std::string& path, int channels);
+// the same two from a PNG file's bytes held in memory; errors name `source`. Both refuse an
+// image wider or taller than kMaxPngSide before decoding it.
+constexpr int kMaxPngSide = 8192;
+std::vector<float> decode_depth_png(const std::string& bytes, const std::string& source, int& width,
+                                    int& height);
+Image8 decode_png8(const std::string& bytes, const std::string& source, int channels);
 
 }  // namespace laxray

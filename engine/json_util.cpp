@@ -13,13 +13,17 @@ Json read_json_file(const std::string& path) {
   if (!in) throw Error(path + ": cannot open file");
   std::stringstream buffer;
   buffer << in.rdbuf();
+  return parse_json_text(buffer.str(), path);
+}
+
+Json parse_json_text(const std::string& text, const std::string& source) {
   try {
-    return Json::parse(buffer.str());
+    return Json::parse(text);
   } catch (const Json::parse_error& e) {
-    throw Error(path + ": malformed JSON at byte " + std::to_string(e.byte));
+    throw Error(source + ": malformed JSON at byte " + std::to_string(e.byte));
   } catch (const Json::exception& e) {
     // e.g. a number too large for a double (1e400)
-    throw Error(path + ": unreadable JSON (" + std::string(e.what()) + ")");
+    throw Error(source + ": unreadable JSON (" + std::string(e.what()) + ")");
   }
 }
 

@@ -10,6 +10,8 @@ using Json = nlohmann::json;
 
 // parse a JSON file; the error names the file and the parser's position
 Json read_json_file(const std::string& path);
+// parse JSON text held in memory; errors as read_json_file's, prefixed by `source`
+Json parse_json_text(const std::string& text, const std::string& source);
 
 const Json& require_key(const Json& obj, const char* key, const std::string& path);
 double get_number(const Json& obj, const char* key, const std::string& path);

@@ -71,9 +71,10 @@ std::string npy_header(const std::string& dtype, const std::vector<int64_t>& sha
   return out + text;
 }
 
-NpyArray read_npy(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open npy file");
+namespace {
+
+// read_npy's parser over any stream (a file, or bytes in memory); errors name `path`
+NpyArray read_npy_stream(std::istream& in, const std::string& path) {
   char pre[10];
   if (!in.read(pre, 10) || std::memcmp(pre, "\x93NUMPY", 6) != 0)
     throw Error(path + ": not an npy file (bad magic)");
@@ -97,13 +98,37 @@ NpyArray read_npy(const std::string& path) {
     a.shape.push_back(d);
   }
   const size_t elem = dtype_size(a.dtype, path);
-  const int64_t count = a.count();
-  if (count < 0 || count > (int64_t(1) << 40) / static_cast<int64_t>(elem))
-    throw Error(path + ": npy shape too large");
+  // the element count without overflowing (a.count() would, for a crafted shape), and the data
+  // checked against what the stream holds before anything is allocated
+  const int64_t max_count = (int64_t(1) << 40) / static_cast<int64_t>(elem);
+  int64_t count = 1;
+  for (const int64_t d : a.shape) {
+    if (d != 0 && count > max_count / d) throw Error(path + ": npy shape too large");
+    count *= d;
+  }
+  const std::streampos data_at = in.tellg();
+  in.seekg(0, std::ios::end);
+  const std::streamoff available = in.tellg() - data_at;
+  in.seekg(data_at);
+  if (!in || available < static_cast<std::streamoff>(count * static_cast<int64_t>(elem)))
+    throw Error(path + ": npy data shorter than its shape");
   a.bytes.resize(static_cast<size_t>(count) * elem);
   if (!in.read(reinterpret_cast<char*>(a.bytes.data()), static_cast<std::streamsize>(a.bytes.size())))
     throw Error(path + ": npy data shorter than its shape");
   return a;
+}
+
+}  // namespace
+
+NpyArray read_npy(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open npy file");
+  return read_npy_stream(in, path);
+}
+
+NpyArray read_npy_bytes(const std::string& bytes, const std::string& source) {
+  std::istringstream in(bytes);
+  return read_npy_stream(in, source);
 }
 
 void write_npy_atomic(const std::string& path, const std::string& dtype,

@@ -23,6 +23,8 @@ std::string npy_header(const std::string& dtype, const std::vector<int64_t>& sha
 // Throws laxray::Error naming the file for a missing file, a bad magic or header, an
 // unsupported dtype or order, or a data size that does not match the shape.
 NpyArray read_npy(const std::string& path);
+// the same from a file's bytes held in memory; errors name `source`
+NpyArray read_npy_bytes(const std::string& bytes, const std::string& source);
 void write_npy_atomic(const std::string& path, const std::string& dtype,
                       const std::vector<int64_t>& shape, const void* data, size_t bytes);
 

@@ -10,6 +10,27 @@
 
 namespace laxray {
 
+namespace {
+
+// the occluder most pixels of a (noisy) mask truly show, -1 when it shows none
+int object_behind_mask(const SceneModel& model, const Frame& frame,
+                       const std::vector<uint8_t>& labels, uint8_t label) {
+  std::vector<int> count(256, 0);
+  for (size_t p = 0; p < labels.size(); ++p)
+    if (labels[p] == label) ++count[frame.seg[p]];
+  int best = -1, most = 0;
+  for (size_t i = 0; i < model.object_count(); ++i) {
+    const int c = count[seg_id_of_object(static_cast<int>(i))];
+    if (static_cast<int>(i) != model.target && c > most) {
+      most = c;
+      best = static_cast<int>(i);
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
 RolloutResult run_rollout(const Scene& scene, Policy& policy, const RolloutConfig& config) {
   if (config.max_actions < 0) throw Error("rollout: max_actions must be >= 0");
   if (!(config.reveal > 0 && config.reveal <= 1)) throw Error("rollout: reveal must be in (0, 1]");
@@ -17,19 +38,27 @@ RolloutResult run_rollout(const Scene& scene, Policy& policy, const RolloutConfi
   RolloutResult r;
   r.policy = policy.name();
   SceneState state = scene.state;
-  Renderer renderer(scene.model);
+  const bool noisy = config.noise && config.noise->enabled();
+  // with camera jitter the true camera differs from the calibrated one the policy believes
+  SceneModel jittered;
+  if (noisy && config.noise->jitters_camera()) {
+    jittered = scene.model;
+    jittered.camera = jitter_camera(scene.model.camera, *config.noise, config.noise_key);
+  }
+  const SceneModel& view = noisy && config.noise->jitters_camera() ? jittered : scene.model;
+  Renderer renderer(view);
   Frame frame;
   PolicyMemory memory;
   auto look = [&] {
     renderer.set_state(state);
     renderer.render(frame, config.keep_frames);
-    return target_visible_fraction(scene.model, state, frame);
+    return target_visible_fraction(view, state, frame);
   };
   auto keep = [&](const Decision* d) {
     if (!config.keep_frames) return;
     StepFrame f;
     f.depth = frame.depth;
-    colorize(scene.model, frame, f.rgb);
+    colorize(view, frame, f.rgb);
     if (d) {
       f.p1d = d->p1d;
       f.history_before = d->history_before;
@@ -49,7 +78,12 @@ RolloutResult run_rollout(const Scene& scene, Policy& policy, const RolloutConfi
     }
     if (static_cast<int>(r.steps.size()) >= config.max_actions) break;
     // the policy sees only the observation
-    const Observation obs = make_observation(scene.model, frame);
+    Observation obs = make_observation(view, frame);
+    if (noisy) {
+      obs.camera = scene.model.camera;
+      apply_observation_noise(obs, *config.noise, config.noise_key,
+                              static_cast<int>(r.steps.size()));
+    }
     const auto t0 = std::chrono::steady_clock::now();
     const Decision d = policy.decide(obs, memory);
     const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -61,10 +95,13 @@ RolloutResult run_rollout(const Scene& scene, Policy& policy, const RolloutConfi
     // the simulator executes the push on the true geometry
     StepRecord s;
     s.action = d.action;
-    s.object = object_of_label(d.action.label);
-    const PushResult pushed = push_lateral(scene.model, state, s.object, d.action.distance);
-    s.actual_distance = d.action.distance >= 0 ? pushed.moved : -pushed.moved;
-    s.carried = static_cast<int>(pushed.carried.size());
+    s.object = noisy ? object_behind_mask(view, frame, obs.labels, d.action.label)
+                     : object_of_label(d.action.label);
+    if (s.object >= 0) {
+      const PushResult pushed = push_lateral(scene.model, state, s.object, d.action.distance);
+      s.actual_distance = d.action.distance >= 0 ? pushed.moved : -pushed.moved;
+      s.carried = static_cast<int>(pushed.carried.size());
+    }
     s.entropy = d.entropy;
     s.candidates = d.candidates;
     s.decision_seconds = dt;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "engine/json_util.hpp"
+#include "engine/noise.hpp"
 #include "engine/scene.hpp"
 #include "policies/policy.hpp"
 
@@ -18,6 +19,10 @@ struct RolloutConfig {
   int max_actions = 10;
   double reveal = 0.9;       // visible fraction that counts as revealed
   bool keep_frames = false;  // keep each step's images and distributions (for filmstrips)
+  // sensor noise on what the policy sees (engine/noise.hpp); null or all zero: none. With noise
+  // a chosen mask is mapped to the object most of its pixels truly show (-1: none, no push).
+  const NoiseModel* noise = nullptr;
+  uint64_t noise_key = 0;  // the rollout's noise stream key (the bench: the scene's seed)
 };
 
 struct StepRecord {

@@ -136,6 +136,10 @@ Scene read_scene_file(const std::string& path) {
   return scene_from_json(read_json_file(path), path);
 }
 
+Scene read_scene_text(const std::string& text, const std::string& source) {
+  return scene_from_json(parse_json_text(text, source), source);
+}
+
 void write_scene_file(const Scene& scene, const std::string& path) {
   write_file_atomic(path, scene_to_json(scene).dump(1) + "\n");
 }

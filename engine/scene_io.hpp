@@ -14,6 +14,8 @@ Json scene_to_json(const Scene& scene);
 // parse and validate (validate_scene); errors name the field, prefixed by `source`
 Scene scene_from_json(const Json& json, const std::string& source = "scene");
 Scene read_scene_file(const std::string& path);
+// a scene file's text held in memory (what read_scene_file reads); errors name `source`
+Scene read_scene_text(const std::string& text, const std::string& source = "scene");
 void write_scene_file(const Scene& scene, const std::string& path);
 
 // camera and shelf blocks are shared with other files (observations, set-ups)

@@ -23,6 +23,8 @@ import torch
 import torch.nn as nn
 import torch.nn.functional as F
 
+from fcn_vectors import write_vectors
+
 RATIOS = [0.5, 1.0, 2.0, 3.0, 4.0]
 
 
@@ -122,6 +124,7 @@ def iou(pred, gt, threshold=0.1, tolerance=0.2):
 def evaluate(model, split, batch=64):
     """mean IoU per aspect-ratio channel over a split"""
     d, m, l = split
+    was_training = model.training
     model.eval()
     scores = [[] for _ in RATIOS]
     with torch.no_grad():
@@ -131,7 +134,7 @@ def evaluate(model, split, batch=64):
             for i in range(out.shape[0]):
                 for r in range(len(RATIOS)):
                     scores[r].append(iou(out[i, r], lab[i, r]))
-    model.train()
+    model.train(was_training)
     per_ratio = [float(np.mean(s)) for s in scores]
     return float(np.mean(per_ratio)), per_ratio
 
@@ -216,23 +219,19 @@ def main():
     test_iou, test_per = evaluate(model, test)
     print(f"val IoU {val_iou:.4f} {val_per}\ntest IoU {test_iou:.4f} {test_per}", flush=True)
 
-    # ONNX with a static input shape (OpenCV DNN rejects dynamic axes)
+    # ONNX with a static input shape (OpenCV DNN rejects dynamic axes); the weights also as a
+    # PyTorch state dict (not committed) so that test vectors can be regenerated
+    model.eval()
     os.makedirs(args.out, exist_ok=True)
+    torch.save(model.state_dict(), os.path.join(args.out, "fcn.pt"))
     onnx_path = os.path.join(args.out, "fcn.onnx")
     dummy = torch.zeros(1, 2, height, width)
     torch.onnx.export(model, dummy, onnx_path + ".tmp", input_names=["input"],
                       output_names=["occupancy"], opset_version=11, do_constant_folding=True)
     os.replace(onnx_path + ".tmp", onnx_path)
 
-    # test vectors: a few validation and test inputs (with missing depth) and PyTorch's outputs
-    os.makedirs(args.vectors, exist_ok=True)
-    picks = [(val, 0), (val, 1), (test, 0), (test, 3)]
-    inputs = torch.cat([to_input(s[0][i:i + 1], s[1][i:i + 1]) for s, i in picks])
-    inputs[1, 0, :8, :16] = 0  # a missing-depth patch
-    with torch.no_grad():
-        outputs = model(inputs).numpy()
-    np.save(os.path.join(args.vectors, "input.npy"), inputs.numpy().astype(np.float32))
-    np.save(os.path.join(args.vectors, "output.npy"), outputs.astype(np.float32))
+    # test vectors: dataset inputs with the module's outputs, checked against the ONNX graph
+    write_vectors(onnx_path, args.data, args.vectors, model)
 
     card = {
         "format": "laxray.model/1",

@@ -18,7 +18,7 @@ Run add_bench_command(CLI::App& app) {
     int scenes = 50, threads = 0, max_actions = 10;
     uint64_t seed = 0;
     double reveal = 0.9;
-    std::string perception = "oracle", fcn_model, config, shard, out, markdown;
+    std::string perception = "oracle", fcn_model, config, shard, out, markdown, noise;
     bool resume = false, quiet = false;
   };
   auto opt = std::make_shared<Options>();
@@ -47,6 +47,8 @@ Run add_bench_command(CLI::App& app) {
   sub->add_option("--config", opt->config,
                   "scenario JSON (scenarios/*.json) with any of these options and a \"generator\" "
                   "object; flags override it");
+  sub->add_option("--noise", opt->noise,
+                  "sensor-noise model JSON (engine/noise.hpp; default: no noise)");
   auto* o_shard = sub->add_option("--shard", opt->shard, "run shard i of n (0-based), e.g. 0/4");
   sub->add_option("-o,--out", opt->out, "result JSON (bench/BENCH_SCHEMA.md)");
   sub->add_option("--markdown", opt->markdown, "also write the Markdown table here");
@@ -66,6 +68,8 @@ Run add_bench_command(CLI::App& app) {
     if (o_horizons->count()) config.horizons = opt->horizons;
     if (o_perception->count()) config.perception = opt->perception;
     if (o_fcn_model->count()) config.fcn_model = opt->fcn_model;
+    if (!opt->noise.empty())
+      config.noise = noise_model_from_json(read_json_file(opt->noise), opt->noise);
     if (o_shard->count()) parse_shard(opt->shard, config.shard_index, config.shard_count);
     finalize_bench_config(config);
     if (opt->threads < 0) throw Error("--threads must be >= 1");

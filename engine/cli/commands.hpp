@@ -16,5 +16,7 @@ Run add_rollout_command(CLI::App& app);
 Run add_bench_command(CLI::App& app);
 Run add_merge_command(CLI::App& app);
 Run add_dataset_command(CLI::App& app);
+Run add_plan_command(CLI::App& app);
+Run add_eval_perception_command(CLI::App& app);
 
 }  // namespace laxray::cli

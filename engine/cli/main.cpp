@@ -24,6 +24,8 @@ int main(int argc, char** argv) {
   add(laxray::cli::add_bench_command);
   add(laxray::cli::add_merge_command);
   add(laxray::cli::add_dataset_command);
+  add(laxray::cli::add_plan_command);
+  add(laxray::cli::add_eval_perception_command);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,71 @@
+// Learned perception benchmarks (Google Benchmark, one thread): FcnPerception::predict on
+// rendered observations (input reduction, OpenCV DNN forward, expansion and normalisation) and
+// the network forward alone, with the committed model (models/fcn.onnx), next to the exact
+// oracle on the same observations. Goal (issue 6): <= 10 ms per observation on one core.
+// Results: results/bench_fcn.md.
+#include <benchmark/benchmark.h>
+
+#include <memory>
+#include <vector>
+
+#include "engine/generator.hpp"
+#include "engine/observe.hpp"
+#include "engine/renderer.hpp"
+#include "policies/fcn_perception.hpp"
+#include "policies/net_input.hpp"
+
+namespace {
+
+const char* const kModelPath = LAXRAY_SOURCE_DIR "/models/fcn.onnx";
+
+// eight observations of generated 6-occluder scenes
+const std::vector<laxray::Observation>& observations() {
+  static const std::vector<laxray::Observation> obs = [] {
+    std::vector<laxray::Observation> v;
+    laxray::GeneratorConfig g;
+    g.occluders = 6;
+    for (int k = 0; k < 8; ++k) {
+      const laxray::Scene s = laxray::generate_scene(g, 2000 + k);
+      laxray::Renderer r(s.model);
+      r.set_state(s.state);
+      laxray::Frame f;
+      r.render(f);
+      v.push_back(laxray::make_observation(s.model, f));
+    }
+    return v;
+  }();
+  return obs;
+}
+
+std::shared_ptr<const laxray::FcnModel> model() {
+  static const auto m = std::make_shared<const laxray::FcnModel>(kModelPath);
+  return m;
+}
+
+void BM_FcnPerception(benchmark::State& state) {
+  laxray::FcnPerception fcn(model());
+  const auto& obs = observations();
+  size_t i = 0;
+  (void)fcn.predict(obs[0]);  // builds this thread's network
+  for (auto _ : state) benchmark::DoNotOptimize(fcn.predict(obs[i++ % obs.size()]));
+}
+BENCHMARK(BM_FcnPerception)->Unit(benchmark::kMillisecond);
+
+void BM_FcnForwardOnly(benchmark::State& state) {
+  const auto m = model();
+  const std::vector<float> input = laxray::net_input(observations()[0], m->width(), m->height());
+  (void)m->run(input);
+  for (auto _ : state) benchmark::DoNotOptimize(m->run(input));
+}
+BENCHMARK(BM_FcnForwardOnly)->Unit(benchmark::kMillisecond);
+
+void BM_OraclePerceptionSameObservations(benchmark::State& state) {
+  laxray::OraclePerception oracle;
+  const auto& obs = observations();
+  size_t i = 0;
+  (void)oracle.predict(obs[0]);  // builds the silhouette cache once
+  for (auto _ : state) benchmark::DoNotOptimize(oracle.predict(obs[i++ % obs.size()]));
+}
+BENCHMARK(BM_OraclePerceptionSameObservations)->Unit(benchmark::kMillisecond);
+
+}  // namespace

@@ -1,0 +1,190 @@
+// The learned perception from C++: OpenCV DNN reproduces PyTorch on the committed test vectors
+// (scripts/train_fcn.py writes them with the model), the distribution it gives is a proper one,
+// and bad model files are named errors.
+#include <sys/wait.h>
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "engine/error.hpp"
+#include "engine/generator.hpp"
+#include "engine/json_util.hpp"
+#include "engine/npy.hpp"
+#include "engine/observe.hpp"
+#include "engine/renderer.hpp"
+#include "engine/scene_io.hpp"
+#include "policies/distribution.hpp"
+#include "policies/fcn_perception.hpp"
+
+using namespace laxray;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kModel = std::string(LAXRAY_SOURCE_DIR) + "/models/fcn.onnx";
+const std::string kCard = std::string(LAXRAY_SOURCE_DIR) + "/models/fcn.json";
+const std::string kVectors = std::string(LAXRAY_SOURCE_DIR) + "/tests/data/fcn_vectors";
+
+std::shared_ptr<const FcnModel> committed_model() {
+  static const auto model = std::make_shared<const FcnModel>(kModel);
+  return model;
+}
+
+std::vector<float> floats(const NpyArray& a) {
+  REQUIRE(a.dtype == "<f4");
+  const float* p = reinterpret_cast<const float*>(a.bytes.data());
+  return std::vector<float>(p, p + a.count());
+}
+
+// a scratch folder with a copy of the card and the given model bytes
+struct ModelDir {
+  std::string path = "/tmp/laxray_fcn_bad";
+  ModelDir() {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~ModelDir() { fs::remove_all(path); }
+  std::string model() const { return path + "/m.onnx"; }
+  void write_model(const std::string& bytes) const {
+    std::ofstream(model(), std::ios::binary) << bytes;
+  }
+  void write_card(const Json& card) const { std::ofstream(path + "/m.json") << card.dump(); }
+};
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+TEST_CASE("OpenCV DNN matches PyTorch on the committed test vectors", "[fcn]") {
+  const auto model = committed_model();
+  const NpyArray in = read_npy(kVectors + "/input.npy");
+  const NpyArray out = read_npy(kVectors + "/output.npy");
+  const int w = model->width(), h = model->height();
+  const size_t k = model->aspect_ratios().size();
+  REQUIRE(in.shape == std::vector<int64_t>{in.shape[0], 2, h, w});
+  REQUIRE(out.shape == std::vector<int64_t>{in.shape[0], static_cast<int64_t>(k), h, w});
+  const std::vector<float> x = floats(in), y = floats(out);
+  const size_t in_size = 2u * w * h, out_size = k * w * h;
+  for (int64_t i = 0; i < in.shape[0]; ++i) {
+    const std::vector<float> input(x.begin() + i * in_size, x.begin() + (i + 1) * in_size);
+    const std::vector<float> got = model->run(input);
+    REQUIRE(got.size() == out_size);
+    double worst = 0;
+    for (size_t j = 0; j < out_size; ++j)
+      worst = std::max(worst, static_cast<double>(std::abs(got[j] - y[i * out_size + j])));
+    INFO("vector " << i);
+    CHECK(worst <= 1e-4);
+  }
+}
+
+TEST_CASE("the FCN perception gives a distribution at the camera's resolution", "[fcn]") {
+  GeneratorConfig g;
+  g.occluders = 6;
+  const Scene scene = generate_scene(g, 5);
+  Renderer r(scene.model);
+  r.set_state(scene.state);
+  Frame f;
+  r.render(f);
+  const Observation obs = make_observation(scene.model, f);
+  FcnPerception fcn(committed_model());
+  const Occupancy occ = fcn.predict(obs);
+  REQUIRE(occ.width == obs.width());
+  REQUIRE(occ.p2d.size() == obs.pixels());
+  double sum = 0;
+  for (double v : occ.p2d) {
+    CHECK(v >= 0);
+    sum += v;
+  }
+  CHECK(sum == Approx(1.0));
+  CHECK(occ.p1d == collapse_columns(occ.p2d, occ.width, occ.height));
+  CHECK(occ.entropy == Approx(entropy(occ.p1d)));
+  // deterministic: the same observation gives the same distribution
+  CHECK(fcn.predict(obs).p2d == occ.p2d);
+}
+
+TEST_CASE("the output channel is the nearest aspect ratio in log ratio", "[fcn]") {
+  const auto model = committed_model();
+  REQUIRE(model->aspect_ratios() == std::vector<double>{0.5, 1, 2, 3, 4});
+  CHECK(model->channel_for(0.2) == 0);
+  CHECK(model->channel_for(0.69) == 0);  // |log(0.69/0.5)| < |log(1/0.69)|
+  CHECK(model->channel_for(0.72) == 1);
+  CHECK(model->channel_for(1.4) == 1);   // log distance to 1 (0.336) < to 2 (0.357)
+  CHECK(model->channel_for(2.4) == 2);   // log distance to 2 (0.182) < to 3 (0.223)
+  CHECK(model->channel_for(2.5) == 3);   // to 3 (0.182) < to 2 (0.223)
+  CHECK(model->channel_for(3.6) == 4);
+  CHECK(model->channel_for(40) == 4);
+}
+
+TEST_CASE("bad model files are errors naming the file", "[fcn]") {
+  const Json card = read_json_file(kCard);
+  ModelDir dir;
+  // missing card, missing model
+  CHECK_THROWS_WITH(FcnModel(dir.model()), Catch::Contains("m.json: cannot open the model card"));
+  dir.write_card(card);
+  CHECK_THROWS_WITH(FcnModel(dir.model()), Catch::Contains("m.onnx: cannot open the ONNX model"));
+  // empty, garbage and truncated model files
+  dir.write_model("");
+  CHECK_THROWS_WITH(FcnModel(dir.model()), Catch::Contains("m.onnx") && Catch::Contains("empty"));
+  dir.write_model("this is not an ONNX protobuf");
+  CHECK_THROWS_WITH(FcnModel(dir.model()), Catch::Contains("m.onnx: not a usable ONNX model"));
+  const std::string real = slurp(kModel);
+  dir.write_model(real.substr(0, real.size() / 2));
+  CHECK_THROWS_WITH(FcnModel(dir.model()), Catch::Contains("m.onnx: not a usable ONNX model"));
+  // the real network with cards that do not describe it
+  dir.write_model(real);
+  Json bad = card;
+  bad["input"]["shape"] = {1, 3, 128, 128};
+  dir.write_card(bad);
+  CHECK_THROWS_WITH(FcnModel(dir.model()), Catch::Contains("m.json: not a model card"));
+  bad = card;
+  bad["output"]["aspect_ratios"] = {1, 2, 3};
+  dir.write_card(bad);
+  CHECK_THROWS_WITH(FcnModel(dir.model()), Catch::Contains("output is not 1x3x"));
+  // an input size the network cannot take (its skips need multiples of 16)
+  bad = card;
+  bad["input"]["shape"] = {1, 2, 100, 100};
+  dir.write_card(bad);
+  CHECK_THROWS_WITH(FcnModel(dir.model()),
+                    Catch::Contains("m.onnx: not a usable ONNX model for a 1x2x100x100 input"));
+  bad = card;
+  bad["output"]["aspect_ratios"] = {1, -2, 3, 4, 5};
+  dir.write_card(bad);
+  CHECK_THROWS_WITH(FcnModel(dir.model()), Catch::Contains("positive"));
+  // an observation smaller than the network's input
+  Observation tiny;
+  tiny.camera.width = tiny.camera.height = 64;
+  tiny.depth.assign(64 * 64, 0.5f);
+  tiny.labels.assign(64 * 64, 0);
+  tiny.target_mask.assign(64 * 64, 0);
+  FcnPerception fcn(committed_model());
+  CHECK_THROWS_WITH(fcn.predict(tiny), Catch::Contains("cannot be reduced"));
+}
+
+TEST_CASE("the CLI reports a missing model on one line and writes nothing", "[fcn]") {
+  const std::string dir = "/tmp/laxray_fcn_cli";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  GeneratorConfig g;
+  g.occluders = 3;
+  const std::string scene = dir + "/s.json";
+  write_scene_file(generate_scene(g, 1), scene);
+  const std::string cmd = std::string("'") + LAXRAY_CLI + "' occupancy '" + scene + "' --out '" +
+                          dir + "/out' --perception fcn --fcn-model '" + dir +
+                          "/none.onnx' 2>'" + dir + "/err'";
+  const int status = std::system(cmd.c_str());
+  CHECK(WEXITSTATUS(status) == 1);
+  const std::string err = slurp(dir + "/err");
+  CHECK_THAT(err, Catch::Contains("none.json: cannot open the model card"));
+  CHECK(std::count(err.begin(), err.end(), '\n') == 1);
+  CHECK_FALSE(fs::exists(dir + "/out"));
+  fs::remove_all(dir);
+}
