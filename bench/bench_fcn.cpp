@@ -1,11 +1,13 @@
 // Learned perception benchmarks (Google Benchmark, one thread): FcnPerception::predict on
 // rendered observations (input reduction, OpenCV DNN forward, expansion and normalisation) and
 // the network forward alone, with the committed model (models/fcn.onnx), next to the exact
-// oracle on the same observations. Goal (issue 6): <= 10 ms per observation on one core.
-// Results: results/bench_fcn.md.
+// oracle on the same observations (LAXRAY_FCN_MODEL=path runs another model). Goal (issue 6): <= 10
+// ms per observation on one core. Results: results/bench_fcn.md.
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "engine/generator.hpp"
@@ -16,7 +18,11 @@
 
 namespace {
 
-const char* const kModelPath = LAXRAY_SOURCE_DIR "/models/fcn.onnx";
+// the committed model, or another one named by LAXRAY_FCN_MODEL (to size a network)
+std::string model_path() {
+  const char* env = std::getenv("LAXRAY_FCN_MODEL");
+  return env ? env : LAXRAY_SOURCE_DIR "/models/fcn.onnx";
+}
 
 // eight observations of generated 6-occluder scenes
 const std::vector<laxray::Observation>& observations() {
@@ -38,7 +44,7 @@ const std::vector<laxray::Observation>& observations() {
 }
 
 std::shared_ptr<const laxray::FcnModel> model() {
-  static const auto m = std::make_shared<const laxray::FcnModel>(kModelPath);
+  static const auto m = std::make_shared<const laxray::FcnModel>(model_path());
   return m;
 }
 

@@ -216,23 +216,23 @@ Json bench_config_to_json(const BenchConfig& c) {
   Json gen = generator_config_to_json(c.generator);
   gen.erase("occluders");  // set per scene from "occluders"
   Json out{{"version", LAXRAY_VERSION},
-              {"policies", c.policies},
-              {"occluders", c.occluders},
-              {"scenes", c.scenes},
-              {"seed", c.seed},
-              {"max_actions", c.max_actions},
-              {"reveal", c.reveal},
-              {"perception", c.perception},
-              {"shard", {{"index", c.shard_index}, {"count", c.shard_count}}},
-              {"generator", gen},
-              {"oracle",
-               {{"nx", c.pose_grid.nx},
-                {"nz", c.pose_grid.nz},
-                {"nrot", c.pose_grid.nrot},
-                {"depth_tolerance", c.occupancy.depth_tolerance}}},
-              {"candidates",
-               {{"blade_height", c.candidates.blade_height},
-                {"min_push_distance", c.candidates.min_push_distance}}}};
+           {"policies", c.policies},
+           {"occluders", c.occluders},
+           {"scenes", c.scenes},
+           {"seed", c.seed},
+           {"max_actions", c.max_actions},
+           {"reveal", c.reveal},
+           {"perception", c.perception},
+           {"shard", {{"index", c.shard_index}, {"count", c.shard_count}}},
+           {"generator", gen},
+           {"oracle",
+            {{"nx", c.pose_grid.nx},
+             {"nz", c.pose_grid.nz},
+             {"nrot", c.pose_grid.nrot},
+             {"depth_tolerance", c.occupancy.depth_tolerance}}},
+           {"candidates",
+            {{"blade_height", c.candidates.blade_height},
+             {"min_push_distance", c.candidates.min_push_distance}}}};
   if (c.perception == "fcn") out["fcn_model"] = c.fcn_model;
   if (c.noise.enabled()) out["noise"] = noise_model_to_json(c.noise);
   return out;

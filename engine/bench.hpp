@@ -30,10 +30,10 @@ struct BenchConfig {
   uint64_t seed = 0;
   int max_actions = 10;
   double reveal = 0.9;
-  std::vector<int> horizons;  // DER sweep: adds der<h>; folded into policies by finalize
-  std::string perception = "oracle";       // oracle | fcn
+  std::vector<int> horizons;          // DER sweep: adds der<h>; folded into policies by finalize
+  std::string perception = "oracle";  // oracle | fcn
   std::string fcn_model = "models/fcn.onnx";  // with perception fcn (its card beside it)
-  GeneratorConfig generator;  // its `occluders` is set per scene
+  GeneratorConfig generator;                  // its `occluders` is set per scene
   PoseGrid pose_grid;
   OccupancyOptions occupancy;
   CandidateOptions candidates;

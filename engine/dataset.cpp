@@ -108,12 +108,8 @@ Json meta_json(const DatasetConfig& config, Split split, const std::vector<Tuple
                           {"visible_fraction", m.visible_fraction},
                           {"camera", m.camera_index},
                           {"consistent_poses", m.consistent}});
-  return Json{{"format", kDatasetFormat},
-              {"split", kSplitNames[split]},
-              {"count", meta.size()},
-              {"width", config.net_width},
-              {"height", config.net_height},
-              {"tuples", tuples}};
+  return Json{{"format", kDatasetFormat},  {"split", kSplitNames[split]}, {"count", meta.size()},
+              {"width", config.net_width}, {"height", config.net_height}, {"tuples", tuples}};
 }
 
 // the tuples of one scene, written into its split's files at the scene's fixed slots
@@ -147,8 +143,8 @@ void write_scene(const DatasetConfig& config, Split split, int scene_index, int 
   std::vector<uint8_t> mask(plane), label(kRatios * plane);
   for (int view = 0; view < config.views; ++view) {
     Rng view_rng(stream_key(config.seed, {sp, k, 2, static_cast<uint64_t>(view)}));
-    const int camera = static_cast<int>(
-        view_rng.uniform_int(0, static_cast<int64_t>(pool.cameras.size()) - 1));
+    const int camera =
+        static_cast<int>(view_rng.uniform_int(0, static_cast<int64_t>(pool.cameras.size()) - 1));
     SceneModel model = scene.model;
     model.camera = pool.cameras[static_cast<size_t>(camera)];
     Renderer renderer(model);
@@ -220,12 +216,12 @@ void write_dataset(const DatasetConfig& config, const std::string& dir,
     ensure_output_dir(sub);
     const int64_t n = static_cast<int64_t>(counts[s]) * config.views;
     const int64_t h = config.net_height, w = config.net_width;
-    writers[s].depth = std::make_unique<NpyRecordWriter>(sub + "/depth.npy", "<u2",
-                                                         std::vector<int64_t>{n, h, w});
-    writers[s].mask = std::make_unique<NpyRecordWriter>(sub + "/mask.npy", "|u1",
-                                                        std::vector<int64_t>{n, h, w});
-    writers[s].label = std::make_unique<NpyRecordWriter>(
-        sub + "/label.npy", "|u1", std::vector<int64_t>{n, kRatios, h, w});
+    writers[s].depth =
+        std::make_unique<NpyRecordWriter>(sub + "/depth.npy", "<u2", std::vector<int64_t>{n, h, w});
+    writers[s].mask =
+        std::make_unique<NpyRecordWriter>(sub + "/mask.npy", "|u1", std::vector<int64_t>{n, h, w});
+    writers[s].label = std::make_unique<NpyRecordWriter>(sub + "/label.npy", "|u1",
+                                                         std::vector<int64_t>{n, kRatios, h, w});
     writers[s].meta.resize(static_cast<size_t>(n));
   }
 

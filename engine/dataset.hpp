@@ -30,11 +30,11 @@ namespace laxray {
 constexpr const char* kDatasetFormat = "laxray.dataset/1";
 
 struct CameraRange {
-  double x_min = -0.04, x_max = 0.04;      // m, shelf frame
-  double y_min = 0.07, y_max = 0.13;       // m
-  double z_min = -0.48, z_max = -0.42;     // m
-  double yaw_min = -4, yaw_max = 4;        // degrees
-  double pitch_min = -3, pitch_max = 6;    // degrees (positive looks down)
+  double x_min = -0.04, x_max = 0.04;    // m, shelf frame
+  double y_min = 0.07, y_max = 0.13;     // m
+  double z_min = -0.48, z_max = -0.42;   // m
+  double yaw_min = -4, yaw_max = 4;      // degrees
+  double pitch_min = -3, pitch_max = 6;  // degrees (positive looks down)
 };
 
 struct DatasetConfig {

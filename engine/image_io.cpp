@@ -129,7 +129,9 @@ std::string checked_png(const std::string& bytes, const std::string& source, con
   std::string png = bytes.substr(0, 8);
   size_t at = 8;
   while (at < bytes.size()) {
-    if (bytes.size() - at < 12) break;  // stb_image reports what is missing
+    if (bytes.size() - at < 12)  // stb_image would read the missing length as a huge one
+      throw Error(source + ": cannot read " + what + " (truncated chunk at byte " +
+                  std::to_string(at) + " of " + std::to_string(bytes.size()) + ")");
     const size_t length = (size_t(p[at]) << 24) | (size_t(p[at + 1]) << 16) |
                           (size_t(p[at + 2]) << 8) | size_t(p[at + 3]);
     if (length > bytes.size() - at - 12)

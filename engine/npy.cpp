@@ -53,12 +53,15 @@ std::string dict_value(const std::string& header, const std::string& key,
 
 }  // namespace
 
-int64_t NpyArray::count() const { return product(shape, 0); }
+int64_t NpyArray::count() const {
+  return product(shape, 0);
+}
 
 std::string npy_header(const std::string& dtype, const std::vector<int64_t>& shape) {
   std::ostringstream dict;
   dict << "{'descr': '" << dtype << "', 'fortran_order': False, 'shape': (";
-  for (size_t i = 0; i < shape.size(); ++i) dict << shape[i] << (shape.size() == 1 ? "," : i + 1 < shape.size() ? ", " : "");
+  for (size_t i = 0; i < shape.size(); ++i)
+    dict << shape[i] << (shape.size() == 1 ? "," : i + 1 < shape.size() ? ", " : "");
   dict << "), }";
   std::string text = dict.str();
   // magic (6) + version (2) + length (2) + text + '\n', padded with spaces to 64 bytes
@@ -113,7 +116,8 @@ NpyArray read_npy_stream(std::istream& in, const std::string& path) {
   if (!in || available < static_cast<std::streamoff>(count * static_cast<int64_t>(elem)))
     throw Error(path + ": npy data shorter than its shape");
   a.bytes.resize(static_cast<size_t>(count) * elem);
-  if (!in.read(reinterpret_cast<char*>(a.bytes.data()), static_cast<std::streamsize>(a.bytes.size())))
+  if (!in.read(reinterpret_cast<char*>(a.bytes.data()),
+               static_cast<std::streamsize>(a.bytes.size())))
     throw Error(path + ": npy data shorter than its shape");
   return a;
 }
@@ -149,7 +153,8 @@ NpyRecordWriter::NpyRecordWriter(const std::string& path, const std::string& dty
   header_bytes_ = header.size();
   fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   if (fd_ < 0) throw Error(path + ": cannot create file");
-  const off_t total = static_cast<off_t>(header_bytes_ + record_bytes_ * static_cast<size_t>(records_));
+  const off_t total =
+      static_cast<off_t>(header_bytes_ + record_bytes_ * static_cast<size_t>(records_));
   if (::ftruncate(fd_, total) != 0 ||
       ::pwrite(fd_, header.data(), header.size(), 0) != static_cast<ssize_t>(header.size())) {
     ::close(fd_);

@@ -83,13 +83,12 @@ Json split_result(const std::vector<double>& iou, const std::vector<double>& own
 Json evaluate_perception(const PerceptionEvalOptions& options) {
   const Json summary = read_json_file(options.data + "/dataset.json");
   if (!summary.is_object() || summary.value("format", "") != kDatasetFormat)
-    throw Error(options.data + "/dataset.json: not a " + std::string(kDatasetFormat) +
-                " dataset");
+    throw Error(options.data + "/dataset.json: not a " + std::string(kDatasetFormat) + " dataset");
   const auto model = std::make_shared<const FcnModel>(options.model);
   const int w = model->width(), h = model->height();
   if (summary.value("width", 0) != w || summary.value("height", 0) != h)
-    throw Error(options.data + ": dataset images are not the model's " + std::to_string(w) +
-                "x" + std::to_string(h) + " input");
+    throw Error(options.data + ": dataset images are not the model's " + std::to_string(w) + "x" +
+                std::to_string(h) + " input");
   const std::vector<double> ratios = summary.at("aspect_ratios").get<std::vector<double>>();
   if (ratios != model->aspect_ratios())
     throw Error(options.data + ": dataset aspect ratios differ from the model card's");
@@ -142,7 +141,8 @@ Json evaluate_perception(const PerceptionEvalOptions& options) {
         }
         const Json& t = tuples[static_cast<size_t>(i)];
         const int own_channel = model->channel_for(t.at("target_aspect_ratio").get<double>());
-        own[static_cast<size_t>(i)] = iou[static_cast<size_t>(i) * k + static_cast<size_t>(own_channel)];
+        own[static_cast<size_t>(i)] =
+            iou[static_cast<size_t>(i) * k + static_cast<size_t>(own_channel)];
         seen[static_cast<size_t>(i)] = t.at("visible_fraction").get<double>() > 0;
       } catch (const std::exception& e) {
         errors[static_cast<size_t>(i)] = e.what();

@@ -19,11 +19,11 @@ double occupancy_iou(const float* predicted, const float* truth, size_t pixels,
                      double threshold = 0.1, double tolerance = 0.2);
 
 struct PerceptionEvalOptions {
-  std::string data;                           // a `laxray dataset` folder
-  std::string model = "models/fcn.onnx";      // its card beside it
+  std::string data;                       // a `laxray dataset` folder
+  std::string model = "models/fcn.onnx";  // its card beside it
   std::vector<std::string> splits = {"val", "test"};
-  long limit = 0;                             // tuples per split, 0 = all
-  int threads = 0;                            // 0 = OpenMP default
+  long limit = 0;   // tuples per split, 0 = all
+  int threads = 0;  // 0 = OpenMP default
 };
 
 // results/perception.json's content: per split the mean IoU over (tuple, aspect ratio), per

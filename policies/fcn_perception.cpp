@@ -6,6 +6,7 @@
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/dnn.hpp>
 
 #include "engine/error.hpp"
@@ -17,6 +18,14 @@ namespace laxray {
 namespace {
 
 std::atomic<unsigned long> next_serial{1};
+
+// OpenCV's own description of a failure, on one line and short (its what() spans lines)
+std::string one_line(const cv::Exception& e) {
+  std::string m = e.err.substr(0, 160);
+  for (char& c : m)
+    if (c == '\n' || c == '\r') c = ' ';
+  return m;
+}
 
 // the card beside the model: models/fcn.onnx -> models/fcn.json
 std::string card_path(const std::string& onnx) {
@@ -58,8 +67,10 @@ std::vector<float> forward(cv::dnn::Net& net, const std::vector<float>& input, i
 }  // namespace
 
 FcnModel::FcnModel(const std::string& onnx_path) : path_(onnx_path) {
-  // one OpenCV thread per network: callers parallelise over rollouts (OpenMP) instead
+  // one OpenCV thread per network: callers parallelise over rollouts (OpenMP) instead; OpenCV
+  // logs nothing (its failures are reported once, as our error)
   cv::setNumThreads(1);
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
   // the card: input size and the aspect ratio of each output channel
   const std::string card = card_path(onnx_path);
   std::ifstream card_in(card);
@@ -75,8 +86,9 @@ FcnModel::FcnModel(const std::string& onnx_path) : path_(onnx_path) {
     width_ = shape[3];
     ratios_ = j.at("output").at("aspect_ratios").get<std::vector<double>>();
   } catch (const std::exception&) {
-    throw Error(card + ": not a model card (needs input.shape = [1, 2, H, W] with 8 <= H, W <= "
-                       "4096 and output.aspect_ratios)");
+    throw Error(card +
+                ": not a model card (needs input.shape = [1, 2, H, W] with 8 <= H, W <= "
+                "4096 and output.aspect_ratios)");
   }
   if (ratios_.empty() || ratios_.size() > 64)
     throw Error(card + ": output.aspect_ratios must list 1 to 64 ratios");
@@ -92,11 +104,12 @@ FcnModel::FcnModel(const std::string& onnx_path) : path_(onnx_path) {
   try {
     cv::dnn::Net net = build_net(onnx_);
     if (net.empty()) throw Error(onnx_path + ": OpenCV read no network from the file");
-    (void)forward(net, std::vector<float>(static_cast<size_t>(kNetInputChannels) * width_ * height_),
+    (void)forward(net,
+                  std::vector<float>(static_cast<size_t>(kNetInputChannels) * width_ * height_),
                   width_, height_, static_cast<int>(ratios_.size()), onnx_path);
   } catch (const cv::Exception& e) {
-    throw Error(onnx_path + ": not a usable ONNX model for a 1x2x" + std::to_string(height_) +
-                "x" + std::to_string(width_) + " input (OpenCV: " + e.msg.substr(0, 200) + ")");
+    throw Error(onnx_path + ": not a usable ONNX model for a 1x2x" + std::to_string(height_) + "x" +
+                std::to_string(width_) + " input (OpenCV: " + one_line(e) + ")");
   }
   serial_ = next_serial.fetch_add(1);
 }
@@ -120,10 +133,9 @@ std::vector<float> FcnModel::run(const std::vector<float>& input) const {
     thread_net.serial = serial_;
   }
   try {
-    return forward(thread_net.net, input, width_, height_, static_cast<int>(ratios_.size()),
-                   path_);
+    return forward(thread_net.net, input, width_, height_, static_cast<int>(ratios_.size()), path_);
   } catch (const cv::Exception& e) {
-    throw Error(path_ + ": OpenCV failed to run the network (" + e.msg.substr(0, 200) + ")");
+    throw Error(path_ + ": OpenCV failed to run the network (" + one_line(e) + ")");
   }
 }
 

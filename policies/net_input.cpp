@@ -49,8 +49,8 @@ std::vector<float> net_input(const Observation& obs, int out_width, int out_heig
   return out;
 }
 
-std::vector<double> reduce_sum(const std::vector<double>& map, int width, int height,
-                               int out_width, int out_height) {
+std::vector<double> reduce_sum(const std::vector<double>& map, int width, int height, int out_width,
+                               int out_height) {
   check_sizes(width, height, out_width, out_height);
   std::vector<double> out(static_cast<size_t>(out_width) * out_height, 0.0);
   // every source pixel adds into the block that holds it
@@ -75,8 +75,8 @@ std::vector<double> expand_blocks(const std::vector<float>& map, int out_width, 
     const int v0 = block_start(r, height, out_height), v1 = block_start(r + 1, height, out_height);
     for (int c = 0; c < out_width; ++c) {
       const int u0 = block_start(c, width, out_width), u1 = block_start(c + 1, width, out_width);
-      const double value = map[static_cast<size_t>(r) * out_width + c] /
-                           (static_cast<double>(v1 - v0) * (u1 - u0));
+      const double value =
+          map[static_cast<size_t>(r) * out_width + c] / (static_cast<double>(v1 - v0) * (u1 - u0));
       for (int v = v0; v < v1; ++v)
         std::fill(out.begin() + static_cast<long>(v) * width + u0,
                   out.begin() + static_cast<long>(v) * width + u1, value);

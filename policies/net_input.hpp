@@ -22,8 +22,8 @@ constexpr int kNetInputChannels = 2;  // depth (m, 0 = missing), target mask (0 
 std::vector<float> net_input(const Observation& obs, int out_width, int out_height);
 
 // (H x W) block sums of an (h x w) map: the distribution at the network's resolution
-std::vector<double> reduce_sum(const std::vector<double>& map, int width, int height,
-                               int out_width, int out_height);
+std::vector<double> reduce_sum(const std::vector<double>& map, int width, int height, int out_width,
+                               int out_height);
 
 // (h x w) map from an (H x W) one: every source pixel takes its block's value divided by the
 // block's pixel count (mass preserving, the inverse of reduce_sum for uniform blocks)

@@ -239,13 +239,19 @@ TEST_CASE("loaders: a PNG chunk longer than the file is refused before decoding"
   int w = 0, h = 0;
   CHECK_THROWS_WITH(decode_depth_png(file, "x.png", w, h),
                     Catch::StartsWith("x.png: cannot read depth PNG (truncated: a 1124074346"));
-  // a good file cut anywhere before its IEND chunk is refused too
+  // a good file cut anywhere is refused too (a cut chunk header was the slow input
+  // cut_chunk_header.png: stb_image read the missing length as 1 GB)
   const std::vector<uint16_t> px{1, 2, 3, 4};
   std::string be;
   for (uint16_t v : px) be += {char(v >> 8), char(v & 0xff)};
   const std::string good = encode_png(reinterpret_cast<const uint8_t*>(be.data()), 2, 2, 1, 16);
   CHECK(decode_depth_png(good, "g", w, h).size() == 4);
-  for (size_t cut = 0; cut + 12 < good.size(); ++cut)
+  const std::string cut =
+      slurp(std::string(LAXRAY_SOURCE_DIR) + "/tests/fuzz/corpus/fuzz_png/cut_chunk_header.png");
+  REQUIRE(cut.size() == 43);
+  CHECK_THROWS_WITH(decode_png8(cut, "c.png", 1),
+                    "c.png: cannot read PNG (truncated chunk at byte 33 of 43)");
+  for (size_t cut = 0; cut < good.size(); ++cut)
     CHECK_THROWS_AS(decode_depth_png(good.substr(0, cut), "g", w, h), Error);
 }
 

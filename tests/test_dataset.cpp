@@ -40,10 +40,10 @@ DatasetConfig tiny_config(int threads) {
   return c;
 }
 
-const char* const kFiles[] = {"dataset.json",     "train/depth.npy", "train/mask.npy",
-                              "train/label.npy",  "train/meta.json", "val/depth.npy",
-                              "val/label.npy",    "val/meta.json",   "test/depth.npy",
-                              "test/label.npy",   "test/meta.json"};
+const char* const kFiles[] = {"dataset.json",    "train/depth.npy", "train/mask.npy",
+                              "train/label.npy", "train/meta.json", "val/depth.npy",
+                              "val/label.npy",   "val/meta.json",   "test/depth.npy",
+                              "test/label.npy",  "test/meta.json"};
 
 }  // namespace
 
@@ -60,8 +60,7 @@ TEST_CASE("dataset files are byte-identical for 1 and 2 threads", "[dataset]") {
     CHECK(x == slurp(b + "/" + f));
   }
   // nothing temporary left behind
-  for (const auto& e : fs::recursive_directory_iterator(a))
-    CHECK(e.path().extension() != ".tmp");
+  for (const auto& e : fs::recursive_directory_iterator(a)) CHECK(e.path().extension() != ".tmp");
 
   // splits: 4 train and 1 validation scene (scene 4), 2 test scenes, 2 views each
   const Json val = read_json_file(a + "/val/meta.json");

@@ -117,9 +117,9 @@ TEST_CASE("the output channel is the nearest aspect ratio in log ratio", "[fcn]"
   CHECK(model->channel_for(0.2) == 0);
   CHECK(model->channel_for(0.69) == 0);  // |log(0.69/0.5)| < |log(1/0.69)|
   CHECK(model->channel_for(0.72) == 1);
-  CHECK(model->channel_for(1.4) == 1);   // log distance to 1 (0.336) < to 2 (0.357)
-  CHECK(model->channel_for(2.4) == 2);   // log distance to 2 (0.182) < to 3 (0.223)
-  CHECK(model->channel_for(2.5) == 3);   // to 3 (0.182) < to 2 (0.223)
+  CHECK(model->channel_for(1.4) == 1);  // log distance to 1 (0.336) < to 2 (0.357)
+  CHECK(model->channel_for(2.4) == 2);  // log distance to 2 (0.182) < to 3 (0.223)
+  CHECK(model->channel_for(2.5) == 3);  // to 3 (0.182) < to 2 (0.223)
   CHECK(model->channel_for(3.6) == 4);
   CHECK(model->channel_for(40) == 4);
 }
@@ -127,6 +127,17 @@ TEST_CASE("the output channel is the nearest aspect ratio in log ratio", "[fcn]"
 TEST_CASE("bad model files are errors naming the file", "[fcn]") {
   const Json card = read_json_file(kCard);
   ModelDir dir;
+  // every message is one line (OpenCV's own reports span several)
+  const auto one_line = Catch::Predicate<std::string>(
+      [](const std::string& m) { return m.find('\n') == std::string::npos; }, "one line");
+  auto load_error = [&] {
+    try {
+      FcnModel m(dir.model());
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
   // missing card, missing model
   CHECK_THROWS_WITH(FcnModel(dir.model()), Catch::Contains("m.json: cannot open the model card"));
   dir.write_card(card);
@@ -136,6 +147,7 @@ TEST_CASE("bad model files are errors naming the file", "[fcn]") {
   CHECK_THROWS_WITH(FcnModel(dir.model()), Catch::Contains("m.onnx") && Catch::Contains("empty"));
   dir.write_model("this is not an ONNX protobuf");
   CHECK_THROWS_WITH(FcnModel(dir.model()), Catch::Contains("m.onnx: not a usable ONNX model"));
+  CHECK_THAT(load_error(), one_line);
   const std::string real = slurp(kModel);
   dir.write_model(real.substr(0, real.size() / 2));
   CHECK_THROWS_WITH(FcnModel(dir.model()), Catch::Contains("m.onnx: not a usable ONNX model"));
@@ -155,6 +167,7 @@ TEST_CASE("bad model files are errors naming the file", "[fcn]") {
   dir.write_card(bad);
   CHECK_THROWS_WITH(FcnModel(dir.model()),
                     Catch::Contains("m.onnx: not a usable ONNX model for a 1x2x100x100 input"));
+  CHECK_THAT(load_error(), one_line);
   bad = card;
   bad["output"]["aspect_ratios"] = {1, -2, 3, 4, 5};
   dir.write_card(bad);
@@ -178,8 +191,8 @@ TEST_CASE("the CLI reports a missing model on one line and writes nothing", "[fc
   const std::string scene = dir + "/s.json";
   write_scene_file(generate_scene(g, 1), scene);
   const std::string cmd = std::string("'") + LAXRAY_CLI + "' occupancy '" + scene + "' --out '" +
-                          dir + "/out' --perception fcn --fcn-model '" + dir +
-                          "/none.onnx' 2>'" + dir + "/err'";
+                          dir + "/out' --perception fcn --fcn-model '" + dir + "/none.onnx' 2>'" +
+                          dir + "/err'";
   const int status = std::system(cmd.c_str());
   CHECK(WEXITSTATUS(status) == 1);
   const std::string err = slurp(dir + "/err");

@@ -13,9 +13,9 @@ namespace {
 Observation small_observation() {
   Observation obs;
   obs.camera.width = obs.camera.height = 4;
-  obs.depth = {0.5f, 0.7f, 0.0f, 0.0f,   //
-               0.6f, 0.4f, 0.0f, 0.0f,   //
-               1.0f, 1.0f, 0.9f, 0.8f,   //
+  obs.depth = {0.5f, 0.7f, 0.0f, 0.0f,  //
+               0.6f, 0.4f, 0.0f, 0.0f,  //
+               1.0f, 1.0f, 0.9f, 0.8f,  //
                1.0f, 1.0f, 0.0f, 0.95f};
   obs.target_mask.assign(16, 0);
   obs.target_mask[12] = 1;

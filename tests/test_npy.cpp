@@ -11,7 +11,9 @@ using namespace laxray;
 
 namespace {
 
-std::string temp_path(const char* name) { return std::string("/tmp/laxray_npy_") + name; }
+std::string temp_path(const char* name) {
+  return std::string("/tmp/laxray_npy_") + name;
+}
 
 void write_bytes(const std::string& path, const std::string& bytes) {
   std::ofstream(path, std::ios::binary) << bytes;

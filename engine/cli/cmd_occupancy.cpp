@@ -52,7 +52,7 @@ Run add_occupancy_command(CLI::App& app) {
     const OccupancyOptions options{opt->tolerance};
     const auto t0 = std::chrono::steady_clock::now();
     const Occupancy occ =
-        fcn              ? fcn->predict(obs)
+        fcn ? fcn->predict(obs)
         : opt->reference
             ? occupancy_from_poses(cache, reference_consistent_poses(scene, cache, options))
             : compute_occupancy(obs, cache, options);
@@ -66,7 +66,9 @@ Run add_occupancy_command(CLI::App& app) {
     const Json out{
         {"scene", opt->scene},
         {"perception", opt->perception},
-        {"oracle", fcn ? "none" : opt->reference ? "reference" : "fast"},
+        {"oracle", fcn              ? "none"
+                   : opt->reference ? "reference"
+                                    : "fast"},
         {"depth_tolerance", opt->tolerance},
         {"grid", {{"nx", cache.grid().nx}, {"nz", cache.grid().nz}, {"nrot", cache.grid().nrot}}},
         {"width", occ.width},
@@ -89,8 +91,8 @@ Run add_occupancy_command(CLI::App& app) {
                       fcn->model().channel_for(obs.target.height / obs.target.width))],
                   occ.entropy, 1e3 * seconds, opt->out.c_str());
     else
-    std::printf("%d of %d poses consistent, entropy %.4f, %.3f ms -> %s\n", occ.consistent_poses,
-                occ.total_poses, occ.entropy, 1e3 * seconds, opt->out.c_str());
+      std::printf("%d of %d poses consistent, entropy %.4f, %.3f ms -> %s\n", occ.consistent_poses,
+                  occ.total_poses, occ.entropy, 1e3 * seconds, opt->out.c_str());
   };
 }
 
