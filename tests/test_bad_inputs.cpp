@@ -19,9 +19,12 @@
 #include "engine/json_util.hpp"
 #include "engine/npy.hpp"
 #include "engine/scene_io.hpp"
+#include "tests/file_helpers.hpp"
 
 using namespace laxray;
 namespace fs = std::filesystem;
+
+using test::slurp;
 
 namespace {
 
@@ -39,17 +42,8 @@ struct Dir {
   std::string operator()(const std::string& name) const { return path + "/" + name; }
 };
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 void write_bytes(const std::string& path, const std::string& bytes) {
-  std::ofstream out(path, std::ios::binary);
-  out << bytes;
-  REQUIRE(out.good());
+  test::write_text(path, bytes);
 }
 
 struct Cli {
@@ -78,13 +72,7 @@ void check_error(const Cli& r, const std::string& message) {
 
 // the 3-object scene of test_cli_errors.cpp
 Json small_scene() {
-  Scene s;
-  s.model.add_object(ObjectKind::kTarget, box_footprint(0.07, 0.07), 0.07, {30, 200, 60});
-  s.model.add_object(ObjectKind::kCuboid, box_footprint(0.04, 0.04), 0.1, {200, 60, 50});
-  s.model.add_object(ObjectKind::kCylinder, regular_polygon_footprint(0.03, 16), 0.15,
-                     {60, 90, 200});
-  s.state = {{0.0, -0.1, 0.1}, {0.4, 0.1, 0.1}, {0, 0, 0}};
-  return scene_to_json(s);
+  return test::three_object_scene();
 }
 
 std::string npy_file(const std::string& dtype, const std::string& shape, const std::string& data) {

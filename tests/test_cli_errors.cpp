@@ -15,9 +15,13 @@
 #include "engine/image_io.hpp"
 #include "engine/json_util.hpp"
 #include "engine/scene_io.hpp"
+#include "tests/file_helpers.hpp"
 
 using namespace laxray;
 namespace fs = std::filesystem;
+
+using test::slurp;
+using test::write_text;
 
 namespace {
 
@@ -38,19 +42,6 @@ struct TempDir {
   }
   std::string file(const std::string& name) const { return work + "/" + name; }
 };
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void write_text(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  REQUIRE(out.good());
-}
 
 struct Result {
   int code = -1;
@@ -90,17 +81,8 @@ void check_failure(const TempDir& dir, const Result& r, std::initializer_list<st
   check_nothing_written(dir, output);
 }
 
-// a small valid scene: the target (object 0) at the back, a 0.04 cuboid (1) at (-0.1, 0.1),
-// a 16-gon (2) at (0.1, 0.1)
 Json base_scene() {
-  Scene s;
-  s.model.add_object(ObjectKind::kTarget, box_footprint(0.07, 0.07), 0.07, {30, 200, 60});
-  s.model.add_object(ObjectKind::kCuboid, box_footprint(0.04, 0.04), 0.1, {200, 60, 50});
-  s.model.add_object(ObjectKind::kCylinder, regular_polygon_footprint(0.03, 16), 0.15,
-                     {60, 90, 200});
-  s.state = {{0.0, -0.1, 0.1}, {0.4, 0.1, 0.1}, {0, 0, 0}};
-  validate_scene(s);
-  return scene_to_json(s);
+  return test::three_object_scene();
 }
 
 // a bad scene file makes both `render` and `push` fail the same way, writing nothing

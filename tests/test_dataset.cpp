@@ -12,18 +12,14 @@
 #include "engine/renderer.hpp"
 #include "policies/net_input.hpp"
 #include "policies/perception.hpp"
+#include "tests/file_helpers.hpp"
 
 using namespace laxray;
 namespace fs = std::filesystem;
 
-namespace {
+using test::slurp;
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+namespace {
 
 // a dataset small enough for a unit test: 5 + 2 scenes, 2 views, 3 camera poses, 32 x 32
 DatasetConfig tiny_config(int threads) {

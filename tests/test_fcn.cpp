@@ -19,9 +19,12 @@
 #include "engine/scene_io.hpp"
 #include "policies/distribution.hpp"
 #include "policies/fcn_perception.hpp"
+#include "tests/file_helpers.hpp"
 
 using namespace laxray;
 namespace fs = std::filesystem;
+
+using test::slurp;
 
 namespace {
 
@@ -54,13 +57,6 @@ struct ModelDir {
   }
   void write_card(const Json& card) const { std::ofstream(path + "/m.json") << card.dump(); }
 };
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 }  // namespace
 

@@ -24,10 +24,13 @@
 #include "policies/perception.hpp"
 #include "policies/policy.hpp"
 #include "policies/policy_state.hpp"
+#include "tests/file_helpers.hpp"
 #include "tests/hand_scenes.hpp"
 
 using namespace laxray;
 namespace fs = std::filesystem;
+
+using test::slurp;
 
 namespace {
 
@@ -44,13 +47,6 @@ struct TempDir {
   }
   std::string file(const std::string& name) const { return path + "/" + name; }
 };
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 struct CliResult {
   int code = -1;
