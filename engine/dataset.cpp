@@ -14,8 +14,10 @@
 #include "engine/observe.hpp"
 #include "engine/renderer.hpp"
 #include "engine/rng.hpp"
+#include "policies/candidates.hpp"
 #include "policies/net_input.hpp"
 #include "policies/perception.hpp"
+#include "policies/predict.hpp"
 
 namespace laxray {
 
@@ -31,6 +33,9 @@ struct TupleMeta {
   double aspect_ratio = 0, visible_fraction = 0;
   int camera_index = 0;  // into dataset.json's camera_pool
   std::array<int, kRatios> consistent{};
+  bool predicted = false;
+  std::vector<int> pushes;  // candidate index chosen at each predicted step
+  std::array<bool, kRatios> zero_label{};
 };
 
 // The oracle's silhouette tables (83 % of the time when built per view) depend on camera and
@@ -40,6 +45,14 @@ struct CameraPool {
   std::vector<Camera> cameras;                                 // (pool size)
   std::vector<std::shared_ptr<const SilhouetteCache>> caches;  // (pool size x 5)
   std::unique_ptr<std::once_flag[]> built;                     // (pool size x 5)
+  std::vector<std::vector<float>> empty_depth;                 // (pool size) x (H x W)
+  std::unique_ptr<std::once_flag[]> empty_built;               // (pool size)
+
+  const std::vector<float>& empty_shelf(int camera, const Shelf& shelf) {
+    const size_t i = static_cast<size_t>(camera);
+    std::call_once(empty_built[i], [&] { empty_depth[i] = empty_shelf_depth(cameras[i], shelf); });
+    return empty_depth[i];
+  }
 
   const std::shared_ptr<const SilhouetteCache>& cache(int camera, int ratio, const Shelf& shelf) {
     const size_t i = static_cast<size_t>(camera) * kRatios + static_cast<size_t>(ratio);
@@ -62,6 +75,7 @@ void check_config(const DatasetConfig& c) {
   if (c.scenes < 5) throw Error("dataset: --scenes must be >= 5 (one validation scene in five)");
   if (c.test_scenes < 0) throw Error("dataset: --test-scenes must be >= 0");
   if (c.views < 1 || c.views > 100) throw Error("dataset: views must be in [1, 100]");
+  if (c.predicted < 0 || c.predicted > 20) throw Error("dataset: --predicted must be in [0, 20]");
   if (c.camera_pool < 1 || c.camera_pool > 1000)
     throw Error("dataset: camera pool size must be in [1, 1000]");
   if (c.min_occluders < 0 || c.max_occluders < c.min_occluders)
@@ -107,7 +121,10 @@ Json meta_json(const DatasetConfig& config, Split split, const std::vector<Tuple
                           {"target_aspect_ratio", m.aspect_ratio},
                           {"visible_fraction", m.visible_fraction},
                           {"camera", m.camera_index},
-                          {"consistent_poses", m.consistent}});
+                          {"consistent_poses", m.consistent},
+                          {"kind", m.predicted ? "predicted" : "observed"},
+                          {"pushes", m.pushes},
+                          {"zero_label", m.zero_label}});
   return Json{{"format", kDatasetFormat},  {"split", kSplitNames[split]}, {"count", meta.size()},
               {"width", config.net_width}, {"height", config.net_height}, {"tuples", tuples}};
 }
@@ -140,7 +157,7 @@ void write_scene(const DatasetConfig& config, Split split, int scene_index, int 
   const int nw = config.net_width, nh = config.net_height;
   const size_t plane = static_cast<size_t>(nw) * nh;
   std::vector<uint16_t> depth_mm(plane);
-  std::vector<uint8_t> mask(plane), label(kRatios * plane);
+  std::vector<uint8_t> mask(plane);
   for (int view = 0; view < config.views; ++view) {
     Rng view_rng(stream_key(config.seed, {sp, k, 2, static_cast<uint64_t>(view)}));
     const int camera =
@@ -162,29 +179,63 @@ void write_scene(const DatasetConfig& config, Split split, int scene_index, int 
     m.visible_fraction = target_visible_fraction(model, scene.state, frame);
     m.camera_index = camera;
 
-    // the network input, depth in millimetres
-    const std::vector<float> input = net_input(obs, nw, nh);
-    for (size_t i = 0; i < plane; ++i) {
-      depth_mm[i] = static_cast<uint16_t>(std::min(65535.0, std::round(input[i] * 1000.0)));
-      mask[i] = input[plane + i] > 0 ? 1 : 0;
+    // the real view first, then `predicted` views after random pushes (predict_after_push)
+    const int per_view = 1 + config.predicted;
+    std::vector<Observation> views(1, obs);
+    std::vector<TupleMeta> metas(static_cast<size_t>(per_view), m);
+    Rng push_rng(stream_key(config.seed, {sp, k, 4, static_cast<uint64_t>(view)}));
+    for (int j = 1; j < per_view; ++j) {
+      Observation current = obs;
+      TupleMeta& pm = metas[static_cast<size_t>(j)];
+      pm.predicted = true;
+      const int chain = static_cast<int>(push_rng.uniform_int(1, 2));
+      for (int step = 0; step < chain; ++step) {
+        const std::vector<PushAction> cands =
+            candidate_pushes(current, estimate_objects(current), CandidateOptions{});
+        if (cands.empty()) break;
+        const int c =
+            static_cast<int>(push_rng.uniform_int(0, static_cast<int64_t>(cands.size()) - 1));
+        current = predict_after_push(current, pool.empty_shelf(camera, model.shelf),
+                                     cands[static_cast<size_t>(c)]);
+        pm.pushes.push_back(c);
+      }
+      views.push_back(std::move(current));
     }
-    // the oracle's distribution for every aspect ratio, as the oracle perception gives it
+
+    std::vector<std::vector<uint8_t>> labels(static_cast<size_t>(per_view),
+                                             std::vector<uint8_t>(kRatios * plane));
+    // the oracle's distribution for every aspect ratio: the real view as the oracle perception
+    // gives it, the predicted ones as DER-n asks for them (kHypothetical, after the real one)
     for (int r = 0; r < kRatios; ++r) {
-      obs.target = target_for_aspect_ratio(kTargetAspectRatios[r]);
       OraclePerception oracle(PoseGrid{}, OccupancyOptions{}, pool.cache(camera, r, model.shelf));
-      const Occupancy occ = oracle.predict(obs);
-      m.consistent[static_cast<size_t>(r)] = occ.consistent_poses;
-      const std::vector<double> reduced = reduce_sum(occ.p2d, occ.width, occ.height, nw, nh);
-      const double peak = *std::max_element(reduced.begin(), reduced.end());
-      for (size_t i = 0; i < plane; ++i)
-        label[r * plane + i] =
-            peak > 0 ? static_cast<uint8_t>(std::lround(255.0 * reduced[i] / peak)) : 0;
+      for (int j = 0; j < per_view; ++j) {
+        Observation& v = views[static_cast<size_t>(j)];
+        v.target = target_for_aspect_ratio(kTargetAspectRatios[r]);
+        const Occupancy occ =
+            oracle.predict(v, j == 0 ? PredictMode::kObserved : PredictMode::kHypothetical);
+        TupleMeta& tm = metas[static_cast<size_t>(j)];
+        tm.consistent[static_cast<size_t>(r)] = occ.consistent_poses;
+        const std::vector<double> reduced = reduce_sum(occ.p2d, occ.width, occ.height, nw, nh);
+        const double peak = *std::max_element(reduced.begin(), reduced.end());
+        tm.zero_label[static_cast<size_t>(r)] = !(peak > 0);
+        uint8_t* lab = labels[static_cast<size_t>(j)].data() + r * plane;
+        for (size_t i = 0; i < plane; ++i)
+          lab[i] = peak > 0 ? static_cast<uint8_t>(std::lround(255.0 * reduced[i] / peak)) : 0;
+      }
     }
-    const int64_t index = static_cast<int64_t>(slot) * config.views + view;
-    out.depth->write(index, depth_mm.data());
-    out.mask->write(index, mask.data());
-    out.label->write(index, label.data());
-    out.meta[static_cast<size_t>(index)] = m;
+    for (int j = 0; j < per_view; ++j) {
+      // the network input, depth in millimetres
+      const std::vector<float> input = net_input(views[static_cast<size_t>(j)], nw, nh);
+      for (size_t i = 0; i < plane; ++i) {
+        depth_mm[i] = static_cast<uint16_t>(std::min(65535.0, std::round(input[i] * 1000.0)));
+        mask[i] = input[plane + i] > 0 ? 1 : 0;
+      }
+      const int64_t index = (static_cast<int64_t>(slot) * config.views + view) * per_view + j;
+      out.depth->write(index, depth_mm.data());
+      out.mask->write(index, mask.data());
+      out.label->write(index, labels[static_cast<size_t>(j)].data());
+      out.meta[static_cast<size_t>(index)] = metas[static_cast<size_t>(j)];
+    }
   }
 }
 
@@ -214,7 +265,7 @@ void write_dataset(const DatasetConfig& config, const std::string& dir,
   for (int s = 0; s < 3; ++s) {
     const std::string sub = dir + "/" + kSplitNames[s];
     ensure_output_dir(sub);
-    const int64_t n = static_cast<int64_t>(counts[s]) * config.views;
+    const int64_t n = static_cast<int64_t>(counts[s]) * config.views * (1 + config.predicted);
     const int64_t h = config.net_height, w = config.net_width;
     writers[s].depth =
         std::make_unique<NpyRecordWriter>(sub + "/depth.npy", "<u2", std::vector<int64_t>{n, h, w});
@@ -232,6 +283,8 @@ void write_dataset(const DatasetConfig& config, const std::string& dir,
   }
   pool.caches.resize(pool.cameras.size() * kRatios);
   pool.built = std::make_unique<std::once_flag[]>(pool.caches.size());
+  pool.empty_depth.resize(pool.cameras.size());
+  pool.empty_built = std::make_unique<std::once_flag[]>(pool.cameras.size());
 
   // one task per scene: train/val scenes 0 .. scenes-1, then the test scenes
   const int total = config.scenes + config.test_scenes;
@@ -279,15 +332,16 @@ void write_dataset(const DatasetConfig& config, const std::string& dir,
       {"scenes", config.scenes},
       {"test_scenes", config.test_scenes},
       {"views", config.views},
+      {"predicted_per_view", config.predicted},
       {"camera_pool", pool_json(pool.cameras)},
       {"occluders", {config.min_occluders, config.max_occluders}},
       {"width", config.net_width},
       {"height", config.net_height},
       {"aspect_ratios", std::vector<double>(kTargetAspectRatios, kTargetAspectRatios + kRatios)},
       {"counts",
-       {{"train", counts[0] * config.views},
-        {"val", counts[1] * config.views},
-        {"test", counts[2] * config.views}}},
+       {{"train", counts[0] * config.views * (1 + config.predicted)},
+        {"val", counts[1] * config.views * (1 + config.predicted)},
+        {"test", counts[2] * config.views * (1 + config.predicted)}}},
       {"camera_range",
        {{"x", {r.x_min, r.x_max}},
         {"y", {r.y_min, r.y_max}},
@@ -299,7 +353,8 @@ void write_dataset(const DatasetConfig& config, const std::string& dir,
       {"files",
        {{"depth.npy", "(N, H, W) uint16 nearest depth per block, mm, 0 = missing"},
         {"mask.npy", "(N, H, W) uint8 1 = target seen"},
-        {"label.npy", "(N, 5, H, W) uint8 oracle distribution per aspect ratio, max = 255"},
+        {"label.npy",
+         "(N, 5, H, W) uint8 oracle distribution per aspect ratio, max = 255 (0 = no mass)"},
         {"meta.json", "per-tuple metadata"}}}};
   write_file_atomic(dir + "/dataset.json", summary.dump(2) + "\n");
 }

@@ -5,6 +5,12 @@
 // built once per pose); per view the network input (engine/../policies/net_input.hpp)
 // and the exact oracle's distribution for each of the five target aspect ratios.
 //
+// Predicted tuples: after each real view, `predicted` more tuples show what DER-n feeds the
+// perception: the view after a chain of 1 or 2 random candidate pushes, predicted from the
+// image alone (policies/predict.hpp), labelled with the oracle's PredictMode::kHypothetical
+// distribution (all zero when the prediction leaves the target nowhere to hide). meta.json
+// records the kind and the chosen candidate indices, so a tuple can be rebuilt.
+//
 // Splits: "train" and "val" share the training object families, split 4:1 by scene (scene k
 // is validation when k % 5 == 4, so no scene has views in both); "test" uses occluder shapes
 // never used in training (DatasetConfig::test_generator). Scene k of a split draws everything
@@ -15,9 +21,13 @@
 //   <split>/depth.npy     (N, H, W) uint16, nearest depth per block in mm, 0 = missing
 //   <split>/mask.npy      (N, H, W) uint8, 1 where the target is seen
 //   <split>/label.npy     (N, 5, H, W) uint8, oracle distribution per aspect ratio
-//                         (kTargetAspectRatios order), scaled so its maximum is 255
+//                         (kTargetAspectRatios order), scaled so its maximum is 255 (or all
+//                         zero: a predicted tuple whose hypothetical distribution is empty)
 //   <split>/meta.json     per tuple: scene, view, scene seed, occluders, true aspect ratio,
-//                         visible fraction, camera (pool index), consistent poses per ratio
+//                         visible fraction, camera (pool index), consistent poses per ratio,
+//                         kind ("observed" or "predicted"), pushes (candidate indices),
+//                         zero_label per ratio (the hypothetical distribution is all zero)
+// Tuple order: scene slot, view, then the observed tuple followed by its predicted ones.
 // Every file is written to a temporary name and renamed when complete.
 #include <cstdint>
 #include <functional>
@@ -41,6 +51,7 @@ struct DatasetConfig {
   int scenes = 6000;       // train + validation scenes
   int test_scenes = 2000;  // held-out-shape scenes
   int views = 5;           // camera poses per scene
+  int predicted = 1;       // predicted-observation tuples after each real view
   int camera_pool = 48;    // poses sampled once from `cameras`; each view draws one of them
   int min_occluders = 10, max_occluders = 20;
   int net_width = 128, net_height = 128;

@@ -78,6 +78,36 @@ Json split_result(const std::vector<double>& iou, const std::vector<double>& own
               {"hidden_target_count", n - n_seen}};
 }
 
+// the predicted tuples (DER-n's images): IoU where the oracle has mass, and how well the
+// network's "nowhere to hide" (channel maximum below the card's zero_below) matches the
+// oracle's all-zero labels; over (tuple, aspect ratio) pairs
+Json predicted_result(const std::vector<double>& iou, const std::vector<uint8_t>& truth_zero,
+                      const std::vector<float>& peak, double zero_below, size_t tuples) {
+  size_t with_mass = 0, zero = 0, zero_hit = 0, false_zero = 0;  // (tuple, ratio) pairs
+  double iou_sum = 0;
+  for (size_t i = 0; i < iou.size(); ++i) {
+    const bool said_zero = peak[i] < zero_below;
+    if (truth_zero[i]) {
+      ++zero;
+      zero_hit += said_zero;
+    } else {
+      ++with_mass;
+      iou_sum += iou[i];
+      false_zero += said_zero;
+    }
+  }
+  auto ratio = [](size_t a, size_t b) { return b ? static_cast<double>(a) / b : 0.0; };
+  return Json{
+      {"count", tuples},
+      {"iou_with_mass", with_mass ? iou_sum / with_mass : 0.0},
+      {"pairs_with_mass", with_mass},
+      {"pairs_zero", zero},
+      {"zero_below", zero_below},
+      {"zero_recall", ratio(zero_hit, zero)},
+      {"zero_precision", zero_hit + false_zero ? ratio(zero_hit, zero_hit + false_zero) : 1.0},
+      {"false_zero_rate", ratio(false_zero, with_mass)}};
+}
+
 }  // namespace
 
 Json evaluate_perception(const PerceptionEvalOptions& options) {
@@ -115,7 +145,9 @@ Json evaluate_perception(const PerceptionEvalOptions& options) {
     const int64_t n = options.limit > 0 ? std::min<int64_t>(options.limit, total) : total;
 
     std::vector<double> iou(static_cast<size_t>(n) * k), own(static_cast<size_t>(n));
-    std::vector<uint8_t> seen(static_cast<size_t>(n));
+    std::vector<uint8_t> seen(static_cast<size_t>(n)), predicted(static_cast<size_t>(n));
+    std::vector<uint8_t> truth_zero(static_cast<size_t>(n) * k);  // label channel all zero
+    std::vector<float> peak(static_cast<size_t>(n) * k);          // network channel maximum
     std::vector<double> seconds(static_cast<size_t>(n));
     std::vector<std::string> errors(static_cast<size_t>(n));
     const uint16_t* d16 = reinterpret_cast<const uint16_t*>(depth.bytes.data());
@@ -136,14 +168,17 @@ Json evaluate_perception(const PerceptionEvalOptions& options) {
         for (size_t r = 0; r < k; ++r) {
           const uint8_t* lab = label.bytes.data() + (static_cast<size_t>(i) * k + r) * plane;
           for (size_t p = 0; p < plane; ++p) truth[p] = lab[p] / 255.0f;
-          iou[static_cast<size_t>(i) * k + r] =
-              occupancy_iou(out.data() + r * plane, truth.data(), plane);
+          const size_t ir = static_cast<size_t>(i) * k + r;
+          iou[ir] = occupancy_iou(out.data() + r * plane, truth.data(), plane);
+          truth_zero[ir] = *std::max_element(lab, lab + plane) == 0;
+          peak[ir] = *std::max_element(out.data() + r * plane, out.data() + (r + 1) * plane);
         }
         const Json& t = tuples[static_cast<size_t>(i)];
         const int own_channel = model->channel_for(t.at("target_aspect_ratio").get<double>());
         own[static_cast<size_t>(i)] =
             iou[static_cast<size_t>(i) * k + static_cast<size_t>(own_channel)];
         seen[static_cast<size_t>(i)] = t.at("visible_fraction").get<double>() > 0;
+        predicted[static_cast<size_t>(i)] = t.value("kind", "observed") == "predicted";
       } catch (const std::exception& e) {
         errors[static_cast<size_t>(i)] = e.what();
       }
@@ -153,7 +188,28 @@ Json evaluate_perception(const PerceptionEvalOptions& options) {
         throw Error(dir + ": tuple " + std::to_string(i) + ": " + errors[static_cast<size_t>(i)]);
     for (double s : seconds) run_seconds += s;
     runs += n;
-    splits[split] = split_result(iou, own, seen, ratios);
+    // observed tuples: the paper's metric; predicted ones reported apart
+    std::vector<double> o_iou, o_own, p_iou;
+    std::vector<uint8_t> o_seen, p_zero;
+    std::vector<float> p_peak;
+    size_t p_count = 0;
+    for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
+      if (predicted[i]) {
+        ++p_count;
+        p_iou.insert(p_iou.end(), iou.begin() + i * k, iou.begin() + (i + 1) * k);
+        p_zero.insert(p_zero.end(), truth_zero.begin() + i * k, truth_zero.begin() + (i + 1) * k);
+        p_peak.insert(p_peak.end(), peak.begin() + i * k, peak.begin() + (i + 1) * k);
+      } else {
+        o_iou.insert(o_iou.end(), iou.begin() + i * k, iou.begin() + (i + 1) * k);
+        o_own.push_back(own[i]);
+        o_seen.push_back(seen[i]);
+      }
+    }
+    Json result = split_result(o_iou, o_own, o_seen, ratios);
+    if (p_count > 0)
+      result["predicted"] =
+          predicted_result(p_iou, p_zero, p_peak, model->hypothetical_zero_below(), p_count);
+    splits[split] = result;
   }
 
   Json card = read_json_file(options.model.substr(0, options.model.rfind('.')) + ".json");

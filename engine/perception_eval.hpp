@@ -28,6 +28,8 @@ struct PerceptionEvalOptions {
 
 // results/perception.json's content: per split the mean IoU over (tuple, aspect ratio), per
 // aspect ratio, for the tuple's own target's ratio, and split by whether the target is seen.
+// Predicted tuples (kind "predicted") are left out of those figures and summarised under
+// "predicted": IoU where the oracle has mass and the agreement on all-zero labels.
 // Throws laxray::Error naming the file for a missing or inconsistent dataset or model.
 Json evaluate_perception(const PerceptionEvalOptions& options);
 

@@ -1,5 +1,6 @@
 #include "policies/fcn_perception.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <fstream>
@@ -85,11 +86,17 @@ FcnModel::FcnModel(const std::string& onnx_path) : path_(onnx_path) {
     height_ = shape[2];
     width_ = shape[3];
     ratios_ = j.at("output").at("aspect_ratios").get<std::vector<double>>();
+    if (j.contains("hypothetical")) zero_below_ = j["hypothetical"].at("zero_below").get<double>();
+    if (j.contains("floor")) floor_ = j["floor"].get<double>();
   } catch (const std::exception&) {
-    throw Error(card +
-                ": not a model card (needs input.shape = [1, 2, H, W] with 8 <= H, W <= "
-                "4096 and output.aspect_ratios)");
+    throw Error(
+        card +
+        ": not a model card (needs input.shape = [1, 2, H, W] with 8 <= H, W <= "
+        "4096 and output.aspect_ratios; hypothetical.zero_below and floor numbers if present)");
   }
+  if (!(zero_below_ >= 0 && zero_below_ < 1))
+    throw Error(card + ": hypothetical.zero_below must be in [0, 1)");
+  if (!(floor_ >= 0 && floor_ < 1)) throw Error(card + ": floor must be in [0, 1)");
   if (ratios_.empty() || ratios_.size() > 64)
     throw Error(card + ": output.aspect_ratios must list 1 to 64 ratios");
   for (double r : ratios_)
@@ -139,7 +146,7 @@ std::vector<float> FcnModel::run(const std::vector<float>& input) const {
   }
 }
 
-Occupancy FcnPerception::predict(const Observation& obs, PredictMode) {
+Occupancy FcnPerception::predict(const Observation& obs, PredictMode mode) {
   validate_observation(obs);
   const int nw = model_->width(), nh = model_->height();
   const std::vector<float> out = model_->run(net_input(obs, nw, nh));
@@ -148,7 +155,17 @@ Occupancy FcnPerception::predict(const Observation& obs, PredictMode) {
   const size_t plane = static_cast<size_t>(nw) * nh;
   std::vector<float> map(out.begin() + static_cast<long>(ch * plane),
                          out.begin() + static_cast<long>((ch + 1) * plane));
-  for (float& v : map) v = std::isfinite(v) && v > 0 ? v : 0.0f;
+  float peak = 0;
+  for (float& v : map) {
+    v = std::isfinite(v) && v > 0 ? v : 0.0f;
+    peak = std::max(peak, v);
+  }
+  // a predicted image the network says leaves the target nowhere to hide: no mass anywhere
+  if (mode == PredictMode::kHypothetical && peak < model_->hypothetical_zero_below())
+    std::fill(map.begin(), map.end(), 0.0f);
+  const float floor = static_cast<float>(model_->floor()) * peak;
+  for (float& v : map)
+    if (v < floor) v = 0.0f;
   Occupancy occ;
   occ.width = obs.width();
   occ.height = obs.height();

@@ -27,6 +27,12 @@ class FcnModel {
   const std::vector<double>& aspect_ratios() const { return ratios_; }
   // the output channel used for a target of this height : width ratio
   int channel_for(double aspect_ratio) const;
+  // card key hypothetical.zero_below (0 when absent): on a predicted image, an output channel
+  // whose maximum stays below this says "the target would have been seen" (no mass)
+  double hypothetical_zero_below() const { return zero_below_; }
+  // card key floor (0 when absent): output below this fraction of the channel's maximum is
+  // taken as zero before normalising (the IoU metric's "positive" threshold is 0.1)
+  double floor() const { return floor_; }
   // (K x H x W) network output for a (2 x H x W) input; each thread runs its own copy of the
   // network (OpenCV nets are not re-entrant), built on the thread's first call
   std::vector<float> run(const std::vector<float>& input) const;
@@ -36,6 +42,8 @@ class FcnModel {
   std::vector<unsigned char> onnx_;
   int width_ = 0, height_ = 0;
   std::vector<double> ratios_;
+  double zero_below_ = 0;
+  double floor_ = 0;
   unsigned long serial_ = 0;  // identifies this model in the per-thread network cache
 };
 
@@ -44,8 +52,11 @@ class FcnPerception : public Perception {
   explicit FcnPerception(std::shared_ptr<const FcnModel> model) : model_(std::move(model)) {}
   const char* name() const override { return "fcn"; }
   const FcnModel& model() const { return *model_; }
-  // the same for observed and predicted images (the network only sees images); reports
-  // total_poses = consistent_poses = 0 (no pose grid); an all-zero output gives zero mass
+  // the network only sees images; reports total_poses = consistent_poses = 0 (no pose grid).
+  // An all-zero output gives zero mass; so does, for kHypothetical (DER-n's predicted images),
+  // a channel whose maximum is below the card's hypothetical.zero_below: the networks trained
+  // on predicted tuples (engine/dataset.hpp) learn the oracle's "nowhere left to hide"
+  // (their raw outputs are maps scaled to a maximum of 1, or all zero).
   Occupancy predict(const Observation& obs, PredictMode mode = PredictMode::kObserved) override;
 
  private:

@@ -38,6 +38,17 @@ def load_split(root, split, limit=None):
     return d, m, l
 
 
+def predicted_flags(root, split, count):
+    """True for the tuples that are predicted observations (DER-n's images), per meta.json"""
+    tuples = json.load(open(os.path.join(root, split, "meta.json")))["tuples"][:count]
+    return np.array([t.get("kind", "observed") == "predicted" for t in tuples], dtype=bool)
+
+
+def subset(split, index):
+    """the tuples `index` (sorted) of a (depth, mask, label) split"""
+    return tuple(a[index] for a in split)
+
+
 def to_input(depth_mm, mask):
     """the network input exactly as policies/net_input.hpp builds it"""
     depth = torch.from_numpy(np.asarray(depth_mm, dtype=np.float32) / 1000.0)
@@ -139,6 +150,43 @@ def evaluate(model, split, batch=64):
     return float(np.mean(per_ratio)), per_ratio
 
 
+def channel_peaks(model, split, batch=64):
+    """(N, 5) maximum of each output channel, and whether the label channel is all zero"""
+    d, m, l = split
+    model.eval()
+    peaks, zero = [], []
+    with torch.no_grad():
+        for b in range(0, len(d), batch):
+            out = model(to_input(d[b:b + batch], m[b:b + batch])).numpy()
+            peaks.append(out.reshape(out.shape[0], out.shape[1], -1).max(axis=2))
+            lab = np.asarray(l[b:b + batch])
+            zero.append(lab.reshape(lab.shape[0], lab.shape[1], -1).max(axis=2) == 0)
+    return np.concatenate(peaks), np.concatenate(zero)
+
+
+def zero_rates(peaks, zero, threshold):
+    """(recall: share of all-zero labels the network calls zero, precision: share of its zero
+    calls that are right, false-zero rate: share of labels with mass it calls zero)"""
+    said = peaks < threshold
+    recall = float(np.mean(said[zero])) if zero.any() else 0.0
+    precision = float(np.mean(zero[said])) if said.any() else 1.0
+    false_zero = float(np.mean(said[~zero])) if (~zero).any() else 0.0
+    return recall, precision, false_zero
+
+
+def calibrate_zero(peaks, zero, min_precision=0.9):
+    """the channel-maximum threshold below which a predicted image has no mass: the one with
+    the best recall on the validation split's predicted tuples among those whose zero calls are
+    right at least `min_precision` of the time (DER-n takes a wrong "nowhere to hide" for a
+    sure win, so precision comes first); 0 (the rule off) when none is"""
+    best = (0.0, 0.0)
+    for t in np.arange(0.02, 0.99, 0.01):
+        recall, precision, _ = zero_rates(peaks, zero, t)
+        if precision >= min_precision and recall > best[0] + 1e-12:
+            best = (recall, float(round(t, 2)))
+    return best[1]
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", required=True, help="laxray dataset folder")
@@ -164,10 +212,16 @@ def main():
     # the training split in memory (a few GB); validation and test stay memory-mapped
     t_load = time.time()
     train = [np.ascontiguousarray(a) for a in load_split(args.data, "train", args.limit)]
-    val = load_split(args.data, "val", args.limit)
-    test = load_split(args.data, "test", args.limit)
+    val_all = load_split(args.data, "val", args.limit)
+    test_all = load_split(args.data, "test", args.limit)
+    # the IoU is the paper's, over real observations; predicted tuples are scored apart
+    val_pred = predicted_flags(args.data, "val", len(val_all[0]))
+    test_pred = predicted_flags(args.data, "test", len(test_all[0]))
+    val = subset(val_all, np.flatnonzero(~val_pred))
+    test = subset(test_all, np.flatnonzero(~test_pred))
     n = len(train[0])
-    print(f"train {n}, val {len(val[0])}, test {len(test[0])} tuples of {width}x{height}; "
+    print(f"train {n}, val {len(val[0])}, test {len(test[0])} observed tuples of {width}x{height} "
+          f"(+{int(val_pred.sum())}/{int(test_pred.sum())} predicted); "
           f"loaded in {time.time() - t_load:.0f} s", flush=True)
 
     widths = tuple(int(w) for w in args.widths.split(","))
@@ -219,6 +273,30 @@ def main():
     test_iou, test_per = evaluate(model, test)
     print(f"val IoU {val_iou:.4f} {val_per}\ntest IoU {test_iou:.4f} {test_per}", flush=True)
 
+    # DER-n's "nowhere left to hide": a threshold on the channel maximum, from validation
+    hypothetical = None
+    if val_pred.any():
+        vp, vz = channel_peaks(model, subset(val_all, np.flatnonzero(val_pred)))
+        zero_below = calibrate_zero(vp, vz)
+        hypothetical = {"zero_below": zero_below,
+                        "rule": "on a predicted image, a channel whose maximum is below "
+                                "zero_below means no mass (the target would have been seen); "
+                                "the best validation recall with precision >= 0.9"}
+        for name, peaks_zero in (("val", (vp, vz)),
+                                 ("test", channel_peaks(model, subset(test_all, np.flatnonzero(test_pred)))
+                                  if test_pred.any() else None)):
+            if peaks_zero is None:
+                continue
+            recall, precision, false_zero = zero_rates(*peaks_zero, zero_below)
+            hypothetical[name] = {"pairs": int(peaks_zero[1].size),
+                                  "zero_pairs": int(peaks_zero[1].sum()),
+                                  "zero_recall": recall, "zero_precision": precision,
+                                  "false_zero_rate": false_zero}
+        if zero_below == 0:
+            hypothetical["note"] = ("no threshold reached precision 0.9 on validation: the rule "
+                                    "is off for this model")
+        print(f"hypothetical: {hypothetical}", flush=True)
+
     # ONNX with a static input shape (OpenCV DNN rejects dynamic axes); the weights also as a
     # PyTorch state dict (not committed) so that test vectors can be regenerated
     model.eval()
@@ -243,7 +321,9 @@ def main():
         "output": {"shape": [1, len(RATIOS), height, width], "aspect_ratios": RATIOS},
         "dataset": {"path": args.data, "seed": meta["seed"], "scenes": meta["scenes"],
                     "test_scenes": meta["test_scenes"], "counts": meta["counts"],
-                    "views": meta["views"], "version": meta["version"]},
+                    "views": meta["views"],
+                    "predicted_per_view": meta.get("predicted_per_view", 0),
+                    "version": meta["version"]},
         "training": {"epochs": args.epochs, "steps": steps, "batch": args.batch,
                      "optimizer": "AdamW, one-cycle lr", "max_lr": args.lr,
                      "loss": "binary cross-entropy against the oracle map scaled to max 1",
@@ -254,6 +334,12 @@ def main():
                 "val": val_iou, "val_per_ratio": val_per,
                 "test": test_iou, "test_per_ratio": test_per},
     }
+    # the C++ perception zeroes output below 0.1 of the channel's maximum before normalising (the
+    # IoU's positive threshold): the sigmoid's ~1e-3 floor over the whole image would otherwise
+    # hold a large share of the mass
+    card["floor"] = 0.1
+    if hypothetical is not None:
+        card["hypothetical"] = hypothetical
     with open(os.path.join(args.out, "fcn.json.tmp"), "w") as f:
         json.dump(card, f, indent=2)
         f.write("\n")

@@ -1,9 +1,12 @@
 #pragma once
 // Hand-built scenes for the policy and rollout tests, on the default shelf (x in [-0.25, 0.25],
-// z in [0, 0.56]) and camera, and one silhouette cache shared by all of them.
+// z in [0, 0.56]) and camera, one silhouette cache shared by all of them, and the observation
+// a scene's render gives.
 #include <memory>
 #include <vector>
 
+#include "engine/observe.hpp"
+#include "engine/renderer.hpp"
 #include "engine/scene.hpp"
 #include "policies/occupancy.hpp"
 
@@ -33,6 +36,15 @@ inline std::shared_ptr<const SilhouetteCache> shared_cache() {
   static const auto cache =
       std::make_shared<const SilhouetteCache>(Camera{}, Shelf{}, TargetShape{}, PoseGrid{});
   return cache;
+}
+
+// what the camera sees of a scene in its current state
+inline Observation observe(const Scene& scene) {
+  Renderer r(scene.model);
+  r.set_state(scene.state);
+  Frame f;
+  r.render(f);
+  return make_observation(scene.model, f);
 }
 
 }  // namespace laxray::test

@@ -10,8 +10,11 @@
 #include "engine/npy.hpp"
 #include "engine/observe.hpp"
 #include "engine/renderer.hpp"
+#include "policies/candidates.hpp"
 #include "policies/net_input.hpp"
+#include "policies/objects.hpp"
 #include "policies/perception.hpp"
+#include "policies/predict.hpp"
 #include "tests/file_helpers.hpp"
 
 using namespace laxray;
@@ -58,18 +61,28 @@ TEST_CASE("dataset files are byte-identical for 1 and 2 threads", "[dataset]") {
   // nothing temporary left behind
   for (const auto& e : fs::recursive_directory_iterator(a)) CHECK(e.path().extension() != ".tmp");
 
-  // splits: 4 train and 1 validation scene (scene 4), 2 test scenes, 2 views each
+  // splits: 4 train and 1 validation scene (scene 4), 2 test scenes, 2 views each, every view
+  // a real tuple followed by one predicted tuple
   const Json val = read_json_file(a + "/val/meta.json");
-  REQUIRE(val.at("tuples").size() == 2u);
+  REQUIRE(val.at("tuples").size() == 4u);
   CHECK(val["tuples"][0]["scene"] == 4);
-  CHECK(read_json_file(a + "/train/meta.json")["count"] == 8);
+  CHECK(val["tuples"][0]["kind"] == "observed");
+  CHECK(val["tuples"][1]["kind"] == "predicted");
+  CHECK(val["tuples"][1]["view"] == 0);
+  CHECK(read_json_file(a + "/train/meta.json")["count"] == 16);
   const NpyArray label = read_npy(a + "/test/label.npy");
-  CHECK(label.shape == std::vector<int64_t>{4, 5, 32, 32});
-  // every label channel is scaled to a maximum of 255 (the oracle always has mass)
-  for (int64_t i = 0; i < 4 * 5; ++i) {
-    const uint8_t* ch = label.bytes.data() + i * 32 * 32;
-    CHECK(*std::max_element(ch, ch + 32 * 32) == 255);
-  }
+  CHECK(label.shape == std::vector<int64_t>{8, 5, 32, 32});
+  // every label channel is scaled to a maximum of 255; only a predicted view the oracle says
+  // leaves the target nowhere to hide is all zero, and its metadata says so
+  const Json test_meta = read_json_file(a + "/test/meta.json");
+  for (int64_t i = 0; i < 8; ++i)
+    for (int r = 0; r < 5; ++r) {
+      const uint8_t* ch = label.bytes.data() + (i * 5 + r) * 32 * 32;
+      const Json& t = test_meta["tuples"][static_cast<size_t>(i)];
+      const bool zero = t["zero_label"][static_cast<size_t>(r)].get<bool>();
+      CHECK(*std::max_element(ch, ch + 32 * 32) == (zero ? 0 : 255));
+      if (t["kind"] == "observed") CHECK_FALSE(zero);
+    }
   // another seed gives other scenes
   DatasetConfig other = tiny_config(2);
   other.seed = 12;
@@ -79,15 +92,10 @@ TEST_CASE("dataset files are byte-identical for 1 and 2 threads", "[dataset]") {
   fs::remove_all(b);
 }
 
-TEST_CASE("a dataset tuple is the oracle's distribution of its rendered view", "[dataset]") {
-  const std::string dir = "/tmp/laxray_ds_check";
-  fs::remove_all(dir);
-  const DatasetConfig c = tiny_config(2);
-  write_dataset(c, dir);
-  const Json summary = read_json_file(dir + "/dataset.json");
-  const Json t = read_json_file(dir + "/train/meta.json")["tuples"][0];
+namespace {
 
-  // rebuild tuple 0 of train: scene 0, its view 0's camera from the pool
+// the real observation behind a tuple, rebuilt from its metadata alone
+Observation rebuild_view(const DatasetConfig& c, const Json& summary, const Json& t) {
   GeneratorConfig gen = c.generator;
   gen.target_aspect_ratio = t["target_aspect_ratio"].get<double>();
   gen.occluders = t["occluders"].get<int>();
@@ -103,24 +111,85 @@ TEST_CASE("a dataset tuple is the oracle's distribution of its rendered view", "
   renderer.set_state(scene.state);
   Frame frame;
   renderer.render(frame);
-  Observation obs = make_observation(model, frame);
+  return make_observation(model, frame);
+}
 
-  // the depth channel: nearest depth per block in mm
-  const NpyArray depth = read_npy(dir + "/train/depth.npy");
+// tuple i's depth channel is the observation's nearest depth per block in mm, and its 1:1
+// label channel the given distribution reduced to 32 x 32 and scaled to max 255
+void check_tuple(const std::string& split_dir, int64_t i, const Observation& obs,
+                 const Occupancy& occ) {
+  const size_t plane = 32 * 32;
+  const NpyArray depth = read_npy(split_dir + "/depth.npy");
   const std::vector<float> input = net_input(obs, 32, 32);
-  const uint16_t* mm = reinterpret_cast<const uint16_t*>(depth.bytes.data());
-  for (size_t i = 0; i < 32 * 32; ++i) CHECK(mm[i] == std::lround(input[i] * 1000.0f));
-
-  // the 1:1 label channel: the oracle's p2d reduced to 32 x 32, scaled to max 255
-  obs.target = target_for_aspect_ratio(1.0);
-  OraclePerception oracle;
-  const Occupancy occ = oracle.predict(obs);
+  const uint16_t* mm = reinterpret_cast<const uint16_t*>(depth.bytes.data()) + i * plane;
+  for (size_t p = 0; p < plane; ++p) CHECK(mm[p] == std::lround(input[p] * 1000.0f));
   const std::vector<double> reduced = reduce_sum(occ.p2d, occ.width, occ.height, 32, 32);
   const double peak = *std::max_element(reduced.begin(), reduced.end());
-  const NpyArray label = read_npy(dir + "/train/label.npy");
-  const uint8_t* ch = label.bytes.data() + 1 * 32 * 32;  // channel 1 = ratio 1
-  for (size_t i = 0; i < 32 * 32; ++i) CHECK(ch[i] == std::lround(255.0 * reduced[i] / peak));
+  const NpyArray label = read_npy(split_dir + "/label.npy");
+  const uint8_t* ch = label.bytes.data() + (i * 5 + 1) * plane;  // channel 1 = ratio 1
+  for (size_t p = 0; p < plane; ++p)
+    CHECK(ch[p] == (peak > 0 ? std::lround(255.0 * reduced[p] / peak) : 0));
+}
+
+}  // namespace
+
+TEST_CASE("a dataset tuple is the oracle's distribution of its rendered view", "[dataset]") {
+  const std::string dir = "/tmp/laxray_ds_check";
   fs::remove_all(dir);
+  const DatasetConfig c = tiny_config(2);
+  write_dataset(c, dir);
+  const Json summary = read_json_file(dir + "/dataset.json");
+  const Json meta = read_json_file(dir + "/train/meta.json");
+
+  // tuple 0 of train: scene 0, view 0
+  Observation obs = rebuild_view(c, summary, meta["tuples"][0]);
+  obs.target = target_for_aspect_ratio(1.0);
+  OraclePerception oracle;
+  check_tuple(dir + "/train", 0, obs, oracle.predict(obs));
+
+  // tuple 1: the same view after the recorded candidate pushes, predicted from the image and
+  // labelled with the oracle's hypothetical distribution (what DER-n asks of a perception)
+  const Json& t = meta["tuples"][1];
+  REQUIRE(t["kind"] == "predicted");
+  REQUIRE(t["scene"] == 0);
+  const std::vector<float> empty = empty_shelf_depth(obs.camera, obs.shelf);
+  Observation predicted = obs;
+  for (const Json& choice : t["pushes"]) {
+    const std::vector<PushAction> cands =
+        candidate_pushes(predicted, estimate_objects(predicted), CandidateOptions{});
+    REQUIRE(choice.get<size_t>() < cands.size());
+    predicted = predict_after_push(predicted, empty, cands[choice.get<size_t>()]);
+  }
+  CHECK(t["pushes"].size() >= 1u);
+  CHECK(predicted.depth != obs.depth);
+  check_tuple(dir + "/train", 1, predicted, oracle.predict(predicted, PredictMode::kHypothetical));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("the real tuples do not depend on the predicted ones", "[dataset]") {
+  const std::string a = "/tmp/laxray_ds_p0", b = "/tmp/laxray_ds_p2";
+  fs::remove_all(a);
+  fs::remove_all(b);
+  DatasetConfig c = tiny_config(2);
+  c.predicted = 0;
+  write_dataset(c, a);
+  c.predicted = 2;
+  write_dataset(c, b);
+  // tuple i of the plain dataset is tuple 3 i of the one with two predicted tuples per view
+  const NpyArray da = read_npy(a + "/val/depth.npy"), db = read_npy(b + "/val/depth.npy");
+  const NpyArray la = read_npy(a + "/val/label.npy"), lb = read_npy(b + "/val/label.npy");
+  REQUIRE(da.shape[0] == 2);
+  REQUIRE(db.shape[0] == 6);
+  const size_t depth_bytes = 32 * 32 * 2, label_bytes = 5 * 32 * 32;
+  for (size_t i = 0; i < 2; ++i) {
+    CHECK(std::equal(da.bytes.begin() + i * depth_bytes, da.bytes.begin() + (i + 1) * depth_bytes,
+                     db.bytes.begin() + 3 * i * depth_bytes));
+    CHECK(std::equal(la.bytes.begin() + i * label_bytes, la.bytes.begin() + (i + 1) * label_bytes,
+                     lb.bytes.begin() + 3 * i * label_bytes));
+  }
+  CHECK(read_json_file(b + "/dataset.json")["predicted_per_view"] == 2);
+  fs::remove_all(a);
+  fs::remove_all(b);
 }
 
 TEST_CASE("bad dataset requests are errors", "[dataset]") {
@@ -134,5 +203,8 @@ TEST_CASE("bad dataset requests are errors", "[dataset]") {
   c.min_occluders = 9;
   c.max_occluders = 3;
   CHECK_THROWS_WITH(write_dataset(c, "/tmp/laxray_ds_bad"), Catch::Contains("occluder range"));
+  c = tiny_config(1);
+  c.predicted = -1;
+  CHECK_THROWS_WITH(write_dataset(c, "/tmp/laxray_ds_bad"), Catch::Contains("--predicted"));
   fs::remove_all("/tmp/laxray_ds_bad");
 }

@@ -3,11 +3,13 @@
 // and bad model files are named errors.
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <numeric>
 #include <sstream>
 
 #include "engine/error.hpp"
@@ -19,7 +21,9 @@
 #include "engine/scene_io.hpp"
 #include "policies/distribution.hpp"
 #include "policies/fcn_perception.hpp"
+#include "policies/net_input.hpp"
 #include "tests/file_helpers.hpp"
+#include "tests/hand_scenes.hpp"
 
 using namespace laxray;
 namespace fs = std::filesystem;
@@ -43,10 +47,18 @@ std::vector<float> floats(const NpyArray& a) {
   return std::vector<float>(p, p + a.count());
 }
 
-// a scratch folder with a copy of the card and the given model bytes
+// the rendered observation of a seeded six-occluder scene
+Observation six_object_observation() {
+  GeneratorConfig g;
+  g.occluders = 6;
+  return test::observe(generate_scene(g, 5));
+}
+
+// a scratch folder with a copy of the card and the given model bytes; one name per test case
+// (CTest runs them in parallel)
 struct ModelDir {
-  std::string path = "/tmp/laxray_fcn_bad";
-  ModelDir() {
+  std::string path;
+  explicit ModelDir(const std::string& name) : path("/tmp/laxray_fcn_" + name) {
     fs::remove_all(path);
     fs::create_directories(path);
   }
@@ -83,14 +95,7 @@ TEST_CASE("OpenCV DNN matches PyTorch on the committed test vectors", "[fcn]") {
 }
 
 TEST_CASE("the FCN perception gives a distribution at the camera's resolution", "[fcn]") {
-  GeneratorConfig g;
-  g.occluders = 6;
-  const Scene scene = generate_scene(g, 5);
-  Renderer r(scene.model);
-  r.set_state(scene.state);
-  Frame f;
-  r.render(f);
-  const Observation obs = make_observation(scene.model, f);
+  const Observation obs = six_object_observation();
   FcnPerception fcn(committed_model());
   const Occupancy occ = fcn.predict(obs);
   REQUIRE(occ.width == obs.width());
@@ -105,6 +110,71 @@ TEST_CASE("the FCN perception gives a distribution at the camera's resolution", 
   CHECK(occ.entropy == Approx(entropy(occ.p1d)));
   // deterministic: the same observation gives the same distribution
   CHECK(fcn.predict(obs).p2d == occ.p2d);
+}
+
+TEST_CASE("the card's hypothetical.zero_below empties predicted images only", "[fcn]") {
+  const Observation obs = six_object_observation();
+  ModelDir dir("zero_below");
+  dir.write_model(slurp(kModel));
+  Json card = read_json_file(kCard);
+
+  // the channel's maximum as the network gives it
+  const auto plain = std::make_shared<const FcnModel>(kModel);
+  const std::vector<float> out = plain->run(net_input(obs, plain->width(), plain->height()));
+  const size_t plane = static_cast<size_t>(plain->width()) * plain->height();
+  const size_t ch = static_cast<size_t>(plain->channel_for(obs.target.height / obs.target.width));
+  const float peak = *std::max_element(out.begin() + ch * plane, out.begin() + (ch + 1) * plane);
+  REQUIRE(peak > 0.02f);
+  REQUIRE(peak < 0.98f);
+
+  // a threshold above the peak: a predicted image gets no mass, a real one keeps its own
+  card["hypothetical"] = Json{{"zero_below", peak + 0.01}};
+  dir.write_card(card);
+  FcnPerception above(std::make_shared<const FcnModel>(dir.model()));
+  const Occupancy hyp = above.predict(obs, PredictMode::kHypothetical);
+  CHECK(std::all_of(hyp.p1d.begin(), hyp.p1d.end(), [](double v) { return v == 0; }));
+  CHECK(hyp.entropy == 0);
+  const Occupancy real = above.predict(obs, PredictMode::kObserved);
+  CHECK(std::accumulate(real.p2d.begin(), real.p2d.end(), 0.0) == Approx(1.0));
+  // below the peak both modes give the same distribution
+  card["hypothetical"] = Json{{"zero_below", peak - 0.01}};
+  dir.write_card(card);
+  FcnPerception below(std::make_shared<const FcnModel>(dir.model()));
+  CHECK(below.predict(obs, PredictMode::kHypothetical).p2d == real.p2d);
+  // the floor: output below that fraction of the peak carries no mass, the rest keeps its ratios
+  card["hypothetical"] = Json{{"zero_below", 0}};
+  card["floor"] = 0.5;
+  dir.write_card(card);
+  FcnPerception floored(std::make_shared<const FcnModel>(dir.model()));
+  const Occupancy fl = floored.predict(obs, PredictMode::kObserved);
+  CHECK(std::accumulate(fl.p2d.begin(), fl.p2d.end(), 0.0) == Approx(1.0));
+  const std::vector<double> ref =
+      expand_blocks(std::vector<float>(out.begin() + ch * plane, out.begin() + (ch + 1) * plane),
+                    plain->width(), plain->height(), obs.width(), obs.height());
+  const double ref_peak = *std::max_element(ref.begin(), ref.end());
+  const double fl_peak = *std::max_element(fl.p2d.begin(), fl.p2d.end());
+  size_t kept = 0;
+  for (size_t i = 0; i < ref.size(); ++i) {
+    if (ref[i] < 0.5 * ref_peak) {
+      CHECK(fl.p2d[i] == 0);
+    } else {
+      ++kept;
+      CHECK(fl.p2d[i] / fl_peak == Approx(ref[i] / ref_peak).epsilon(1e-5));
+    }
+  }
+  CHECK(kept > 0);
+  CHECK(kept < ref.size());
+  card["floor"] = -0.1;
+  dir.write_card(card);
+  CHECK_THROWS_WITH(FcnModel(dir.model()), Catch::Contains("floor must be in [0, 1)"));
+  card.erase("floor");
+  // a threshold that is not a number in [0, 1) is a card error
+  card["hypothetical"] = Json{{"zero_below", 1.5}};
+  dir.write_card(card);
+  CHECK_THROWS_WITH(FcnModel(dir.model()), Catch::Contains("hypothetical.zero_below"));
+  card["hypothetical"] = Json{{"zero_below", "high"}};
+  dir.write_card(card);
+  CHECK_THROWS_WITH(FcnModel(dir.model()), Catch::Contains("m.json: not a model card"));
 }
 
 TEST_CASE("the output channel is the nearest aspect ratio in log ratio", "[fcn]") {
@@ -122,7 +192,7 @@ TEST_CASE("the output channel is the nearest aspect ratio in log ratio", "[fcn]"
 
 TEST_CASE("bad model files are errors naming the file", "[fcn]") {
   const Json card = read_json_file(kCard);
-  ModelDir dir;
+  ModelDir dir("bad");
   // every message is one line (OpenCV's own reports span several)
   const auto one_line = Catch::Predicate<std::string>(
       [](const std::string& m) { return m.find('\n') == std::string::npos; }, "one line");

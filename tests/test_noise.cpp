@@ -25,13 +25,7 @@ Scene generated(int occluders, uint64_t seed) {
   return generate_scene(g, seed);
 }
 
-Observation observe(const Scene& scene) {
-  Renderer r(scene.model);
-  r.set_state(scene.state);
-  Frame f;
-  r.render(f);
-  return make_observation(scene.model, f);
-}
+using test::observe;
 
 RolloutResult rollout(const Scene& scene, const std::string& policy, const NoiseModel* noise,
                       uint64_t key) {

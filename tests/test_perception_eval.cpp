@@ -1,7 +1,11 @@
-// The paper's IoU on hand-made maps.
+// The paper's IoU on hand-made maps, and eval-perception's figures recomputed from the files.
 #include <catch2/catch.hpp>
+#include <filesystem>
 
+#include "engine/dataset.hpp"
+#include "engine/npy.hpp"
 #include "engine/perception_eval.hpp"
+#include "policies/fcn_perception.hpp"
 
 using namespace laxray;
 
@@ -33,4 +37,53 @@ TEST_CASE("occupancy IoU on hand-made maps", "[perception_eval]") {
   CHECK(occupancy_iou(zero.data(), zero.data(), zero.size()) == Approx(1.0));
   // all-zero prediction against a real map: no positives, 0
   CHECK(occupancy_iou(zero.data(), gt.data(), gt.size()) == Approx(0.0));
+}
+
+TEST_CASE("eval-perception scores real tuples with the paper's IoU, predicted ones apart",
+          "[perception_eval]") {
+  const std::string dir = "/tmp/laxray_pe_data";
+  std::filesystem::remove_all(dir);
+  // 4 train + 1 validation scene, 1 test scene, one view each, one predicted tuple per view, at
+  // the committed model's 128 x 128
+  DatasetConfig c = default_dataset_config();
+  c.scenes = 5;
+  c.test_scenes = 1;
+  c.views = 1;
+  c.camera_pool = 1;
+  c.min_occluders = c.max_occluders = 8;
+  c.seed = 3;
+  c.threads = 2;
+  write_dataset(c, dir);
+  PerceptionEvalOptions o;
+  o.data = dir;
+  o.model = std::string(LAXRAY_SOURCE_DIR) + "/models/fcn.onnx";
+  const Json r = evaluate_perception(o);
+  const Json& val = r["splits"]["val"];
+  REQUIRE(val["count"] == 1);
+  REQUIRE(val["predicted"]["count"] == 1);
+  CHECK(val["predicted"]["pairs_with_mass"].get<int>() +
+            val["predicted"]["pairs_zero"].get<int>() ==
+        5);
+
+  // the validation IoU is tuple 0's (the real view) mean IoU over the five channels, recomputed
+  // here from the files
+  const FcnModel model(o.model);
+  const NpyArray depth = read_npy(dir + "/val/depth.npy"), mask = read_npy(dir + "/val/mask.npy");
+  const NpyArray label = read_npy(dir + "/val/label.npy");
+  const size_t plane = 128 * 128;
+  std::vector<float> input(2 * plane), truth(plane);
+  const uint16_t* mm = reinterpret_cast<const uint16_t*>(depth.bytes.data());
+  for (size_t p = 0; p < plane; ++p) {
+    input[p] = mm[p] / 1000.0f;
+    input[plane + p] = mask.bytes[p] ? 1.0f : 0.0f;
+  }
+  const std::vector<float> out = model.run(input);
+  double sum = 0;
+  for (size_t k = 0; k < 5; ++k) {
+    for (size_t p = 0; p < plane; ++p) truth[p] = label.bytes[k * plane + p] / 255.0f;
+    sum += occupancy_iou(out.data() + k * plane, truth.data(), plane);
+  }
+  CHECK(val["iou"].get<double>() == Approx(sum / 5).margin(1e-12));
+  CHECK(r["splits"]["test"]["count"] == 1);
+  std::filesystem::remove_all(dir);
 }

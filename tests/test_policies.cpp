@@ -29,13 +29,7 @@ namespace {
 using test::Builder;
 using test::shared_cache;
 
-Observation observe(const Scene& scene) {
-  Renderer r(scene.model);
-  r.set_state(scene.state);
-  Frame f;
-  r.render(f);
-  return make_observation(scene.model, f);
-}
+using test::observe;
 
 double visible(const Scene& scene) {
   Renderer r(scene.model);

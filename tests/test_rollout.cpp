@@ -48,13 +48,7 @@ Scene packed_scene() {
   return b.scene;
 }
 
-Observation observe(const Scene& scene) {
-  Renderer r(scene.model);
-  r.set_state(scene.state);
-  Frame f;
-  r.render(f);
-  return make_observation(scene.model, f);
-}
+using test::observe;
 
 }  // namespace
 

@@ -24,6 +24,8 @@ Run add_dataset_command(CLI::App& app) {
   sub->add_option("--out", opt->out, "output folder")->required();
   sub->add_option("--seed", opt->config.seed, "base seed");
   sub->add_option("--views", opt->config.views, "camera poses per scene");
+  sub->add_option("--predicted", opt->config.predicted,
+                  "predicted-observation tuples (after 1-2 random pushes) per view");
   sub->add_option("--size", opt->config.net_width, "network input width = height (pixels)");
   sub->add_option("--threads", opt->config.threads, "worker threads (0 = all cores)");
   sub->add_flag("--quiet", opt->quiet, "no progress lines");
