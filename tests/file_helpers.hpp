@@ -1,6 +1,11 @@
 #pragma once
-// Small file helpers shared by the test files that read results back or write bad inputs.
+// Small file helpers shared by the test files that read results back, write bad inputs or run
+// the command-line tool.
+#include <sys/wait.h>
+
 #include <catch2/catch.hpp>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -21,6 +26,26 @@ inline void write_text(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
   out << text;
   REQUIRE(out.good());
+}
+
+// `laxray <args>` run with no stdin: its exit status and both streams, captured through two
+// files in `scratch_dir` that are removed again (so a test can check what else was written)
+struct CliRun {
+  int code = -1;
+  std::string out, err;
+};
+inline CliRun run_laxray(const std::string& scratch_dir, const std::string& args) {
+  const std::string out = scratch_dir + "/.laxray_stdout", err = scratch_dir + "/.laxray_stderr";
+  const std::string cmd =
+      std::string("'") + LAXRAY_CLI + "' " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
+  const int status = std::system(cmd.c_str());
+  CliRun r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  std::remove(out.c_str());
+  std::remove(err.c_str());
+  return r;
 }
 
 // a small valid scene: the target (object 0) at the back, a 0.04 cuboid (1) at (-0.1, 0.1),

@@ -46,21 +46,10 @@ void write_bytes(const std::string& path, const std::string& bytes) {
   test::write_text(path, bytes);
 }
 
-struct Cli {
-  int code = -1;
-  std::string err;
-};
+using Cli = test::CliRun;
 
 Cli run_cli(const Dir& dir, const std::string& args) {
-  const std::string err = dir("stderr.txt");
-  const std::string cmd =
-      std::string("'") + LAXRAY_CLI + "' " + args + " >/dev/null 2>'" + err + "' </dev/null";
-  const int status = std::system(cmd.c_str());
-  Cli r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = slurp(err);
-  fs::remove(err);
-  return r;
+  return test::run_laxray(dir.path, args);
 }
 
 // exit status 1 and exactly the one line "laxray: error: <message>"

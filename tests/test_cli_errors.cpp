@@ -43,22 +43,11 @@ struct TempDir {
   std::string file(const std::string& name) const { return work + "/" + name; }
 };
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
+using Result = test::CliRun;
 
-// run `laxray <args>` with no stdin, capturing both streams
+// run `laxray <args>` with no stdin, capturing both streams (outside the work folder)
 Result run(const TempDir& dir, const std::string& args) {
-  const std::string out = dir.path + "/io/stdout", err = dir.path + "/io/stderr";
-  const std::string cmd =
-      std::string("'") + LAXRAY_CLI + "' " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
+  return test::run_laxray(dir.path + "/io", args);
 }
 
 // no file at `output`, and no temporary left beside it in the work folder

@@ -256,12 +256,11 @@ TEST_CASE("the CLI reports a missing model on one line and writes nothing", "[fc
   g.occluders = 3;
   const std::string scene = dir + "/s.json";
   write_scene_file(generate_scene(g, 1), scene);
-  const std::string cmd = std::string("'") + LAXRAY_CLI + "' occupancy '" + scene + "' --out '" +
-                          dir + "/out' --perception fcn --fcn-model '" + dir + "/none.onnx' 2>'" +
-                          dir + "/err'";
-  const int status = std::system(cmd.c_str());
-  CHECK(WEXITSTATUS(status) == 1);
-  const std::string err = slurp(dir + "/err");
+  const test::CliRun r =
+      test::run_laxray(dir, "occupancy '" + scene + "' --out '" + dir +
+                                "/out' --perception fcn --fcn-model '" + dir + "/none.onnx'");
+  CHECK(r.code == 1);
+  const std::string& err = r.err;
   CHECK_THAT(err, Catch::Contains("none.json: cannot open the model card"));
   CHECK(std::count(err.begin(), err.end(), '\n') == 1);
   CHECK_FALSE(fs::exists(dir + "/out"));

@@ -48,21 +48,10 @@ struct TempDir {
   std::string file(const std::string& name) const { return path + "/" + name; }
 };
 
-struct CliResult {
-  int code = -1;
-  std::string out, err;
-};
+using CliResult = test::CliRun;
 
 CliResult cli(const TempDir& dir, const std::string& args) {
-  const std::string out = dir.file("stdout"), err = dir.file("stderr");
-  const std::string cmd =
-      std::string("'") + LAXRAY_CLI + "' " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
-  const int status = std::system(cmd.c_str());
-  CliResult r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
+  return test::run_laxray(dir.path, args);
 }
 
 Scene generated(int occluders, uint64_t seed) {
