@@ -181,7 +181,7 @@ void write_scene(const DatasetConfig& config, Split split, int scene_index, int 
 
     // the real view first, then `predicted` views after random pushes (predict_after_push)
     const int per_view = 1 + config.predicted;
-    std::vector<Observation> views(1, obs);
+    std::vector<Observation> images(1, obs);  // (1 + predicted): the real view, then predictions
     std::vector<TupleMeta> metas(static_cast<size_t>(per_view), m);
     Rng push_rng(stream_key(config.seed, {sp, k, 4, static_cast<uint64_t>(view)}));
     for (int j = 1; j < per_view; ++j) {
@@ -199,7 +199,7 @@ void write_scene(const DatasetConfig& config, Split split, int scene_index, int 
                                      cands[static_cast<size_t>(c)]);
         pm.pushes.push_back(c);
       }
-      views.push_back(std::move(current));
+      images.push_back(std::move(current));
     }
 
     std::vector<std::vector<uint8_t>> labels(static_cast<size_t>(per_view),
@@ -209,7 +209,7 @@ void write_scene(const DatasetConfig& config, Split split, int scene_index, int 
     for (int r = 0; r < kRatios; ++r) {
       OraclePerception oracle(PoseGrid{}, OccupancyOptions{}, pool.cache(camera, r, model.shelf));
       for (int j = 0; j < per_view; ++j) {
-        Observation& v = views[static_cast<size_t>(j)];
+        Observation& v = images[static_cast<size_t>(j)];
         v.target = target_for_aspect_ratio(kTargetAspectRatios[r]);
         const Occupancy occ =
             oracle.predict(v, j == 0 ? PredictMode::kObserved : PredictMode::kHypothetical);
@@ -225,7 +225,7 @@ void write_scene(const DatasetConfig& config, Split split, int scene_index, int 
     }
     for (int j = 0; j < per_view; ++j) {
       // the network input, depth in millimetres
-      const std::vector<float> input = net_input(views[static_cast<size_t>(j)], nw, nh);
+      const std::vector<float> input = net_input(images[static_cast<size_t>(j)], nw, nh);
       for (size_t i = 0; i < plane; ++i) {
         depth_mm[i] = static_cast<uint16_t>(std::min(65535.0, std::round(input[i] * 1000.0)));
         mask[i] = input[plane + i] > 0 ? 1 : 0;

@@ -335,8 +335,8 @@ def main():
                 "test": test_iou, "test_per_ratio": test_per},
     }
     # the C++ perception zeroes output below 0.1 of the channel's maximum before normalising (the
-    # IoU's positive threshold): the sigmoid's ~1e-3 floor over the whole image would otherwise
-    # hold a large share of the mass
+    # IoU's positive threshold): the sigmoid's tiny output over the whole image holds ~5 % of the
+    # mass, and without the floor DER-n lost ~16 points (README, learned perception)
     card["floor"] = 0.1
     if hypothetical is not None:
         card["hypothetical"] = hypothetical

@@ -3,12 +3,16 @@
 // z in [0, 0.56]) and camera, one silhouette cache shared by all of them, and the observation
 // a scene's render gives.
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "engine/observe.hpp"
 #include "engine/renderer.hpp"
+#include "engine/rollout.hpp"
 #include "engine/scene.hpp"
 #include "policies/occupancy.hpp"
+#include "policies/perception.hpp"
+#include "policies/policy.hpp"
 
 namespace laxray::test {
 
@@ -45,6 +49,18 @@ inline Observation observe(const Scene& scene) {
   Frame f;
   r.render(f);
   return make_observation(scene.model, f);
+}
+
+// a whole rollout of `policy` with the exact oracle (shared cache), optionally with sensor noise
+// keyed by `noise_key`
+inline RolloutResult oracle_rollout(const Scene& scene, const std::string& policy,
+                                    const NoiseModel* noise = nullptr, uint64_t noise_key = 0) {
+  OraclePerception perception(PoseGrid{}, OccupancyOptions{}, shared_cache());
+  const std::unique_ptr<Policy> p = make_policy(policy, perception);
+  RolloutConfig c;
+  c.noise = noise;
+  c.noise_key = noise_key;
+  return run_rollout(scene, *p, c);
 }
 
 }  // namespace laxray::test

@@ -27,15 +27,7 @@ Scene generated(int occluders, uint64_t seed) {
 
 using test::observe;
 
-RolloutResult rollout(const Scene& scene, const std::string& policy, const NoiseModel* noise,
-                      uint64_t key) {
-  OraclePerception perception(PoseGrid{}, OccupancyOptions{}, test::shared_cache());
-  const std::unique_ptr<Policy> p = make_policy(policy, perception);
-  RolloutConfig c;
-  c.noise = noise;
-  c.noise_key = key;
-  return run_rollout(scene, *p, c);
-}
+using test::oracle_rollout;
 
 std::set<uint8_t> label_set(const Observation& o) {
   std::set<uint8_t> s(o.labels.begin(), o.labels.end());
@@ -50,7 +42,8 @@ TEST_CASE("noise: an all-zero model is no noise, byte for byte", "[noise]") {
   CHECK_FALSE(zero.enabled());
   const Scene scene = generated(6, 5);
   for (const char* p : {"dar", "scan"})
-    CHECK(trace_hash(rollout(scene, p, &zero, 9)) == trace_hash(rollout(scene, p, nullptr, 0)));
+    CHECK(trace_hash(oracle_rollout(scene, p, &zero, 9)) ==
+          trace_hash(oracle_rollout(scene, p, nullptr, 0)));
   BenchConfig c;
   CHECK_FALSE(bench_config_to_json(c).contains("noise"));
 }
@@ -179,7 +172,8 @@ TEST_CASE("noise: camera jitter is a seeded calibration error", "[noise]") {
   CHECK(a.width == c.width);
   // a rollout under jitter still runs and is reproducible
   const Scene scene = generated(4, 8);
-  CHECK(trace_hash(rollout(scene, "dar", &m, 3)) == trace_hash(rollout(scene, "dar", &m, 3)));
+  CHECK(trace_hash(oracle_rollout(scene, "dar", &m, 3)) ==
+        trace_hash(oracle_rollout(scene, "dar", &m, 3)));
 }
 
 TEST_CASE("noise: bench runs are the same for any thread count and keep the model", "[noise]") {

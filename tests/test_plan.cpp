@@ -166,15 +166,7 @@ Drive drive_through_plan(const Scene& scene, const std::string& policy, bool lab
   return d;
 }
 
-RolloutResult in_process(const Scene& scene, const std::string& policy,
-                         const NoiseModel* noise = nullptr, uint64_t key = 0) {
-  OraclePerception perception(PoseGrid{}, OccupancyOptions{}, test::shared_cache());
-  const std::unique_ptr<Policy> p = make_policy(policy, perception);
-  RolloutConfig c;
-  c.noise = noise;
-  c.noise_key = key;
-  return run_rollout(scene, *p, c);
-}
+using test::oracle_rollout;
 
 void check_same_rollout(const RolloutResult& want, const Drive& got) {
   REQUIRE(got.steps.size() == want.steps.size());
@@ -202,7 +194,7 @@ TEST_CASE("plan: the same first push as the in-process rollout, with the engine'
     for (const char* policy : kPolicies) {
       INFO("scene seed " << 100 + seed << ", " << policy);
       fs::remove(dir.file("state.json"));
-      const RolloutResult want = in_process(scene, policy);
+      const RolloutResult want = oracle_rollout(scene, policy);
       REQUIRE_FALSE(want.steps.empty());
       const Json plan =
           run_plan_cli(dir, plan_args(dir, policy, true, seg_id_of_object(scene.model.target)));
@@ -228,7 +220,7 @@ TEST_CASE("plan: whole rollouts driven through plan calls match the in-process r
     const Scene scene = generated(occluders, seed);
     for (const char* policy : {"dar", "scan", "der1"}) {
       INFO(occluders << " occluders, seed " << seed << ", " << policy);
-      check_same_rollout(in_process(scene, policy), drive_through_plan(scene, policy, true));
+      check_same_rollout(oracle_rollout(scene, policy), drive_through_plan(scene, policy, true));
     }
   }
 }
@@ -241,7 +233,7 @@ TEST_CASE("plan: missing depth pixels take the same path as in the simulator", "
   const Scene scene = generated(4, 21);
   for (const char* policy : {"dar", "mdar"}) {
     INFO(policy);
-    const RolloutResult want = in_process(scene, policy, &dropout, 5);
+    const RolloutResult want = oracle_rollout(scene, policy, &dropout, 5);
     check_same_rollout(want, drive_through_plan(scene, policy, true, &dropout, 5));
   }
   // the PNG really has missing pixels inside the shelf
@@ -288,7 +280,7 @@ TEST_CASE("plan: the depth-edge and HSV segmentation", "[plan]") {
         if (inter[l] > 0) best = std::max(best, double(inter[l]) / (area + size[l] - inter[l]));
       matched += best >= 0.8;
     }
-    const RolloutResult want = in_process(scene, "dar", nullptr, 0);
+    const RolloutResult want = oracle_rollout(scene, "dar", nullptr, 0);
     if (!want.steps.empty() && plan["status"] == "push") {
       ++decisions;
       const int obj =
