@@ -78,6 +78,14 @@ class TimedPerception : public Perception {
     seconds += seconds_since(t0);
     return o;
   }
+  Occupancy predict_update(const Observation& obs, const Observation& parent,
+                           const Occupancy& parent_occ, const PixelRect& changed,
+                           PredictMode mode) override {
+    const auto t0 = Clock::now();
+    Occupancy o = inner_.predict_update(obs, parent, parent_occ, changed, mode);
+    seconds += seconds_since(t0);
+    return o;
+  }
   double seconds = 0;
 
  private:
@@ -110,7 +118,7 @@ void apply_bench_config_json(BenchConfig& c, const Json& j, const std::string& s
   check_keys(j,
              {"format", "version", "description", "comment", "policies", "occluders", "scenes",
               "seed", "max_actions", "reveal", "horizons", "perception", "fcn_model", "shard",
-              "generator", "oracle", "candidates", "noise"},
+              "generator", "oracle", "candidates", "der", "noise"},
              src, "bench");
   if (j.contains("noise")) c.noise = noise_model_from_json(j["noise"], src + ".noise");
   if (j.contains("policies")) {
@@ -166,10 +174,25 @@ void apply_bench_config_json(BenchConfig& c, const Json& j, const std::string& s
   if (j.contains("candidates")) {
     const Json& o = j["candidates"];
     const std::string p = src + ".candidates";
-    check_keys(o, {"blade_height", "min_push_distance"}, p, "candidates");
+    check_keys(o, {"blade_height", "min_push_distance", "blade_margin", "futile_memory"}, p,
+               "candidates");
     c.candidates.blade_height = get_number_or(o, "blade_height", p, c.candidates.blade_height);
     c.candidates.min_push_distance =
         get_number_or(o, "min_push_distance", p, c.candidates.min_push_distance);
+    c.candidates.blade_margin = get_bool_or(o, "blade_margin", p, c.candidates.blade_margin);
+    c.candidates.futile_memory = get_bool_or(o, "futile_memory", p, c.candidates.futile_memory);
+  }
+  if (j.contains("der")) {
+    const Json& o = j["der"];
+    const std::string p = src + ".der";
+    check_keys(o, {"entropy", "lookahead", "tie_break", "prediction"}, p, "der");
+    if (o.contains("entropy"))
+      c.der.entropy = parse_der_entropy(get_string(o, "entropy", p), p + ".entropy");
+    if (o.contains("lookahead"))
+      c.der.lookahead = parse_der_lookahead(get_string(o, "lookahead", p), p + ".lookahead");
+    if (o.contains("tie_break"))
+      c.der.tie_break = parse_der_tie_break(get_string(o, "tie_break", p), p + ".tie_break");
+    if (o.contains("prediction")) c.der_prediction = get_string(o, "prediction", p);
   }
 }
 
@@ -210,6 +233,11 @@ void finalize_bench_config(BenchConfig& c) {
     throw Error("bench: oracle nx, nz and nrot must be >= 1");
   if (!(c.occupancy.depth_tolerance >= 0))
     throw Error("bench: oracle depth_tolerance must be >= 0");
+  if (c.der_prediction != "image" && c.der_prediction != "simulator")
+    throw Error("bench: der.prediction must be \"image\" or \"simulator\" (got \"" +
+                c.der_prediction + "\")");
+  if (c.der_prediction == "simulator" && c.noise.enabled())
+    throw Error("bench: der.prediction \"simulator\" cannot be combined with sensor noise");
 }
 
 Json bench_config_to_json(const BenchConfig& c) {
@@ -232,7 +260,14 @@ Json bench_config_to_json(const BenchConfig& c) {
              {"depth_tolerance", c.occupancy.depth_tolerance}}},
            {"candidates",
             {{"blade_height", c.candidates.blade_height},
-             {"min_push_distance", c.candidates.min_push_distance}}}};
+             {"min_push_distance", c.candidates.min_push_distance},
+             {"blade_margin", c.candidates.blade_margin},
+             {"futile_memory", c.candidates.futile_memory}}},
+           {"der",
+            {{"entropy", der_entropy_name(c.der.entropy)},
+             {"lookahead", der_lookahead_name(c.der.lookahead)},
+             {"tie_break", der_tie_break_name(c.der.tie_break)},
+             {"prediction", c.der_prediction}}}};
   if (c.perception == "fcn") out["fcn_model"] = c.fcn_model;
   if (c.noise.enabled()) out["noise"] = noise_model_to_json(c.noise);
   return out;
@@ -398,8 +433,15 @@ BenchResult run_bench(const BenchConfig& config_in, const BenchRunOptions& optio
       TimedPerception perception(fcn ? static_cast<Perception&>(*fcn) : oracle);
       PolicyOptions po;
       po.candidates = cfg.candidates;
+      po.der = cfg.der;
+      std::unique_ptr<SimulatorPrediction> true_next;
+      if (cfg.der_prediction == "simulator") {
+        true_next = std::make_unique<SimulatorPrediction>(scenes[u].model);
+        po.next_observation = true_next.get();
+      }
       std::unique_ptr<Policy> policy = make_policy(cfg.policies[t.policy], perception, po);
       RolloutConfig rc;
+      rc.true_prediction = true_next.get();
       rc.max_actions = cfg.max_actions;
       rc.reveal = cfg.reveal;
       rc.noise = &cfg.noise;

@@ -17,6 +17,7 @@
 #include "engine/json_util.hpp"
 #include "engine/noise.hpp"
 #include "policies/candidates.hpp"
+#include "policies/lookahead.hpp"
 #include "policies/occupancy.hpp"
 
 namespace laxray {
@@ -37,6 +38,11 @@ struct BenchConfig {
   PoseGrid pose_grid;
   OccupancyOptions occupancy;
   CandidateOptions candidates;
+  DerOptions der;  // DER-n's variant (policies/lookahead.hpp)
+  // DER-n's next observation: "image" (the paper's prediction from the image) or "simulator"
+  // (the true next observation, rendered from the hidden state: an ablation that separates
+  // prediction error from the objective; engine/true_prediction.hpp)
+  std::string der_prediction = "image";
   int shard_index = 0, shard_count = 1;
   NoiseModel noise;  // sensor noise (engine/noise.hpp); rollout key = the scene's seed
 };
@@ -44,7 +50,8 @@ struct BenchConfig {
 // Apply the keys of a scenario file (or of a result's "config"): policies (array or comma
 // string), occluders, scenes, seed, max_actions, reveal, horizons, perception, shard ("i/n" or
 // {index, count}), generator, oracle {nx, nz, nrot, depth_tolerance}, candidates {blade_height,
-// min_push_distance}, noise (engine/noise.hpp; written back only when it is not all zero);
+// min_push_distance, blade_margin, futile_memory}, der {entropy, lookahead, tie_break,
+// prediction}, noise (engine/noise.hpp; written back only when it is not all zero);
 // "format", "version", "description" and "comment" are ignored. Unknown
 // keys and bad values are errors naming them, prefixed by `source`.
 void apply_bench_config_json(BenchConfig& config, const Json& json, const std::string& source);

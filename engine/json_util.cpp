@@ -69,4 +69,11 @@ std::string get_string(const Json& obj, const char* key, const std::string& path
   return v.get<std::string>();
 }
 
+bool get_bool_or(const Json& obj, const char* key, const std::string& path, bool fallback) {
+  if (!obj.contains(key)) return fallback;
+  const Json& v = obj[key];
+  if (!v.is_boolean()) throw Error(path + "." + key + " must be true or false");
+  return v.get<bool>();
+}
+
 }  // namespace laxray

@@ -19,6 +19,7 @@ double get_number_or(const Json& obj, const char* key, const std::string& path, 
 int get_int(const Json& obj, const char* key, const std::string& path);
 int get_int_or(const Json& obj, const char* key, const std::string& path, int fallback);
 std::string get_string(const Json& obj, const char* key, const std::string& path);
+bool get_bool_or(const Json& obj, const char* key, const std::string& path, bool fallback);
 // a JSON number at a location (element of an array)
 double as_number(const Json& value, const std::string& path);
 

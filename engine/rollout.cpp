@@ -84,6 +84,7 @@ RolloutResult run_rollout(const Scene& scene, Policy& policy, const RolloutConfi
       apply_observation_noise(obs, *config.noise, config.noise_key,
                               static_cast<int>(r.steps.size()));
     }
+    if (config.true_prediction) config.true_prediction->set_root(state, obs);
     const auto t0 = std::chrono::steady_clock::now();
     const Decision d = policy.decide(obs, memory);
     const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -11,6 +11,7 @@
 #include "engine/json_util.hpp"
 #include "engine/noise.hpp"
 #include "engine/scene.hpp"
+#include "engine/true_prediction.hpp"
 #include "policies/policy.hpp"
 
 namespace laxray {
@@ -23,6 +24,9 @@ struct RolloutConfig {
   // a chosen mask is mapped to the object most of its pixels truly show (-1: none, no push).
   const NoiseModel* noise = nullptr;
   uint64_t noise_key = 0;  // the rollout's noise stream key (the bench: the scene's seed)
+  // DER-n's `der.prediction = simulator` ablation: told the true state before each decision
+  // (not owned; null: none)
+  SimulatorPrediction* true_prediction = nullptr;
 };
 
 struct StepRecord {

@@ -55,7 +55,7 @@ std::vector<PushAction> candidate_pushes(const Observation& obs, const SceneEsti
         if (b->x_min < o.x_max - 1e-9 && b->x_max > o.x_min + 1e-9) room = 0;
       }
       // stop a blade's width short of the obstacle so the object can still be reached later
-      room -= blade;
+      if (options.blade_margin) room -= blade;
       if (room < options.min_push_distance) continue;
       PushAction a;
       a.label = o.label;

@@ -16,6 +16,12 @@ namespace laxray {
 struct CandidateOptions {
   double blade_height = 0.02;       // m above the floor: low, so objects slide, not topple
   double min_push_distance = 0.01;  // m; shorter pushes are within estimation error
+  // stop a push one blade thickness short of the next known object or wall (our choice, see
+  // above); false runs it up to contact (the ablation `candidates.blade_margin = false`)
+  bool blade_margin = true;
+  // drop pushes that moved nothing before (PolicyMemory::futile, policy.hpp; our addition);
+  // false repeats them (the ablation `candidates.futile_memory = false`)
+  bool futile_memory = true;
 };
 
 struct PushAction {

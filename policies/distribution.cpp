@@ -24,6 +24,21 @@ std::vector<double> history_update(const std::vector<double>& previous,
   return mass > 0 ? out : current;
 }
 
+std::vector<double> history_min(const std::vector<double>& previous,
+                                const std::vector<double>& current) {
+  if (previous.empty()) return current;
+  std::vector<double> out(current.size());
+  for (size_t i = 0; i < current.size(); ++i) out[i] = std::min(previous[i], current[i]);
+  return out;
+}
+
+double paper_entropy(const std::vector<double>& p) {
+  double h = 0;
+  for (double v : p)
+    if (v > 0) h -= v * std::log(v);
+  return h;
+}
+
 double entropy(const std::vector<double>& p) {
   double total = 0;
   for (double v : p) total += v;

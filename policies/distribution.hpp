@@ -15,11 +15,21 @@ std::vector<double> collapse_columns(const std::vector<double>& p2d, int width, 
 std::vector<double> history_update(const std::vector<double>& previous,
                                    const std::vector<double>& current);
 
-// c = -sum q log q over q = P / sum(P) (0 log 0 = 0), 0 for an all-zero P. Normalising makes
-// c measure the spread of the remaining hypotheses, not the mass the min-encoding lost (with
-// the paper's unnormalised form, a push that merely spreads P_t over more columns would lower
-// c through the min); an all-zero prediction (DER-n: the target would have been seen) has
-// c = 0, the best outcome.
+// The paper's encoding on a *predicted* observation (DER-n): P' = min(P, P'_{t-1}) literally,
+// with no restart. A minimum with no mass left says that the target would have been revealed
+// wherever it could still be: its entropy (paper_entropy) is 0, the best outcome.
+std::vector<double> history_min(const std::vector<double>& previous,
+                                const std::vector<double>& current);
+
+// The paper's entropy (§IV-B), c = -sum_x P'(x) log P'(x) on the unnormalised P' (0 log 0 = 0):
+// it falls both as the hypotheses narrow and as the min-encoding removes mass, and is 0 when
+// no mass is left. DER-n's objective by default.
+double paper_entropy(const std::vector<double>& p);
+
+// The normalised entropy: -sum q log q over q = P / sum(P) (0 log 0 = 0), 0 for an all-zero P.
+// It measures the spread of the remaining hypotheses only, not the mass the min-encoding lost.
+// Recorded as each decision's `entropy` (c_t's spread), and DER-n's objective with
+// `der.entropy = normalised` (this project's earlier variant, kept for the ablation).
 double entropy(const std::vector<double>& p);
 
 }  // namespace laxray

@@ -202,21 +202,29 @@ void validate_quickly(const Observation& obs) {
 
 }  // namespace
 
-std::vector<uint8_t> consistent_poses(const Observation& obs, const SilhouetteCache& cache,
-                                      const OccupancyOptions& options) {
+namespace {
+
+void check_sizes(const Observation& obs, const SilhouetteCache& cache) {
   const size_t n_pixels = obs.pixels();
   if (obs.depth.size() != n_pixels || obs.target_mask.size() != n_pixels)
     throw Error("occupancy: depth and target mask must be " + std::to_string(obs.camera.width) +
                 "x" + std::to_string(obs.camera.height) + " (the camera's image size)");
   if (!cache.matches(obs))
     throw Error("occupancy: the silhouette cache was built for another camera, shelf or target");
+}
+
+// The exact test of the poses `subset` (all poses when null) into `ok` (one flag per grid pose;
+// flags of other poses are left as they are). `band` must hold every tested pose's rectangle:
+// the range-maximum tables are built over it only.
+void test_poses(const Observation& obs, const SilhouetteCache& cache,
+                const OccupancyOptions& options, const PixelRect band,
+                const std::vector<int>* subset, std::vector<uint8_t>& ok) {
   const int W = obs.width(), H = obs.height();
   const float tol = static_cast<float>(options.depth_tolerance);
   const float* D = obs.depth.data();
   const uint8_t* M = obs.target_mask.data();
-  const PixelRect band = cache.band();
-  const int n = cache.grid().size();
-  std::vector<uint8_t> ok(static_cast<size_t>(n), 0);
+  const int n = subset ? static_cast<int>(subset->size()) : cache.grid().size();
+  for (int j = 0; j < n; ++j) ok[static_cast<size_t>(subset ? (*subset)[j] : j)] = 0;
   Scratch& sc = scratch();
 
   // the seen target pixels, with their bounding box; the four that define the box first (they
@@ -250,13 +258,14 @@ std::vector<uint8_t> consistent_poses(const Observation& obs, const SilhouetteCa
     const size_t n_extreme = static_cast<size_t>(std::unique(extreme, extreme + 4) - extreme);
     for (size_t j = 0; j < n_extreme; ++j) std::swap(seen[j], seen[extreme[j]]);
     // a seen pixel outside every silhouette: no pose can be consistent
-    if (mu0 < band.u0 || mu1 > band.u1 || mv0 < band.v0 || mv1 > band.v1) return ok;
+    if (mu0 < band.u0 || mu1 > band.u1 || mv0 < band.v0 || mv1 > band.v1) return;
   }
   const uint32_t n_seen = static_cast<uint32_t>(seen.size());
   if (band.empty()) {
     // no pose covers a pixel: each is consistent exactly when nothing is seen
-    if (n_seen == 0) std::fill(ok.begin(), ok.end(), 1);
-    return ok;
+    if (n_seen == 0)
+      for (int j = 0; j < n; ++j) ok[static_cast<size_t>(subset ? (*subset)[j] : j)] = 1;
+    return;
   }
 
   // E = the depth that a hidden silhouette pixel must not exceed (beyond tolerance): the
@@ -306,7 +315,8 @@ std::vector<uint8_t> consistent_poses(const Observation& obs, const SilhouetteCa
     }
   }
 
-  for (int i = 0; i < n; ++i) {
+  for (int j = 0; j < n; ++j) {
+    const int i = subset ? (*subset)[j] : j;
     const SilhouetteCache::PoseSilhouette& ps = cache.pose(i);
     const SilhouetteCache::Span* spans = cache.spans(i);
     const float* dt = cache.depths(i);
@@ -372,6 +382,50 @@ std::vector<uint8_t> consistent_poses(const Observation& obs, const SilhouetteCa
     }
     ok[static_cast<size_t>(i)] = consistent;
   }
+}
+
+}  // namespace
+
+std::vector<uint8_t> consistent_poses(const Observation& obs, const SilhouetteCache& cache,
+                                      const OccupancyOptions& options) {
+  check_sizes(obs, cache);
+  std::vector<uint8_t> ok(static_cast<size_t>(cache.grid().size()), 0);
+  test_poses(obs, cache, options, cache.band(), nullptr, ok);
+  return ok;
+}
+
+std::vector<uint8_t> consistent_poses_update(const Observation& obs, const SilhouetteCache& cache,
+                                             const OccupancyOptions& options,
+                                             const Observation& parent,
+                                             const std::vector<uint8_t>& parent_flags,
+                                             const PixelRect& changed) {
+  check_sizes(obs, cache);
+  check_sizes(parent, cache);
+  const int W = obs.width();
+  if (parent_flags.size() != static_cast<size_t>(cache.grid().size()))
+    throw Error("occupancy: the parent's pose flags do not match the grid");
+  const PixelRect c{std::max(0, changed.u0), std::max(0, changed.v0), std::min(W, changed.u1),
+                    std::min(obs.height(), changed.v1)};
+  // a change of the seen target changes every pose's coverage rule: test them all
+  for (int v = c.v0; v < c.v1; ++v)
+    for (int u = c.u0; u < c.u1; ++u) {
+      const size_t p = static_cast<size_t>(v) * W + u;
+      if ((obs.target_mask[p] != 0) != (parent.target_mask[p] != 0))
+        return consistent_poses(obs, cache, options);
+    }
+  // only the poses whose rectangle meets the change can decide differently
+  std::vector<uint8_t> ok = parent_flags;
+  if (c.empty()) return ok;
+  std::vector<int> subset;
+  PixelRect band{W, obs.height(), 0, 0};
+  for (int i = 0; i < cache.grid().size(); ++i) {
+    const PixelRect& r = cache.pose(i).rect;
+    if (r.empty() || r.u1 <= c.u0 || r.u0 >= c.u1 || r.v1 <= c.v0 || r.v0 >= c.v1) continue;
+    subset.push_back(i);
+    band = {std::min(band.u0, r.u0), std::min(band.v0, r.v0), std::max(band.u1, r.u1),
+            std::max(band.v1, r.v1)};
+  }
+  if (!subset.empty()) test_poses(obs, cache, options, band, &subset, ok);
   return ok;
 }
 
@@ -435,14 +489,58 @@ Occupancy occupancy_from_poses(const SilhouetteCache& cache, std::vector<uint8_t
   return occ;
 }
 
-Occupancy compute_occupancy(const Observation& obs, const SilhouetteCache& cache,
-                            const OccupancyOptions& options) {
+Occupancy occupancy_columns_from_poses(const SilhouetteCache& cache,
+                                       std::vector<uint8_t> consistent) {
+  if (consistent.size() != static_cast<size_t>(cache.grid().size()))
+    throw Error("occupancy: " + std::to_string(consistent.size()) + " pose flags for a grid of " +
+                std::to_string(cache.grid().size()) + " poses");
+  Occupancy occ;
+  occ.width = cache.camera().width;
+  occ.height = cache.camera().height;
+  occ.total_poses = cache.grid().size();
+  for (uint8_t& c : consistent) {
+    c = c != 0;
+    occ.consistent_poses += c;
+  }
+  const bool fallback = occ.consistent_poses == 0;
+  // per-column coverage through one difference array: +1 at each row span's start, -1 at its end
+  std::vector<int64_t> diff(static_cast<size_t>(occ.width) + 1, 0);
+  uint64_t total = 0;
+  for (int i = 0; i < occ.total_poses; ++i) {
+    if (!fallback && !consistent[static_cast<size_t>(i)]) continue;
+    const SilhouetteCache::PoseSilhouette& ps = cache.pose(i);
+    const SilhouetteCache::Span* spans = cache.spans(i);
+    total += ps.pixel_count;
+    for (int k = 0, rows = ps.rect.v1 - ps.rect.v0; k < rows; ++k) {
+      diff[static_cast<size_t>(spans[k].u0)] += 1;
+      diff[static_cast<size_t>(spans[k].u1)] -= 1;
+    }
+  }
+  occ.p1d.assign(static_cast<size_t>(occ.width), 0.0);
+  int64_t run = 0;
+  for (int u = 0; u < occ.width && total > 0; ++u) {
+    run += diff[static_cast<size_t>(u)];
+    occ.p1d[static_cast<size_t>(u)] = static_cast<double>(run) / static_cast<double>(total);
+  }
+  occ.entropy = entropy(occ.p1d);
+  occ.consistent = std::move(consistent);
+  return occ;
+}
+
+std::vector<uint8_t> validated_consistent_poses(const Observation& obs,
+                                                const SilhouetteCache& cache,
+                                                const OccupancyOptions& options) {
   validate_quickly(obs);
   if (!(options.depth_tolerance >= 0) || !std::isfinite(options.depth_tolerance))
     throw Error("occupancy: the depth tolerance must be a non-negative number");
   if (!cache.matches(obs))
     throw Error("occupancy: the silhouette cache was built for another camera, shelf or target");
-  return occupancy_from_poses(cache, consistent_poses(obs, cache, options));
+  return consistent_poses(obs, cache, options);
+}
+
+Occupancy compute_occupancy(const Observation& obs, const SilhouetteCache& cache,
+                            const OccupancyOptions& options) {
+  return occupancy_from_poses(cache, validated_consistent_poses(obs, cache, options));
 }
 
 }  // namespace laxray

@@ -123,7 +123,11 @@ struct OccupancyOptions {
 struct Occupancy {
   int width = 0, height = 0;
   int total_poses = 0, consistent_poses = 0;
-  std::vector<uint8_t> consistent;  // (total_poses) 1 = consistent
+  std::vector<uint8_t> consistent;  // (total_poses) 1 = consistent (or best-explaining, when
+                                    // the perception fell back to those)
+  std::vector<uint8_t> exact;       // (total_poses) the exact test's flags before any fallback
+                                    // (the oracle perception only; empty otherwise): what an
+                                    // incremental update (consistent_poses_update) starts from
   std::vector<double> p2d;          // (height x width) sums to 1
   std::vector<double> p1d;          // (width) P(x) = sum over y of p2d
   double entropy = 0;               // entropy of p1d (natural log)
@@ -146,6 +150,20 @@ struct Occupancy {
 // is kept between calls; safe to call from several threads at once.
 std::vector<uint8_t> consistent_poses(const Observation& obs, const SilhouetteCache& cache,
                                       const OccupancyOptions& options = {});
+// The same flags for `obs`, an observation that equals `parent` outside the pixel rectangle
+// `changed` (DER-n's predicted observations: a push changes a few columns), given the parent's
+// flags: only the poses whose rectangle meets `changed` are tested again; every pose when the
+// seen target differs inside it. Equal to consistent_poses(obs, ...) pose for pose (tested).
+std::vector<uint8_t> consistent_poses_update(const Observation& obs, const SilhouetteCache& cache,
+                                             const OccupancyOptions& options,
+                                             const Observation& parent,
+                                             const std::vector<uint8_t>& parent_flags,
+                                             const PixelRect& changed);
+// occupancy_from_poses without the image: p1d (the same values up to rounding: the column
+// counts are summed as integers first), counts and flags, p2d left empty (DER-n's lookahead
+// uses P(x) only)
+Occupancy occupancy_columns_from_poses(const SilhouetteCache& cache,
+                                       std::vector<uint8_t> consistent);
 // the distribution of a set of consistent poses (shared by the fast and the reference oracle):
 // p2d = coverage count / total coverage, p1d = collapse_columns(p2d) (bit for bit), entropy of
 // p1d; `consistent` must hold one flag per grid pose (laxray::Error otherwise)
@@ -154,5 +172,9 @@ Occupancy occupancy_from_poses(const SilhouetteCache& cache, std::vector<uint8_t
 // per-pixel depth scan vectorised), the tolerance (finite, >= 0) and that the cache matches it
 Occupancy compute_occupancy(const Observation& obs, const SilhouetteCache& cache,
                             const OccupancyOptions& options = {});
+// compute_occupancy's validation and the exact test, without the distribution
+std::vector<uint8_t> validated_consistent_poses(const Observation& obs,
+                                                const SilhouetteCache& cache,
+                                                const OccupancyOptions& options = {});
 
 }  // namespace laxray

@@ -19,6 +19,18 @@ class Perception {
   virtual ~Perception() = default;
   virtual const char* name() const = 0;
   virtual Occupancy predict(const Observation& obs, PredictMode mode = PredictMode::kObserved) = 0;
+  // The distribution of `obs`, which equals `parent` outside the pixel rectangle `changed`,
+  // where `parent_occ` is this perception's result for `parent` (DER-n's predicted
+  // observations). By default predict(obs, mode). The oracle re-tests only the poses whose
+  // silhouettes meet `changed` (the same poses as predict) and leaves p2d empty.
+  virtual Occupancy predict_update(const Observation& obs, const Observation& parent,
+                                   const Occupancy& parent_occ, const PixelRect& changed,
+                                   PredictMode mode) {
+    (void)parent;
+    (void)parent_occ;
+    (void)changed;
+    return predict(obs, mode);
+  }
 };
 
 // The exact geometric oracle. The silhouette cache depends only on camera, shelf and target:
@@ -31,8 +43,15 @@ class OraclePerception : public Perception {
       : grid_(grid), options_(options), cache_(std::move(cache)) {}
   const char* name() const override { return "oracle"; }
   Occupancy predict(const Observation& obs, PredictMode mode = PredictMode::kObserved) override;
+  Occupancy predict_update(const Observation& obs, const Observation& parent,
+                           const Occupancy& parent_occ, const PixelRect& changed,
+                           PredictMode mode) override;
 
  private:
+  // the distribution from the exact test's flags, with the fallbacks described above
+  Occupancy from_flags(const Observation& obs, std::vector<uint8_t> exact, PredictMode mode,
+                       bool with_image);
+
   PoseGrid grid_;
   OccupancyOptions options_;
   std::shared_ptr<const SilhouetteCache> cache_;

@@ -41,8 +41,9 @@ CandidateSet policy_candidates(const Observation& obs, PolicyMemory& memory,
   }
   for (const PushAction& a : candidate_pushes(obs, set.estimate, options)) {
     bool futile = false;
-    for (const PolicyMemory::Attempt& f : memory.futile)
-      futile |= f.label == a.label && f.side == a.side;
+    if (options.futile_memory)
+      for (const PolicyMemory::Attempt& f : memory.futile)
+        futile |= f.label == a.label && f.side == a.side;
     if (!futile) set.pushes.push_back(a);
   }
   return set;
@@ -56,12 +57,13 @@ void remember_push(PolicyMemory& memory, const Decision& d, const SceneEstimate&
 }
 
 Decision perceive(Perception& perception, const Observation& obs, PolicyMemory& memory,
-                  bool use_history) {
+                  bool use_history, Occupancy* occupancy) {
   Decision d;
-  const Occupancy occ = perception.predict(obs);
+  Occupancy occ = perception.predict(obs);
   d.p1d = occ.p1d;
   d.consistent_poses = occ.consistent_poses;
   record_history(d, memory, use_history);
+  if (occupancy) *occupancy = std::move(occ);
   return d;
 }
 

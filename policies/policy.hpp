@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "policies/candidates.hpp"
+#include "policies/lookahead.hpp"
 #include "policies/perception.hpp"
 
 namespace laxray {
@@ -54,6 +55,10 @@ class Policy {
 struct PolicyOptions {
   CandidateOptions candidates;
   int horizon = 1;  // DER-n's n
+  DerOptions der;   // DER-n's objective, lookahead and tie-break (lookahead.hpp)
+  // DER-n's model of the next observation; null: predicted from the image (predict.hpp).
+  // Not owned. The bench's `der.prediction = simulator` ablation plugs in the simulator.
+  NextObservationModel* next_observation = nullptr;
 };
 
 // "scan", "gupta", "mdar", "dar", "der" (with options.horizon), or "derN" for N >= 1.

@@ -10,8 +10,9 @@
 namespace laxray {
 
 // a decision's distributions from the perception: P_t, P'_{t-1}, P'_t and c_t (memory updated)
+// (and the perception's whole result in `occupancy`, when given)
 Decision perceive(Perception& perception, const Observation& obs, PolicyMemory& memory,
-                  bool use_history);
+                  bool use_history, Occupancy* occupancy = nullptr);
 
 // fill d.history_before / history_after / entropy from d.p1d and the memory, and update the
 // memory; without history (M-DAR) P'_t = P_t

@@ -1,16 +1,13 @@
-// DER-n: choose the first push of the sequence predicted to leave the lowest entropy of the
-// history-encoded distribution n steps ahead. Each push's next observation is predicted by
-// translating the object's pixels (predict.hpp) and its distribution by the same perception.
-// Beyond the first level the sequence continues greedily: at each predicted observation the
-// push with the lowest one-step predicted entropy is taken ("the best action at each level").
-// A branch with no candidate left keeps the entropy it reached. Pushes whose predicted entropies
-// tie (within 1e-9: the prediction sees no difference) are ranked by DAR's area reduction on
-// P'_t (our choice; otherwise DER would push back and forth among equally uninformative moves).
+// DER-n (paper §IV-B): choose the push that is predicted to produce the smallest entropy
+// ĉ(t+n) of the history-encoded distribution n steps ahead, assuming the best pushes after it
+// (lookahead.hpp: the tree of n-push sequences, the paper's unnormalised entropy, no restart on
+// predicted observations). First pushes whose ĉ(t+n) tie (within 1e-9: the prediction sees no
+// difference) are ranked by DAR's area reduction on P'_t (our choice, `der.tie_break`).
 #include <cmath>
 
 #include "policies/distribution.hpp"
+#include "policies/lookahead.hpp"
 #include "policies/policy_common.hpp"
-#include "policies/predict.hpp"
 
 namespace laxray {
 
@@ -23,22 +20,23 @@ class DerPolicy : public Policy {
   std::string name() const override { return "der" + std::to_string(options_.horizon); }
 
   Decision decide(const Observation& obs, PolicyMemory& memory) override {
-    Decision d = perceive(perception_, obs, memory, true);
-    if (empty_depth_.empty() || !same_setup(obs)) {
-      empty_depth_ = empty_shelf_depth(obs.camera, obs.shelf);
-      setup_camera_ = obs.camera;
-      setup_shelf_ = obs.shelf;
-    }
+    Occupancy occ;
+    Decision d = perceive(perception_, obs, memory, true, &occ);
     const CandidateSet set = policy_candidates(obs, memory, options_.candidates);
     const std::vector<PushAction>& cands = set.pushes;
     d.candidates = static_cast<int>(cands.size());
+    NextObservationModel& model =
+        options_.next_observation ? *options_.next_observation : image_prediction_;
+    Lookahead lookahead(perception_, model, options_.candidates, options_.der);
+    const std::vector<double> scores =
+        lookahead.scores(obs, occ, cands, d.history_after, options_.horizon);
+    const bool by_area = options_.der.tie_break == DerOptions::TieBreak::kAreaReduction;
     double best = INFINITY, best_reduction = -INFINITY;
-    for (const PushAction& a : cands) {
-      const Observation next = predict_after_push(obs, empty_depth_, a);
-      std::vector<double> h = history_update(
-          d.history_after, perception_.predict(next, PredictMode::kHypothetical).p1d);
-      const double score = continue_greedy(next, h, options_.horizon - 1);
-      const double reduction = area_reduction(*set.estimate.find(a.label), a, d.history_after);
+    for (size_t k = 0; k < cands.size(); ++k) {
+      const PushAction& a = cands[k];
+      const double score = scores[k];
+      const double reduction =
+          by_area ? area_reduction(*set.estimate.find(a.label), a, d.history_after) : 0.0;
       if (score < best - 1e-9 || (score <= best + 1e-9 && reduction > best_reduction + 1e-12)) {
         best = std::min(best, score);
         best_reduction = reduction;
@@ -52,42 +50,9 @@ class DerPolicy : public Policy {
   }
 
  private:
-  // entropy after `levels` more greedy predicted pushes from (obs, history)
-  double continue_greedy(const Observation& obs, std::vector<double> history, int levels) {
-    Observation current = obs;
-    for (int level = 0; level < levels; ++level) {
-      const SceneEstimate est = estimate_objects(current);
-      const std::vector<PushAction> cands = candidate_pushes(current, est, options_.candidates);
-      double best = INFINITY;
-      Observation best_obs;
-      std::vector<double> best_history;
-      for (const PushAction& a : cands) {
-        Observation next = predict_after_push(current, empty_depth_, a);
-        std::vector<double> h =
-            history_update(history, perception_.predict(next, PredictMode::kHypothetical).p1d);
-        const double e = entropy(h);
-        if (e < best - 1e-12) {
-          best = e;
-          best_obs = std::move(next);
-          best_history = std::move(h);
-        }
-      }
-      if (cands.empty()) break;
-      current = std::move(best_obs);
-      history = std::move(best_history);
-    }
-    return entropy(history);
-  }
-
-  bool same_setup(const Observation& obs) const {
-    return obs.camera == setup_camera_ && obs.shelf == setup_shelf_;
-  }
-
   Perception& perception_;
   PolicyOptions options_;
-  std::vector<float> empty_depth_;  // (height x width) empty-shelf depth of the set-up
-  Camera setup_camera_;             // the set-up empty_depth_ was computed for
-  Shelf setup_shelf_;
+  ImagePrediction image_prediction_;  // the paper's prediction, unless options say otherwise
 };
 
 }  // namespace

@@ -13,6 +13,10 @@ namespace laxray {
 // violating pixels of every grid pose, (grid size)
 std::vector<int> pose_violations(const Observation& obs, const SilhouetteCache& cache,
                                  const OccupancyOptions& options = {});
+// the same counts where they are <= cap, and cap + 1 for every pose with more (each pose's count
+// stops there: much faster when the cap is small), (grid size)
+std::vector<int> pose_violations_capped(const Observation& obs, const SilhouetteCache& cache,
+                                        const OccupancyOptions& options, int cap);
 // 1 for the poses with the minimum violation count, (grid size)
 std::vector<uint8_t> best_explaining_poses(const Observation& obs, const SilhouetteCache& cache,
                                            const OccupancyOptions& options = {});

@@ -1,32 +1,46 @@
 #include "policies/predict.hpp"
 
+#include <algorithm>
+
 namespace laxray {
 
 Observation predict_after_push(const Observation& obs, const std::vector<float>& empty_depth,
-                               const PushAction& a) {
+                               const PushAction& a, PixelRect* changed) {
   const int W = obs.width(), H = obs.height();
   Observation next = obs;
-  std::vector<uint8_t> vacated(obs.pixels(), 0);
-  // lift the object out of the image
-  for (size_t p = 0; p < obs.pixels(); ++p)
-    if (obs.labels[p] == a.label) vacated[p] = 1;
-  // fill what it uncovered, row by row: from a neighbouring object that is behind it, else
-  // with the empty shelf
+  // the object's bounding box: nothing outside it and its shifted copy changes
+  int u0 = W, v0 = H, u1 = 0, v1 = 0;
   for (int v = 0; v < H; ++v) {
+    const uint8_t* row = obs.labels.data() + static_cast<size_t>(v) * W;
+    const uint8_t* first = std::find(row, row + W, a.label);
+    if (first == row + W) continue;
+    int last = W - 1;
+    while (row[last] != a.label) --last;
+    u0 = std::min(u0, static_cast<int>(first - row));
+    u1 = std::max(u1, last + 1);
+    v0 = std::min(v0, v);
+    v1 = v + 1;
+  }
+  if (changed) *changed = {0, 0, 0, 0};
+  if (u0 >= u1) return next;  // no such object in the image: nothing moves
+  auto vacated = [&](size_t p) { return obs.labels[p] == a.label; };
+  // fill what it uncovers, row by row: from a neighbouring object that is behind it, else
+  // with the empty shelf
+  for (int v = v0; v < v1; ++v) {
     const size_t row = static_cast<size_t>(v) * W;
-    for (int u = 0; u < W;) {
-      if (!vacated[row + u]) {
+    for (int u = u0; u < u1;) {
+      if (!vacated(row + u)) {
         ++u;
         continue;
       }
       int end = u;
-      while (end < W && vacated[row + end]) ++end;
+      while (end < W && vacated(row + end)) ++end;
       // the run [u, end) of uncovered pixels and the object depth at its sides
       float front = 1e30f;
       for (int k = u; k < end; ++k)
         if (obs.depth[row + k] > 0) front = std::min(front, obs.depth[row + k]);
       auto behind = [&](int k) {
-        return k >= 0 && k < W && obs.labels[row + k] != kNoObject && !vacated[row + k] &&
+        return k >= 0 && k < W && obs.labels[row + k] != kNoObject && !vacated(row + k) &&
                obs.depth[row + k] > front;
       };
       const bool left = behind(u - 1), right = behind(end);
@@ -51,10 +65,10 @@ Observation predict_after_push(const Observation& obs, const std::vector<float>&
     }
   }
   // paste the object at its new place where it is in front of what is there
-  for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u) {
+  for (int v = v0; v < v1; ++v)
+    for (int u = u0; u < u1; ++u) {
       const size_t p = static_cast<size_t>(v) * W + u;
-      if (!vacated[p]) continue;
+      if (!vacated(p)) continue;
       const int nu = u + a.pixel_shift;
       if (nu < 0 || nu >= W) continue;
       const size_t q = static_cast<size_t>(v) * W + nu;
@@ -64,6 +78,9 @@ Observation predict_after_push(const Observation& obs, const std::vector<float>&
       next.labels[q] = a.label;
       next.target_mask[q] = 0;
     }
+  if (changed)
+    *changed = {std::max(0, std::min(u0, u0 + a.pixel_shift)), v0,
+                std::min(W, std::max(u1, u1 + a.pixel_shift)), v1};
   return next;
 }
 

@@ -5,12 +5,15 @@
 // is extended into them from the side it was seen on (its own depth and label).
 #include <vector>
 
+#include "engine/camera.hpp"
 #include "policies/candidates.hpp"
 
 namespace laxray {
 
-// `empty_depth` is empty_shelf_depth(obs.camera, obs.shelf), computed once per set-up
+// `empty_depth` is empty_shelf_depth(obs.camera, obs.shelf), computed once per set-up. When
+// `changed` is given it receives a rectangle outside which the prediction equals `obs` (empty
+// when nothing changes).
 Observation predict_after_push(const Observation& obs, const std::vector<float>& empty_depth,
-                               const PushAction& action);
+                               const PushAction& action, PixelRect* changed = nullptr);
 
 }  // namespace laxray

@@ -1,0 +1,225 @@
+#include "policies/lookahead.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "engine/error.hpp"
+#include "policies/distribution.hpp"
+#include "policies/objects.hpp"
+#include "policies/predict.hpp"
+
+namespace laxray {
+
+const char* der_entropy_name(DerOptions::Entropy e) {
+  return e == DerOptions::Entropy::kPaper ? "paper" : "normalised";
+}
+const char* der_lookahead_name(DerOptions::Lookahead l) {
+  return l == DerOptions::Lookahead::kTree ? "tree" : "greedy";
+}
+const char* der_tie_break_name(DerOptions::TieBreak t) {
+  return t == DerOptions::TieBreak::kAreaReduction ? "area" : "first";
+}
+
+DerOptions::Entropy parse_der_entropy(const std::string& text, const std::string& field) {
+  if (text == "paper") return DerOptions::Entropy::kPaper;
+  if (text == "normalised") return DerOptions::Entropy::kNormalised;
+  throw Error(field + " must be \"paper\" or \"normalised\" (got \"" + text + "\")");
+}
+DerOptions::Lookahead parse_der_lookahead(const std::string& text, const std::string& field) {
+  if (text == "tree") return DerOptions::Lookahead::kTree;
+  if (text == "greedy") return DerOptions::Lookahead::kGreedy;
+  throw Error(field + " must be \"tree\" or \"greedy\" (got \"" + text + "\")");
+}
+DerOptions::TieBreak parse_der_tie_break(const std::string& text, const std::string& field) {
+  if (text == "area") return DerOptions::TieBreak::kAreaReduction;
+  if (text == "first") return DerOptions::TieBreak::kFirst;
+  throw Error(field + " must be \"area\" or \"first\" (got \"" + text + "\")");
+}
+
+Observation ImagePrediction::next(const Observation& obs, const PushAction& push,
+                                  PixelRect& changed) {
+  // the empty shelf's depth depends only on the set-up: computed once per set-up
+  if (empty_depth_.empty() || !(obs.camera == camera_) || !(obs.shelf == shelf_)) {
+    empty_depth_ = empty_shelf_depth(obs.camera, obs.shelf);
+    camera_ = obs.camera;
+    shelf_ = obs.shelf;
+  }
+  return predict_after_push(obs, empty_depth_, push, &changed);
+}
+
+namespace {
+
+// one pixel's share of an observation key: a 64-bit mix (a murmur-style finaliser) of its
+// index and values, with a different offset for each half of the key
+inline uint64_t mix64(uint64_t x) {
+  x ^= x >> 33;
+  x *= 0xff51afd7ed558ccdull;
+  x ^= x >> 33;
+  x *= 0xc4ceb9fe1a85ec53ull;
+  x ^= x >> 33;
+  return x;
+}
+inline ObservationKey pixel_key(const Observation& obs, size_t p) {
+  uint32_t bits;
+  std::memcpy(&bits, &obs.depth[p], 4);
+  const uint64_t w = (static_cast<uint64_t>(bits) << 32) |
+                     (static_cast<uint64_t>(obs.labels[p]) << 8) | obs.target_mask[p];
+  return {mix64(w ^ (p * 0x9e3779b97f4a7c15ull)),
+          mix64(w + p * 0xc2b2ae3d27d4eb4full + 0x165667b1ull)};
+}
+
+bool no_mass(const std::vector<double>& p) {
+  for (double v : p)
+    if (v > 0) return false;
+  return true;
+}
+
+}  // namespace
+
+ObservationKey observation_key(const Observation& obs) {
+  ObservationKey k;
+  for (size_t p = 0; p < obs.pixels(); ++p) {
+    const ObservationKey q = pixel_key(obs, p);
+    k.a += q.a;
+    k.b += q.b;
+  }
+  return k;
+}
+
+ObservationKey observation_key_update(const ObservationKey& parent_key, const Observation& parent,
+                                      const Observation& obs, const PixelRect& changed) {
+  ObservationKey k = parent_key;
+  const int W = obs.width();
+  // only pixels that differ move the sums
+  for (int v = std::max(0, changed.v0); v < std::min(obs.height(), changed.v1); ++v)
+    for (int u = std::max(0, changed.u0); u < std::min(W, changed.u1); ++u) {
+      const size_t p = static_cast<size_t>(v) * W + u;
+      if (parent.labels[p] == obs.labels[p] && parent.target_mask[p] == obs.target_mask[p] &&
+          std::memcmp(&parent.depth[p], &obs.depth[p], 4) == 0)
+        continue;
+      const ObservationKey was = pixel_key(parent, p), now = pixel_key(obs, p);
+      k.a += now.a - was.a;
+      k.b += now.b - was.b;
+    }
+  return k;
+}
+
+Lookahead::Lookahead(Perception& perception, NextObservationModel& model,
+                     CandidateOptions candidates, DerOptions options)
+    : perception_(perception), model_(model), candidate_options_(candidates), options_(options) {}
+
+double Lookahead::objective(const std::vector<double>& history) const {
+  return options_.entropy == DerOptions::Entropy::kPaper ? paper_entropy(history)
+                                                         : entropy(history);
+}
+
+std::vector<double> Lookahead::encode(const std::vector<double>& history,
+                                      const std::vector<double>& predicted) const {
+  return options_.entropy == DerOptions::Entropy::kPaper ? history_min(history, predicted)
+                                                         : history_update(history, predicted);
+}
+
+const std::vector<PushAction>& Lookahead::candidates_of(int node) {
+  Node& n = nodes_[static_cast<size_t>(node)];
+  if (!n.has_candidates) {
+    // a predicted observation's own candidates (no futile memory: the prediction assumes
+    // every push moves its object)
+    n.candidates = candidate_pushes(*n.obs, estimate_objects(*n.obs), candidate_options_);
+    n.children.assign(n.candidates.size(), -1);
+    n.has_candidates = true;
+  }
+  return n.candidates;
+}
+
+int Lookahead::child(int node, size_t k, bool keep_observation) {
+  int c = nodes_[static_cast<size_t>(node)].children[k];
+  if (c >= 0 && (!keep_observation || nodes_[static_cast<size_t>(c)].obs)) return c;
+  // predict (again, when a leaf's observation was dropped and is now needed deeper)
+  const Node& parent = nodes_[static_cast<size_t>(node)];
+  const std::shared_ptr<const Observation> parent_obs = parent.obs;
+  PixelRect changed{0, 0, parent_obs->width(), parent_obs->height()};
+  auto next =
+      std::make_shared<const Observation>(model_.next(*parent_obs, parent.candidates[k], changed));
+  ++stats_.predictions;
+  const ObservationKey key = observation_key_update(parent.key, *parent_obs, *next, changed);
+  auto it = index_.find(key);
+  if (it != index_.end()) {
+    ++stats_.shared;
+    c = it->second;
+  } else {
+    Node n;
+    n.key = key;
+    n.occ = perception_.predict_update(*next, *parent_obs, parent.occ, changed,
+                                       PredictMode::kHypothetical);
+    n.occ.p2d.clear();  // P(x) is all the lookahead reads
+    nodes_.push_back(std::move(n));
+    ++stats_.nodes;
+    c = static_cast<int>(nodes_.size()) - 1;
+    index_.emplace(key, c);
+  }
+  nodes_[static_cast<size_t>(node)].children[k] = c;
+  Node& n = nodes_[static_cast<size_t>(c)];
+  if (keep_observation && !n.obs) n.obs = std::move(next);
+  return c;
+}
+
+double Lookahead::best_after(int node, const std::vector<double>& history, int levels) {
+  const double here = objective(history);
+  if (levels == 0) return here;
+  // with the paper's encoding an empty history stays empty (c = 0) whatever follows
+  if (options_.entropy == DerOptions::Entropy::kPaper && no_mass(history)) return here;
+  const size_t count = candidates_of(node).size();
+  if (count == 0) return here;  // no push left: the branch keeps the entropy it reached
+  if (options_.lookahead == DerOptions::Lookahead::kGreedy) {
+    // the lowest one-step entropy (first of equals), then on from there
+    double best = INFINITY;
+    int best_child = -1;
+    std::vector<double> best_history;
+    for (size_t k = 0; k < count; ++k) {
+      const int c = child(node, k, levels > 1);
+      std::vector<double> h = encode(history, nodes_[static_cast<size_t>(c)].occ.p1d);
+      const double e = objective(h);
+      if (e < best - 1e-12) {
+        best = e;
+        best_child = c;
+        best_history = std::move(h);
+      }
+    }
+    return best_after(best_child, best_history, levels - 1);
+  }
+  double best = INFINITY;
+  for (size_t k = 0; k < count && best > 0; ++k) {
+    const int c = child(node, k, levels > 1);
+    best = std::min(
+        best, best_after(c, encode(history, nodes_[static_cast<size_t>(c)].occ.p1d), levels - 1));
+  }
+  return best;
+}
+
+std::vector<double> Lookahead::scores(const Observation& root, const Occupancy& root_occ,
+                                      const std::vector<PushAction>& first,
+                                      const std::vector<double>& history, int n) {
+  if (n < 1) throw Error("lookahead: the horizon must be >= 1");
+  nodes_.clear();
+  index_.clear();
+  stats_ = {};
+  // the root's candidates are the policy's (futile pushes already dropped)
+  Node r;
+  r.obs = std::make_shared<const Observation>(root);
+  r.key = observation_key(root);
+  r.occ = root_occ;
+  r.has_candidates = true;
+  r.candidates = first;
+  r.children.assign(first.size(), -1);
+  nodes_.push_back(std::move(r));
+  std::vector<double> out;
+  out.reserve(first.size());
+  for (size_t k = 0; k < first.size(); ++k) {
+    const int c = child(0, k, n > 1);
+    out.push_back(best_after(c, encode(history, nodes_[static_cast<size_t>(c)].occ.p1d), n - 1));
+  }
+  return out;
+}
+
+}  // namespace laxray

@@ -1,0 +1,136 @@
+#pragma once
+// DER-n's lookahead (paper §IV-B): "the smallest entropy value ĉ(t+n) at time step t+n
+// (assuming optimal actions are taken given the current information)". Each push's next
+// observation is predicted (NextObservationModel), its distribution comes from the same
+// perception in PredictMode::kHypothetical, and the history is encoded along the sequence:
+// P̂'_{t+k} = min(P̂_{t+k}, P̂'_{t+k-1}).
+//
+// The tree (default) scores a first push by the minimum of ĉ(t+n) over every sequence of n
+// pushes that starts with it; candidates at a predicted observation are that observation's
+// candidate pushes (candidates.hpp). A branch with no candidate left before level n keeps the
+// entropy it reached. Exact savings only:
+//   - identical predicted observations (pushes that commute, or reach the same image) share one
+//     node: its distribution and candidates are computed once per decision (the key is a 128-bit
+//     hash of the images);
+//   - a push predicted twice from the same node is predicted once;
+//   - a subtree stops as soon as one sequence reaches entropy 0 (no value is lower);
+//   - the distribution of a predicted observation is recomputed only for the poses whose
+//     silhouettes meet the pixels the push changed (consistent_poses_update, occupancy.hpp),
+//     when the perception is the exact oracle.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "policies/candidates.hpp"
+#include "policies/perception.hpp"
+
+namespace laxray {
+
+struct DerOptions {
+  // the objective: the paper's c on the unnormalised P' with no restart on predicted
+  // observations (an empty minimum = the target would have been revealed: c = 0), or this
+  // project's earlier variant: normalised entropy, the history restarting from P̂ when the
+  // minimum is empty
+  enum class Entropy { kPaper, kNormalised } entropy = Entropy::kPaper;
+  // the whole tree of n-push sequences, or one greedy continuation (the lowest one-step entropy
+  // at each predicted level, this project's earlier variant)
+  enum class Lookahead { kTree, kGreedy } lookahead = Lookahead::kTree;
+  // first pushes whose ĉ(t+n) tie (within 1e-9) are ranked by DAR's area reduction on P'_t
+  // (our choice), or the first in candidate order wins
+  enum class TieBreak { kAreaReduction, kFirst } tie_break = TieBreak::kAreaReduction;
+};
+
+// "paper" / "normalised", "tree" / "greedy", "area" / "first" (parse throws laxray::Error
+// naming `field`)
+const char* der_entropy_name(DerOptions::Entropy e);
+const char* der_lookahead_name(DerOptions::Lookahead l);
+const char* der_tie_break_name(DerOptions::TieBreak t);
+DerOptions::Entropy parse_der_entropy(const std::string& text, const std::string& field);
+DerOptions::Lookahead parse_der_lookahead(const std::string& text, const std::string& field);
+DerOptions::TieBreak parse_der_tie_break(const std::string& text, const std::string& field);
+
+// What DER-n expects to see after a push, from a real or an already predicted observation.
+// `changed` receives a pixel rectangle outside which the result equals `obs` (the whole image
+// when the model cannot tell).
+class NextObservationModel {
+ public:
+  virtual ~NextObservationModel() = default;
+  virtual Observation next(const Observation& obs, const PushAction& push, PixelRect& changed) = 0;
+};
+
+// The paper's model (predict.hpp): translate the pushed object's pixels across the image.
+class ImagePrediction : public NextObservationModel {
+ public:
+  Observation next(const Observation& obs, const PushAction& push, PixelRect& changed) override;
+
+ private:
+  std::vector<float> empty_depth_;  // (height x width) empty-shelf depth of the set-up
+  Camera camera_;                   // the set-up empty_depth_ was computed for
+  Shelf shelf_;
+};
+
+// 128-bit hash of an observation's images (depth bits, labels, target mask): two independent
+// sums of a 64-bit mix of (pixel index, its values), so a prediction's key follows from its
+// parent's by the pixels that changed
+struct ObservationKey {
+  uint64_t a = 0, b = 0;
+  bool operator==(const ObservationKey& o) const { return a == o.a && b == o.b; }
+};
+ObservationKey observation_key(const Observation& obs);
+// the key of `obs`, which equals `parent` (key `parent_key`) outside `changed`
+ObservationKey observation_key_update(const ObservationKey& parent_key, const Observation& parent,
+                                      const Observation& obs, const PixelRect& changed);
+
+// One decision's lookahead. Not thread-safe; build one per decision (or call reset()).
+class Lookahead {
+ public:
+  Lookahead(Perception& perception, NextObservationModel& model, CandidateOptions candidates,
+            DerOptions options);
+
+  // ĉ(t+n) for each of `first` (pushes from `root`, whose distribution from this perception
+  // is `root_occ`), with `history` = P'_t and n >= 1
+  std::vector<double> scores(const Observation& root, const Occupancy& root_occ,
+                             const std::vector<PushAction>& first,
+                             const std::vector<double>& history, int n);
+
+  // the objective and the history encoding of the chosen variant
+  double objective(const std::vector<double>& history) const;
+  std::vector<double> encode(const std::vector<double>& history,
+                             const std::vector<double>& predicted) const;
+
+  struct Stats {
+    long nodes = 0;        // distinct predicted observations (perception calls)
+    long predictions = 0;  // next-observation predictions
+    long shared = 0;       // predictions that reached an observation already known
+  };
+  const Stats& stats() const { return stats_; }
+
+ private:
+  struct Node {
+    std::shared_ptr<const Observation> obs;  // null when not needed (leaves)
+    ObservationKey key;
+    Occupancy occ;  // P̂ (p1d) of this observation, and the oracle's flags for updates
+    bool has_candidates = false;
+    std::vector<PushAction> candidates;
+    std::vector<int> children;  // node of each candidate, -1 until predicted
+  };
+  struct KeyHash {
+    size_t operator()(const ObservationKey& k) const { return static_cast<size_t>(k.a ^ k.b); }
+  };
+
+  int child(int node, size_t candidate, bool keep_observation);
+  const std::vector<PushAction>& candidates_of(int node);
+  double best_after(int node, const std::vector<double>& history, int levels);
+
+  Perception& perception_;
+  NextObservationModel& model_;
+  CandidateOptions candidate_options_;
+  DerOptions options_;
+  std::vector<Node> nodes_;
+  std::unordered_map<ObservationKey, int, KeyHash> index_;
+  Stats stats_;
+};
+
+}  // namespace laxray

@@ -1,0 +1,306 @@
+// DER-n as the paper defines it (§IV-B): the unnormalised entropy of the history minimum, the
+// tree of n-push sequences (against brute force), the prediction of the next image with a
+// partly seen object behind, the incremental oracle and observation keys its speed rests on,
+// and the rollouts that used to push one object back and forth.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/generator.hpp"
+#include "engine/observe.hpp"
+#include "engine/push.hpp"
+#include "engine/rng.hpp"
+#include "engine/rollout.hpp"
+#include "policies/distribution.hpp"
+#include "policies/lookahead.hpp"
+#include "policies/objects.hpp"
+#include "policies/perception.hpp"
+#include "policies/policy.hpp"
+#include "policies/predict.hpp"
+#include "tests/hand_scenes.hpp"
+
+using namespace laxray;
+using test::Builder;
+using test::observe;
+using test::shared_cache;
+
+namespace {
+
+double plogp(double p) {
+  return p > 0 ? -p * std::log(p) : 0.0;
+}
+
+// generated scenes of the default generator (Table I's), seeded apart from every other test
+Scene generated(int occluders, int index) {
+  GeneratorConfig g;
+  g.occluders = occluders;
+  return generate_scene(
+      g, stream_key(913, {static_cast<uint64_t>(occluders), static_cast<uint64_t>(index)}));
+}
+
+}  // namespace
+
+TEST_CASE("distribution: the paper's entropy on the unnormalised history", "[der]") {
+  // by hand: -sum p log p of the values as they are
+  CHECK(paper_entropy({0.5, 0.25, 0.25}) == Approx(1.5 * std::log(2.0)).epsilon(1e-12));
+  CHECK(paper_entropy({0.1, 0.2, 0.0}) == Approx(plogp(0.1) + plogp(0.2)).epsilon(1e-12));
+  // unlike the normalised entropy it sees mass the min-encoding removed
+  CHECK(entropy({0.1, 0.1}) == Approx(entropy({0.5, 0.5})).epsilon(1e-12));
+  CHECK(paper_entropy({0.1, 0.1}) < paper_entropy({0.5, 0.5}));
+  CHECK(paper_entropy({}) == 0);
+  CHECK(paper_entropy({0, 0, 0}) == 0);
+
+  // history minimum: elementwise, kept unnormalised
+  const std::vector<double> prev{0.4, 0.4, 0.2, 0.0}, cur{0.1, 0.5, 0.0, 0.4};
+  CHECK(history_min(prev, cur) == std::vector<double>{0.1, 0.4, 0.0, 0.0});
+  CHECK(history_min({}, cur) == cur);
+  // a minimum with no mass left (the prediction reveals every place the target could be) is
+  // empty, entropy 0: the best outcome, never a restart
+  const std::vector<double> disjoint{0.0, 0.0, 0.3, 0.7}, left{0.6, 0.4, 0.0, 0.0};
+  CHECK(history_min(left, disjoint) == std::vector<double>(4, 0.0));
+  CHECK(paper_entropy(history_min(left, disjoint)) == 0);
+  // the real-observation encoding restarts there instead (perception error), as before
+  CHECK(history_update(left, disjoint) == disjoint);
+  CHECK(entropy(history_update(left, disjoint)) > 0.5);
+}
+
+// a near box in front of a partly seen far box: push the near box away and the pixels it
+// uncovers beside the far box show the far box (its depth, its label), the rest the empty shelf
+TEST_CASE("predict: a partly seen object behind the pushed one extends into what it uncovers",
+          "[der][predict]") {
+  Builder b;
+  b.target(-0.15, 0.45);
+  const int near_box = b.box(-0.06, 0.04, 0.10);
+  const int far_box = b.box(0.0, 0.12, 0.30, 0.08);
+  validate_scene(b.scene);
+  const Observation obs = observe(b.scene);
+  const uint8_t near_label = static_cast<uint8_t>(kSegObjectBase + near_box);
+  const uint8_t far_label = static_cast<uint8_t>(kSegObjectBase + far_box);
+  const SceneEstimate est = estimate_objects(obs);
+  REQUIRE(est.find(near_label));
+  REQUIRE(est.find(far_label));
+  // the push moving the near box left, away from the far box
+  PushAction push;
+  bool found = false;
+  for (const PushAction& a : candidate_pushes(obs, est))
+    if (a.label == near_label && a.distance < 0) {
+      push = a;
+      found = true;
+    }
+  REQUIRE(found);
+  const std::vector<float> empty = empty_shelf_depth(obs.camera, obs.shelf);
+  PixelRect changed;
+  const Observation next = predict_after_push(obs, empty, push, &changed);
+
+  // the truth after the push, from the simulator
+  Scene moved = b.scene;
+  push_lateral(moved.model, moved.state, near_box, push.distance);
+  const Observation truth = observe(moved);
+
+  const int W = obs.width();
+  int from_far = 0, far_right = 0, shelf = 0, outside_changed = 0;
+  for (int v = 0; v < obs.height(); ++v)
+    for (int u = 0; u < W; ++u) {
+      const size_t p = static_cast<size_t>(v) * W + u;
+      if (u < changed.u0 || u >= changed.u1 || v < changed.v0 || v >= changed.v1)
+        outside_changed += next.depth[p] != obs.depth[p] || next.labels[p] != obs.labels[p];
+      // uncovered pixels: the near box was there and is not any more
+      if (obs.labels[p] != near_label || next.labels[p] == near_label) continue;
+      if (next.labels[p] == far_label) {
+        ++from_far;
+        // the far box's own depth (its flat front face)
+        CHECK(next.depth[p] == Approx(est.find(far_label)->z_front_depth).margin(0.01));
+        // where the far box truly is, the prediction is right
+        if (truth.labels[p] == far_label) {
+          ++far_right;
+          CHECK(std::abs(next.depth[p] - truth.depth[p]) < 0.005f);
+        }
+      } else {
+        CHECK(next.labels[p] == kNoObject);
+        CHECK(next.depth[p] == empty[p]);
+        ++shelf;
+      }
+    }
+  CHECK(outside_changed == 0);
+  // both rules are used: rows beside the far box get the far box, the others the shelf
+  CHECK(from_far > 50);
+  CHECK(far_right > 50);
+  CHECK(shelf > 50);
+  // the moved box appears shifted by the predicted pixel shift
+  int pasted = 0;
+  for (size_t p = 0; p < obs.pixels(); ++p) {
+    const int u = static_cast<int>(p % W) + push.pixel_shift;
+    if (obs.labels[p] == near_label && u >= 0 && u < W)
+      pasted += next.labels[p - (p % W) + u] == near_label;
+  }
+  CHECK(pasted > 500);
+}
+
+// every candidate push, and a second push after each, on generated scenes: the incremental
+// test of the changed poses gives exactly the full oracle's flags, and the key update the key
+TEST_CASE("occupancy: the incremental update equals the full oracle pose for pose",
+          "[der][occupancy]") {
+  const std::shared_ptr<const SilhouetteCache> cache = shared_cache();
+  int compared = 0, changed_poses = 0;
+  for (int occluders : {2, 4, 8})
+    for (int k = 0; k < 3; ++k) {
+      const Scene scene = generated(occluders, k);
+      const Observation root = observe(scene);
+      const std::vector<uint8_t> root_flags = consistent_poses(root, *cache);
+      const ObservationKey root_key = observation_key(root);
+      const std::vector<float> empty = empty_shelf_depth(root.camera, root.shelf);
+      for (const PushAction& a : candidate_pushes(root, estimate_objects(root))) {
+        PixelRect changed;
+        const Observation next = predict_after_push(root, empty, a, &changed);
+        const std::vector<uint8_t> full = consistent_poses(next, *cache);
+        CHECK(consistent_poses_update(next, *cache, {}, root, root_flags, changed) == full);
+        CHECK(observation_key_update(root_key, root, next, changed) == observation_key(next));
+        ++compared;
+        for (size_t i = 0; i < full.size(); ++i) changed_poses += full[i] != root_flags[i];
+        // one level deeper, from the predicted observation
+        const ObservationKey next_key = observation_key(next);
+        for (const PushAction& b : candidate_pushes(next, estimate_objects(next))) {
+          PixelRect changed2;
+          const Observation next2 = predict_after_push(next, empty, b, &changed2);
+          CHECK(consistent_poses_update(next2, *cache, {}, next, full, changed2) ==
+                consistent_poses(next2, *cache));
+          CHECK(observation_key_update(next_key, next, next2, changed2) == observation_key(next2));
+          ++compared;
+        }
+      }
+    }
+  CHECK(compared > 100);
+  CHECK(changed_poses > 100);  // the pushes really change the distribution
+  // a change of the seen target: every pose is tested again, still equal
+  Builder b;
+  b.target(0.0, 0.40);
+  b.box(-0.08, 0.02, 0.10);
+  const Observation partly = observe(b.scene);
+  Observation hidden = partly;
+  std::fill(hidden.target_mask.begin(), hidden.target_mask.end(), 0);
+  const PixelRect all{0, 0, partly.width(), partly.height()};
+  CHECK(consistent_poses_update(hidden, *cache, {}, partly, consistent_poses(partly, *cache),
+                                all) == consistent_poses(hidden, *cache));
+  // different images, different keys
+  CHECK_FALSE(observation_key(partly) == observation_key(hidden));
+}
+
+// DER-2 by brute force: every two-push sequence of predicted observations, the paper's history
+// minimum and entropy, the minimum over the second push; the lookahead's scores and the policy's
+// choice must agree with it
+TEST_CASE("der2: the tree search equals brute force over every two-push sequence", "[der]") {
+  int checked = 0;
+  for (int occluders : {2, 3, 4})
+    for (int k = 0; k < 2; ++k) {
+      const Scene scene = generated(occluders, 10 + k);
+      const Observation obs = observe(scene);
+      OraclePerception brute(PoseGrid{}, OccupancyOptions{}, shared_cache());
+      const Occupancy root_occ = brute.predict(obs);
+      const std::vector<double>& history = root_occ.p1d;  // P'_0 = P_0
+      const std::vector<float> empty = empty_shelf_depth(obs.camera, obs.shelf);
+      const std::vector<PushAction> first = candidate_pushes(obs, estimate_objects(obs));
+      REQUIRE(!first.empty());
+      std::vector<double> expected;
+      for (const PushAction& a : first) {
+        const Observation o1 = predict_after_push(obs, empty, a);
+        const std::vector<double> h1 =
+            history_min(history, brute.predict(o1, PredictMode::kHypothetical).p1d);
+        const std::vector<PushAction> second = candidate_pushes(o1, estimate_objects(o1));
+        double best = second.empty() ? paper_entropy(h1) : INFINITY;
+        for (const PushAction& b2 : second) {
+          const Observation o2 = predict_after_push(o1, empty, b2);
+          best = std::min(best, paper_entropy(history_min(
+                                    h1, brute.predict(o2, PredictMode::kHypothetical).p1d)));
+        }
+        expected.push_back(best);
+      }
+      // the lookahead, with its node sharing, incremental oracle and pruning
+      OraclePerception fast(PoseGrid{}, OccupancyOptions{}, shared_cache());
+      const Occupancy fast_root = fast.predict(obs);
+      ImagePrediction model;
+      Lookahead lookahead(fast, model, CandidateOptions{}, DerOptions{});
+      const std::vector<double> got = lookahead.scores(obs, fast_root, first, history, 2);
+      REQUIRE(got.size() == expected.size());
+      for (size_t i = 0; i < got.size(); ++i) CHECK(got[i] == Approx(expected[i]).margin(1e-12));
+      // the policy takes a push of the lowest score
+      OraclePerception p(PoseGrid{}, OccupancyOptions{}, shared_cache());
+      PolicyMemory memory;
+      const Decision d = make_policy("der2", p)->decide(obs, memory);
+      REQUIRE(d.has_action);
+      const double lowest = *std::min_element(expected.begin(), expected.end());
+      CHECK(d.score == Approx(lowest).margin(1e-9));
+      checked += static_cast<int>(first.size());
+    }
+  CHECK(checked >= 10);
+}
+
+// the scene of the report: DER-1 pushed one object back and forth until the budget ran out,
+// because a push that leaves the target nowhere to hide restarted the history (and so scored
+// worse than a push that changes nothing). The paper's DER-n reveals the target as DAR does;
+// this project's earlier variant (normalised entropy with restart, greedy continuation) is
+// still available and still fails.
+TEST_CASE("der-n: the back-and-forth scene is solved; the earlier variant still fails", "[der]") {
+  GeneratorConfig g;
+  g.occluders = 2;
+  const Scene scene = generate_scene(g, 9076500833614487082ull);
+  for (const char* name : {"dar", "der1", "der2", "der3"}) {
+    INFO(name);
+    const RolloutResult r = test::oracle_rollout(scene, name);
+    CHECK(r.success);
+    CHECK(r.steps.size() <= 3);
+  }
+  OraclePerception perception(PoseGrid{}, OccupancyOptions{}, shared_cache());
+  PolicyOptions old;
+  old.der.entropy = DerOptions::Entropy::kNormalised;
+  old.der.lookahead = DerOptions::Lookahead::kGreedy;
+  const std::unique_ptr<Policy> p = make_policy("der1", perception, old);
+  const RolloutResult r = run_rollout(scene, *p, RolloutConfig{});
+  CHECK_FALSE(r.success);
+  CHECK(r.steps.size() == 10);
+}
+
+// the done-when rule of the report: on 2-occluder scenes no DER-n rollout pushes one object
+// A, B, A, B (the same object, alternating blade sides, four pushes in a row)
+TEST_CASE("der-n at 2 occluders: no rollout pushes one object back and forth", "[der]") {
+  for (const char* name : {"der1", "der2", "der3"})
+    for (int k = 0; k < 12; ++k) {
+      const RolloutResult r = test::oracle_rollout(generated(2, 100 + k), name);
+      for (size_t i = 3; i < r.steps.size(); ++i) {
+        const StepRecord *a = &r.steps[i - 3], *b = &r.steps[i - 2], *c = &r.steps[i - 1],
+                         *d = &r.steps[i];
+        const bool back_and_forth = a->object == b->object && b->object == c->object &&
+                                    c->object == d->object && a->action.side != b->action.side &&
+                                    a->action.side == c->action.side &&
+                                    b->action.side == d->action.side;
+        INFO(name << " scene " << k << " step " << i);
+        CHECK_FALSE(back_and_forth);
+      }
+    }
+}
+
+// the variants are options: each changes what DER-n optimises, and the tree is at least as low
+// as the greedy continuation (a greedy sequence is one of the tree's sequences)
+TEST_CASE("der options: the tree is never above the greedy continuation", "[der]") {
+  for (int k = 0; k < 3; ++k) {
+    const Scene scene = generated(6, 20 + k);
+    const Observation obs = observe(scene);
+    OraclePerception perception(PoseGrid{}, OccupancyOptions{}, shared_cache());
+    const Occupancy occ = perception.predict(obs);
+    const std::vector<PushAction> first = candidate_pushes(obs, estimate_objects(obs));
+    ImagePrediction model;
+    DerOptions greedy;
+    greedy.lookahead = DerOptions::Lookahead::kGreedy;
+    Lookahead tree(perception, model, {}, DerOptions{}), line(perception, model, {}, greedy);
+    const std::vector<double> t = tree.scores(obs, occ, first, occ.p1d, 3);
+    const std::vector<double> g = line.scores(obs, occ, first, occ.p1d, 3);
+    for (size_t i = 0; i < t.size(); ++i) CHECK(t[i] <= g[i] + 1e-12);
+    CHECK(tree.stats().predictions >= line.stats().predictions);
+  }
+  for (const char* bad : {"Paper", "", "normalized"})
+    CHECK_THROWS_WITH(parse_der_entropy(bad, "x.der.entropy"),
+                      Catch::Contains("x.der.entropy must be \"paper\" or \"normalised\""));
+  CHECK_THROWS_WITH(parse_der_lookahead("deep", "f"), Catch::Contains("\"tree\" or \"greedy\""));
+  CHECK_THROWS_WITH(parse_der_tie_break("x", "f"), Catch::Contains("\"area\" or \"first\""));
+}
