@@ -51,10 +51,11 @@ const PolicyCase& policy_case(int occluders) {
   return *c;
 }
 
-void decide_loop(benchmark::State& state, const std::string& policy, int occluders) {
+void decide_loop(benchmark::State& state, const std::string& policy, int occluders,
+                 laxray::PolicyOptions options = {}) {
   const PolicyCase& c = policy_case(occluders);
   laxray::OraclePerception perception(laxray::PoseGrid{}, laxray::OccupancyOptions{}, c.cache);
-  const std::unique_ptr<laxray::Policy> p = laxray::make_policy(policy, perception);
+  const std::unique_ptr<laxray::Policy> p = laxray::make_policy(policy, perception, options);
   size_t i = 0;
   long candidates = 0;
   for (auto _ : state) {
@@ -87,5 +88,20 @@ void BM_PolicyDerHorizon(benchmark::State& state) {
   decide_loop(state, name, 6);
 }
 BENCHMARK(BM_PolicyDerHorizon)->DenseRange(1, 3)->ArgName("n")->Unit(benchmark::kMillisecond);
+
+// DER-3's decision against the occluder count (arg 0): the paper's tree of 3-push sequences
+// (arg 1 = 0) against this project's earlier greedy continuation (arg 1 = 1), both with the
+// paper's entropy; tree and greedy alternate, so both meet the same machine load
+void BM_Der3Lookahead(benchmark::State& state) {
+  laxray::PolicyOptions options;
+  options.der.lookahead = state.range(1) == 0 ? laxray::DerOptions::Lookahead::kTree
+                                              : laxray::DerOptions::Lookahead::kGreedy;
+  state.SetLabel(state.range(1) == 0 ? "tree" : "greedy");
+  decide_loop(state, "der3", static_cast<int>(state.range(0)), options);
+}
+BENCHMARK(BM_Der3Lookahead)
+    ->ArgsProduct({{2, 4, 6, 8}, {0, 1}})
+    ->ArgNames({"occluders", "greedy"})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace

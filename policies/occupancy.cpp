@@ -394,6 +394,33 @@ std::vector<uint8_t> consistent_poses(const Observation& obs, const SilhouetteCa
   return ok;
 }
 
+ChangedPoses poses_meeting_change(const Observation& obs, const Observation& parent,
+                                  const SilhouetteCache& cache, const PixelRect& changed) {
+  const int W = obs.width();
+  const PixelRect c{std::max(0, changed.u0), std::max(0, changed.v0), std::min(W, changed.u1),
+                    std::min(obs.height(), changed.v1)};
+  ChangedPoses out;
+  for (int v = c.v0; v < c.v1 && !out.target_changed; ++v)
+    for (int u = c.u0; u < c.u1; ++u) {
+      const size_t p = static_cast<size_t>(v) * W + u;
+      if ((obs.target_mask[p] != 0) != (parent.target_mask[p] != 0)) {
+        out.target_changed = true;
+        break;
+      }
+    }
+  if (c.empty()) return out;
+  PixelRect band{W, obs.height(), 0, 0};
+  for (int i = 0; i < cache.grid().size(); ++i) {
+    const PixelRect& r = cache.pose(i).rect;
+    if (r.empty() || r.u1 <= c.u0 || r.u0 >= c.u1 || r.v1 <= c.v0 || r.v0 >= c.v1) continue;
+    out.poses.push_back(i);
+    band = {std::min(band.u0, r.u0), std::min(band.v0, r.v0), std::max(band.u1, r.u1),
+            std::max(band.v1, r.v1)};
+  }
+  if (!out.poses.empty()) out.band = band;
+  return out;
+}
+
 std::vector<uint8_t> consistent_poses_update(const Observation& obs, const SilhouetteCache& cache,
                                              const OccupancyOptions& options,
                                              const Observation& parent,
@@ -401,31 +428,13 @@ std::vector<uint8_t> consistent_poses_update(const Observation& obs, const Silho
                                              const PixelRect& changed) {
   check_sizes(obs, cache);
   check_sizes(parent, cache);
-  const int W = obs.width();
   if (parent_flags.size() != static_cast<size_t>(cache.grid().size()))
     throw Error("occupancy: the parent's pose flags do not match the grid");
-  const PixelRect c{std::max(0, changed.u0), std::max(0, changed.v0), std::min(W, changed.u1),
-                    std::min(obs.height(), changed.v1)};
-  // a change of the seen target changes every pose's coverage rule: test them all
-  for (int v = c.v0; v < c.v1; ++v)
-    for (int u = c.u0; u < c.u1; ++u) {
-      const size_t p = static_cast<size_t>(v) * W + u;
-      if ((obs.target_mask[p] != 0) != (parent.target_mask[p] != 0))
-        return consistent_poses(obs, cache, options);
-    }
+  const ChangedPoses affected = poses_meeting_change(obs, parent, cache, changed);
+  if (affected.target_changed) return consistent_poses(obs, cache, options);
   // only the poses whose rectangle meets the change can decide differently
   std::vector<uint8_t> ok = parent_flags;
-  if (c.empty()) return ok;
-  std::vector<int> subset;
-  PixelRect band{W, obs.height(), 0, 0};
-  for (int i = 0; i < cache.grid().size(); ++i) {
-    const PixelRect& r = cache.pose(i).rect;
-    if (r.empty() || r.u1 <= c.u0 || r.u0 >= c.u1 || r.v1 <= c.v0 || r.v0 >= c.v1) continue;
-    subset.push_back(i);
-    band = {std::min(band.u0, r.u0), std::min(band.v0, r.v0), std::max(band.u1, r.u1),
-            std::max(band.v1, r.v1)};
-  }
-  if (!subset.empty()) test_poses(obs, cache, options, band, &subset, ok);
+  if (!affected.poses.empty()) test_poses(obs, cache, options, affected.band, &affected.poses, ok);
   return ok;
 }
 
@@ -489,8 +498,67 @@ Occupancy occupancy_from_poses(const SilhouetteCache& cache, std::vector<uint8_t
   return occ;
 }
 
+namespace {
+
+// add (sign +1) or remove (-1) one pose's silhouette from a column coverage
+void add_coverage(const SilhouetteCache& cache, int i, int sign, ColumnCoverage& c) {
+  const SilhouetteCache::PoseSilhouette& ps = cache.pose(i);
+  const SilhouetteCache::Span* spans = cache.spans(i);
+  // a difference array over the columns: +1 at each row span's start, -1 at its end
+  for (int k = 0, rows = ps.rect.v1 - ps.rect.v0; k < rows; ++k) {
+    c.count[static_cast<size_t>(spans[k].u0)] += sign;
+    c.count[static_cast<size_t>(spans[k].u1)] -= sign;
+  }
+  c.total += sign > 0 ? ps.pixel_count : -static_cast<uint64_t>(ps.pixel_count);
+}
+
+// the difference array's prefix sums: the coverage per column
+ColumnCoverage from_differences(ColumnCoverage d) {
+  int64_t run = 0;
+  for (size_t u = 0; u + 1 < d.count.size(); ++u) d.count[u] = run += d.count[u];
+  d.count.pop_back();
+  return d;
+}
+
+}  // namespace
+
+ColumnCoverage column_coverage(const SilhouetteCache& cache, const std::vector<uint8_t>& flags) {
+  const int n = cache.grid().size();
+  bool any = false;
+  for (int i = 0; i < n && !any; ++i) any = flags[static_cast<size_t>(i)] != 0;
+  ColumnCoverage d;
+  d.count.assign(static_cast<size_t>(cache.camera().width) + 1, 0);
+  for (int i = 0; i < n; ++i)
+    if (!any || flags[static_cast<size_t>(i)]) add_coverage(cache, i, +1, d);
+  return from_differences(std::move(d));
+}
+
+ColumnCoverage column_coverage_update(const SilhouetteCache& cache, const ColumnCoverage& was,
+                                      const std::vector<uint8_t>& before,
+                                      const std::vector<uint8_t>& flags) {
+  const int n = cache.grid().size();
+  bool any_before = false, any_now = false;
+  for (int i = 0; i < n; ++i) {
+    any_before |= before[static_cast<size_t>(i)] != 0;
+    any_now |= flags[static_cast<size_t>(i)] != 0;
+  }
+  // the all-poses fallback on either side: start again
+  if (!any_before || !any_now) return column_coverage(cache, flags);
+  ColumnCoverage d;
+  d.count.assign(static_cast<size_t>(cache.camera().width) + 1, 0);
+  for (int i = 0; i < n; ++i) {
+    const bool a = before[static_cast<size_t>(i)] != 0, b = flags[static_cast<size_t>(i)] != 0;
+    if (a != b) add_coverage(cache, i, b ? +1 : -1, d);
+  }
+  ColumnCoverage change = from_differences(std::move(d));
+  for (size_t u = 0; u < change.count.size(); ++u) change.count[u] += was.count[u];
+  change.total += was.total;
+  return change;
+}
+
 Occupancy occupancy_columns_from_poses(const SilhouetteCache& cache,
-                                       std::vector<uint8_t> consistent) {
+                                       std::vector<uint8_t> consistent,
+                                       const ColumnCoverage& coverage) {
   if (consistent.size() != static_cast<size_t>(cache.grid().size()))
     throw Error("occupancy: " + std::to_string(consistent.size()) + " pose flags for a grid of " +
                 std::to_string(cache.grid().size()) + " poses");
@@ -502,26 +570,10 @@ Occupancy occupancy_columns_from_poses(const SilhouetteCache& cache,
     c = c != 0;
     occ.consistent_poses += c;
   }
-  const bool fallback = occ.consistent_poses == 0;
-  // per-column coverage through one difference array: +1 at each row span's start, -1 at its end
-  std::vector<int64_t> diff(static_cast<size_t>(occ.width) + 1, 0);
-  uint64_t total = 0;
-  for (int i = 0; i < occ.total_poses; ++i) {
-    if (!fallback && !consistent[static_cast<size_t>(i)]) continue;
-    const SilhouetteCache::PoseSilhouette& ps = cache.pose(i);
-    const SilhouetteCache::Span* spans = cache.spans(i);
-    total += ps.pixel_count;
-    for (int k = 0, rows = ps.rect.v1 - ps.rect.v0; k < rows; ++k) {
-      diff[static_cast<size_t>(spans[k].u0)] += 1;
-      diff[static_cast<size_t>(spans[k].u1)] -= 1;
-    }
-  }
   occ.p1d.assign(static_cast<size_t>(occ.width), 0.0);
-  int64_t run = 0;
-  for (int u = 0; u < occ.width && total > 0; ++u) {
-    run += diff[static_cast<size_t>(u)];
-    occ.p1d[static_cast<size_t>(u)] = static_cast<double>(run) / static_cast<double>(total);
-  }
+  for (int u = 0; u < occ.width && coverage.total > 0; ++u)
+    occ.p1d[static_cast<size_t>(u)] = static_cast<double>(coverage.count[static_cast<size_t>(u)]) /
+                                      static_cast<double>(coverage.total);
   occ.entropy = entropy(occ.p1d);
   occ.consistent = std::move(consistent);
   return occ;

@@ -120,6 +120,12 @@ struct OccupancyOptions {
   double depth_tolerance = 0.005;  // m; above the 1 mm quantisation of depth PNGs
 };
 
+// The silhouettes' pixels per image column summed over a set of poses, and their total: P(x)
+// of those poses is count[x] / total.
+struct ColumnCoverage {
+  std::vector<int64_t> count;  // (width)
+  uint64_t total = 0;
+};
 struct Occupancy {
   int width = 0, height = 0;
   int total_poses = 0, consistent_poses = 0;
@@ -128,9 +134,15 @@ struct Occupancy {
   std::vector<uint8_t> exact;       // (total_poses) the exact test's flags before any fallback
                                     // (the oracle perception only; empty otherwise): what an
                                     // incremental update (consistent_poses_update) starts from
-  std::vector<double> p2d;          // (height x width) sums to 1
-  std::vector<double> p1d;          // (width) P(x) = sum over y of p2d
-  double entropy = 0;               // entropy of p1d (natural log)
+  // violating pixels per pose, capped at violations_cap + 1 (pose_fit.hpp), when the oracle
+  // perception needed them (no exact fit); empty otherwise
+  std::vector<int> violations;
+  int violations_cap = -1;
+  // column coverage of the poses in `exact` (the oracle's lookahead only; empty otherwise)
+  ColumnCoverage exact_coverage;
+  std::vector<double> p2d;  // (height x width) sums to 1
+  std::vector<double> p1d;  // (width) P(x) = sum over y of p2d
+  double entropy = 0;       // entropy of p1d (natural log)
 };
 
 // Per-pose consistency test, the core of the oracle. Exact: the rule above in float arithmetic
@@ -150,6 +162,18 @@ struct Occupancy {
 // is kept between calls; safe to call from several threads at once.
 std::vector<uint8_t> consistent_poses(const Observation& obs, const SilhouetteCache& cache,
                                       const OccupancyOptions& options = {});
+// What a change confined to the pixel rectangle `changed` can affect, between `obs` and
+// `parent` (equal outside it): the poses whose screen rectangle meets it (no other pose's
+// silhouette sees a changed pixel), the union of their rectangles, and whether the seen target
+// differs inside it (then every pose's coverage rule changes).
+struct ChangedPoses {
+  std::vector<int> poses;
+  PixelRect band{0, 0, 0, 0};
+  bool target_changed = false;
+};
+ChangedPoses poses_meeting_change(const Observation& obs, const Observation& parent,
+                                  const SilhouetteCache& cache, const PixelRect& changed);
+
 // The same flags for `obs`, an observation that equals `parent` outside the pixel rectangle
 // `changed` (DER-n's predicted observations: a push changes a few columns), given the parent's
 // flags: only the poses whose rectangle meets `changed` are tested again; every pose when the
@@ -159,11 +183,21 @@ std::vector<uint8_t> consistent_poses_update(const Observation& obs, const Silho
                                              const Observation& parent,
                                              const std::vector<uint8_t>& parent_flags,
                                              const PixelRect& changed);
-// occupancy_from_poses without the image: p1d (the same values up to rounding: the column
-// counts are summed as integers first), counts and flags, p2d left empty (DER-n's lookahead
-// uses P(x) only)
+// over the poses flagged in `flags` (every pose when none is: the fallback of
+// occupancy_from_poses)
+ColumnCoverage column_coverage(const SilhouetteCache& cache, const std::vector<uint8_t>& flags);
+// the same for `flags`, from `was` = column_coverage(cache, before): only the poses whose flag
+// changed are added or removed (integers: exactly equal to column_coverage(cache, flags))
+ColumnCoverage column_coverage_update(const SilhouetteCache& cache, const ColumnCoverage& was,
+                                      const std::vector<uint8_t>& before,
+                                      const std::vector<uint8_t>& flags);
+// occupancy_from_poses without the image: p1d = coverage.count / coverage.total (the same
+// values up to rounding: the column counts are summed as integers first), counts and flags,
+// p2d left empty (DER-n's lookahead uses P(x) only). `coverage` must be
+// column_coverage(cache, consistent).
 Occupancy occupancy_columns_from_poses(const SilhouetteCache& cache,
-                                       std::vector<uint8_t> consistent);
+                                       std::vector<uint8_t> consistent,
+                                       const ColumnCoverage& coverage);
 // the distribution of a set of consistent poses (shared by the fast and the reference oracle):
 // p2d = coverage count / total coverage, p1d = collapse_columns(p2d) (bit for bit), entropy of
 // p1d; `consistent` must hold one flag per grid pose (laxray::Error otherwise)

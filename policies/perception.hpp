@@ -49,8 +49,11 @@ class OraclePerception : public Perception {
 
  private:
   // the distribution from the exact test's flags, with the fallbacks described above
+  // (`parent`, `parent_occ` and `changed`, when given, let the violation counts be updated
+  // instead of recounted)
   Occupancy from_flags(const Observation& obs, std::vector<uint8_t> exact, PredictMode mode,
-                       bool with_image);
+                       bool with_image, const Observation* parent = nullptr,
+                       const Occupancy* parent_occ = nullptr, const PixelRect* changed = nullptr);
 
   PoseGrid grid_;
   OccupancyOptions options_;

@@ -17,6 +17,18 @@ std::vector<int> pose_violations(const Observation& obs, const SilhouetteCache& 
 // stops there: much faster when the cap is small), (grid size)
 std::vector<int> pose_violations_capped(const Observation& obs, const SilhouetteCache& cache,
                                         const OccupancyOptions& options, int cap);
+// the counts capped at (their minimum + 1): all that the best-explaining poses need, found with
+// a running cap (each pose's count stops at the fewest seen so far)
+std::vector<int> pose_violations_to_minimum(const Observation& obs, const SilhouetteCache& cache,
+                                            const OccupancyOptions& options);
+// pose_violations_capped for `obs`, which equals `parent` (whose capped counts, with the same
+// cap, are `parent_counts`) outside `changed`: only the poses meeting the change are counted
+// again (every pose when the seen target differs inside it). Equal to pose_violations_capped.
+std::vector<int> pose_violations_capped_update(const Observation& obs, const SilhouetteCache& cache,
+                                               const OccupancyOptions& options, int cap,
+                                               const Observation& parent,
+                                               const std::vector<int>& parent_counts,
+                                               const PixelRect& changed);
 // 1 for the poses with the minimum violation count, (grid size)
 std::vector<uint8_t> best_explaining_poses(const Observation& obs, const SilhouetteCache& cache,
                                            const OccupancyOptions& options = {});

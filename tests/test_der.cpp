@@ -157,6 +157,12 @@ TEST_CASE("occupancy: the incremental update equals the full oracle pose for pos
         const std::vector<uint8_t> full = consistent_poses(next, *cache);
         CHECK(consistent_poses_update(next, *cache, {}, root, root_flags, changed) == full);
         CHECK(observation_key_update(root_key, root, next, changed) == observation_key(next));
+        // column coverage: updated by the poses whose flag changed, equal to a recount
+        const ColumnCoverage cov =
+            column_coverage_update(*cache, column_coverage(*cache, root_flags), root_flags, full);
+        const ColumnCoverage recount = column_coverage(*cache, full);
+        CHECK(cov.count == recount.count);
+        CHECK(cov.total == recount.total);
         ++compared;
         for (size_t i = 0; i < full.size(); ++i) changed_poses += full[i] != root_flags[i];
         // one level deeper, from the predicted observation
@@ -185,6 +191,61 @@ TEST_CASE("occupancy: the incremental update equals the full oracle pose for pos
                                 all) == consistent_poses(hidden, *cache));
   // different images, different keys
   CHECK_FALSE(observation_key(partly) == observation_key(hidden));
+}
+
+// the oracle perception's incremental prediction (flags, violation counts, column coverage
+// carried along a chain of predictions) gives the distribution of a full prediction
+TEST_CASE("oracle perception: predict_update equals predict along chains of pushes",
+          "[der][occupancy]") {
+  // generated scenes (target hidden), and a partly seen target off the pose grid (no pose fits
+  // exactly: the best-explaining poses and their capped violation counts)
+  std::vector<Scene> scenes;
+  for (int occluders : {3, 6})
+    for (int k = 0; k < 3; ++k) scenes.push_back(generated(occluders, 30 + k));
+  Builder b;
+  b.target(0.0, 0.40);
+  b.box(-0.08, 0.02, 0.10);
+  b.box(0.06, 0.16, 0.22);
+  validate_scene(b.scene);
+  scenes.push_back(b.scene);
+  int compared = 0, best_fit = 0;
+  for (const Scene& scene : scenes) {
+    {
+      const Observation root = observe(scene);
+      OraclePerception full(PoseGrid{}, OccupancyOptions{}, shared_cache());
+      OraclePerception fast(PoseGrid{}, OccupancyOptions{}, shared_cache());
+      full.predict(root);
+      Occupancy parent_occ = fast.predict(root);
+      Observation parent = root;
+      const std::vector<float> empty = empty_shelf_depth(root.camera, root.shelf);
+      // three pushes deep, always the first candidate
+      for (int depth = 0; depth < 3; ++depth) {
+        const std::vector<PushAction> cands = candidate_pushes(parent, estimate_objects(parent));
+        if (cands.empty()) break;
+        for (const PushAction& a : cands) {
+          PixelRect changed;
+          const Observation next = predict_after_push(parent, empty, a, &changed);
+          const Occupancy want = full.predict(next, PredictMode::kHypothetical);
+          const Occupancy got =
+              fast.predict_update(next, parent, parent_occ, changed, PredictMode::kHypothetical);
+          CHECK(got.consistent == want.consistent);
+          CHECK(got.consistent_poses == want.consistent_poses);
+          best_fit += want.consistent_poses == 0;
+          REQUIRE(got.p1d.size() == want.p1d.size());
+          for (size_t u = 0; u < got.p1d.size(); ++u)
+            CHECK(got.p1d[u] == Approx(want.p1d[u]).margin(1e-12));
+          ++compared;
+        }
+        PixelRect changed;
+        Observation next = predict_after_push(parent, empty, cands[0], &changed);
+        parent_occ =
+            fast.predict_update(next, parent, parent_occ, changed, PredictMode::kHypothetical);
+        parent = std::move(next);
+      }
+    }
+  }
+  CHECK(compared > 30);
+  CHECK(best_fit > 0);
 }
 
 // DER-2 by brute force: every two-push sequence of predicted observations, the paper's history

@@ -20,6 +20,8 @@ Run add_rollout_command(CLI::App& app) {
     int horizon = 1, max_actions = 10;
     double reveal = 0.9;
     std::string perception = "oracle", fcn_model = "models/fcn.onnx";
+    std::string der_entropy = "paper", der_lookahead = "tree", der_tie_break = "area";
+    std::string der_prediction = "image";
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub =
@@ -33,6 +35,11 @@ Run add_rollout_command(CLI::App& app) {
   sub->add_option("--out", opt->out, "output folder")->required();
   sub->add_option("--perception", opt->perception, "oracle | fcn (default oracle)");
   sub->add_option("--fcn-model", opt->fcn_model, "ONNX model for --perception fcn");
+  sub->add_option("--der-entropy", opt->der_entropy, "DER-n objective: paper | normalised");
+  sub->add_option("--der-lookahead", opt->der_lookahead, "DER-n lookahead: tree | greedy");
+  sub->add_option("--der-tie-break", opt->der_tie_break, "DER-n ties: area | first");
+  sub->add_option("--der-prediction", opt->der_prediction,
+                  "DER-n next observation: image | simulator (privileged, for ablations)");
   return [opt] {
     const Scene scene = read_scene_file(opt->scene);
     if (opt->perception != "oracle" && opt->perception != "fcn")
@@ -44,8 +51,20 @@ Run add_rollout_command(CLI::App& app) {
     Perception& perception = fcn ? static_cast<Perception&>(*fcn) : oracle;
     PolicyOptions options;
     options.horizon = opt->horizon;
+    options.der.entropy = parse_der_entropy(opt->der_entropy, "--der-entropy");
+    options.der.lookahead = parse_der_lookahead(opt->der_lookahead, "--der-lookahead");
+    options.der.tie_break = parse_der_tie_break(opt->der_tie_break, "--der-tie-break");
+    if (opt->der_prediction != "image" && opt->der_prediction != "simulator")
+      throw Error("--der-prediction must be image or simulator (got \"" + opt->der_prediction +
+                  "\")");
+    std::unique_ptr<SimulatorPrediction> true_next;
+    if (opt->der_prediction == "simulator") {
+      true_next = std::make_unique<SimulatorPrediction>(scene.model);
+      options.next_observation = true_next.get();
+    }
     std::unique_ptr<Policy> policy = make_policy(opt->policy, perception, options);
     RolloutConfig config;
+    config.true_prediction = true_next.get();
     config.max_actions = opt->max_actions;
     config.reveal = opt->reveal;
     config.keep_frames = true;

@@ -1,0 +1,205 @@
+"""Statistics and the paper's claims over laxray bench results (stdlib only).
+
+Used by scripts/ablations and scripts/claims. A result file (bench/BENCH_SCHEMA.md) becomes a
+success table {(policy, occluders, scene): bool}; comparisons between two policies (or two
+variants of one) on the same scenes are paired (exact McNemar), comparisons between different
+scenes (a generator ablation) are unpaired (Fisher's exact test).
+"""
+import json
+import math
+
+POLICY_NAMES = {"scan": "Scan", "gupta": "Gupta-2013", "mdar": "M-DAR", "dar": "DAR",
+                "der1": "DER-1", "der2": "DER-2", "der3": "DER-3"}
+ALPHA = 0.05
+
+
+def load_successes(path):
+    """{(policy, occluders, scene): success} of a bench result file, and its config."""
+    with open(path) as f:
+        result = json.load(f)
+    if not result.get("complete", True):
+        raise SystemExit(f"{path}: an incomplete (checkpoint) result")
+    table = {}
+    for r in result["rollouts"]:
+        table[(r["policy"], r["occluders"], r["scene"])] = bool(r["success"])
+    return table, result["config"]
+
+
+def binom_two_sided(k, n):
+    """Exact two-sided binomial test of k successes in n at p = 1/2 (McNemar's exact test)."""
+    if n == 0:
+        return 1.0
+    k = min(k, n - k)
+    tail = sum(math.comb(n, i) for i in range(k + 1)) / 2.0 ** n
+    return min(1.0, 2.0 * tail)
+
+
+def paired(a, b):
+    """Paired comparison of two success lists on the same scenes: b_count = a succeeded and b
+    failed, c_count = the reverse; diff = rate(b) - rate(a) with a 95 % Wald interval of the
+    paired difference; exact McNemar p."""
+    assert len(a) == len(b)
+    n = len(a)
+    only_a = sum(1 for x, y in zip(a, b) if x and not y)
+    only_b = sum(1 for x, y in zip(a, b) if y and not x)
+    diff = (only_b - only_a) / n if n else 0.0
+    var = ((only_a + only_b) - (only_b - only_a) ** 2 / n) / n ** 2 if n else 0.0
+    half = 1.959964 * math.sqrt(max(var, 0.0))
+    return {"n": n, "b": only_a, "c": only_b, "rate_a": sum(a) / n if n else 0.0,
+            "rate_b": sum(b) / n if n else 0.0, "diff": diff, "ci": [diff - half, diff + half],
+            "p": binom_two_sided(only_a, only_a + only_b), "test": "exact McNemar (paired)"}
+
+
+def _log_hypergeom(k, n1, n2, m):
+    # P(X = k): k successes among n1 draws of group 1, m successes in all, n1 + n2 rollouts
+    lc = lambda n, r: math.lgamma(n + 1) - math.lgamma(r + 1) - math.lgamma(n - r + 1)
+    return lc(n1, k) + lc(n2, m - k) - lc(n1 + n2, m)
+
+
+def fisher_two_sided(s1, n1, s2, n2):
+    """Fisher's exact test of two proportions (two-sided: tables no likelier than observed)."""
+    m = s1 + s2
+    lo, hi = max(0, m - n2), min(n1, m)
+    observed = _log_hypergeom(s1, n1, n2, m)
+    total = 0.0
+    for k in range(lo, hi + 1):
+        lp = _log_hypergeom(k, n1, n2, m)
+        if lp <= observed + 1e-9:
+            total += math.exp(lp)
+    return min(1.0, total)
+
+
+def unpaired(a, b):
+    """Unpaired comparison of two success lists (different scenes): diff = rate(b) - rate(a)
+    with a 95 % Wald interval, Fisher's exact p."""
+    n1, n2 = len(a), len(b)
+    p1, p2 = sum(a) / n1, sum(b) / n2
+    diff = p2 - p1
+    half = 1.959964 * math.sqrt(p1 * (1 - p1) / n1 + p2 * (1 - p2) / n2)
+    return {"n": n1, "n_b": n2, "b": None, "c": None, "rate_a": p1, "rate_b": p2, "diff": diff,
+            "ci": [diff - half, diff + half], "p": fisher_two_sided(sum(a), n1, sum(b), n2),
+            "test": "Fisher exact (unpaired: different scenes)"}
+
+
+def trend(rates_by_count):
+    """Cochran-Armitage test for a trend in success over occluder counts.
+    rates_by_count: [(occluders, successes, n)]. Returns (z, two-sided p); z < 0 = falling."""
+    N = sum(n for _, _, n in rates_by_count)
+    S = sum(s for _, s, _ in rates_by_count)
+    p = S / N
+    t = sum(x * (s - n * p) for x, s, n in rates_by_count)
+    sx = sum(n * x for x, _, n in rates_by_count)
+    sxx = sum(n * x * x for x, _, n in rates_by_count)
+    var = p * (1 - p) * (sxx - sx * sx / N)
+    if var <= 0:
+        return 0.0, 1.0
+    z = t / math.sqrt(var)
+    return z, math.erfc(abs(z) / math.sqrt(2))
+
+
+def column(table, policy, occluders=None):
+    """Success list of a policy over its scenes, ordered by (occluders, scene)."""
+    keys = sorted(k for k in table if k[0] == policy and (occluders is None or k[1] in occluders))
+    return keys, [table[k] for k in keys]
+
+
+def pair_columns(table_a, pa, table_b, pb, occluders=None):
+    """The two success lists on the scenes both have, in the same order."""
+    ka, _ = column(table_a, pa, occluders)
+    kb, _ = column(table_b, pb, occluders)
+    common = sorted(set(k[1:] for k in ka) & set(k[1:] for k in kb))
+    return ([table_a[(pa,) + s] for s in common], [table_b[(pb,) + s] for s in common])
+
+
+def better(cmp):
+    """Verdict of "b is better than a" from a paired/unpaired comparison."""
+    if cmp["diff"] > 0 and cmp["p"] < ALPHA:
+        return "reproduced"
+    if cmp["diff"] < 0 and cmp["p"] < ALPHA:
+        return "reversed"
+    return "not reproduced"
+
+
+def occluder_counts(table):
+    return sorted({k[1] for k in table})
+
+
+def evaluate_claims(table):
+    """The paper's five claims (§VI-B) on one success table. Returns a list of claim dicts:
+    id, claim, tests (each a comparison with its name), effect, p, n, verdict."""
+    counts = occluder_counts(table)
+    many = [c for c in counts if c >= 6]
+    claims = []
+
+    def cmp(base, better_one, occ=None):
+        a, b = pair_columns(table, base, table, better_one, occ)
+        out = paired(a, b)
+        out["name"] = f"{POLICY_NAMES[better_one]} vs {POLICY_NAMES[base]}" + (
+            f" at {','.join(map(str, occ))} occluders" if occ else "")
+        return out
+
+    # 1. the history encoding helps: DAR > M-DAR
+    t = cmp("mdar", "dar")
+    claims.append({"id": "history", "claim": "History helps: DAR succeeds more often than M-DAR",
+                   "tests": [t], "n": t["n"], "effect": t["diff"], "p": t["p"],
+                   "verdict": better(t)})
+    # 2. the target-shape prior helps, most at many occluders: DAR > Gupta-2013
+    t = cmp("gupta", "dar")
+    per = [cmp("gupta", "dar", [c]) for c in counts]
+    largest_at = max(per, key=lambda x: x["diff"])["name"] if per else ""
+    verdict = better(t)
+    if verdict == "reproduced" and per and max(per, key=lambda x: x["diff"]) not in per[-2:]:
+        verdict = "partly (the gain is not largest at many occluders)"
+    claims.append({"id": "shape_prior",
+                   "claim": "The target-shape prior helps: DAR succeeds more often than "
+                            "Gupta-2013, most at many occluders",
+                   "tests": [t] + per, "n": t["n"], "effect": t["diff"], "p": t["p"],
+                   "largest_gain": largest_at, "verdict": verdict})
+    # 3. success falls as occluders grow, for every policy (Cochran-Armitage trend)
+    tests, worst_p, all_fall = [], 0.0, True
+    for policy in POLICY_NAMES:
+        if not any(k[0] == policy for k in table):
+            continue
+        rows = []
+        for c in counts:
+            _, col = column(table, policy, [c])
+            rows.append((c, sum(col), len(col)))
+        z, p = trend(rows)
+        tests.append({"name": f"{POLICY_NAMES[policy]}: trend over {counts}", "z": z, "p": p,
+                      "rates": [s / n for _, s, n in rows], "n": sum(n for _, _, n in rows),
+                      "test": "Cochran-Armitage trend"})
+        worst_p = max(worst_p, p)
+        all_fall = all_fall and z < 0 and p < ALPHA
+    claims.append({"id": "occluders", "claim": "Success falls as the number of occluders grows "
+                   "(every policy)", "tests": tests, "n": tests[0]["n"] if tests else 0,
+                   "effect": min(t["z"] for t in tests) if tests else 0.0, "p": worst_p,
+                   "verdict": "reproduced" if all_fall else "not reproduced"})
+    # 4. DER-2 beats DAR and DER-3 at many occluders (6 and 8)
+    t1, t2 = cmp("dar", "der2", many), cmp("der3", "der2", many)
+    v1, v2 = better(t1), better(t2)
+    verdict = "reproduced" if v1 == v2 == "reproduced" else (
+        "reversed" if "reversed" in (v1, v2) else "not reproduced")
+    claims.append({"id": "der2", "claim": "DER-2 succeeds more often than DAR and DER-3 at 6-8 "
+                   "occluders", "tests": [t1, t2], "n": t1["n"],
+                   "effect": min(t1["diff"], t2["diff"]), "p": max(t1["p"], t2["p"]),
+                   "verdict": verdict, "parts": {"vs DAR": v1, "vs DER-3": v2}})
+    # 5. Scan is worse than DAR and DER-n
+    tests = [cmp("scan", other) for other in ("dar", "der1", "der2", "der3")]
+    verdicts = [better(t) for t in tests]
+    verdict = "reproduced" if all(v == "reproduced" for v in verdicts) else (
+        "reversed" if all(v == "reversed" for v in verdicts) else (
+            "partly" if any(v == "reproduced" for v in verdicts) else "not reproduced"))
+    claims.append({"id": "scan", "claim": "Scan succeeds less often than DAR and DER-n",
+                   "tests": tests, "n": tests[0]["n"],
+                   "effect": min(t["diff"] for t in tests), "p": max(t["p"] for t in tests),
+                   "verdict": verdict,
+                   "parts": {t["name"]: v for t, v in zip(tests, verdicts)}})
+    return claims
+
+
+def pct(x):
+    return f"{100 * x:.1f}"
+
+
+def fmt_p(p):
+    return f"{p:.2g}" if p >= 1e-4 else f"{p:.1e}"
