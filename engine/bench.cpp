@@ -185,13 +185,15 @@ void apply_bench_config_json(BenchConfig& c, const Json& j, const std::string& s
   if (j.contains("der")) {
     const Json& o = j["der"];
     const std::string p = src + ".der";
-    check_keys(o, {"entropy", "lookahead", "tie_break", "prediction"}, p, "der");
+    check_keys(o, {"entropy", "lookahead", "tie_break", "cover_rule", "prediction"}, p, "der");
     if (o.contains("entropy"))
       c.der.entropy = parse_der_entropy(get_string(o, "entropy", p), p + ".entropy");
     if (o.contains("lookahead"))
       c.der.lookahead = parse_der_lookahead(get_string(o, "lookahead", p), p + ".lookahead");
     if (o.contains("tie_break"))
       c.der.tie_break = parse_der_tie_break(get_string(o, "tie_break", p), p + ".tie_break");
+    if (o.contains("cover_rule"))
+      c.der.cover_rule = parse_der_cover_rule(get_string(o, "cover_rule", p), p + ".cover_rule");
     if (o.contains("prediction")) c.der_prediction = get_string(o, "prediction", p);
   }
 }
@@ -267,6 +269,7 @@ Json bench_config_to_json(const BenchConfig& c) {
             {{"entropy", der_entropy_name(c.der.entropy)},
              {"lookahead", der_lookahead_name(c.der.lookahead)},
              {"tie_break", der_tie_break_name(c.der.tie_break)},
+             {"cover_rule", der_cover_rule_name(c.der.cover_rule)},
              {"prediction", c.der_prediction}}}};
   if (c.perception == "fcn") out["fcn_model"] = c.fcn_model;
   if (c.noise.enabled()) out["noise"] = noise_model_to_json(c.noise);

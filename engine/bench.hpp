@@ -51,7 +51,7 @@ struct BenchConfig {
 // string), occluders, scenes, seed, max_actions, reveal, horizons, perception, shard ("i/n" or
 // {index, count}), generator, oracle {nx, nz, nrot, depth_tolerance}, candidates {blade_height,
 // min_push_distance, blade_margin, futile_memory}, der {entropy, lookahead, tie_break,
-// prediction}, noise (engine/noise.hpp; written back only when it is not all zero);
+// cover_rule, prediction}, noise (engine/noise.hpp; written back only when it is not all zero);
 // "format", "version", "description" and "comment" are ignored. Unknown
 // keys and bad values are errors naming them, prefixed by `source`.
 void apply_bench_config_json(BenchConfig& config, const Json& json, const std::string& source);

@@ -7,6 +7,7 @@
 #include "engine/error.hpp"
 #include "policies/distribution.hpp"
 #include "policies/objects.hpp"
+#include "policies/policy_common.hpp"
 #include "policies/predict.hpp"
 
 namespace laxray {
@@ -35,6 +36,15 @@ DerOptions::TieBreak parse_der_tie_break(const std::string& text, const std::str
   if (text == "area") return DerOptions::TieBreak::kAreaReduction;
   if (text == "first") return DerOptions::TieBreak::kFirst;
   throw Error(field + " must be \"area\" or \"first\" (got \"" + text + "\")");
+}
+
+const char* der_cover_rule_name(DerOptions::CoverRule c) {
+  return c == DerOptions::CoverRule::kDar ? "dar" : "none";
+}
+DerOptions::CoverRule parse_der_cover_rule(const std::string& text, const std::string& field) {
+  if (text == "dar") return DerOptions::CoverRule::kDar;
+  if (text == "none") return DerOptions::CoverRule::kNone;
+  throw Error(field + " must be \"dar\" or \"none\" (got \"" + text + "\")");
 }
 
 Observation ImagePrediction::next(const Observation& obs, const PushAction& push,
@@ -125,7 +135,11 @@ const std::vector<PushAction>& Lookahead::candidates_of(int node) {
   if (!n.has_candidates) {
     // a predicted observation's own candidates (no futile memory: the prediction assumes
     // every push moves its object)
-    n.candidates = candidate_pushes(*n.obs, estimate_objects(*n.obs), candidate_options_);
+    const SceneEstimate est = estimate_objects(*n.obs);
+    for (const PushAction& a : candidate_pushes(*n.obs, est, candidate_options_))
+      if (options_.cover_rule == DerOptions::CoverRule::kNone ||
+          !covers_seen_target_more(est, *est.find(a.label), a))
+        n.candidates.push_back(a);
     n.children.assign(n.candidates.size(), -1);
     n.has_candidates = true;
   }

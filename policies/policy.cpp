@@ -49,6 +49,29 @@ CandidateSet policy_candidates(const Observation& obs, PolicyMemory& memory,
   return set;
 }
 
+namespace {
+
+// columns of a mask shifted by s that fall on the seen target's columns
+int target_overlap(const ObjectEstimate& o, const ObjectEstimate& target, int shift) {
+  int n = 0;
+  const int W = static_cast<int>(o.columns.size());
+  for (int u = o.u_min; u <= o.u_max; ++u) {
+    const int m = u + shift;
+    if (o.columns[static_cast<size_t>(u)] && m >= 0 && m < W &&
+        target.columns[static_cast<size_t>(m)])
+      ++n;
+  }
+  return n;
+}
+
+}  // namespace
+
+bool covers_seen_target_more(const SceneEstimate& est, const ObjectEstimate& o,
+                             const PushAction& a) {
+  return est.target_seen && o.z_front < est.target.z_front &&
+         target_overlap(o, est.target, a.pixel_shift) > target_overlap(o, est.target, 0);
+}
+
 void remember_push(PolicyMemory& memory, const Decision& d, const SceneEstimate& estimate) {
   if (!d.has_action) return;
   const ObjectEstimate* o = estimate.find(d.action.label);

@@ -26,6 +26,10 @@ struct CandidateSet {
 };
 CandidateSet policy_candidates(const Observation& obs, PolicyMemory& memory,
                                const CandidateOptions& options);
+// DAR's rule (paper §IV-B): would this push move an object in front of a partly seen target
+// over more of the target's columns? (only objects in front of it can cover it)
+bool covers_seen_target_more(const SceneEstimate& est, const ObjectEstimate& object,
+                             const PushAction& push);
 // remember the chosen push so the next decision can tell whether it moved anything
 void remember_push(PolicyMemory& memory, const Decision& d, const SceneEstimate& estimate);
 

@@ -20,19 +20,6 @@ double area_reduction(const ObjectEstimate& o, const PushAction& a, const std::v
 
 namespace {
 
-// columns of a mask shifted by s that fall on the seen target's columns
-int target_overlap(const ObjectEstimate& o, const ObjectEstimate& target, int shift) {
-  int n = 0;
-  const int W = static_cast<int>(o.columns.size());
-  for (int u = o.u_min; u <= o.u_max; ++u) {
-    const int m = u + shift;
-    if (o.columns[static_cast<size_t>(u)] && m >= 0 && m < W &&
-        target.columns[static_cast<size_t>(m)])
-      ++n;
-  }
-  return n;
-}
-
 class AreaReductionPolicy : public Policy {
  public:
   enum class Prior { kTargetShape, kOccludersOnly };
@@ -62,9 +49,7 @@ class AreaReductionPolicy : public Policy {
     for (const PushAction& a : cands) {
       const ObjectEstimate& o = *est.find(a.label);
       // never cover a partially revealed target more (only objects in front of it can)
-      if (est.target_seen && o.z_front < est.target.z_front &&
-          target_overlap(o, est.target, a.pixel_shift) > target_overlap(o, est.target, 0))
-        continue;
+      if (covers_seen_target_more(est, o, a)) continue;
       const double score = area_reduction(o, a, d.history_after);
       if (score > best + 1e-12) {
         best = score;

@@ -2,7 +2,8 @@
 // ĉ(t+n) of the history-encoded distribution n steps ahead, assuming the best pushes after it
 // (lookahead.hpp: the tree of n-push sequences, the paper's unnormalised entropy, no restart on
 // predicted observations). First pushes whose ĉ(t+n) tie (within 1e-9: the prediction sees no
-// difference) are ranked by DAR's area reduction on P'_t (our choice, `der.tie_break`).
+// difference) are ranked by DAR's area reduction on P'_t (our choice, `der.tie_break`). Like
+// DAR, DER-n never covers a partly seen target more (our choice, `der.cover_rule`).
 #include <cmath>
 
 #include "policies/distribution.hpp"
@@ -23,7 +24,11 @@ class DerPolicy : public Policy {
     Occupancy occ;
     Decision d = perceive(perception_, obs, memory, true, &occ);
     const CandidateSet set = policy_candidates(obs, memory, options_.candidates);
-    const std::vector<PushAction>& cands = set.pushes;
+    std::vector<PushAction> cands;
+    for (const PushAction& a : set.pushes)
+      if (options_.der.cover_rule == DerOptions::CoverRule::kNone ||
+          !covers_seen_target_more(set.estimate, *set.estimate.find(a.label), a))
+        cands.push_back(a);
     d.candidates = static_cast<int>(cands.size());
     NextObservationModel& model =
         options_.next_observation ? *options_.next_observation : image_prediction_;

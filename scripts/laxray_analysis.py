@@ -120,6 +120,23 @@ def better(cmp):
     return "not reproduced"
 
 
+def composite(claim_id, text, tests, labels):
+    """A claim made of several comparisons that must all hold: reproduced when every part is;
+    reversed when every part is reversed; otherwise the parts' verdicts are named."""
+    verdicts = [better(t) for t in tests]
+    if all(v == "reproduced" for v in verdicts):
+        verdict = "reproduced"
+    elif all(v == "reversed" for v in verdicts):
+        verdict = "reversed"
+    else:
+        named = ", ".join(f"{l}: {v}" for l, v in zip(labels, verdicts))
+        verdict = ("partly" if "reproduced" in verdicts else "not reproduced") + f" ({named})"
+    weakest = min(tests, key=lambda t: t["diff"])
+    return {"id": claim_id, "claim": text, "tests": tests, "n": tests[0]["n"],
+            "effect": weakest["diff"], "p": weakest["p"], "verdict": verdict,
+            "parts": {l: v for l, v in zip(labels, verdicts)}}
+
+
 def occluder_counts(table):
     return sorted({k[1] for k in table})
 
@@ -176,24 +193,13 @@ def evaluate_claims(table):
                    "verdict": "reproduced" if all_fall else "not reproduced"})
     # 4. DER-2 beats DAR and DER-3 at many occluders (6 and 8)
     t1, t2 = cmp("dar", "der2", many), cmp("der3", "der2", many)
-    v1, v2 = better(t1), better(t2)
-    verdict = "reproduced" if v1 == v2 == "reproduced" else (
-        "reversed" if "reversed" in (v1, v2) else "not reproduced")
-    claims.append({"id": "der2", "claim": "DER-2 succeeds more often than DAR and DER-3 at 6-8 "
-                   "occluders", "tests": [t1, t2], "n": t1["n"],
-                   "effect": min(t1["diff"], t2["diff"]), "p": max(t1["p"], t2["p"]),
-                   "verdict": verdict, "parts": {"vs DAR": v1, "vs DER-3": v2}})
+    claims.append(composite("der2", "DER-2 succeeds more often than DAR and DER-3 at 6-8 "
+                            "occluders", [t1, t2], ["vs DAR", "vs DER-3"]))
     # 5. Scan is worse than DAR and DER-n
-    tests = [cmp("scan", other) for other in ("dar", "der1", "der2", "der3")]
-    verdicts = [better(t) for t in tests]
-    verdict = "reproduced" if all(v == "reproduced" for v in verdicts) else (
-        "reversed" if all(v == "reversed" for v in verdicts) else (
-            "partly" if any(v == "reproduced" for v in verdicts) else "not reproduced"))
-    claims.append({"id": "scan", "claim": "Scan succeeds less often than DAR and DER-n",
-                   "tests": tests, "n": tests[0]["n"],
-                   "effect": min(t["diff"] for t in tests), "p": max(t["p"] for t in tests),
-                   "verdict": verdict,
-                   "parts": {t["name"]: v for t, v in zip(tests, verdicts)}})
+    others = ("dar", "der1", "der2", "der3")
+    claims.append(composite("scan", "Scan succeeds less often than DAR and DER-n",
+                            [cmp("scan", o) for o in others],
+                            [f"{POLICY_NAMES[o]} vs Scan" for o in others]))
     return claims
 
 

@@ -21,7 +21,7 @@ Run add_rollout_command(CLI::App& app) {
     double reveal = 0.9;
     std::string perception = "oracle", fcn_model = "models/fcn.onnx";
     std::string der_entropy = "paper", der_lookahead = "tree", der_tie_break = "area";
-    std::string der_prediction = "image";
+    std::string der_prediction = "image", der_cover_rule = "dar";
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub =
@@ -38,6 +38,8 @@ Run add_rollout_command(CLI::App& app) {
   sub->add_option("--der-entropy", opt->der_entropy, "DER-n objective: paper | normalised");
   sub->add_option("--der-lookahead", opt->der_lookahead, "DER-n lookahead: tree | greedy");
   sub->add_option("--der-tie-break", opt->der_tie_break, "DER-n ties: area | first");
+  sub->add_option("--der-cover-rule", opt->der_cover_rule,
+                  "DER-n and a partly seen target: dar (never cover it more) | none");
   sub->add_option("--der-prediction", opt->der_prediction,
                   "DER-n next observation: image | simulator (privileged, for ablations)");
   return [opt] {
@@ -54,6 +56,7 @@ Run add_rollout_command(CLI::App& app) {
     options.der.entropy = parse_der_entropy(opt->der_entropy, "--der-entropy");
     options.der.lookahead = parse_der_lookahead(opt->der_lookahead, "--der-lookahead");
     options.der.tie_break = parse_der_tie_break(opt->der_tie_break, "--der-tie-break");
+    options.der.cover_rule = parse_der_cover_rule(opt->der_cover_rule, "--der-cover-rule");
     if (opt->der_prediction != "image" && opt->der_prediction != "simulator")
       throw Error("--der-prediction must be image or simulator (got \"" + opt->der_prediction +
                   "\")");
