@@ -360,6 +360,10 @@ BenchResult run_bench(const BenchConfig& config_in, const BenchRunOptions& optio
   std::string error;
   const auto t_run = Clock::now();
   auto last_progress = t_run, last_checkpoint = t_run;
+  // rollouts still to run per scene unit (checkpoint_interval 0: one checkpoint per finished unit)
+  std::vector<int> unit_left(slot.size(), 0);
+  for (size_t i = 0; i < tasks.size(); ++i)
+    if (!done[i]) ++unit_left[unit_of(tasks[i])];
   const long total = static_cast<long>(pending.size());
   auto progress_line = [&](bool final) {
     const double dt = seconds_since(t_run);
@@ -430,7 +434,10 @@ BenchResult run_bench(const BenchConfig& config_in, const BenchRunOptions& optio
         last_progress = Clock::now();
         options.progress(progress_line(false));
       }
-      if (options.checkpoint && seconds_since(last_checkpoint) >= options.checkpoint_interval) {
+      const bool unit_done = --unit_left[unit_of(t)] == 0;
+      if (options.checkpoint && (options.checkpoint_interval > 0
+                                     ? seconds_since(last_checkpoint) >= options.checkpoint_interval
+                                     : unit_done)) {
         last_checkpoint = Clock::now();
         options.checkpoint(partial());
       }
@@ -488,6 +495,11 @@ void check_output_path(const std::string& path, const std::string& option) {
   const fs::path p(path);
   const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
   std::error_code ec;
+  // a FIFO or device (/dev/stdout) is written through: it only has to be writable itself
+  if (is_write_through(path) && !fs::is_directory(p, ec)) {
+    if (::access(path.c_str(), W_OK) != 0) throw Error(option + " " + path + " is not writable");
+    return;
+  }
   if (!fs::is_directory(dir, ec))
     throw Error(option + " " + path + ": folder " + dir.string() + " does not exist");
   if (::access(dir.c_str(), W_OK) != 0)

@@ -79,7 +79,8 @@ struct BenchRunOptions {
   // progress lines (done/total, rate, ETA), at most every progress_interval seconds; null: quiet
   std::function<void(const std::string&)> progress;
   double progress_interval = 2.0;
-  // called with the partial result (complete = false) at most every checkpoint_interval seconds
+  // called with the partial result (complete = false) at most every checkpoint_interval seconds,
+  // or, when it is 0, each time a scene unit (all the policies' rollouts of one scene) finishes
   std::function<void(const Json&)> checkpoint;
   double checkpoint_interval = 30.0;
 };

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <map>
 
+#include "engine/atomic_file.hpp"
 #include "engine/bench.hpp"
 #include "engine/error.hpp"
 
@@ -452,6 +453,12 @@ Json merge_bench_results(const std::vector<Json>& parts, const std::vector<std::
   Json shards = Json::array();
   double wall_sum = 0, wall_max = 0;
   for (size_t i = 0; i < parts.size(); ++i) {
+    // a checkpoint of a shard that was stopped is finished first, not merged
+    if (parts[i].is_object() && parts[i].contains("complete") && parts[i]["complete"] == false)
+      throw Error("merge: " + sources[i] +
+                  " is an unfinished checkpoint (complete: false); finish it with laxray bench "
+                  "--resume -o " +
+                  sources[i]);
     for (const RolloutRecord& r : bench_rollouts_from_result(parts[i], sources[i])) {
       const BenchTaskKey key{r.policy, r.occluders, r.scene};
       auto it = index.find(key);
@@ -471,7 +478,7 @@ Json merge_bench_results(const std::vector<Json>& parts, const std::vector<std::
     const double w = t.value("wall_seconds", 0.0);
     wall_sum += w;
     wall_max = std::max(wall_max, w);
-    shards.push_back(Json{{"source", sources[i]},
+    shards.push_back(Json{{"source", recorded_path(sources[i])},
                           {"shard", parts[i].at("config").value("shard", Json())},
                           {"timing", t}});
   }

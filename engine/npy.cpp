@@ -185,12 +185,15 @@ void NpyRecordWriter::write(int64_t index, const void* record) {
 
 void NpyRecordWriter::commit() {
   if (fd_ < 0) throw Error(path_ + ": already committed");
+  // synced before the rename and the folder after it, as write_file_atomic does
+  const bool synced = ::fsync(fd_) == 0;
   const int rc = ::close(fd_);
   fd_ = -1;
-  if (rc != 0 || std::rename(tmp_.c_str(), path_.c_str()) != 0) {
+  if (!synced || rc != 0 || std::rename(tmp_.c_str(), path_.c_str()) != 0) {
     ::unlink(tmp_.c_str());
     throw Error(path_ + ": cannot finish writing");
   }
+  sync_parent_dir(path_);
 }
 
 }  // namespace laxray

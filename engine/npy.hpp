@@ -2,7 +2,7 @@
 // NumPy .npy files (format version 1.0, C order, little endian), so that datasets and test
 // vectors are read by Python with numpy alone. Writers fill a file of known shape record by
 // record at fixed offsets (positional writes, safe from several threads and independent of
-// their order), into a temporary file that commit() renames into place.
+// their order), into a temporary file that commit() syncs and renames into place.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -38,7 +38,7 @@ class NpyRecordWriter {
   NpyRecordWriter& operator=(const NpyRecordWriter&) = delete;
   size_t record_bytes() const { return record_bytes_; }
   void write(int64_t index, const void* record);  // exactly record_bytes()
-  void commit();                                  // fsync-free rename over the final path
+  void commit();  // fsync, rename over the final path, fsync the folder
 
  private:
   std::string path_, tmp_;

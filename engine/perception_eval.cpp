@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "engine/atomic_file.hpp"
 #include "engine/dataset.hpp"
 #include "engine/error.hpp"
 #include "engine/npy.hpp"
@@ -215,9 +216,9 @@ Json evaluate_perception(const PerceptionEvalOptions& options) {
   Json card = read_json_file(options.model.substr(0, options.model.rfind('.')) + ".json");
   return Json{{"format", "laxray.perception/1"},
               {"version", LAXRAY_VERSION},
-              {"model", options.model},
+              {"model", recorded_path(options.model)},
               {"model_parameters", card.value("parameters", 0)},
-              {"data", options.data},
+              {"data", recorded_path(options.data)},
               {"dataset_seed", summary.value("seed", 0)},
               {"metric",
                "paper VI-A: maps scaled to max 1, positives > 0.1, match within 0.2, "

@@ -125,6 +125,13 @@ TEST_CASE("merge: duplicate, missing and mismatched shards are clear errors", "[
   CHECK(run_cli("merge " + s("s0.json") + " " + s("s1_seed7.json") + " -o " + out, err) == 1);
   CHECK(read_text(err).find("config.seed differs") != std::string::npos);
   CHECK(run_cli("merge " + s("nope.json") + " -o " + out, err) == 1);
+  // a stopped shard's checkpoint is named, not merged
+  Json partial = read_json_file(s("s1.json"));
+  partial["complete"] = false;
+  std::ofstream(s("s1_partial.json")) << partial.dump(2);
+  CHECK(run_cli("merge " + s("s0.json") + " " + s("s1_partial.json") + " -o " + out, err) == 1);
+  CHECK(read_text(err).find(s("s1_partial.json") + " is an unfinished checkpoint") !=
+        std::string::npos);
   CHECK_FALSE(fs::exists(out));
 }
 
@@ -165,6 +172,11 @@ TEST_CASE("bench: bad options fail with a clear error and no output file", "[ben
   CHECK(run_cli("bench --policies dar --scenes 0 -q -o " + out, err) == 1);
   CHECK(run_cli("bench --policies dar,dar --scenes 1 -q -o " + out, err) == 1);
   CHECK(run_cli("bench --policies dar --occluders 2,2 --scenes 1 -q -o " + out, err) == 1);
+  for (const char* seconds : {"-1", "nan", "inf"}) {
+    INFO("--checkpoint-seconds " << seconds);
+    CHECK(run_cli("bench" + kSmall + " --checkpoint-seconds " + seconds + " -o " + out, err) == 1);
+    CHECK(read_text(err).find("--checkpoint-seconds must be") != std::string::npos);
+  }
   CHECK_FALSE(fs::exists(out));
 
   // unwritable -o: its "folder" is a file; fails before running anything
@@ -255,27 +267,42 @@ TEST_CASE("bench library: checkpoints resume to the same result; progress lines"
   options.threads = 2;
   std::vector<Json> checkpoints;
   std::vector<std::string> lines;
-  options.checkpoint_interval = 0;  // after every rollout
+  options.checkpoint_interval = 0;  // after every finished scene unit (both policies' rollouts)
   options.checkpoint = [&](const Json& partial) { checkpoints.push_back(partial); };
   options.progress_interval = 0;
   options.progress = [&](const std::string& line) { lines.push_back(line); };
   const BenchResult full = run_bench(c, options);
-  REQUIRE(checkpoints.size() == 8);
-  REQUIRE(lines.size() == 9);  // one per rollout, and the final line
+  REQUIRE(checkpoints.size() == 4);  // 2 occluder counts x 2 scenes
+  REQUIRE(lines.size() == 9);        // one per rollout, and the final line
   CHECK(lines[0].find("1/8 rollouts") != std::string::npos);
   CHECK(lines[0].find("ETA") != std::string::npos);
   CHECK(lines[8].find("8/8 rollouts in") != std::string::npos);
+  // checkpoint k holds exactly k + 1 finished units (and maybe a unit's first rollout)
+  for (size_t k = 0; k < checkpoints.size(); ++k) {
+    std::map<std::pair<int, int>, int> per_unit;
+    for (const Json& r : checkpoints[k]["rollouts"]) ++per_unit[{r["occluders"], r["scene"]}];
+    size_t finished = 0;
+    for (const auto& u : per_unit) finished += u.second == 2;
+    CHECK(finished == k + 1);
+  }
   const Json& third = checkpoints[2];
   CHECK(third["complete"] == false);
-  REQUIRE(third["rollouts"].size() == 3);
+  const size_t kept = third["rollouts"].size();
+  REQUIRE(kept >= 6);
 
   BenchRunOptions resume;
   resume.resume = bench_rollouts_from_result(third, "checkpoint");
   const BenchResult resumed = run_bench(bench_config_from_result(third, "checkpoint"), resume);
-  CHECK(resumed.timing["rollouts_resumed"] == 3);
-  CHECK(resumed.timing["rollouts_run"] == 5);
+  CHECK(resumed.timing["rollouts_resumed"] == kept);
+  CHECK(resumed.timing["rollouts_run"] == 8 - kept);
   CHECK(bench_result_json(resumed.config, resumed.rollouts, Json(), true).dump() ==
         bench_result_json(full.config, full.rollouts, Json(), true).dump());
+
+  // a positive interval: no checkpoint before that many seconds have passed
+  checkpoints.clear();
+  options.checkpoint_interval = 1e9;
+  run_bench(c, options);
+  CHECK(checkpoints.empty());
 }
 
 TEST_CASE("CI regression: the reduced protocol matches tests/baselines/ci_regression.json",

@@ -85,5 +85,9 @@ TEST_CASE("eval-perception scores real tuples with the paper's IoU, predicted on
   }
   CHECK(val["iou"].get<double>() == Approx(sum / 5).margin(1e-12));
   CHECK(r["splits"]["test"]["count"] == 1);
+  // the result names its data and model relative to the working directory, never absolutely
+  const std::filesystem::path cwd = std::filesystem::current_path();
+  CHECK(r["data"] == std::filesystem::path(dir).lexically_relative(cwd).string());
+  CHECK(r["model"].get<std::string>().front() != '/');
   std::filesystem::remove_all(dir);
 }

@@ -1,5 +1,6 @@
 // laxray bench: the paper's Table I protocol (or any sweep of it) in one command.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -17,7 +18,7 @@ Run add_bench_command(CLI::App& app) {
     std::vector<int> occluders, horizons;
     int scenes = 50, threads = 0, max_actions = 10;
     uint64_t seed = 0;
-    double reveal = 0.9;
+    double reveal = 0.9, checkpoint_seconds = 30;
     std::string perception = "oracle", fcn_model, config, shard, out, markdown, noise;
     bool resume = false, quiet = false;
   };
@@ -54,6 +55,9 @@ Run add_bench_command(CLI::App& app) {
   sub->add_option("--markdown", opt->markdown, "also write the Markdown table here");
   sub->add_flag("--resume", opt->resume,
                 "continue from the rollouts already in the -o file (same configuration)");
+  sub->add_option("--checkpoint-seconds", opt->checkpoint_seconds,
+                  "write the finished rollouts to -o at most this often (default 30; 0: after "
+                  "every finished scene)");
   sub->add_flag("-q,--quiet", opt->quiet, "no progress on stderr, no table on stdout");
   return [=] {
     BenchConfig config;
@@ -73,6 +77,8 @@ Run add_bench_command(CLI::App& app) {
     if (o_shard->count()) parse_shard(opt->shard, config.shard_index, config.shard_count);
     finalize_bench_config(config);
     if (opt->threads < 0) throw Error("--threads must be >= 1");
+    if (!(opt->checkpoint_seconds >= 0) || !std::isfinite(opt->checkpoint_seconds))
+      throw Error("--checkpoint-seconds must be a finite number >= 0");
     if (!opt->out.empty()) check_output_path(opt->out, "-o");
     if (!opt->markdown.empty()) check_output_path(opt->markdown, "--markdown");
 
@@ -80,6 +86,8 @@ Run add_bench_command(CLI::App& app) {
     run.threads = opt->threads;
     if (opt->resume) {
       if (opt->out.empty()) throw Error("--resume needs -o (the file to continue)");
+      if (is_write_through(opt->out))
+        throw Error("--resume: -o " + opt->out + " is not a regular file");
       if (std::filesystem::exists(opt->out)) {
         const Json previous = read_json_file(opt->out);
         const BenchConfig before = bench_config_from_result(previous, opt->out);
@@ -105,7 +113,9 @@ Run add_bench_command(CLI::App& app) {
         std::fflush(stderr);
       };
     }
-    if (!opt->out.empty()) {
+    // checkpoints go to a regular -o file only (a FIFO or /dev/stdout gets the result once)
+    run.checkpoint_interval = opt->checkpoint_seconds;
+    if (!opt->out.empty() && !is_write_through(opt->out)) {
       const std::string out = opt->out;
       run.checkpoint = [out](const Json& partial) {
         write_file_atomic(out, partial.dump(2) + "\n");
