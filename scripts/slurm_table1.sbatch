@@ -38,8 +38,14 @@
 # Paths are relative to the repository root (the jobs run there).
 set -euo pipefail
 
-# under Slurm the script runs from a spool copy: use the submission folder (the repository root)
-cd "${SLURM_SUBMIT_DIR:-$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)}"
+# the repository root: beside this script, or, for a job (Slurm runs a spool copy of it), the
+# folder it was submitted from (the verbs submit from the root)
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+if [[ -f "$here/scripts/slurm_table1.sbatch" ]]; then
+  cd "$here"
+else
+  cd "${SLURM_SUBMIT_DIR:?not run from the repository and not a Slurm job}"
+fi
 self=scripts/slurm_table1.sbatch
 run="${RUN_DIR:-out/slurm-table1}"
 record="$run/run.env"
