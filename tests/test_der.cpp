@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/bench.hpp"
 #include "engine/generator.hpp"
 #include "engine/observe.hpp"
 #include "engine/push.hpp"
@@ -322,12 +323,18 @@ TEST_CASE("der-n: the back-and-forth scene is solved; the earlier variant still 
   CHECK(r.steps.size() == 10);
 }
 
-// the done-when rule of the report: on 2-occluder scenes no DER-n rollout pushes one object
-// A, B, A, B (the same object, alternating blade sides, four pushes in a row)
+// the done-when rule of the report: on the 50 2-occluder scenes of Table I no DER-n rollout
+// pushes one object A, B, A, B (the same object, alternating blade sides, four pushes in a row);
+// scene 4 did before DER-n kept DAR's rule of never covering a partly seen target more
 TEST_CASE("der-n at 2 occluders: no rollout pushes one object back and forth", "[der]") {
+  GeneratorConfig g;
+  g.occluders = 2;
+  int rollouts = 0;
   for (const char* name : {"der1", "der2", "der3"})
-    for (int k = 0; k < 12; ++k) {
-      const RolloutResult r = test::oracle_rollout(generated(2, 100 + k), name);
+    for (int k = 0; k < 50; ++k) {
+      const RolloutResult r =
+          test::oracle_rollout(generate_scene(g, bench_scene_seed(0, 2, k)), name);
+      ++rollouts;
       for (size_t i = 3; i < r.steps.size(); ++i) {
         const StepRecord *a = &r.steps[i - 3], *b = &r.steps[i - 2], *c = &r.steps[i - 1],
                          *d = &r.steps[i];
@@ -339,6 +346,7 @@ TEST_CASE("der-n at 2 occluders: no rollout pushes one object back and forth", "
         CHECK_FALSE(back_and_forth);
       }
     }
+  CHECK(rollouts == 150);
 }
 
 // the variants are options: each changes what DER-n optimises, and the tree is at least as low
