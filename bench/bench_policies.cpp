@@ -15,6 +15,7 @@
 #include "engine/generator.hpp"
 #include "engine/observe.hpp"
 #include "engine/renderer.hpp"
+#include "engine/rollout.hpp"
 #include "policies/perception.hpp"
 #include "policies/policy.hpp"
 
@@ -102,6 +103,38 @@ void BM_Der3Lookahead(benchmark::State& state) {
 BENCHMARK(BM_Der3Lookahead)
     ->ArgsProduct({{2, 4, 6, 8}, {0, 1}})
     ->ArgNames({"occluders", "greedy"})
+    ->Unit(benchmark::kMillisecond);
+
+// Whole rollouts (the Table I protocol's: 10 actions, 90 % revealed) of DER-3 against DAR on
+// the same scenes, per occluder count (arg 0); arg 1 = 0: DAR, 1: DER-3. The two alternate, so
+// their ratio is measured under the same machine load (the goal: DER-3 <= 10x DAR).
+void BM_RolloutDer3VsDar(benchmark::State& state) {
+  const int occluders = static_cast<int>(state.range(0));
+  const std::string name = state.range(1) == 0 ? "dar" : "der3";
+  state.SetLabel(name);
+  static std::map<int, std::vector<laxray::Scene>> scenes;
+  auto& list = scenes[occluders];
+  if (list.empty()) {
+    laxray::GeneratorConfig config;
+    config.occluders = occluders;
+    for (int k = 0; k < kScenes; ++k) list.push_back(laxray::generate_scene(config, 3000 + k));
+  }
+  const PolicyCase& c = policy_case(occluders);  // the set-up's silhouette cache
+  size_t i = 0;
+  long actions = 0;
+  for (auto _ : state) {
+    laxray::OraclePerception perception(laxray::PoseGrid{}, laxray::OccupancyOptions{}, c.cache);
+    const std::unique_ptr<laxray::Policy> p = laxray::make_policy(name, perception);
+    const laxray::RolloutResult r = laxray::run_rollout(list[i++ % list.size()], *p, {});
+    actions += static_cast<long>(r.steps.size());
+    benchmark::DoNotOptimize(r.final_visible_fraction);
+  }
+  state.counters["actions"] =
+      benchmark::Counter(static_cast<double>(actions), benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_RolloutDer3VsDar)
+    ->ArgsProduct({{2, 4, 6, 8}, {0, 1}})
+    ->ArgNames({"occluders", "der3"})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -523,30 +523,19 @@ ColumnCoverage from_differences(ColumnCoverage d) {
 }  // namespace
 
 ColumnCoverage column_coverage(const SilhouetteCache& cache, const std::vector<uint8_t>& flags) {
-  const int n = cache.grid().size();
-  bool any = false;
-  for (int i = 0; i < n && !any; ++i) any = flags[static_cast<size_t>(i)] != 0;
   ColumnCoverage d;
   d.count.assign(static_cast<size_t>(cache.camera().width) + 1, 0);
-  for (int i = 0; i < n; ++i)
-    if (!any || flags[static_cast<size_t>(i)]) add_coverage(cache, i, +1, d);
+  for (int i = 0; i < cache.grid().size(); ++i)
+    if (flags[static_cast<size_t>(i)]) add_coverage(cache, i, +1, d);
   return from_differences(std::move(d));
 }
 
 ColumnCoverage column_coverage_update(const SilhouetteCache& cache, const ColumnCoverage& was,
                                       const std::vector<uint8_t>& before,
                                       const std::vector<uint8_t>& flags) {
-  const int n = cache.grid().size();
-  bool any_before = false, any_now = false;
-  for (int i = 0; i < n; ++i) {
-    any_before |= before[static_cast<size_t>(i)] != 0;
-    any_now |= flags[static_cast<size_t>(i)] != 0;
-  }
-  // the all-poses fallback on either side: start again
-  if (!any_before || !any_now) return column_coverage(cache, flags);
   ColumnCoverage d;
   d.count.assign(static_cast<size_t>(cache.camera().width) + 1, 0);
-  for (int i = 0; i < n; ++i) {
+  for (int i = 0; i < cache.grid().size(); ++i) {
     const bool a = before[static_cast<size_t>(i)] != 0, b = flags[static_cast<size_t>(i)] != 0;
     if (a != b) add_coverage(cache, i, b ? +1 : -1, d);
   }

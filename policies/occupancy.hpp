@@ -183,8 +183,7 @@ std::vector<uint8_t> consistent_poses_update(const Observation& obs, const Silho
                                              const Observation& parent,
                                              const std::vector<uint8_t>& parent_flags,
                                              const PixelRect& changed);
-// over the poses flagged in `flags` (every pose when none is: the fallback of
-// occupancy_from_poses)
+// over the poses flagged in `flags` (none flagged: an empty coverage, total 0)
 ColumnCoverage column_coverage(const SilhouetteCache& cache, const std::vector<uint8_t>& flags);
 // the same for `flags`, from `was` = column_coverage(cache, before): only the poses whose flag
 // changed are added or removed (integers: exactly equal to column_coverage(cache, flags))
@@ -194,7 +193,8 @@ ColumnCoverage column_coverage_update(const SilhouetteCache& cache, const Column
 // occupancy_from_poses without the image: p1d = coverage.count / coverage.total (the same
 // values up to rounding: the column counts are summed as integers first), counts and flags,
 // p2d left empty (DER-n's lookahead uses P(x) only). `coverage` must be
-// column_coverage(cache, consistent).
+// column_coverage(cache, consistent). Unlike occupancy_from_poses, an empty set of poses gives
+// an all-zero P(x) (no fallback to every pose).
 Occupancy occupancy_columns_from_poses(const SilhouetteCache& cache,
                                        std::vector<uint8_t> consistent,
                                        const ColumnCoverage& coverage);

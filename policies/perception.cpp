@@ -24,6 +24,7 @@ Occupancy OraclePerception::predict_update(const Observation& obs, const Observa
 Occupancy OraclePerception::from_flags(const Observation& obs, std::vector<uint8_t> exact,
                                        PredictMode mode, bool with_image, const Observation* parent,
                                        const Occupancy* parent_occ, const PixelRect* changed) {
+  // (best-explaining poses: never an empty set)
   auto distribution = [&](std::vector<uint8_t> flags) {
     if (with_image) return occupancy_from_poses(*cache_, std::move(flags));
     const ColumnCoverage coverage = column_coverage(*cache_, flags);
@@ -32,10 +33,11 @@ Occupancy OraclePerception::from_flags(const Observation& obs, std::vector<uint8
   Occupancy occ;
   if (with_image) {
     occ = occupancy_from_poses(*cache_, exact);
+    occ.exact_coverage = column_coverage(*cache_, exact);  // what predictions from it update
   } else {
     // the lookahead: the parent's column coverage, updated by the poses whose flag changed
     ColumnCoverage coverage =
-        parent_occ && parent_occ->exact_coverage.total > 0
+        parent_occ && !parent_occ->exact_coverage.count.empty()
             ? column_coverage_update(*cache_, parent_occ->exact_coverage, parent_occ->exact, exact)
             : column_coverage(*cache_, exact);
     occ = occupancy_columns_from_poses(*cache_, exact, coverage);
