@@ -52,6 +52,23 @@ endforeach()
 # engine + policies: one static library; every .cpp below engine/ (except the CLI) and policies/
 file(GLOB LAXRAY_CORE_SOURCES CONFIGURE_DEPENDS engine/*.cpp policies/*.cpp)
 list(FILTER LAXRAY_CORE_SOURCES EXCLUDE REGEX ".*_cgal\\.cpp$")
+# the report page (engine/report_assets/) is compiled into the library: a report needs no
+# source tree; regenerated at build time whenever one of its files changes
+set(LAXRAY_REPORT_ASSETS index.html report.css report.js)
+set(LAXRAY_REPORT_ASSETS_CPP ${CMAKE_BINARY_DIR}/generated/report_assets.cpp)
+list(TRANSFORM LAXRAY_REPORT_ASSETS PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/engine/report_assets/
+     OUTPUT_VARIABLE LAXRAY_REPORT_ASSET_FILES)
+string(REPLACE ";" "," LAXRAY_REPORT_ASSET_NAMES "${LAXRAY_REPORT_ASSETS}")
+add_custom_command(
+  OUTPUT ${LAXRAY_REPORT_ASSETS_CPP}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${LAXRAY_REPORT_ASSETS_CPP}
+          -DDIR=${CMAKE_CURRENT_SOURCE_DIR}/engine/report_assets
+          -DFILES=${LAXRAY_REPORT_ASSET_NAMES}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/engine/report_assets/embed.cmake
+  DEPENDS ${LAXRAY_REPORT_ASSET_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/engine/report_assets/embed.cmake
+  COMMENT "Embedding the report page")
+list(APPEND LAXRAY_CORE_SOURCES ${LAXRAY_REPORT_ASSETS_CPP})
+
 add_library(laxray_core STATIC ${LAXRAY_CORE_SOURCES})
 target_include_directories(laxray_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(laxray_core PUBLIC LAXRAY_VERSION="${PROJECT_VERSION}")

@@ -261,6 +261,63 @@ std::vector<BenchTask> bench_tasks(const BenchConfig& c) {
   return tasks;
 }
 
+Scene generate_bench_scene(const BenchConfig& config, int occluders, uint64_t scene_seed) {
+  GeneratorConfig g = config.generator;
+  g.occluders = occluders;
+  return generate_scene(g, scene_seed);
+}
+
+size_t bench_silhouette_cache(std::vector<std::shared_ptr<const SilhouetteCache>>& caches,
+                              const Scene& scene, const PoseGrid& grid) {
+  Observation probe;
+  probe.camera = scene.model.camera;
+  probe.shelf = scene.model.shelf;
+  probe.target = scene_target_shape(scene.model);
+  size_t c = 0;
+  while (c < caches.size() && !caches[c]->matches(probe)) ++c;
+  if (c == caches.size())
+    caches.push_back(
+        std::make_shared<const SilhouetteCache>(probe.camera, probe.shelf, probe.target, grid));
+  return c;
+}
+
+RolloutResult run_bench_rollout(const BenchConfig& cfg, const std::string& policy_name,
+                                const Scene& scene, uint64_t scene_seed,
+                                const std::shared_ptr<const SilhouetteCache>& cache,
+                                const std::shared_ptr<const FcnModel>& fcn_model, bool keep_frames,
+                                double* perception_seconds) {
+  // each rollout owns its perception and policy
+  OraclePerception oracle(cfg.pose_grid, cfg.occupancy, cache);
+  std::unique_ptr<FcnPerception> fcn;
+  if (fcn_model) fcn = std::make_unique<FcnPerception>(fcn_model);
+  TimedPerception perception(fcn ? static_cast<Perception&>(*fcn) : oracle);
+  PolicyOptions po;
+  po.candidates = cfg.candidates;
+  std::unique_ptr<Policy> policy = make_policy(policy_name, perception, po);
+  RolloutConfig rc;
+  rc.max_actions = cfg.max_actions;
+  rc.reveal = cfg.reveal;
+  rc.noise = &cfg.noise;
+  rc.noise_key = scene_seed;
+  rc.keep_frames = keep_frames;
+  RolloutResult r = run_rollout(scene, *policy, rc);
+  if (perception_seconds) *perception_seconds = perception.seconds;
+  return r;
+}
+
+RolloutRecord bench_rollout_record(const std::string& policy, int occluders, int scene,
+                                   uint64_t scene_seed, const RolloutResult& r) {
+  return RolloutRecord{policy,
+                       occluders,
+                       scene,
+                       scene_seed,
+                       r.success,
+                       static_cast<int>(r.steps.size()),
+                       r.final_visible_fraction,
+                       r.termination,
+                       trace_hash(r)};
+}
+
 BenchResult run_bench(const BenchConfig& config_in, const BenchRunOptions& options) {
   const auto t_start = Clock::now();
   BenchConfig cfg = config_in;
@@ -304,9 +361,8 @@ BenchResult run_bench(const BenchConfig& config_in, const BenchRunOptions& optio
   for (long u = 0; u < static_cast<long>(unit_tasks.size()); ++u) {
     const BenchTask& t = *unit_tasks[static_cast<size_t>(u)];
     try {
-      GeneratorConfig g = cfg.generator;
-      g.occluders = cfg.occluders[static_cast<size_t>(t.occluders_index)];
-      scenes[static_cast<size_t>(u)] = generate_scene(g, t.scene_seed);
+      scenes[static_cast<size_t>(u)] = generate_bench_scene(
+          cfg, cfg.occluders[static_cast<size_t>(t.occluders_index)], t.scene_seed);
     } catch (const std::exception& e) {
       scene_errors[static_cast<size_t>(u)] = e.what();
     }
@@ -328,18 +384,8 @@ BenchResult run_bench(const BenchConfig& config_in, const BenchRunOptions& optio
   const auto t_cache = Clock::now();
   std::vector<std::shared_ptr<const SilhouetteCache>> caches;
   std::vector<size_t> cache_of(scenes.size());
-  for (size_t u = 0; u < scenes.size(); ++u) {
-    Observation probe;
-    probe.camera = scenes[u].model.camera;
-    probe.shelf = scenes[u].model.shelf;
-    probe.target = scene_target_shape(scenes[u].model);
-    size_t c = 0;
-    while (c < caches.size() && !caches[c]->matches(probe)) ++c;
-    if (c == caches.size())
-      caches.push_back(std::make_shared<const SilhouetteCache>(probe.camera, probe.shelf,
-                                                               probe.target, cfg.pose_grid));
-    cache_of[u] = c;
-  }
+  for (size_t u = 0; u < scenes.size(); ++u)
+    cache_of[u] = bench_silhouette_cache(caches, scenes[u], cfg.pose_grid);
   const double cache_seconds = seconds_since(t_cache);
 
   // the rollouts still to run, the costliest (longest DER horizon, most occluders) first
@@ -392,28 +438,13 @@ BenchResult run_bench(const BenchConfig& config_in, const BenchRunOptions& optio
     const BenchTask& t = tasks[i];
     try {
       const size_t u = static_cast<size_t>(slot[unit_of(t)]);
-      OraclePerception oracle(cfg.pose_grid, cfg.occupancy, caches[cache_of[u]]);
-      std::unique_ptr<FcnPerception> fcn;
-      if (fcn_model) fcn = std::make_unique<FcnPerception>(fcn_model);
-      TimedPerception perception(fcn ? static_cast<Perception&>(*fcn) : oracle);
-      PolicyOptions po;
-      po.candidates = cfg.candidates;
-      std::unique_ptr<Policy> policy = make_policy(cfg.policies[t.policy], perception, po);
-      RolloutConfig rc;
-      rc.max_actions = cfg.max_actions;
-      rc.reveal = cfg.reveal;
-      rc.noise = &cfg.noise;
-      rc.noise_key = t.scene_seed;
-      const RolloutResult r = run_rollout(scenes[u], *policy, rc);
-      RolloutRecord rec{cfg.policies[t.policy],
-                        cfg.occluders[static_cast<size_t>(t.occluders_index)],
-                        t.scene,
-                        t.scene_seed,
-                        r.success,
-                        static_cast<int>(r.steps.size()),
-                        r.final_visible_fraction,
-                        r.termination,
-                        trace_hash(r)};
+      double perception_seconds = 0;
+      const RolloutResult r =
+          run_bench_rollout(cfg, cfg.policies[t.policy], scenes[u], t.scene_seed,
+                            caches[cache_of[u]], fcn_model, false, &perception_seconds);
+      RolloutRecord rec = bench_rollout_record(
+          cfg.policies[t.policy], cfg.occluders[static_cast<size_t>(t.occluders_index)], t.scene,
+          t.scene_seed, r);
       double decision = 0;
       for (const StepRecord& s : r.steps) decision += s.decision_seconds;
       std::lock_guard<std::mutex> lock(mutex);
@@ -425,7 +456,7 @@ BenchResult run_bench(const BenchConfig& config_in, const BenchRunOptions& optio
       pt.decisions += static_cast<long>(r.steps.size());  // timed decisions (those that pushed)
       pt.rollout_seconds += r.seconds;
       pt.decision_seconds += decision;
-      pt.perception_seconds += perception.seconds;
+      pt.perception_seconds += perception_seconds;
       if (options.progress && seconds_since(last_progress) >= options.progress_interval) {
         last_progress = Clock::now();
         options.progress(progress_line(false));

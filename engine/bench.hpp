@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -16,10 +17,13 @@
 #include "engine/generator.hpp"
 #include "engine/json_util.hpp"
 #include "engine/noise.hpp"
+#include "engine/rollout.hpp"
 #include "policies/candidates.hpp"
 #include "policies/occupancy.hpp"
 
 namespace laxray {
+
+class FcnModel;  // policies/fcn_perception.hpp
 
 constexpr const char* kBenchFormat = "laxray.bench/1";
 
@@ -72,6 +76,25 @@ using BenchTaskKey = std::tuple<std::string, int, int>;
 std::map<BenchTaskKey, size_t> bench_task_index(const BenchConfig& config,
                                                 const std::vector<BenchTask>& tasks);
 std::string describe_rollout(const BenchTaskKey& key);
+
+// One rollout of a protocol exactly as the bench runs it; `laxray report` re-runs rollouts
+// through these same functions, so a re-run's trace hash equals the one in the result file.
+// scene k of occluder count n: generate_scene(generator with occluders = n, its scene seed)
+Scene generate_bench_scene(const BenchConfig& config, int occluders, uint64_t scene_seed);
+// the index in `caches` of the silhouette cache for the scene's camera / shelf / target set-up,
+// built and appended when none matches (not thread-safe: call before the parallel part)
+size_t bench_silhouette_cache(std::vector<std::shared_ptr<const SilhouetteCache>>& caches,
+                              const Scene& scene, const PoseGrid& grid);
+// the rollout of `policy` (canonical name) on `scene`; `fcn_model` with perception fcn (else
+// null); `perception_seconds` (optional) receives the time spent in perception
+RolloutResult run_bench_rollout(const BenchConfig& config, const std::string& policy,
+                                const Scene& scene, uint64_t scene_seed,
+                                const std::shared_ptr<const SilhouetteCache>& cache,
+                                const std::shared_ptr<const FcnModel>& fcn_model, bool keep_frames,
+                                double* perception_seconds = nullptr);
+// the result file's record of a rollout
+RolloutRecord bench_rollout_record(const std::string& policy, int occluders, int scene,
+                                   uint64_t scene_seed, const RolloutResult& result);
 
 struct BenchRunOptions {
   int threads = 0;                    // 0: the OpenMP default

@@ -65,6 +65,7 @@ RolloutResult run_rollout(const Scene& scene, Policy& policy, const RolloutConfi
       f.history_after = d->history_after;
       f.has_action = d->has_action;
       f.action = d->action;
+      f.score = d->score;
     }
     r.frames.push_back(std::move(f));
   };

@@ -43,6 +43,7 @@ struct StepFrame {
   std::vector<double> p1d, history_before, history_after;
   bool has_action = false;
   PushAction action;
+  double score = 0;  // the decision's score (policy-specific; Decision::score)
 };
 
 struct RolloutResult {

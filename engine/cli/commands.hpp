@@ -18,5 +18,6 @@ Run add_merge_command(CLI::App& app);
 Run add_dataset_command(CLI::App& app);
 Run add_plan_command(CLI::App& app);
 Run add_eval_perception_command(CLI::App& app);
+Run add_report_command(CLI::App& app);
 
 }  // namespace laxray::cli
