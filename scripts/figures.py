@@ -160,10 +160,12 @@ def table1_steps(F, result, source):
             s = steps.get((p, n), [])
             c = color(p, i)
             if s:
-                # a discrete violin: a bar per step count, its width the share of successes
+                # a discrete violin: a bar per step count, as wide as its count (the most
+                # frequent count full width)
                 counts = {k: s.count(k) for k in set(s)}
+                most = max(counts.values())
                 for k, m in counts.items():
-                    w = 0.8 * m / len(s)
+                    w = 0.8 * m / most
                     ax.barh(k, w, left=i - w / 2, height=0.8, color=c, alpha=0.55, linewidth=0)
                 mean = sum(s) / len(s)
                 ax.plot([i - 0.35, i + 0.35], [mean, mean], color="black", lw=1.5,
@@ -180,10 +182,11 @@ def table1_steps(F, result, source):
         ax.grid(axis="y", alpha=0.3)
         if j == 0:
             ax.set_ylabel("actions to success")
-            ax.legend(loc="upper left", fontsize=7)
-    fig.suptitle("Table I: actions to success per policy (bar width: share of the successful "
-                 "rollouts; n = successes)")
-    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper right", fontsize=8)
+    fig.suptitle("Table I: actions to success (bar width ∝ rollouts that succeeded after that "
+                 "many actions; n = successes)", x=0.45)
+    fig.tight_layout(rect=(0, 0.05, 0.93, 1))
     F.save(fig, "table1_steps",
            f"Data: {source} (per-rollout records; scripts/table1); drawn by scripts/figures. "
            f"Black line: our mean over successes; {PAPER_SOURCE}, Step Avg.")
@@ -301,7 +304,7 @@ def ablations(F, data, source):
     if not rows:
         F.skip("ablations", f"{source} has no rows")
         return
-    fig, ax = plt.subplots(figsize=(10, 0.45 * len(rows) + 1.8))
+    fig, ax = plt.subplots(figsize=(11, 0.4 * len(rows) + 1.9))
     ys = list(range(len(rows)))[::-1]
     for y, r in zip(ys, rows):
         d, (lo, hi) = 100 * r["diff"], r["ci"]
@@ -316,9 +319,12 @@ def ablations(F, data, source):
     ax.set_yticklabels([f"{r['name']} ({display(r['policy'])})" for r in rows], fontsize=9)
     ax.set_xlabel("variant − default success (percentage points), 95 % interval")
     ax.grid(axis="x", alpha=0.3)
-    ax.set_title("Ablations: paired differences on the same scenes "
-                 "(b = default succeeded, variant failed; c = the reverse; exact McNemar p)")
-    fig.tight_layout(rect=(0, 0.06, 0.78, 1))
+    lim = max(5.0, max(100 * max(abs(r["ci"][0]), abs(r["ci"][1])) for r in rows) * 1.1)
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-0.6, len(rows) - 0.4)
+    fig.suptitle("Ablations: variant − default on the same scenes (b = default succeeded and "
+                 "variant failed, c = the reverse; exact McNemar p)", fontsize=10)
+    fig.tight_layout(rect=(0, 0.05, 0.74, 0.95))
     proto = data.get("protocol", {})
     command = proto.get("command") if isinstance(proto, dict) else None
     F.save(fig, "ablations", f"Data: {source}" + (f" ({command})" if command else "") +

@@ -23,3 +23,18 @@ if(CGAL_FOUND AND LAXRAY_CGAL_TESTS AND NOT LAXRAY_SANITIZE)
   target_link_libraries(laxray_cgal_tests PRIVATE laxray_core laxray_catch_main CGAL::CGAL)
   catch_discover_tests(laxray_cgal_tests)
 endif()
+
+# the rollout browser in a real headless browser (Debian's chromium; the test exits 77 = skipped
+# when it is not installed); stdlib Python only, Debian's interpreter
+if(EXISTS /usr/bin/python3)
+  add_test(NAME report_browser
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_test.py
+                   $<TARGET_FILE:laxray>)
+  set_tests_properties(report_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
+                                                 LABELS browser)
+endif()
+if(EXISTS /usr/bin/python3)
+  add_test(NAME figures COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/figures_test.py
+                                ${PROJECT_SOURCE_DIR})
+  set_tests_properties(figures PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()

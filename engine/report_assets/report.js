@@ -156,7 +156,10 @@
     const rows = shown.map((s) => el("tr", {
       class: "scene-row", "data-occluders": s.occluders, "data-scene": s.scene,
       onclick: () => { location.hash = href(Object.assign({ view: "scene", o: s.occluders, k: s.scene }, f)); },
-    }, el("td", { class: "num" }, String(s.occluders)), el("td", { class: "num" }, String(s.scene)),
+    }, el("td", { class: "num" }, String(s.occluders)),
+    el("td", { class: "num" }, el("a", {
+      href: href(Object.assign({ view: "scene", o: s.occluders, k: s.scene }, f)),
+    }, String(s.scene))),
     el("td", { class: "ci" }, s.seed),
     policyNames.map((q) => {
       const r = s.by[q];
@@ -237,9 +240,17 @@
         if (!fr) return el("td", {});
         const kind = fr.kind === "push" ? "step" : fr.kind === "no_action" ? "no-action" : "final";
         return el("td", {}, el("div", { class: "frame " + kind, "data-policy": q, "data-t": t },
-          frameImage(r, t, scale), el("div", { class: "caption" }, caption(fr, t, r))));
+          frameImage(r, t, scale),
+          el("div", { class: "caption", style: { maxWidth: R.frame.width * scale + "px" } },
+            caption(fr, t, r))));
       })));
-    const legend = el("p", { class: "legend" },
+    const sizes = [["0.5", "small"], ["0.7", "medium"], ["1", "full size"]];
+    const size = el("label", {}, "images ", el("select", { id: "scale", onchange: (e) => {
+      const q = params();
+      q.set("scale", e.target.value);
+      location.hash = q.toString();
+    } }, sizes.map(([v, t]) => el("option", { value: v, selected: Number(v) === scale }, t))));
+    const legend = el("p", { class: "legend" }, size, " ",
       el("span", {}, el("i", { class: "swatch", style: { background: "rgb(255,220,0)" } }), "P_t"),
       el("span", {}, el("i", { class: "swatch", style: { background: "rgb(60,140,255)" } }), "P'_{t-1}"),
       el("span", {}, el("i", { class: "swatch", style: { background: "#fff" } }), "P'_t"),

@@ -1,0 +1,83 @@
+"""scripts/figures on copies of the committed result files, run by CTest.
+
+Checks: the figures of the files present are written (SVG and PNG), a missing file's figure
+is skipped with a printed note and no picture, the ablations forest plot is drawn from a file
+of the laxray.ablations/1 schema, and the output bytes do not change between two runs.
+Exits 77 (CTest: skipped) when Debian's python3-matplotlib is not installed.
+usage: figures_test.py SOURCE_DIR
+"""
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+
+SKIP = 77
+
+
+def main():
+    root = os.path.abspath(sys.argv[1])
+    if subprocess.run(["/usr/bin/python3", "-c", "import matplotlib"],
+                      capture_output=True).returncode != 0:
+        print("skipped: /usr/bin/python3 has no matplotlib (scripts/setup installs it)")
+        return SKIP
+    failures = []
+
+    def check(ok, what):
+        print(("ok   " if ok else "FAIL ") + what)
+        if not ok:
+            failures.append(what)
+
+    def figures(results):
+        p = subprocess.run([os.path.join(root, "scripts/figures"), "--results", results],
+                           capture_output=True, text=True)
+        check(p.returncode == 0, f"scripts/figures exits 0 ({p.stderr.strip()[-300:]})")
+        return p.stdout
+
+    with tempfile.TemporaryDirectory(prefix="laxray_figures_") as tmp:
+        # nothing at all: every figure skipped with a note
+        empty = os.path.join(tmp, "empty")
+        os.makedirs(empty)
+        out = figures(empty)
+        check("skipped Table I figures" in out, "no table1.json: Table I figures skipped")
+        check("skipped noise sweep" in out, "no noise_sweep.json: noise figure skipped")
+        check(not os.path.exists(os.path.join(empty, "figures")), "nothing drawn from no data")
+
+        # the committed Table I and noise sweep
+        res = os.path.join(tmp, "results")
+        os.makedirs(res)
+        for name in ("table1.json", "noise_sweep.json"):
+            shutil.copy(os.path.join(root, "results", name), res)
+        out = figures(res)
+        fig = os.path.join(res, "figures")
+        for name in ("table1_success", "table1_steps", "der_horizon", "noise_sweep"):
+            for ext in ("svg", "png"):
+                p = os.path.join(fig, f"{name}.{ext}")
+                check(os.path.exists(p) and os.path.getsize(p) > 1000, f"{name}.{ext} written")
+        check("skipped ablations" in out and not os.path.exists(os.path.join(fig, "ablations.png")),
+              "no ablations.json: ablations skipped")
+        with open(os.path.join(fig, "table1_success.svg")) as f:
+            svg = f.read()
+        check(os.path.join(res, "table1.json") in svg, "the caption names the data file")
+        check("scripts/figures" in svg, "the caption names the command")
+
+        # an ablations file of the schema the ablation runner writes (a test fixture)
+        rows = [{"name": "variant " + str(i), "policy": p, "default_success": 0.8,
+                 "variant_success": 0.8 + d, "n": 200, "b": b, "c": c, "diff": d,
+                 "ci": [d - 0.06, d + 0.06], "p": 0.5}
+                for i, (p, d, b, c) in enumerate([("dar", -0.05, 14, 4), ("der2", 0.02, 6, 10)])]
+        with open(os.path.join(res, "ablations.json"), "w") as f:
+            json.dump({"format": "laxray.ablations/1", "protocol": {}, "rows": rows}, f)
+        before = {n: open(os.path.join(fig, n), "rb").read() for n in os.listdir(fig)}
+        figures(res)
+        check(os.path.exists(os.path.join(fig, "ablations.svg")), "ablations forest plot written")
+        same = all(open(os.path.join(fig, n), "rb").read() == b for n, b in before.items())
+        check(same, "a second run writes the same bytes")
+
+    print(f"{len(failures)} failed" if failures else "figures test: all checks passed")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
