@@ -13,6 +13,8 @@ import subprocess
 import sys
 import tempfile
 
+from checks import Checks
+
 SKIP = 77
 
 
@@ -22,12 +24,7 @@ def main():
                       capture_output=True).returncode != 0:
         print("skipped: /usr/bin/python3 has no matplotlib (scripts/setup installs it)")
         return SKIP
-    failures = []
-
-    def check(ok, what):
-        print(("ok   " if ok else "FAIL ") + what)
-        if not ok:
-            failures.append(what)
+    check = Checks()
 
     def figures(results):
         p = subprocess.run([os.path.join(root, "scripts/figures"), "--results", results],
@@ -75,8 +72,7 @@ def main():
         same = all(open(os.path.join(fig, n), "rb").read() == b for n, b in before.items())
         check(same, "a second run writes the same bytes")
 
-    print(f"{len(failures)} failed" if failures else "figures test: all checks passed")
-    return 1 if failures else 0
+    return check.exit_code("figures test")
 
 
 if __name__ == "__main__":

@@ -2,10 +2,12 @@
 // Small file helpers shared by the test files that read results back, write bad inputs or run
 // the command-line tool.
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <catch2/catch.hpp>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -21,6 +23,22 @@ inline std::string slurp(const std::string& path) {
   s << in.rdbuf();
   return s.str();
 }
+
+// a fresh scratch folder per test case, removed afterwards; its name has the process id
+// (test cases may run in parallel processes); s("name") is a path inside it
+struct Scratch {
+  std::filesystem::path dir;
+  explicit Scratch(const std::string& name) {
+    dir = std::filesystem::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+  }
+  ~Scratch() {
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec);
+  }
+  std::string operator()(const std::string& name) const { return (dir / name).string(); }
+};
 
 inline void write_text(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);

@@ -15,6 +15,8 @@ import subprocess
 import sys
 import tempfile
 
+from checks import Checks
+
 SKIP = 77
 
 
@@ -65,12 +67,7 @@ def main():
     if chromium is None:
         print("skipped: chromium is not installed (scripts/setup installs it)")
         return SKIP
-    failures = []
-
-    def check(ok, what):
-        print(("ok   " if ok else "FAIL ") + what)
-        if not ok:
-            failures.append(what)
+    check = Checks()
 
     with tempfile.TemporaryDirectory(prefix="laxray_report_browser_") as tmp:
         result = os.path.join(tmp, "r.json")
@@ -128,8 +125,7 @@ def main():
                   f"scene {o}/{k}: {p} shows its steps and the final view")
         check(max(r["steps"] for r in by.values()) >= 2, "the scene view is checked on a multi-step rollout")
 
-    print(f"{len(failures)} failed" if failures else "browser test: all checks passed")
-    return 1 if failures else 0
+    return check.exit_code("browser test")
 
 
 if __name__ == "__main__":

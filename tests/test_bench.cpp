@@ -14,6 +14,7 @@
 
 #include "engine/bench.hpp"
 #include "engine/error.hpp"
+#include "file_helpers.hpp"
 
 using namespace laxray;
 namespace fs = std::filesystem;
@@ -23,20 +24,9 @@ namespace {
 // a small protocol that runs in about a second
 const std::string kSmall = " --policies scan,dar,der1 --occluders 2,4 --scenes 3 --quiet";
 
-// a fresh scratch folder per test case (test cases may run in parallel processes)
-struct Scratch {
-  fs::path dir;
-  explicit Scratch(const std::string& tag) {
-    dir =
-        fs::temp_directory_path() / ("laxray_test_bench_" + tag + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~Scratch() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-  std::string operator()(const std::string& name) const { return (dir / name).string(); }
+// a fresh scratch folder per test case
+struct Scratch : test::Scratch {
+  explicit Scratch(const std::string& tag) : test::Scratch("laxray_test_bench_" + tag) {}
 };
 
 // run the CLI; returns its exit status, stderr kept in `err` when given

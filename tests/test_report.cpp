@@ -18,20 +18,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// a fresh scratch folder per test case (test cases may run in parallel processes)
-struct Scratch {
-  fs::path dir;
-  explicit Scratch(const std::string& tag) {
-    dir = fs::temp_directory_path() /
-          ("laxray_test_report_" + tag + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~Scratch() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-  std::string operator()(const std::string& name) const { return (dir / name).string(); }
+// a fresh scratch folder per test case
+struct Scratch : test::Scratch {
+  explicit Scratch(const std::string& tag) : test::Scratch("laxray_test_report_" + tag) {}
 };
 
 // a small bench result (scan, dar, der1 x 2, 6 occluders x 2 scenes) as its JSON
