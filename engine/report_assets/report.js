@@ -228,7 +228,8 @@
     const rows = Math.max(...pols.map((q) => s.by[q].frames.length));
     const head = el("tr", {}, pols.map((q) => {
       const r = s.by[q];
-      return el("th", { "data-policy": q }, display[q], " ",
+      return el("th", { "data-policy": q, style: { maxWidth: R.frame.width * scale + "px" } },
+        display[q], " ",
         el("span", { class: r.success ? "ok" : "fail" }, outcomeText(r)),
         el("div", { class: "ci" }, "trace " + r.trace_hash));
     }));
