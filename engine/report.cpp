@@ -140,7 +140,15 @@ ReportSummary write_report(const Json& result, const std::string& source,
                            const std::string& out_dir, const ReportOptions& options) {
   const auto t_start = Clock::now();
   // everything is validated before anything is written
-  const BenchConfig cfg = bench_config_from_result(result, source);
+  const BenchConfig cfg = [&] {
+    // a policy this build does not know (renamed, removed) is named with the file
+    try {
+      return bench_config_from_result(result, source);
+    } catch (const Error& e) {
+      const std::string m = e.what();
+      throw Error(m.rfind(source, 0) == 0 ? m : source + ": " + m);
+    }
+  }();
   const std::vector<RolloutRecord> records = bench_rollouts_from_result(result, source);
   if (records.empty()) throw Error(source + ": no rollouts to report");
   const std::vector<BenchTask> tasks = bench_tasks(cfg);
@@ -219,7 +227,7 @@ ReportSummary write_report(const Json& result, const std::string& source,
       if (hash != rec.trace_hash)
         throw Error("the re-run's trace hash " + hash + " differs from the file's " +
                     rec.trace_hash + ": the file came from another build (it was written by " +
-                    "version " + result["config"].value("version", std::string("?")) +
+                    "version " + result.at("config").value("version", std::string("?")) +
                     ") or another configuration");
       std::vector<Image8> columns;
       const size_t n = shown_frames(r);

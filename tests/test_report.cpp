@@ -128,6 +128,13 @@ TEST_CASE("report: a foreign trace hash or output folder is an error and writes 
                     Catch::Contains("has another scene seed"));
   CHECK(!fs::exists(s("rep")));
 
+  // a policy this build does not know
+  Json renamed = result;
+  renamed["config"]["policies"][1] = "no_such_policy";
+  CHECK_THROWS_WITH(write_report(renamed, "t.json", s("rep"), {}),
+                    Catch::StartsWith("t.json: ") && Catch::Contains("no_such_policy"));
+  CHECK(!fs::exists(s("rep")));
+
   // a folder with other files is never replaced
   fs::create_directories(s("other"));
   test::write_text(s("other/notes.txt"), "keep me");
