@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/bench.hpp"
 #include "engine/generator.hpp"
 #include "engine/observe.hpp"
 #include "engine/renderer.hpp"
@@ -106,8 +107,9 @@ BENCHMARK(BM_Der3Lookahead)
     ->Unit(benchmark::kMillisecond);
 
 // Whole rollouts (the Table I protocol's: 10 actions, 90 % revealed) of DER-3 against DAR on
-// the same scenes, per occluder count (arg 0); arg 1 = 0: DAR, 1: DER-3. The two alternate, so
-// their ratio is measured under the same machine load (the goal: DER-3 <= 10x DAR).
+// the same scenes (Table I's first eight per count), per occluder count (arg 0); arg 1 = 0:
+// DAR, 1: DER-3. The two alternate, so their ratio is measured under the same machine load
+// (the goal: a DER-3 rollout costs at most 10x a DAR rollout).
 void BM_RolloutDer3VsDar(benchmark::State& state) {
   const int occluders = static_cast<int>(state.range(0));
   const std::string name = state.range(1) == 0 ? "dar" : "der3";
@@ -117,23 +119,34 @@ void BM_RolloutDer3VsDar(benchmark::State& state) {
   if (list.empty()) {
     laxray::GeneratorConfig config;
     config.occluders = occluders;
-    for (int k = 0; k < kScenes; ++k) list.push_back(laxray::generate_scene(config, 3000 + k));
+    // Table I's own scenes (scene k of n occluders: bench_scene_seed(0, n, k))
+    for (int k = 0; k < 2 * kScenes; ++k)
+      list.push_back(laxray::generate_scene(config, laxray::bench_scene_seed(0, occluders, k)));
   }
   const PolicyCase& c = policy_case(occluders);  // the set-up's silhouette cache
-  size_t i = 0;
   long actions = 0;
   for (auto _ : state) {
-    laxray::OraclePerception perception(laxray::PoseGrid{}, laxray::OccupancyOptions{}, c.cache);
-    const std::unique_ptr<laxray::Policy> p = laxray::make_policy(name, perception);
-    const laxray::RolloutResult r = laxray::run_rollout(list[i++ % list.size()], *p, {});
-    actions += static_cast<long>(r.steps.size());
-    benchmark::DoNotOptimize(r.final_visible_fraction);
+    // one iteration: every scene once (so DAR and DER-3 average over the same scenes)
+    for (const laxray::Scene& scene : list) {
+      laxray::OraclePerception perception(laxray::PoseGrid{}, laxray::OccupancyOptions{}, c.cache);
+      const std::unique_ptr<laxray::Policy> p = laxray::make_policy(name, perception);
+      const laxray::RolloutResult r = laxray::run_rollout(scene, *p, {});
+      actions += static_cast<long>(r.steps.size());
+      benchmark::DoNotOptimize(r.final_visible_fraction);
+    }
   }
-  state.counters["actions"] =
-      benchmark::Counter(static_cast<double>(actions), benchmark::Counter::kAvgIterations);
+  state.counters["actions"] = benchmark::Counter(static_cast<double>(actions) / list.size(),
+                                                 benchmark::Counter::kAvgIterations);
 }
 BENCHMARK(BM_RolloutDer3VsDar)
-    ->ArgsProduct({{2, 4, 6, 8}, {0, 1}})
+    ->Args({2, 0})
+    ->Args({2, 1})
+    ->Args({4, 0})
+    ->Args({4, 1})
+    ->Args({6, 0})
+    ->Args({6, 1})
+    ->Args({8, 0})
+    ->Args({8, 1})
     ->ArgNames({"occluders", "der3"})
     ->Unit(benchmark::kMillisecond);
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <cstring>
 #include <string>
 
 #if defined(__SSE2__)
@@ -400,19 +401,35 @@ ChangedPoses poses_meeting_change(const Observation& obs, const Observation& par
   const PixelRect c{std::max(0, changed.u0), std::max(0, changed.v0), std::min(W, changed.u1),
                     std::min(obs.height(), changed.v1)};
   ChangedPoses out;
-  for (int v = c.v0; v < c.v1 && !out.target_changed; ++v)
-    for (int u = c.u0; u < c.u1; ++u) {
-      const size_t p = static_cast<size_t>(v) * W + u;
-      if ((obs.target_mask[p] != 0) != (parent.target_mask[p] != 0)) {
-        out.target_changed = true;
-        break;
-      }
-    }
   if (c.empty()) return out;
+  // which pixels of the rectangle really differ (a push leaves most of its bounding box as it
+  // was), as a summed-area table: sat[(v + 1) * (cw + 1) + u + 1] = changed pixels in [0, v] x
+  // [0, u] of the rectangle
+  const int cw = c.u1 - c.u0, ch = c.v1 - c.v0;
+  std::vector<int32_t> sat(static_cast<size_t>(cw + 1) * (ch + 1), 0);
+  for (int v = 0; v < ch; ++v) {
+    int32_t row = 0;
+    for (int u = 0; u < cw; ++u) {
+      const size_t p = static_cast<size_t>(v + c.v0) * W + (u + c.u0);
+      const bool seen_differs = (obs.target_mask[p] != 0) != (parent.target_mask[p] != 0);
+      out.target_changed |= seen_differs;
+      row += seen_differs || obs.labels[p] != parent.labels[p] ||
+             std::memcmp(&obs.depth[p], &parent.depth[p], sizeof(float)) != 0;
+      sat[static_cast<size_t>(v + 1) * (cw + 1) + u + 1] =
+          sat[static_cast<size_t>(v) * (cw + 1) + u + 1] + row;
+    }
+  }
+  auto changed_in = [&](int u0, int v0, int u1, int v1) {  // rectangle coordinates
+    const size_t s = static_cast<size_t>(cw + 1);
+    return sat[v1 * s + u1] - sat[v0 * s + u1] - sat[v1 * s + u0] + sat[v0 * s + u0];
+  };
+  // the poses whose rectangle holds a changed pixel (no other pose's silhouette sees one)
   PixelRect band{W, obs.height(), 0, 0};
   for (int i = 0; i < cache.grid().size(); ++i) {
     const PixelRect& r = cache.pose(i).rect;
-    if (r.empty() || r.u1 <= c.u0 || r.u0 >= c.u1 || r.v1 <= c.v0 || r.v0 >= c.v1) continue;
+    const int u0 = std::max(r.u0, c.u0) - c.u0, u1 = std::min(r.u1, c.u1) - c.u0;
+    const int v0 = std::max(r.v0, c.v0) - c.v0, v1 = std::min(r.v1, c.v1) - c.v0;
+    if (r.empty() || u0 >= u1 || v0 >= v1 || changed_in(u0, v0, u1, v1) == 0) continue;
     out.poses.push_back(i);
     band = {std::min(band.u0, r.u0), std::min(band.v0, r.v0), std::max(band.u1, r.u1),
             std::max(band.v1, r.v1)};

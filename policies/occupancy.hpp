@@ -163,9 +163,9 @@ struct Occupancy {
 std::vector<uint8_t> consistent_poses(const Observation& obs, const SilhouetteCache& cache,
                                       const OccupancyOptions& options = {});
 // What a change confined to the pixel rectangle `changed` can affect, between `obs` and
-// `parent` (equal outside it): the poses whose screen rectangle meets it (no other pose's
-// silhouette sees a changed pixel), the union of their rectangles, and whether the seen target
-// differs inside it (then every pose's coverage rule changes).
+// `parent` (equal outside it): the poses whose screen rectangle holds a pixel that differs (no
+// other pose's silhouette sees one), the union of their rectangles, and whether the seen target
+// differs (then every pose's coverage rule changes).
 struct ChangedPoses {
   std::vector<int> poses;
   PixelRect band{0, 0, 0, 0};
