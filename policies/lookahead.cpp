@@ -12,6 +12,19 @@
 
 namespace laxray {
 
+namespace {
+
+// one of a two-valued option's names, or an error naming the field and both names
+template <class E>
+E parse_choice(const std::string& text, const std::string& field, const char* first, E first_value,
+               const char* second, E second_value) {
+  if (text == first) return first_value;
+  if (text == second) return second_value;
+  throw Error(field + " must be \"" + first + "\" or \"" + second + "\" (got \"" + text + "\")");
+}
+
+}  // namespace
+
 const char* der_entropy_name(DerOptions::Entropy e) {
   return e == DerOptions::Entropy::kPaper ? "paper" : "normalised";
 }
@@ -21,30 +34,25 @@ const char* der_lookahead_name(DerOptions::Lookahead l) {
 const char* der_tie_break_name(DerOptions::TieBreak t) {
   return t == DerOptions::TieBreak::kAreaReduction ? "area" : "first";
 }
-
-DerOptions::Entropy parse_der_entropy(const std::string& text, const std::string& field) {
-  if (text == "paper") return DerOptions::Entropy::kPaper;
-  if (text == "normalised") return DerOptions::Entropy::kNormalised;
-  throw Error(field + " must be \"paper\" or \"normalised\" (got \"" + text + "\")");
-}
-DerOptions::Lookahead parse_der_lookahead(const std::string& text, const std::string& field) {
-  if (text == "tree") return DerOptions::Lookahead::kTree;
-  if (text == "greedy") return DerOptions::Lookahead::kGreedy;
-  throw Error(field + " must be \"tree\" or \"greedy\" (got \"" + text + "\")");
-}
-DerOptions::TieBreak parse_der_tie_break(const std::string& text, const std::string& field) {
-  if (text == "area") return DerOptions::TieBreak::kAreaReduction;
-  if (text == "first") return DerOptions::TieBreak::kFirst;
-  throw Error(field + " must be \"area\" or \"first\" (got \"" + text + "\")");
-}
-
 const char* der_cover_rule_name(DerOptions::CoverRule c) {
   return c == DerOptions::CoverRule::kDar ? "dar" : "none";
 }
+
+DerOptions::Entropy parse_der_entropy(const std::string& text, const std::string& field) {
+  return parse_choice(text, field, "paper", DerOptions::Entropy::kPaper, "normalised",
+                      DerOptions::Entropy::kNormalised);
+}
+DerOptions::Lookahead parse_der_lookahead(const std::string& text, const std::string& field) {
+  return parse_choice(text, field, "tree", DerOptions::Lookahead::kTree, "greedy",
+                      DerOptions::Lookahead::kGreedy);
+}
+DerOptions::TieBreak parse_der_tie_break(const std::string& text, const std::string& field) {
+  return parse_choice(text, field, "area", DerOptions::TieBreak::kAreaReduction, "first",
+                      DerOptions::TieBreak::kFirst);
+}
 DerOptions::CoverRule parse_der_cover_rule(const std::string& text, const std::string& field) {
-  if (text == "dar") return DerOptions::CoverRule::kDar;
-  if (text == "none") return DerOptions::CoverRule::kNone;
-  throw Error(field + " must be \"dar\" or \"none\" (got \"" + text + "\")");
+  return parse_choice(text, field, "dar", DerOptions::CoverRule::kDar, "none",
+                      DerOptions::CoverRule::kNone);
 }
 
 Observation ImagePrediction::next(const Observation& obs, const PushAction& push,

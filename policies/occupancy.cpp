@@ -455,7 +455,11 @@ std::vector<uint8_t> consistent_poses_update(const Observation& obs, const Silho
   return ok;
 }
 
-Occupancy occupancy_from_poses(const SilhouetteCache& cache, std::vector<uint8_t> consistent) {
+namespace {
+
+// a distribution's size fields and its pose count, with the flags made 0 / 1 (checked against
+// the grid)
+Occupancy counted_poses(const SilhouetteCache& cache, std::vector<uint8_t>& consistent) {
   if (consistent.size() != static_cast<size_t>(cache.grid().size()))
     throw Error("occupancy: " + std::to_string(consistent.size()) + " pose flags for a grid of " +
                 std::to_string(cache.grid().size()) + " poses");
@@ -463,11 +467,17 @@ Occupancy occupancy_from_poses(const SilhouetteCache& cache, std::vector<uint8_t
   occ.width = cache.camera().width;
   occ.height = cache.camera().height;
   occ.total_poses = cache.grid().size();
-  occ.consistent_poses = 0;
   for (uint8_t& c : consistent) {
     c = c != 0;
     occ.consistent_poses += c;
   }
+  return occ;
+}
+
+}  // namespace
+
+Occupancy occupancy_from_poses(const SilhouetteCache& cache, std::vector<uint8_t> consistent) {
+  Occupancy occ = counted_poses(cache, consistent);
   const bool fallback = occ.consistent_poses == 0;
   // sum of silhouettes via per-row difference arrays over the band (no silhouette reaches
   // outside it): +1 at a span's start, -1 at its end
@@ -565,17 +575,7 @@ ColumnCoverage column_coverage_update(const SilhouetteCache& cache, const Column
 Occupancy occupancy_columns_from_poses(const SilhouetteCache& cache,
                                        std::vector<uint8_t> consistent,
                                        const ColumnCoverage& coverage) {
-  if (consistent.size() != static_cast<size_t>(cache.grid().size()))
-    throw Error("occupancy: " + std::to_string(consistent.size()) + " pose flags for a grid of " +
-                std::to_string(cache.grid().size()) + " poses");
-  Occupancy occ;
-  occ.width = cache.camera().width;
-  occ.height = cache.camera().height;
-  occ.total_poses = cache.grid().size();
-  for (uint8_t& c : consistent) {
-    c = c != 0;
-    occ.consistent_poses += c;
-  }
+  Occupancy occ = counted_poses(cache, consistent);
   occ.p1d.assign(static_cast<size_t>(occ.width), 0.0);
   for (int u = 0; u < occ.width && coverage.total > 0; ++u)
     occ.p1d[static_cast<size_t>(u)] = static_cast<double>(coverage.count[static_cast<size_t>(u)]) /
