@@ -311,8 +311,10 @@ def ablations(F, data, source):
         c = "#c62828" if hi < 0 else "#1a7f37" if lo > 0 else "#444"
         ax.plot([100 * lo, 100 * hi], [y, y], color=c, lw=2)
         ax.plot(d, y, "s", color=c, ms=6)
+        # unpaired rows (a generator variant draws other scenes) have no b / c
+        pairs = f"b={r['b']} c={r['c']}" if r.get("b") is not None else "Fisher, other scenes"
         ax.text(1.01, y, f"{100 * r['default_success']:.1f} → {100 * r['variant_success']:.1f} %  "
-                f"b={r['b']} c={r['c']}  p={r['p']:.2g}  (n={r['n']})", transform=ax.get_yaxis_transform(),
+                f"{pairs}  p={r['p']:.2g}  (n={r['n']})", transform=ax.get_yaxis_transform(),
                 va="center", fontsize=8)
     ax.axvline(0, color="black", lw=0.8)
     ax.set_yticks(ys)
@@ -322,8 +324,9 @@ def ablations(F, data, source):
     lim = max(5.0, max(100 * max(abs(r["ci"][0]), abs(r["ci"][1])) for r in rows) * 1.1)
     ax.set_xlim(-lim, lim)
     ax.set_ylim(-0.6, len(rows) - 0.4)
-    fig.suptitle("Ablations: variant − default on the same scenes (b = default succeeded and "
-                 "variant failed, c = the reverse; exact McNemar p)", fontsize=10)
+    fig.suptitle("Ablations: variant − default (same scenes: b = default succeeded and variant "
+                 "failed, c = the reverse, exact McNemar p; generator variants: other scenes, "
+                 "Fisher's exact p)", fontsize=10)
     fig.tight_layout(rect=(0, 0.05, 0.74, 0.95))
     proto = data.get("protocol", {})
     command = proto.get("command") if isinstance(proto, dict) else None
