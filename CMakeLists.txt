@@ -26,6 +26,20 @@ if(LAXRAY_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# the Python module (python/, pybind11): every layer is then position-independent code so the
+# module can link the static libraries; off in the sanitizer and fuzzing builds
+option(LAXRAY_PYTHON "Build the Python module laxray (python/, pybind11 + NumPy)" ON)
+if(LAXRAY_SANITIZE OR LAXRAY_FUZZ)
+  set(LAXRAY_PYTHON OFF)
+endif()
+if(LAXRAY_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  # Debian's interpreter has pybind11, NumPy and pytest; the PATH's first python3 may not
+  if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+endif()
+
 find_package(embree 3 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
@@ -39,56 +53,73 @@ find_library(OPENCV_CORE_LIBRARY opencv_core REQUIRED)
 find_library(OPENCV_DNN_LIBRARY opencv_dnn REQUIRED)
 find_library(OPENCV_IMGPROC_LIBRARY opencv_imgproc REQUIRED)
 
-# Policies and perception decide from observations only: they may use the engine's geometry,
-# camera and image code but never the simulator's state, pushes, renderer or generator.
-file(GLOB_RECURSE LAXRAY_POLICY_FILES CONFIGURE_DEPENDS policies/*.hpp policies/*.cpp)
-foreach(f ${LAXRAY_POLICY_FILES})
-  file(STRINGS ${f} forbidden REGEX "#include \"engine/(scene|scene_io|push|renderer|generator|rollout)[.]hpp\"")
-  if(forbidden)
-    message(FATAL_ERROR "${f} includes simulator state (${forbidden}): policies see observations only")
-  endif()
-endforeach()
+# One static library per layer, each linking only the layers below it. A layer's headers are
+# reachable only through its target (include roots under build/include/<target>/ that hold a
+# link to the one folder), so an include the graph does not allow fails to build:
+#   laxray_base      base/      shared types: geometry, shelf, camera, observation, rng, error
+#   laxray_engine    engine/    the simulator (base; Embree private); no file I/O, no JSON
+#   laxray_policies  policies/  perception + decisions from observations (base; OpenCV private)
+#   laxray_io        io/        file formats and JSON (engine, policies; nlohmann::json)
+#   laxray_harness   bench/     rollout loop, Table I runner, statistics, merge (io)
+#   laxray_tools     tools/     dataset, plan, report, plots (harness); tools/cli = `laxray`
+include(cmake/laxray_layers.cmake)
+laxray_layer(laxray_base base)
+laxray_layer(laxray_engine engine)
+target_link_libraries(laxray_engine PUBLIC laxray_base PRIVATE embree OpenMP::OpenMP_CXX)
+laxray_layer(laxray_policies policies)
+target_link_libraries(laxray_policies PUBLIC laxray_base
+                      PRIVATE ${OPENCV_DNN_LIBRARY} ${OPENCV_IMGPROC_LIBRARY} ${OPENCV_CORE_LIBRARY})
+target_include_directories(laxray_policies SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
+laxray_layer(laxray_io io)
+target_link_libraries(laxray_io PUBLIC laxray_engine laxray_policies nlohmann_json::nlohmann_json
+                      PRIVATE ZLIB::ZLIB)
+laxray_layer(laxray_harness bench)
+target_link_libraries(laxray_harness PUBLIC laxray_io PRIVATE OpenMP::OpenMP_CXX)
 
-# engine + policies: one static library; every .cpp below engine/ (except the CLI) and policies/
-file(GLOB LAXRAY_CORE_SOURCES CONFIGURE_DEPENDS engine/*.cpp policies/*.cpp)
-list(FILTER LAXRAY_CORE_SOURCES EXCLUDE REGEX ".*_cgal\\.cpp$")
-# the report page (engine/report_assets/) is compiled into the library: a report needs no
+# the report page (tools/report_assets/) is compiled into the library: a report needs no
 # source tree; regenerated at build time whenever one of its files changes
 set(LAXRAY_REPORT_ASSETS index.html report.css report.js)
 set(LAXRAY_REPORT_ASSETS_CPP ${CMAKE_BINARY_DIR}/generated/report_assets.cpp)
-list(TRANSFORM LAXRAY_REPORT_ASSETS PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/engine/report_assets/
+list(TRANSFORM LAXRAY_REPORT_ASSETS PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/tools/report_assets/
      OUTPUT_VARIABLE LAXRAY_REPORT_ASSET_FILES)
 string(REPLACE ";" "," LAXRAY_REPORT_ASSET_NAMES "${LAXRAY_REPORT_ASSETS}")
 add_custom_command(
   OUTPUT ${LAXRAY_REPORT_ASSETS_CPP}
   COMMAND ${CMAKE_COMMAND} -DOUT=${LAXRAY_REPORT_ASSETS_CPP}
-          -DDIR=${CMAKE_CURRENT_SOURCE_DIR}/engine/report_assets
+          -DDIR=${CMAKE_CURRENT_SOURCE_DIR}/tools/report_assets
           -DFILES=${LAXRAY_REPORT_ASSET_NAMES}
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/engine/report_assets/embed.cmake
-  DEPENDS ${LAXRAY_REPORT_ASSET_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/engine/report_assets/embed.cmake
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/report_assets/embed.cmake
+  DEPENDS ${LAXRAY_REPORT_ASSET_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/tools/report_assets/embed.cmake
   COMMENT "Embedding the report page")
-list(APPEND LAXRAY_CORE_SOURCES ${LAXRAY_REPORT_ASSETS_CPP})
-
-add_library(laxray_core STATIC ${LAXRAY_CORE_SOURCES})
-target_include_directories(laxray_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(laxray_core PUBLIC LAXRAY_VERSION="${PROJECT_VERSION}")
-target_link_libraries(laxray_core PUBLIC embree Eigen3::Eigen nlohmann_json::nlohmann_json
-                                         OpenMP::OpenMP_CXX ZLIB::ZLIB ${OPENCV_DNN_LIBRARY}
-                                         ${OPENCV_IMGPROC_LIBRARY} ${OPENCV_CORE_LIBRARY})
-target_include_directories(laxray_core SYSTEM PUBLIC ${OPENCV_INCLUDE_DIR})
-target_compile_options(laxray_core PRIVATE -Wall -Wextra)
+laxray_layer(laxray_tools tools ${LAXRAY_REPORT_ASSETS_CPP})
+target_link_libraries(laxray_tools PUBLIC laxray_harness PRIVATE OpenMP::OpenMP_CXX)
 
 # the command-line tool: build/laxray
-file(GLOB LAXRAY_CLI_SOURCES CONFIGURE_DEPENDS engine/cli/*.cpp)
+file(GLOB LAXRAY_CLI_SOURCES CONFIGURE_DEPENDS tools/cli/*.cpp)
 add_executable(laxray ${LAXRAY_CLI_SOURCES})
-target_link_libraries(laxray PRIVATE laxray_core)
+target_link_libraries(laxray PRIVATE laxray_tools)
 target_compile_options(laxray PRIVATE -Wall -Wextra)
 set_target_properties(laxray PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
+# the whole library as one target for outside projects: laxray::laxray (find_package(laxray))
+add_library(laxray_sdk INTERFACE)
+target_link_libraries(laxray_sdk INTERFACE laxray_tools)
+set_target_properties(laxray_base PROPERTIES EXPORT_NAME base)
+set_target_properties(laxray_engine PROPERTIES EXPORT_NAME engine)
+set_target_properties(laxray_policies PROPERTIES EXPORT_NAME policies)
+set_target_properties(laxray_io PROPERTIES EXPORT_NAME io)
+set_target_properties(laxray_harness PROPERTIES EXPORT_NAME harness)
+set_target_properties(laxray_tools PROPERTIES EXPORT_NAME tools)
+set_target_properties(laxray_sdk PROPERTIES EXPORT_NAME laxray)
+include(cmake/laxray_install.cmake)
+
 enable_testing()
+if(LAXRAY_PYTHON)
+  add_subdirectory(python)
+endif()
 add_subdirectory(tests)
 if(LAXRAY_BENCHMARKS)
-  add_subdirectory(bench)
+  add_subdirectory(bench/perf)
 endif()
 if(LAXRAY_FUZZ)
   add_subdirectory(tests/fuzz)

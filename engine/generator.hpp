@@ -6,7 +6,6 @@
 #include <cstdint>
 #include <string>
 
-#include "engine/json_util.hpp"
 #include "engine/scene.hpp"
 
 namespace laxray {
@@ -41,10 +40,6 @@ struct GeneratorConfig {
   int max_tries_per_object = 200;  // placements tried per object in one attempt
   int max_attempts = 2000;         // whole-scene attempts before giving up
 };
-
-// overrides from a scenario JSON object (unknown keys are an error naming them)
-GeneratorConfig generator_config_from_json(const Json& json, const std::string& source);
-Json generator_config_to_json(const GeneratorConfig& config);
 
 // Generate a scene from (config, seed). Deterministic: the same inputs give the same scene on
 // any machine. Throws laxray::Error when the request cannot be met within max_attempts.

@@ -5,8 +5,8 @@
 #include <numeric>
 #include <set>
 
-#include "engine/error.hpp"
-#include "engine/rng.hpp"
+#include "base/error.hpp"
+#include "base/rng.hpp"
 
 namespace laxray {
 
@@ -31,75 +31,6 @@ bool NoiseModel::enabled() const {
   return depth_sigma_base > 0 || depth_sigma_quadratic > 0 || dropout_edge_probability > 0 ||
          dropout_probability > 0 || merge_probability > 0 || split_probability > 0 ||
          erode_pixels > 0 || jitters_camera();
-}
-
-NoiseModel noise_model_from_json(const Json& j, const std::string& src) {
-  if (!j.is_object()) throw Error(src + " must be a JSON object");
-  static const std::set<std::string> known = {"format",
-                                              "description",
-                                              "comment",
-                                              "seed",
-                                              "depth_sigma_base",
-                                              "depth_sigma_quadratic",
-                                              "dropout_edge_probability",
-                                              "dropout_probability",
-                                              "dropout_edge_radius",
-                                              "dropout_edge_threshold",
-                                              "merge_probability",
-                                              "split_probability",
-                                              "erode_pixels",
-                                              "camera_position_sigma",
-                                              "camera_angle_sigma_deg"};
-  for (auto& [key, v] : j.items())
-    if (!known.count(key)) throw Error(src + ": unknown noise key \"" + key + "\"");
-  if (j.contains("format") && j["format"] != kNoiseFormat)
-    throw Error(src + ": unknown format " + j["format"].dump() + " (expected " + kNoiseFormat +
-                ")");
-  NoiseModel m;
-  if (j.contains("seed")) {
-    const Json& s = j["seed"];
-    if (!s.is_number_unsigned() && !(s.is_number_integer() && s.get<int64_t>() >= 0))
-      throw Error(src + ".seed must be a non-negative integer");
-    m.seed = s.get<uint64_t>();
-  }
-  auto nonneg = [&](const char* key, double& field, double max) {
-    field = get_number_or(j, key, src, field);
-    if (!(field >= 0 && field <= max))
-      throw Error(src + "." + key + " must be in [0, " + Json(max).dump() + "] (got " +
-                  Json(field).dump() + ")");
-  };
-  nonneg("depth_sigma_base", m.depth_sigma_base, 1.0);
-  nonneg("depth_sigma_quadratic", m.depth_sigma_quadratic, 1.0);
-  nonneg("dropout_edge_probability", m.dropout_edge_probability, 1.0);
-  nonneg("dropout_probability", m.dropout_probability, 1.0);
-  nonneg("dropout_edge_threshold", m.dropout_edge_threshold, 10.0);
-  nonneg("merge_probability", m.merge_probability, 1.0);
-  nonneg("split_probability", m.split_probability, 1.0);
-  nonneg("camera_position_sigma", m.camera_position_sigma, 1.0);
-  nonneg("camera_angle_sigma_deg", m.camera_angle_sigma_deg, 45.0);
-  m.dropout_edge_radius = get_int_or(j, "dropout_edge_radius", src, m.dropout_edge_radius);
-  if (m.dropout_edge_radius < 0 || m.dropout_edge_radius > 32)
-    throw Error(src + ".dropout_edge_radius must be in [0, 32] pixels");
-  m.erode_pixels = get_int_or(j, "erode_pixels", src, m.erode_pixels);
-  if (m.erode_pixels < 0 || m.erode_pixels > 32)
-    throw Error(src + ".erode_pixels must be in [0, 32] pixels");
-  return m;
-}
-
-Json noise_model_to_json(const NoiseModel& m) {
-  return Json{{"format", kNoiseFormat},
-              {"seed", m.seed},
-              {"depth_sigma_base", m.depth_sigma_base},
-              {"depth_sigma_quadratic", m.depth_sigma_quadratic},
-              {"dropout_edge_probability", m.dropout_edge_probability},
-              {"dropout_probability", m.dropout_probability},
-              {"dropout_edge_radius", m.dropout_edge_radius},
-              {"dropout_edge_threshold", m.dropout_edge_threshold},
-              {"merge_probability", m.merge_probability},
-              {"split_probability", m.split_probability},
-              {"erode_pixels", m.erode_pixels},
-              {"camera_position_sigma", m.camera_position_sigma},
-              {"camera_angle_sigma_deg", m.camera_angle_sigma_deg}};
 }
 
 Camera jitter_camera(const Camera& c, const NoiseModel& m, uint64_t rollout_key) {

@@ -25,8 +25,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/json_util.hpp"
-#include "policies/observation.hpp"
+#include "base/observation.hpp"
 
 namespace laxray {
 
@@ -45,12 +44,6 @@ struct NoiseModel {
   bool enabled() const;
   bool jitters_camera() const { return camera_position_sigma > 0 || camera_angle_sigma_deg > 0; }
 };
-
-// keys as the struct's fields (all optional, default 0 / as above); "format" (laxray.noise/1),
-// "description" and "comment" are ignored; unknown keys and out-of-range values are errors
-// naming them, prefixed by `source`
-NoiseModel noise_model_from_json(const Json& json, const std::string& source);
-Json noise_model_to_json(const NoiseModel& noise);
 
 // the calibrated camera moved by the model's pose jitter (stream {rollout_key, 0, kCamera})
 Camera jitter_camera(const Camera& calibrated, const NoiseModel& noise, uint64_t rollout_key);

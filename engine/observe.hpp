@@ -1,10 +1,9 @@
 #pragma once
 // The simulator's side of the observation boundary: turn a rendered frame into what a robot
-// sees (policies/observation.hpp), and the reference occupancy oracle that uses hidden state.
+// sees (base/observation.hpp).
+#include "base/observation.hpp"
 #include "engine/renderer.hpp"
 #include "engine/scene.hpp"
-#include "policies/observation.hpp"
-#include "policies/occupancy.hpp"
 
 namespace laxray {
 
@@ -19,11 +18,5 @@ Observation make_observation(const SceneModel& model, const Frame& frame);
 inline int object_of_label(uint8_t label) {
   return label >= kSegObjectBase ? static_cast<int>(label) - kSegObjectBase : -1;
 }
-
-// Reference oracle, the paper's definition verbatim: for every grid pose, render the scene
-// with the target moved there and compare the depth image with the observed one; consistent
-// when every pixel agrees within the tolerance. Slow (one render per pose): a test oracle.
-std::vector<uint8_t> reference_consistent_poses(const Scene& scene, const SilhouetteCache& cache,
-                                                const OccupancyOptions& options = {});
 
 }  // namespace laxray

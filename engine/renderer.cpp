@@ -12,7 +12,7 @@
 #include <mutex>
 #include <string>
 
-#include "engine/error.hpp"
+#include "base/error.hpp"
 
 namespace laxray {
 

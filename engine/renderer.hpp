@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/camera.hpp"
+#include "base/camera.hpp"
 #include "engine/scene.hpp"
 
 namespace laxray {

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "engine/error.hpp"
+#include "base/error.hpp"
 
 namespace laxray {
 

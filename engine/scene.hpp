@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/geometry.hpp"
-#include "engine/shelf.hpp"
+#include "base/geometry.hpp"
+#include "base/shelf.hpp"
 
 namespace laxray {
 

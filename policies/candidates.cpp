@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "engine/camera.hpp"
+#include "base/camera.hpp"
 
 namespace laxray {
 

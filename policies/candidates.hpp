@@ -8,8 +8,9 @@
 #include <cstdint>
 #include <vector>
 
+#include "base/action.hpp"
+#include "base/observation.hpp"
 #include "policies/objects.hpp"
-#include "policies/observation.hpp"
 
 namespace laxray {
 
@@ -22,15 +23,6 @@ struct CandidateOptions {
   // drop pushes that moved nothing before (PolicyMemory::futile, policy.hpp; our addition);
   // false repeats them (the ablation `candidates.futile_memory = false`)
   bool futile_memory = true;
-};
-
-struct PushAction {
-  uint8_t label = kNoObject;  // the pushed object's label in the observation
-  int side = 0;  // -1: blade at the mask's left edge (pushes +x); +1: right edge (pushes -x)
-  double q_shelf[3] = {0, 0, 0};   // blade start point, shelf frame (m)
-  double q_camera[3] = {0, 0, 0};  // the same point in the camera frame (m)
-  double distance = 0;             // signed push distance along the shelf's x axis (m)
-  int pixel_shift = 0;             // predicted shift of the object's mask in the image (pixels)
 };
 
 std::vector<PushAction> candidate_pushes(const Observation& obs, const SceneEstimate& est,

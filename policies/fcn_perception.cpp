@@ -10,7 +10,7 @@
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/dnn.hpp>
 
-#include "engine/error.hpp"
+#include "base/error.hpp"
 #include "policies/distribution.hpp"
 #include "policies/net_input.hpp"
 

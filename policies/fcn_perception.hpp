@@ -55,7 +55,7 @@ class FcnPerception : public Perception {
   // the network only sees images; reports total_poses = consistent_poses = 0 (no pose grid).
   // An all-zero output gives zero mass; so does, for kHypothetical (DER-n's predicted images),
   // a channel whose maximum is below the card's hypothetical.zero_below: the networks trained
-  // on predicted tuples (engine/dataset.hpp) learn the oracle's "nowhere left to hide"
+  // on predicted tuples (tools/dataset.hpp) learn the oracle's "nowhere left to hide"
   // (their raw outputs are maps scaled to a maximum of 1, or all zero).
   Occupancy predict(const Observation& obs, PredictMode mode = PredictMode::kObserved) override;
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "engine/error.hpp"
+#include "base/error.hpp"
 #include "policies/distribution.hpp"
 #include "policies/objects.hpp"
 #include "policies/policy_common.hpp"

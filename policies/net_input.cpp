@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <string>
 
-#include "engine/error.hpp"
+#include "base/error.hpp"
 
 namespace laxray {
 

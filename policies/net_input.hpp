@@ -1,7 +1,7 @@
 #pragma once
 // The learned perception's view of an observation: depth and target mask reduced to the
 // network's input size, and the network's output brought back to the camera's image. One
-// definition, used both when the dataset is written (engine/dataset.cpp) and when the model runs
+// definition, used both when the dataset is written (tools/dataset.cpp) and when the model runs
 // (policies/fcn_perception.cpp), so training and inference see identical inputs.
 //
 // Output pixel (r, c) of an (H x W) reduction of an (h x w) image covers the source block of
@@ -10,7 +10,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "policies/observation.hpp"
+#include "base/observation.hpp"
 
 namespace laxray {
 

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "policies/observation.hpp"
+#include "base/observation.hpp"
 
 namespace laxray {
 

@@ -9,7 +9,7 @@
 #include <emmintrin.h>
 #endif
 
-#include "engine/error.hpp"
+#include "base/error.hpp"
 #include "policies/distribution.hpp"
 
 namespace laxray {

@@ -27,9 +27,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/camera.hpp"
-#include "engine/shelf.hpp"
-#include "policies/observation.hpp"
+#include "base/camera.hpp"
+#include "base/observation.hpp"
+#include "base/shelf.hpp"
 
 namespace laxray {
 

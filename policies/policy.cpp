@@ -2,7 +2,7 @@
 
 #include <cctype>
 
-#include "engine/error.hpp"
+#include "base/error.hpp"
 #include "policies/distribution.hpp"
 #include "policies/policy_common.hpp"
 
@@ -133,8 +133,12 @@ std::unique_ptr<Policy> make_policy(const std::string& name, Perception& percept
       throw Error("policy " + name + ": the DER horizon must be in [1, 10]");
     return make_der_policy(perception, options);
   }
+  // an outside project's policy (register_policy)
+  if (std::unique_ptr<Policy> p = make_registered_policy(name, perception, options)) return p;
+  std::string others;
+  for (const std::string& r : registered_policies()) others += ", " + r;
   throw Error("unknown policy \"" + name +
-              "\" (scan, gupta, mdar, dar, der, der1, der2, der3, ...)");
+              "\" (scan, gupta, mdar, dar, der, der1, der2, der3, ..." + others + ")");
 }
 
 }  // namespace laxray

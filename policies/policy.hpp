@@ -4,6 +4,7 @@
 //
 // Tie-breaking, everywhere: candidates are ordered by ascending object label, then left-edge
 // blade (pushing +x) before right-edge blade; among equal scores (within 1e-12) the first wins.
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -65,6 +66,23 @@ struct PolicyOptions {
 // Throws laxray::Error naming the policy when unknown.
 std::unique_ptr<Policy> make_policy(const std::string& name, Perception& perception,
                                     PolicyOptions options = {});
+// A policy an outside project provides: built once per rollout (or Env loop) from that
+// rollout's perception and the run's policy options, like the built-in ones.
+using PolicyFactory =
+    std::function<std::unique_ptr<Policy>(Perception& perception, const PolicyOptions& options)>;
+// Make `name` known to make_policy, and so to the bench (same scenes, same statistics).
+// Names: [a-z0-9_], starting with a letter, at most 32 characters, not a built-in name nor
+// "der" + digits; laxray::Error naming it otherwise. Registering a name again replaces it.
+// Register before running (make_policy may be called from many threads; registration locks).
+void register_policy(const std::string& name, PolicyFactory factory);
+// forget a registered policy; false when it was not registered
+bool unregister_policy(const std::string& name);
+// the registered names, sorted
+std::vector<std::string> registered_policies();
+// the registered policy `name` built for `perception`, or null when none is registered
+std::unique_ptr<Policy> make_registered_policy(const std::string& name, Perception& perception,
+                                               const PolicyOptions& options);
+
 // the canonical name of a policy request ("der" with horizon 2 -> "der2")
 std::string canonical_policy_name(const std::string& name, int horizon);
 

@@ -5,7 +5,7 @@
 // is extended into them from the side it was seen on (its own depth and label).
 #include <vector>
 
-#include "engine/camera.hpp"
+#include "base/camera.hpp"
 #include "policies/candidates.hpp"
 
 namespace laxray {

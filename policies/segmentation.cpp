@@ -5,7 +5,7 @@
 #include <queue>
 #include <tuple>
 
-#include "engine/error.hpp"
+#include "base/error.hpp"
 
 namespace laxray {
 

@@ -121,7 +121,7 @@ def iou(pred, gt, threshold=0.1, tolerance=0.2):
     """The paper's IoU (section VI-A, after X-RAY) of one map against the ground truth, both
     scaled to a maximum of 1: positives are pixels above `threshold`; a pixel matches when it is
     within `tolerance` of the ground truth; IoU = matched positives / (pixels - matched
-    negatives). Same definition as engine/perception_eval.cpp."""
+    negatives). Same definition as tools/perception_eval.cpp."""
     p = pred / pred.max() if pred.max() > 0 else pred
     g = gt / gt.max() if gt.max() > 0 else gt
     positive = p > threshold

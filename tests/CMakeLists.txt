@@ -7,7 +7,8 @@ target_link_libraries(laxray_catch_main PUBLIC Catch2::Catch2)
 
 file(GLOB LAXRAY_TEST_SOURCES CONFIGURE_DEPENDS test_*.cpp)
 add_executable(laxray_tests ${LAXRAY_TEST_SOURCES})
-target_link_libraries(laxray_tests PRIVATE laxray_core laxray_catch_main)
+target_link_libraries(laxray_tests PRIVATE laxray_tools laxray_catch_main)
+target_include_directories(laxray_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(laxray_tests PRIVATE LAXRAY_CLI="$<TARGET_FILE:laxray>"
                                                 LAXRAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(laxray_tests laxray)
@@ -20,7 +21,8 @@ file(GLOB LAXRAY_CGAL_TESTS CONFIGURE_DEPENDS cgal_*.cpp)
 # own headers)
 if(CGAL_FOUND AND LAXRAY_CGAL_TESTS AND NOT LAXRAY_SANITIZE)
   add_executable(laxray_cgal_tests ${LAXRAY_CGAL_TESTS})
-  target_link_libraries(laxray_cgal_tests PRIVATE laxray_core laxray_catch_main CGAL::CGAL)
+  target_link_libraries(laxray_cgal_tests PRIVATE laxray_tools laxray_catch_main CGAL::CGAL)
+  target_include_directories(laxray_cgal_tests PRIVATE ${PROJECT_SOURCE_DIR})
   catch_discover_tests(laxray_cgal_tests)
 endif()
 
@@ -38,3 +40,15 @@ if(EXISTS /usr/bin/python3)
                                 ${PROJECT_SOURCE_DIR})
   set_tests_properties(figures PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
+
+# the outside C++ project (examples/cpp_policy) against the installed library (not in the
+# sanitizer or fuzzing builds: the example is built without their instrumentation)
+if(NOT LAXRAY_SANITIZE AND NOT LAXRAY_FUZZ)
+  add_test(NAME example_cpp_policy
+           COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSOURCE=${PROJECT_SOURCE_DIR}
+                   -DWORK=${PROJECT_BINARY_DIR}/example_cpp_policy -DCXX=${CMAKE_CXX_COMPILER}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/example_cpp_policy.cmake)
+  set_tests_properties(example_cpp_policy PROPERTIES TIMEOUT 300 RESOURCE_LOCK build_tree)
+endif()
+
+include(${CMAKE_CURRENT_SOURCE_DIR}/layering.cmake)

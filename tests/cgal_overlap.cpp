@@ -12,8 +12,8 @@
 #include <iterator>
 #include <vector>
 
-#include "engine/geometry.hpp"
-#include "engine/rng.hpp"
+#include "base/geometry.hpp"
+#include "base/rng.hpp"
 
 using namespace laxray;
 

@@ -12,7 +12,7 @@
 #include <sstream>
 #include <string>
 
-#include "engine/scene_io.hpp"
+#include "io/scene_io.hpp"
 
 namespace laxray::test {
 

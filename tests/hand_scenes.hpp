@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
+#include "bench/rollout.hpp"
 #include "engine/observe.hpp"
 #include "engine/renderer.hpp"
-#include "engine/rollout.hpp"
 #include "engine/scene.hpp"
 #include "policies/occupancy.hpp"
 #include "policies/perception.hpp"

@@ -17,13 +17,14 @@
 #include <string>
 #include <vector>
 
-#include "engine/camera.hpp"
-#include "engine/error.hpp"
+#include "base/camera.hpp"
+#include "base/error.hpp"
+#include "bench/reference_oracle.hpp"
 #include "engine/generator.hpp"
 #include "engine/observe.hpp"
 #include "engine/renderer.hpp"
 #include "engine/scene.hpp"
-#include "engine/scene_io.hpp"
+#include "io/scene_io.hpp"
 #include "policies/distribution.hpp"
 #include "policies/occupancy.hpp"
 

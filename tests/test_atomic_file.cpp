@@ -14,11 +14,11 @@
 #include <thread>
 #include <vector>
 
-#include "engine/atomic_file.hpp"
-#include "engine/error.hpp"
-#include "engine/json_util.hpp"
-#include "engine/npy.hpp"
+#include "base/error.hpp"
 #include "file_helpers.hpp"
+#include "io/atomic_file.hpp"
+#include "io/json_util.hpp"
+#include "io/npy.hpp"
 
 using namespace laxray;
 namespace fs = std::filesystem;

@@ -14,11 +14,11 @@
 #include <string>
 #include <vector>
 
-#include "engine/error.hpp"
-#include "engine/image_io.hpp"
-#include "engine/json_util.hpp"
-#include "engine/npy.hpp"
-#include "engine/scene_io.hpp"
+#include "base/error.hpp"
+#include "io/image_io.hpp"
+#include "io/json_util.hpp"
+#include "io/npy.hpp"
+#include "io/scene_io.hpp"
 #include "tests/file_helpers.hpp"
 
 using namespace laxray;

@@ -12,8 +12,9 @@
 #include <sstream>
 #include <string>
 
-#include "engine/bench.hpp"
-#include "engine/error.hpp"
+#include "base/error.hpp"
+#include "bench/bench.hpp"
+#include "bench/bench_result.hpp"
 #include "file_helpers.hpp"
 
 using namespace laxray;

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/bench_stats.hpp"
-#include "engine/error.hpp"
+#include "base/error.hpp"
+#include "bench/bench_stats.hpp"
 
 using namespace laxray;
 

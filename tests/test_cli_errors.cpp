@@ -12,9 +12,9 @@
 #include <string>
 
 #include "engine/generator.hpp"
-#include "engine/image_io.hpp"
-#include "engine/json_util.hpp"
-#include "engine/scene_io.hpp"
+#include "io/image_io.hpp"
+#include "io/json_util.hpp"
+#include "io/scene_io.hpp"
 #include "tests/file_helpers.hpp"
 
 using namespace laxray;

@@ -5,17 +5,17 @@
 #include <fstream>
 #include <sstream>
 
-#include "engine/dataset.hpp"
-#include "engine/json_util.hpp"
-#include "engine/npy.hpp"
 #include "engine/observe.hpp"
 #include "engine/renderer.hpp"
+#include "io/json_util.hpp"
+#include "io/npy.hpp"
 #include "policies/candidates.hpp"
 #include "policies/net_input.hpp"
 #include "policies/objects.hpp"
 #include "policies/perception.hpp"
 #include "policies/predict.hpp"
 #include "tests/file_helpers.hpp"
+#include "tools/dataset.hpp"
 
 using namespace laxray;
 namespace fs = std::filesystem;

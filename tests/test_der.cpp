@@ -8,12 +8,12 @@
 #include <string>
 #include <vector>
 
-#include "engine/bench.hpp"
+#include "base/rng.hpp"
+#include "bench/bench.hpp"
+#include "bench/rollout.hpp"
 #include "engine/generator.hpp"
 #include "engine/observe.hpp"
 #include "engine/push.hpp"
-#include "engine/rng.hpp"
-#include "engine/rollout.hpp"
 #include "policies/distribution.hpp"
 #include "policies/lookahead.hpp"
 #include "policies/objects.hpp"

@@ -12,13 +12,13 @@
 #include <numeric>
 #include <sstream>
 
-#include "engine/error.hpp"
+#include "base/error.hpp"
 #include "engine/generator.hpp"
-#include "engine/json_util.hpp"
-#include "engine/npy.hpp"
 #include "engine/observe.hpp"
 #include "engine/renderer.hpp"
-#include "engine/scene_io.hpp"
+#include "io/json_util.hpp"
+#include "io/npy.hpp"
+#include "io/scene_io.hpp"
 #include "policies/distribution.hpp"
 #include "policies/fcn_perception.hpp"
 #include "policies/net_input.hpp"

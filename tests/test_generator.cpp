@@ -12,10 +12,11 @@
 #include <thread>
 #include <vector>
 
-#include "engine/error.hpp"
+#include "base/error.hpp"
 #include "engine/generator.hpp"
 #include "engine/renderer.hpp"
-#include "engine/scene_io.hpp"
+#include "io/config_json.hpp"
+#include "io/scene_io.hpp"
 
 using namespace laxray;
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <vector>
 
-#include "engine/geometry.hpp"
+#include "base/geometry.hpp"
 #include "engine/scene.hpp"
 
 using namespace laxray;

@@ -2,7 +2,7 @@
 #include <catch2/catch.hpp>
 #include <numeric>
 
-#include "engine/error.hpp"
+#include "base/error.hpp"
 #include "policies/net_input.hpp"
 
 using namespace laxray;

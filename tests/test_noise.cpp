@@ -5,12 +5,13 @@
 #include <memory>
 #include <set>
 
-#include "engine/bench.hpp"
+#include "bench/bench.hpp"
+#include "bench/rollout.hpp"
 #include "engine/generator.hpp"
 #include "engine/noise.hpp"
 #include "engine/observe.hpp"
 #include "engine/renderer.hpp"
-#include "engine/rollout.hpp"
+#include "io/config_json.hpp"
 #include "policies/perception.hpp"
 #include "policies/policy.hpp"
 #include "tests/hand_scenes.hpp"

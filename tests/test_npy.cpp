@@ -4,8 +4,8 @@
 #include <cstring>
 #include <fstream>
 
-#include "engine/error.hpp"
-#include "engine/npy.hpp"
+#include "base/error.hpp"
+#include "io/npy.hpp"
 
 using namespace laxray;
 

@@ -2,10 +2,10 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 
-#include "engine/dataset.hpp"
-#include "engine/npy.hpp"
-#include "engine/perception_eval.hpp"
+#include "io/npy.hpp"
 #include "policies/fcn_perception.hpp"
+#include "tools/dataset.hpp"
+#include "tools/perception_eval.hpp"
 
 using namespace laxray;
 

@@ -13,19 +13,19 @@
 #include <string>
 #include <vector>
 
+#include "bench/rollout.hpp"
 #include "engine/generator.hpp"
-#include "engine/image_io.hpp"
 #include "engine/noise.hpp"
 #include "engine/observe.hpp"
-#include "engine/plan.hpp"
 #include "engine/push.hpp"
 #include "engine/renderer.hpp"
-#include "engine/rollout.hpp"
+#include "io/image_io.hpp"
+#include "io/policy_state.hpp"
 #include "policies/perception.hpp"
 #include "policies/policy.hpp"
-#include "policies/policy_state.hpp"
 #include "tests/file_helpers.hpp"
 #include "tests/hand_scenes.hpp"
+#include "tools/plan.hpp"
 
 using namespace laxray;
 namespace fs = std::filesystem;

@@ -10,12 +10,12 @@
 #include <string>
 #include <vector>
 
-#include "engine/error.hpp"
-#include "engine/image_io.hpp"
+#include "base/error.hpp"
+#include "bench/rollout.hpp"
 #include "engine/observe.hpp"
 #include "engine/renderer.hpp"
-#include "engine/rollout.hpp"
 #include "engine/scene.hpp"
+#include "io/image_io.hpp"
 #include "policies/distribution.hpp"
 #include "policies/perception.hpp"
 #include "policies/policy.hpp"

@@ -5,10 +5,10 @@
 #include <cmath>
 #include <vector>
 
-#include "engine/error.hpp"
+#include "base/error.hpp"
+#include "base/rng.hpp"
 #include "engine/generator.hpp"
 #include "engine/push.hpp"
-#include "engine/rng.hpp"
 #include "engine/scene.hpp"
 
 using namespace laxray;

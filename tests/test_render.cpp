@@ -8,12 +8,12 @@
 #include <string>
 #include <vector>
 
-#include "engine/atomic_file.hpp"
-#include "engine/camera.hpp"
-#include "engine/error.hpp"
-#include "engine/image_io.hpp"
+#include "base/camera.hpp"
+#include "base/error.hpp"
 #include "engine/renderer.hpp"
 #include "engine/scene.hpp"
+#include "io/atomic_file.hpp"
+#include "io/image_io.hpp"
 
 using namespace laxray;
 

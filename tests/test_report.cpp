@@ -7,11 +7,12 @@
 #include <filesystem>
 #include <string>
 
-#include "engine/bench.hpp"
-#include "engine/error.hpp"
-#include "engine/image_io.hpp"
-#include "engine/report.hpp"
+#include "base/error.hpp"
+#include "bench/bench.hpp"
+#include "bench/bench_result.hpp"
 #include "file_helpers.hpp"
+#include "io/image_io.hpp"
+#include "tools/report.hpp"
 
 using namespace laxray;
 namespace fs = std::filesystem;

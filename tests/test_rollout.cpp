@@ -5,9 +5,9 @@
 #include <string>
 #include <vector>
 
+#include "bench/rollout.hpp"
 #include "engine/observe.hpp"
 #include "engine/renderer.hpp"
-#include "engine/rollout.hpp"
 #include "engine/scene.hpp"
 #include "policies/perception.hpp"
 #include "policies/policy.hpp"

@@ -9,9 +9,9 @@
 #include <set>
 #include <string>
 
-#include "engine/error.hpp"
+#include "base/error.hpp"
 #include "engine/generator.hpp"
-#include "engine/scene_io.hpp"
+#include "io/scene_io.hpp"
 
 using namespace laxray;
 

@@ -1,0 +1,41 @@
+#pragma once
+// What a policy is allowed to see: the images of one observation plus what a robot knows
+// without looking (camera, shelf geometry, target shape, blade). Nothing here refers to the
+// simulator; the same type is filled from a real RGB-D camera's images. (CMake refuses any
+// policies/ file that includes a simulator header.)
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "base/shelf.hpp"
+
+namespace laxray {
+
+// object labels in Observation::labels; 0 = no object (shelf, background, unknown)
+constexpr uint8_t kNoObject = 0;
+
+struct Observation {
+  Camera camera;
+  Shelf shelf;
+  TargetShape target;
+  double blade_thickness = 0.01;  // m
+
+  std::vector<float> depth;          // (height x width) camera z in metres, 0 = missing
+  std::vector<uint8_t> labels;       // (height x width) object label, kNoObject elsewhere;
+                                     // the target's pixels carry kNoObject here
+  std::vector<uint8_t> target_mask;  // (height x width) 1 where the target is seen
+
+  int width() const { return camera.width; }
+  int height() const { return camera.height; }
+  size_t pixels() const { return static_cast<size_t>(camera.width) * camera.height; }
+};
+
+// Throws laxray::Error when the images do not match the camera's size, a depth is NaN, Inf or
+// negative, or the target shape is empty.
+void validate_observation(const Observation& obs);
+
+// depth of the empty shelf (the farthest any surface can be), (height x width), 0 where a ray
+// leaves without meeting a shelf board
+std::vector<float> empty_shelf_depth(const Camera& camera, const Shelf& shelf);
+
+}  // namespace laxray

@@ -1,0 +1,364 @@
+#include "bench/bench.hpp"
+
+#include <omp.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <tuple>
+
+#include "base/error.hpp"
+#include "base/rng.hpp"
+#include "bench/rollout.hpp"
+#include "engine/observe.hpp"
+#include "io/atomic_file.hpp"
+#include "io/config_json.hpp"
+#include "policies/fcn_perception.hpp"
+#include "policies/perception.hpp"
+#include "policies/policy.hpp"
+
+namespace laxray {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+std::vector<std::string> split_commas(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  for (std::string item; std::getline(in, item, ',');) {
+    item.erase(0, item.find_first_not_of(" \t"));
+    item.erase(item.find_last_not_of(" \t") + 1);
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+std::vector<int> int_array(const Json& j, const std::string& path) {
+  if (!j.is_array()) throw Error(path + " must be an array of integers");
+  std::vector<int> out;
+  for (size_t i = 0; i < j.size(); ++i) {
+    const std::string p = path + "[" + std::to_string(i) + "]";
+    if (!j[i].is_number_integer()) throw Error(p + " must be an integer");
+    out.push_back(j[i].get<int>());
+  }
+  return out;
+}
+
+// a perception that times its own calls, around the oracle or the FCN
+class TimedPerception : public Perception {
+ public:
+  explicit TimedPerception(Perception& inner) : inner_(inner) {}
+  const char* name() const override { return inner_.name(); }
+  Occupancy predict(const Observation& obs, PredictMode mode = PredictMode::kObserved) override {
+    const auto t0 = Clock::now();
+    Occupancy o = inner_.predict(obs, mode);
+    seconds += seconds_since(t0);
+    return o;
+  }
+  Occupancy predict_update(const Observation& obs, const Observation& parent,
+                           const Occupancy& parent_occ, const PixelRect& changed,
+                           PredictMode mode) override {
+    const auto t0 = Clock::now();
+    Occupancy o = inner_.predict_update(obs, parent, parent_occ, changed, mode);
+    seconds += seconds_since(t0);
+    return o;
+  }
+  double seconds = 0;
+
+ private:
+  Perception& inner_;
+};
+
+}  // namespace
+
+void parse_shard(const std::string& text, int& index, int& count) {
+  const std::string help =
+      "--shard \"" + text + "\": expected i/n with 0 <= i < n (0-based), e.g. 0/4";
+  const size_t slash = text.find('/');
+  if (slash == std::string::npos || slash == 0 || slash + 1 >= text.size()) throw Error(help);
+  const std::string a = text.substr(0, slash), b = text.substr(slash + 1);
+  auto digits = [](const std::string& s) {
+    return !s.empty() && s.size() <= 6 && s.find_first_not_of("0123456789") == std::string::npos;
+  };
+  if (!digits(a) || !digits(b)) throw Error(help);
+  index = std::stoi(a);
+  count = std::stoi(b);
+  if (count < 1 || index >= count) throw Error(help);
+}
+
+void apply_bench_config_json(BenchConfig& c, const Json& j, const std::string& src) {
+  check_keys(j,
+             {"format", "version", "description", "comment", "policies", "occluders", "scenes",
+              "seed", "max_actions", "reveal", "horizons", "perception", "fcn_model", "shard",
+              "generator", "oracle", "candidates", "der", "noise"},
+             src, "bench");
+  if (j.contains("noise")) c.noise = noise_model_from_json(j["noise"], src + ".noise");
+  if (j.contains("policies")) {
+    const Json& p = j["policies"];
+    if (p.is_string()) {
+      c.policies = split_commas(p.get<std::string>());
+    } else if (p.is_array()) {
+      c.policies.clear();
+      for (size_t i = 0; i < p.size(); ++i) {
+        if (!p[i].is_string())
+          throw Error(src + ".policies[" + std::to_string(i) + "] must be a string");
+        c.policies.push_back(p[i].get<std::string>());
+      }
+    } else {
+      throw Error(src + ".policies must be an array of names or a comma-separated string");
+    }
+  }
+  if (j.contains("occluders")) c.occluders = int_array(j["occluders"], src + ".occluders");
+  if (j.contains("horizons")) c.horizons = int_array(j["horizons"], src + ".horizons");
+  c.scenes = get_int_or(j, "scenes", src, c.scenes);
+  if (j.contains("seed")) {
+    const Json& s = j["seed"];
+    if (!s.is_number_unsigned() && !(s.is_number_integer() && s.get<int64_t>() >= 0))
+      throw Error(src + ".seed must be a non-negative integer");
+    c.seed = s.get<uint64_t>();
+  }
+  c.max_actions = get_int_or(j, "max_actions", src, c.max_actions);
+  c.reveal = get_number_or(j, "reveal", src, c.reveal);
+  if (j.contains("perception")) c.perception = get_string(j, "perception", src);
+  if (j.contains("fcn_model")) c.fcn_model = get_string(j, "fcn_model", src);
+  if (j.contains("shard")) {
+    const Json& s = j["shard"];
+    if (s.is_string()) {
+      parse_shard(s.get<std::string>(), c.shard_index, c.shard_count);
+    } else {
+      check_keys(s, {"index", "count"}, src + ".shard", "shard");
+      c.shard_index = get_int(s, "index", src + ".shard");
+      c.shard_count = get_int(s, "count", src + ".shard");
+    }
+  }
+  if (j.contains("generator"))
+    c.generator = generator_config_from_json(j["generator"], src + ".generator");
+  if (j.contains("oracle")) {
+    const Json& o = j["oracle"];
+    const std::string p = src + ".oracle";
+    check_keys(o, {"nx", "nz", "nrot", "depth_tolerance"}, p, "oracle");
+    c.pose_grid.nx = get_int_or(o, "nx", p, c.pose_grid.nx);
+    c.pose_grid.nz = get_int_or(o, "nz", p, c.pose_grid.nz);
+    c.pose_grid.nrot = get_int_or(o, "nrot", p, c.pose_grid.nrot);
+    c.occupancy.depth_tolerance =
+        get_number_or(o, "depth_tolerance", p, c.occupancy.depth_tolerance);
+  }
+  if (j.contains("candidates")) {
+    const Json& o = j["candidates"];
+    const std::string p = src + ".candidates";
+    check_keys(o, {"blade_height", "min_push_distance", "blade_margin", "futile_memory"}, p,
+               "candidates");
+    c.candidates.blade_height = get_number_or(o, "blade_height", p, c.candidates.blade_height);
+    c.candidates.min_push_distance =
+        get_number_or(o, "min_push_distance", p, c.candidates.min_push_distance);
+    c.candidates.blade_margin = get_bool_or(o, "blade_margin", p, c.candidates.blade_margin);
+    c.candidates.futile_memory = get_bool_or(o, "futile_memory", p, c.candidates.futile_memory);
+  }
+  if (j.contains("der")) {
+    const Json& o = j["der"];
+    const std::string p = src + ".der";
+    check_keys(o, {"entropy", "lookahead", "tie_break", "cover_rule", "prediction"}, p, "der");
+    if (o.contains("entropy"))
+      c.der.entropy = parse_der_entropy(get_string(o, "entropy", p), p + ".entropy");
+    if (o.contains("lookahead"))
+      c.der.lookahead = parse_der_lookahead(get_string(o, "lookahead", p), p + ".lookahead");
+    if (o.contains("tie_break"))
+      c.der.tie_break = parse_der_tie_break(get_string(o, "tie_break", p), p + ".tie_break");
+    if (o.contains("cover_rule"))
+      c.der.cover_rule = parse_der_cover_rule(get_string(o, "cover_rule", p), p + ".cover_rule");
+    if (o.contains("prediction")) c.der_prediction = get_string(o, "prediction", p);
+  }
+}
+
+void finalize_bench_config(BenchConfig& c) {
+  for (int h : c.horizons) {
+    if (h < 1 || h > 10)
+      throw Error("bench: DER horizons must be in [1, 10] (got " + std::to_string(h) + ")");
+    const std::string name = "der" + std::to_string(h);
+    if (std::find(c.policies.begin(), c.policies.end(), name) == c.policies.end())
+      c.policies.push_back(name);
+  }
+  c.horizons.clear();
+  if (c.policies.empty()) throw Error("bench: no policies");
+  std::set<std::string> seen;
+  OraclePerception probe;  // builds nothing until asked to predict
+  for (std::string& p : c.policies) {
+    p = canonical_policy_name(p, 1);
+    (void)make_policy(p, probe);  // throws naming an unknown policy
+    if (!seen.insert(p).second) throw Error("bench: policy " + p + " is listed twice");
+  }
+  if (c.occluders.empty()) throw Error("bench: no occluder counts");
+  std::set<int> occ;
+  for (int n : c.occluders) {
+    if (n < 0 || n > 200)
+      throw Error("bench: occluder counts must be in [0, 200] (got " + std::to_string(n) + ")");
+    if (!occ.insert(n).second)
+      throw Error("bench: occluder count " + std::to_string(n) + " is listed twice");
+  }
+  if (c.scenes < 1) throw Error("bench: scenes must be >= 1");
+  if (c.max_actions < 0) throw Error("bench: max_actions must be >= 0");
+  if (!(c.reveal > 0 && c.reveal <= 1)) throw Error("bench: reveal must be in (0, 1]");
+  if (c.perception != "oracle" && c.perception != "fcn")
+    throw Error("bench: unknown perception \"" + c.perception + "\" (oracle, fcn)");
+  if (c.shard_count < 1 || c.shard_index < 0 || c.shard_index >= c.shard_count)
+    throw Error("bench: shard " + std::to_string(c.shard_index) + "/" +
+                std::to_string(c.shard_count) + " must satisfy 0 <= i < n");
+  if (c.pose_grid.nx < 1 || c.pose_grid.nz < 1 || c.pose_grid.nrot < 1)
+    throw Error("bench: oracle nx, nz and nrot must be >= 1");
+  if (!(c.occupancy.depth_tolerance >= 0))
+    throw Error("bench: oracle depth_tolerance must be >= 0");
+  if (c.der_prediction != "image" && c.der_prediction != "simulator")
+    throw Error("bench: der.prediction must be \"image\" or \"simulator\" (got \"" +
+                c.der_prediction + "\")");
+  if (c.der_prediction == "simulator" && c.noise.enabled())
+    throw Error("bench: der.prediction \"simulator\" cannot be combined with sensor noise");
+}
+
+Json bench_config_to_json(const BenchConfig& c) {
+  Json gen = generator_config_to_json(c.generator);
+  gen.erase("occluders");  // set per scene from "occluders"
+  Json out{{"version", LAXRAY_VERSION},
+           {"policies", c.policies},
+           {"occluders", c.occluders},
+           {"scenes", c.scenes},
+           {"seed", c.seed},
+           {"max_actions", c.max_actions},
+           {"reveal", c.reveal},
+           {"perception", c.perception},
+           {"shard", {{"index", c.shard_index}, {"count", c.shard_count}}},
+           {"generator", gen},
+           {"oracle",
+            {{"nx", c.pose_grid.nx},
+             {"nz", c.pose_grid.nz},
+             {"nrot", c.pose_grid.nrot},
+             {"depth_tolerance", c.occupancy.depth_tolerance}}},
+           {"candidates",
+            {{"blade_height", c.candidates.blade_height},
+             {"min_push_distance", c.candidates.min_push_distance},
+             {"blade_margin", c.candidates.blade_margin},
+             {"futile_memory", c.candidates.futile_memory}}},
+           {"der",
+            {{"entropy", der_entropy_name(c.der.entropy)},
+             {"lookahead", der_lookahead_name(c.der.lookahead)},
+             {"tie_break", der_tie_break_name(c.der.tie_break)},
+             {"cover_rule", der_cover_rule_name(c.der.cover_rule)},
+             {"prediction", c.der_prediction}}}};
+  if (c.perception == "fcn") out["fcn_model"] = c.fcn_model;
+  if (c.noise.enabled()) out["noise"] = noise_model_to_json(c.noise);
+  return out;
+}
+
+uint64_t bench_scene_seed(uint64_t seed, int occluders, int scene) {
+  return stream_key(seed, {static_cast<uint64_t>(occluders), static_cast<uint64_t>(scene)});
+}
+
+std::vector<BenchTask> bench_tasks(const BenchConfig& c) {
+  // a scene unit (occluders, k) belongs to shard (unit index mod shard count): all policies of
+  // a scene run in the same shard, which generates the scene once
+  std::vector<BenchTask> units;
+  for (size_t o = 0; o < c.occluders.size(); ++o)
+    for (int k = 0; k < c.scenes; ++k) {
+      const size_t u = o * static_cast<size_t>(c.scenes) + static_cast<size_t>(k);
+      if (u % static_cast<size_t>(c.shard_count) != static_cast<size_t>(c.shard_index)) continue;
+      units.push_back({0, static_cast<int>(o), k, bench_scene_seed(c.seed, c.occluders[o], k)});
+    }
+  std::vector<BenchTask> tasks;
+  for (size_t p = 0; p < c.policies.size(); ++p)
+    for (BenchTask t : units) {
+      t.policy = static_cast<int>(p);
+      tasks.push_back(t);
+    }
+  return tasks;
+}
+
+std::string describe_rollout(const BenchTaskKey& k) {
+  return "rollout (" + std::get<0>(k) + ", " + std::to_string(std::get<1>(k)) +
+         " occluders, scene " + std::to_string(std::get<2>(k)) + ")";
+}
+
+std::map<BenchTaskKey, size_t> bench_task_index(const BenchConfig& c,
+                                                const std::vector<BenchTask>& tasks) {
+  std::map<BenchTaskKey, size_t> m;
+  for (size_t i = 0; i < tasks.size(); ++i)
+    m[{c.policies[tasks[i].policy], c.occluders[tasks[i].occluders_index], tasks[i].scene}] = i;
+  return m;
+}
+
+Scene generate_bench_scene(const BenchConfig& config, int occluders, uint64_t scene_seed) {
+  GeneratorConfig g = config.generator;
+  g.occluders = occluders;
+  return generate_scene(g, scene_seed);
+}
+
+size_t bench_silhouette_cache(std::vector<std::shared_ptr<const SilhouetteCache>>& caches,
+                              const Scene& scene, const PoseGrid& grid) {
+  Observation probe;
+  probe.camera = scene.model.camera;
+  probe.shelf = scene.model.shelf;
+  probe.target = scene_target_shape(scene.model);
+  size_t c = 0;
+  while (c < caches.size() && !caches[c]->matches(probe)) ++c;
+  if (c == caches.size())
+    caches.push_back(
+        std::make_shared<const SilhouetteCache>(probe.camera, probe.shelf, probe.target, grid));
+  return c;
+}
+
+RolloutResult run_bench_rollout(const BenchConfig& cfg, const std::string& policy_name,
+                                const Scene& scene, uint64_t scene_seed,
+                                const std::shared_ptr<const SilhouetteCache>& cache,
+                                const std::shared_ptr<const FcnModel>& fcn_model, bool keep_frames,
+                                double* perception_seconds) {
+  // each rollout owns its perception and policy
+  OraclePerception oracle(cfg.pose_grid, cfg.occupancy, cache);
+  std::unique_ptr<FcnPerception> fcn;
+  if (fcn_model) fcn = std::make_unique<FcnPerception>(fcn_model);
+  TimedPerception perception(fcn ? static_cast<Perception&>(*fcn) : oracle);
+  PolicyOptions po;
+  po.candidates = cfg.candidates;
+  po.der = cfg.der;
+  // the `der.prediction = simulator` ablation: DER-n is told the true next observation
+  std::unique_ptr<SimulatorPrediction> true_next;
+  if (cfg.der_prediction == "simulator") {
+    true_next = std::make_unique<SimulatorPrediction>(scene.model);
+    po.next_observation = true_next.get();
+  }
+  std::unique_ptr<Policy> policy = make_policy(policy_name, perception, po);
+  RolloutConfig rc;
+  rc.true_prediction = true_next.get();
+  rc.max_actions = cfg.max_actions;
+  rc.reveal = cfg.reveal;
+  rc.noise = &cfg.noise;
+  rc.noise_key = scene_seed;
+  rc.keep_frames = keep_frames;
+  RolloutResult r = run_rollout(scene, *policy, rc);
+  if (perception_seconds) *perception_seconds = perception.seconds;
+  return r;
+}
+
+RolloutRecord bench_rollout_record(const std::string& policy, int occluders, int scene,
+                                   uint64_t scene_seed, const RolloutResult& r) {
+  return RolloutRecord{policy,
+                       occluders,
+                       scene,
+                       scene_seed,
+                       r.success,
+                       static_cast<int>(r.steps.size()),
+                       r.final_visible_fraction,
+                       r.termination,
+                       trace_hash(r)};
+}
+
+}  // namespace laxray

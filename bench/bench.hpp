@@ -1,0 +1,127 @@
+#pragma once
+// The bench (paper §VI-B, Table I): every (policy, occluder count, scene) rollout of a protocol,
+// in parallel (OpenMP, dynamic scheduling), on seeded scenes that every policy shares (a paired
+// design). Scene k of occluder count n is generate_scene(generator with occluders = n,
+// stream_key(seed, {n, k})). Results are stored by task index, so everything but the timing is
+// the same for any thread count, any shard split (after merge) and a resumed run.
+// Output schema: bench/BENCH_SCHEMA.md.
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "bench/bench_stats.hpp"
+#include "bench/rollout.hpp"
+#include "engine/generator.hpp"
+#include "engine/noise.hpp"
+#include "io/json_util.hpp"
+#include "policies/candidates.hpp"
+#include "policies/lookahead.hpp"
+#include "policies/occupancy.hpp"
+
+namespace laxray {
+
+class FcnModel;  // policies/fcn_perception.hpp
+
+constexpr const char* kBenchFormat = "laxray.bench/1";
+
+struct BenchConfig {
+  std::vector<std::string> policies = {"scan", "gupta", "mdar", "dar", "der1", "der2", "der3"};
+  std::vector<int> occluders = {2, 4, 6, 8};
+  int scenes = 50;  // per occluder count
+  uint64_t seed = 0;
+  int max_actions = 10;
+  double reveal = 0.9;
+  std::vector<int> horizons;          // DER sweep: adds der<h>; folded into policies by finalize
+  std::string perception = "oracle";  // oracle | fcn
+  std::string fcn_model = "models/fcn.onnx";  // with perception fcn (its card beside it)
+  GeneratorConfig generator;                  // its `occluders` is set per scene
+  PoseGrid pose_grid;
+  OccupancyOptions occupancy;
+  CandidateOptions candidates;
+  DerOptions der;  // DER-n's variant (policies/lookahead.hpp)
+  // DER-n's next observation: "image" (the paper's prediction from the image) or "simulator"
+  // (the true next observation, rendered from the hidden state: an ablation that separates
+  // prediction error from the objective; bench/true_prediction.hpp)
+  std::string der_prediction = "image";
+  int shard_index = 0, shard_count = 1;
+  NoiseModel noise;  // sensor noise (engine/noise.hpp); rollout key = the scene's seed
+};
+
+// Apply the keys of a scenario file (or of a result's "config"): policies (array or comma
+// string), occluders, scenes, seed, max_actions, reveal, horizons, perception, shard ("i/n" or
+// {index, count}), generator, oracle {nx, nz, nrot, depth_tolerance}, candidates {blade_height,
+// min_push_distance, blade_margin, futile_memory}, der {entropy, lookahead, tie_break,
+// cover_rule, prediction}, noise (engine/noise.hpp; written back only when it is not all zero);
+// "format", "version", "description" and "comment" are ignored. Unknown
+// keys and bad values are errors naming them, prefixed by `source`.
+void apply_bench_config_json(BenchConfig& config, const Json& json, const std::string& source);
+// Validate and canonicalise: folds horizons into policies ("der" -> "der1"), rejects unknown or
+// repeated policies and occluder counts, bad ranges, and perceptions that are not available.
+void finalize_bench_config(BenchConfig& config);
+// everything needed to rerun (with the program version); no horizons (already folded in)
+Json bench_config_to_json(const BenchConfig& config);
+// "i/n" with 0 <= i < n; throws a clear error otherwise
+void parse_shard(const std::string& text, int& index, int& count);
+
+// the rollouts a configuration asks for (its shard only), in output order: policies, then
+// occluder counts (config order), then scene index
+struct BenchTask {
+  int policy = 0;  // index into config.policies
+  int occluders_index = 0;
+  int scene = 0;
+  uint64_t scene_seed = 0;
+};
+std::vector<BenchTask> bench_tasks(const BenchConfig& config);
+uint64_t bench_scene_seed(uint64_t seed, int occluders, int scene);
+// a rollout's key (policy, occluders, scene), the task index of each key, and its description
+// for errors: "rollout (dar, 4 occluders, scene 7)"
+using BenchTaskKey = std::tuple<std::string, int, int>;
+std::map<BenchTaskKey, size_t> bench_task_index(const BenchConfig& config,
+                                                const std::vector<BenchTask>& tasks);
+std::string describe_rollout(const BenchTaskKey& key);
+
+// One rollout of a protocol exactly as the bench runs it; `laxray report` re-runs rollouts
+// through these same functions, so a re-run's trace hash equals the one in the result file.
+// scene k of occluder count n: generate_scene(generator with occluders = n, its scene seed)
+Scene generate_bench_scene(const BenchConfig& config, int occluders, uint64_t scene_seed);
+// the index in `caches` of the silhouette cache for the scene's camera / shelf / target set-up,
+// built and appended when none matches (not thread-safe: call before the parallel part)
+size_t bench_silhouette_cache(std::vector<std::shared_ptr<const SilhouetteCache>>& caches,
+                              const Scene& scene, const PoseGrid& grid);
+// the rollout of `policy` (canonical name) on `scene`; `fcn_model` with perception fcn (else
+// null); `perception_seconds` (optional) receives the time spent in perception
+RolloutResult run_bench_rollout(const BenchConfig& config, const std::string& policy,
+                                const Scene& scene, uint64_t scene_seed,
+                                const std::shared_ptr<const SilhouetteCache>& cache,
+                                const std::shared_ptr<const FcnModel>& fcn_model, bool keep_frames,
+                                double* perception_seconds = nullptr);
+// the result file's record of a rollout
+RolloutRecord bench_rollout_record(const std::string& policy, int occluders, int scene,
+                                   uint64_t scene_seed, const RolloutResult& result);
+
+struct BenchRunOptions {
+  int threads = 0;                    // 0: the OpenMP default
+  std::vector<RolloutRecord> resume;  // finished rollouts to keep (checked against the tasks)
+  // progress lines (done/total, rate, ETA), at most every progress_interval seconds; null: quiet
+  std::function<void(const std::string&)> progress;
+  double progress_interval = 2.0;
+  // called with the partial result (complete = false) at most every checkpoint_interval seconds,
+  // or, when it is 0, each time a scene unit (all the policies' rollouts of one scene) finishes
+  std::function<void(const Json&)> checkpoint;
+  double checkpoint_interval = 30.0;
+};
+
+struct BenchResult {
+  BenchConfig config;
+  std::vector<RolloutRecord> rollouts;  // in task order
+  Json timing;
+};
+
+// Throws laxray::Error naming the rollout (policy, occluders, scene, seed) that failed.
+BenchResult run_bench(const BenchConfig& config, const BenchRunOptions& options = {});
+
+}  // namespace laxray

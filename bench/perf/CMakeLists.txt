@@ -1,0 +1,8 @@
+find_package(benchmark REQUIRED)
+file(GLOB LAXRAY_BENCH_SOURCES CONFIGURE_DEPENDS bench_*.cpp)
+if(LAXRAY_BENCH_SOURCES)
+  add_executable(laxray_bench ${LAXRAY_BENCH_SOURCES})
+  target_link_libraries(laxray_bench PRIVATE laxray_tools embree OpenMP::OpenMP_CXX benchmark::benchmark_main)
+  target_compile_definitions(laxray_bench PRIVATE LAXRAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  set_target_properties(laxray_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+endif()

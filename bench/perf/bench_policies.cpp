@@ -1,0 +1,140 @@
+// Policy decision benchmarks (Google Benchmark, one thread): Policy::decide on the first
+// observation of generated scenes, per policy against the occluder count (2, 4, 6, 8), and
+// DER-n against n (1, 2, 3) at 6 occluders. One SilhouetteCache is built per set-up outside the
+// timed loop and shared by every iteration (OraclePerception takes it as a shared_ptr), so only
+// the decision is timed: perception of the observation, candidate pushes, and for DER-n the
+// predicted observations and their distributions. Each iteration decides with a fresh memory
+// (a first decision), cycling through the scenes. Results: results/bench_policies.md.
+#include <benchmark/benchmark.h>
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "bench/rollout.hpp"
+#include "engine/generator.hpp"
+#include "engine/observe.hpp"
+#include "engine/renderer.hpp"
+#include "policies/perception.hpp"
+#include "policies/policy.hpp"
+
+namespace {
+
+constexpr int kScenes = 4;  // observations cycled through per benchmark
+
+struct PolicyCase {
+  std::vector<laxray::Observation> observations;
+  std::shared_ptr<const laxray::SilhouetteCache> cache;
+};
+
+// kScenes generated scenes (default generator: target fully hidden) per occluder count, their
+// first observations and the set-up's silhouette cache, kept for the process
+const PolicyCase& policy_case(int occluders) {
+  static std::map<int, std::unique_ptr<PolicyCase>> cases;
+  auto& c = cases[occluders];
+  if (!c) {
+    c = std::make_unique<PolicyCase>();
+    laxray::GeneratorConfig config;
+    config.occluders = occluders;
+    for (int k = 0; k < kScenes; ++k) {
+      const laxray::Scene s = laxray::generate_scene(config, 2000 + k);
+      laxray::Renderer r(s.model);
+      r.set_state(s.state);
+      laxray::Frame f;
+      r.render(f);
+      c->observations.push_back(laxray::make_observation(s.model, f));
+      if (!c->cache)
+        c->cache = std::make_shared<const laxray::SilhouetteCache>(
+            s.model.camera, s.model.shelf, laxray::scene_target_shape(s.model), laxray::PoseGrid{});
+    }
+  }
+  return *c;
+}
+
+void decide_loop(benchmark::State& state, const std::string& policy, int occluders,
+                 laxray::PolicyOptions options = {}) {
+  const PolicyCase& c = policy_case(occluders);
+  laxray::OraclePerception perception(laxray::PoseGrid{}, laxray::OccupancyOptions{}, c.cache);
+  const std::unique_ptr<laxray::Policy> p = laxray::make_policy(policy, perception, options);
+  size_t i = 0;
+  long candidates = 0;
+  for (auto _ : state) {
+    laxray::PolicyMemory memory;
+    const laxray::Decision d = p->decide(c.observations[i++ % c.observations.size()], memory);
+    candidates += d.candidates;
+    benchmark::DoNotOptimize(d.action.distance);
+  }
+  state.counters["candidates"] =
+      benchmark::Counter(static_cast<double>(candidates), benchmark::Counter::kAvgIterations);
+}
+
+const char* const kPolicyNames[] = {"scan", "gupta", "mdar", "dar", "der1"};
+
+// decision time against the occluder count; arg 0: policy index in kPolicyNames, arg 1: occluders
+void BM_PolicyDecide(benchmark::State& state) {
+  const std::string name = kPolicyNames[state.range(0)];
+  state.SetLabel(name);
+  decide_loop(state, name, static_cast<int>(state.range(1)));
+}
+BENCHMARK(BM_PolicyDecide)
+    ->ArgsProduct({{0, 1, 2, 3, 4}, {2, 4, 6, 8}})
+    ->ArgNames({"policy", "occluders"})
+    ->Unit(benchmark::kMillisecond);
+
+// DER-n against the horizon n at 6 occluders
+void BM_PolicyDerHorizon(benchmark::State& state) {
+  const std::string name = "der" + std::to_string(state.range(0));
+  state.SetLabel(name);
+  decide_loop(state, name, 6);
+}
+BENCHMARK(BM_PolicyDerHorizon)->DenseRange(1, 3)->ArgName("n")->Unit(benchmark::kMillisecond);
+
+// DER-3's decision against the occluder count (arg 0): the paper's tree of 3-push sequences
+// (arg 1 = 0) against this project's earlier greedy continuation (arg 1 = 1), both with the
+// paper's entropy; tree and greedy alternate, so both meet the same machine load
+void BM_Der3Lookahead(benchmark::State& state) {
+  laxray::PolicyOptions options;
+  options.der.lookahead = state.range(1) == 0 ? laxray::DerOptions::Lookahead::kTree
+                                              : laxray::DerOptions::Lookahead::kGreedy;
+  state.SetLabel(state.range(1) == 0 ? "tree" : "greedy");
+  decide_loop(state, "der3", static_cast<int>(state.range(0)), options);
+}
+BENCHMARK(BM_Der3Lookahead)
+    ->ArgsProduct({{2, 4, 6, 8}, {0, 1}})
+    ->ArgNames({"occluders", "greedy"})
+    ->Unit(benchmark::kMillisecond);
+
+// Whole rollouts (the Table I protocol's: 10 actions, 90 % revealed) of DER-3 against DAR on
+// the same scenes, per occluder count (arg 0); arg 1 = 0: DAR, 1: DER-3. The two alternate, so
+// their ratio is measured under the same machine load (the goal: DER-3 <= 10x DAR).
+void BM_RolloutDer3VsDar(benchmark::State& state) {
+  const int occluders = static_cast<int>(state.range(0));
+  const std::string name = state.range(1) == 0 ? "dar" : "der3";
+  state.SetLabel(name);
+  static std::map<int, std::vector<laxray::Scene>> scenes;
+  auto& list = scenes[occluders];
+  if (list.empty()) {
+    laxray::GeneratorConfig config;
+    config.occluders = occluders;
+    for (int k = 0; k < kScenes; ++k) list.push_back(laxray::generate_scene(config, 3000 + k));
+  }
+  const PolicyCase& c = policy_case(occluders);  // the set-up's silhouette cache
+  size_t i = 0;
+  long actions = 0;
+  for (auto _ : state) {
+    laxray::OraclePerception perception(laxray::PoseGrid{}, laxray::OccupancyOptions{}, c.cache);
+    const std::unique_ptr<laxray::Policy> p = laxray::make_policy(name, perception);
+    const laxray::RolloutResult r = laxray::run_rollout(list[i++ % list.size()], *p, {});
+    actions += static_cast<long>(r.steps.size());
+    benchmark::DoNotOptimize(r.final_visible_fraction);
+  }
+  state.counters["actions"] =
+      benchmark::Counter(static_cast<double>(actions), benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_RolloutDer3VsDar)
+    ->ArgsProduct({{2, 4, 6, 8}, {0, 1}})
+    ->ArgNames({"occluders", "der3"})
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace

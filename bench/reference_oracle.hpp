@@ -1,0 +1,18 @@
+#pragma once
+// The reference occupancy oracle: it reads the hidden scene, so it sits in the harness (tests,
+// `laxray occupancy --reference`, the oracle benchmark), never behind a policy.
+#include <cstdint>
+#include <vector>
+
+#include "engine/scene.hpp"
+#include "policies/occupancy.hpp"
+
+namespace laxray {
+
+// Reference oracle, the paper's definition verbatim: for every grid pose, render the scene
+// with the target moved there and compare the depth image with the observed one; consistent
+// when every pixel agrees within the tolerance. Slow (one render per pose): a test oracle.
+std::vector<uint8_t> reference_consistent_poses(const Scene& scene, const SilhouetteCache& cache,
+                                                const OccupancyOptions& options = {});
+
+}  // namespace laxray

@@ -1,0 +1,124 @@
+#include "bench/rollout.hpp"
+
+#include <chrono>
+#include <cstdio>
+
+#include "base/error.hpp"
+#include "base/hash.hpp"
+#include "engine/renderer.hpp"
+
+namespace laxray {
+
+namespace {
+
+// the images and distributions of a step, for pictures
+StepFrame step_frame(const Env& env, const Decision* d) {
+  StepFrame f;
+  f.depth = env.frame().depth;
+  colorize(env.view_model(), env.frame(), f.rgb);
+  if (d) {
+    f.p1d = d->p1d;
+    f.history_before = d->history_before;
+    f.history_after = d->history_after;
+    f.has_action = d->has_action;
+    f.action = d->action;
+    f.score = d->score;
+  }
+  return f;
+}
+
+}  // namespace
+
+StepRecord step_record(const Decision& d, const EnvStep& e, double decision_seconds) {
+  StepRecord s;
+  s.action = d.action;
+  s.object = e.object;
+  s.actual_distance = e.actual_distance;
+  s.carried = e.carried;
+  s.visible_fraction = e.visible_fraction;
+  s.entropy = d.entropy;
+  s.candidates = d.candidates;
+  s.decision_seconds = decision_seconds;
+  return s;
+}
+
+EnvConfig rollout_env_config(const RolloutConfig& config) {
+  EnvConfig e;
+  e.max_actions = config.max_actions;
+  e.reveal = config.reveal;
+  if (config.noise) e.noise = *config.noise;
+  e.shade = config.keep_frames;
+  return e;
+}
+
+RolloutResult run_rollout(const Scene& scene, Policy& policy, const RolloutConfig& config) {
+  Env env(rollout_env_config(config));
+  const auto start = std::chrono::steady_clock::now();
+  RolloutResult r;
+  r.policy = policy.name();
+  env.reset(scene, config.noise_key);
+  PolicyMemory memory;
+  r.initial_visible_fraction = env.visible_fraction();
+  r.termination = "budget";
+  while (true) {
+    if (env.revealed()) {
+      r.termination = "revealed";
+      break;
+    }
+    if (env.done()) break;
+    // the policy sees only the observation
+    const Observation obs = env.observe();
+    if (config.true_prediction) config.true_prediction->set_root(env.state(), obs);
+    const auto t0 = std::chrono::steady_clock::now();
+    const Decision d = policy.decide(obs, memory);
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (config.keep_frames) r.frames.push_back(step_frame(env, &d));
+    if (!d.has_action) {
+      r.termination = "no_action";
+      break;
+    }
+    // the simulator executes the push on the true geometry
+    r.steps.push_back(step_record(d, env.step(d.action), dt));
+  }
+  if (config.keep_frames) r.frames.push_back(step_frame(env, nullptr));
+  r.final_visible_fraction = env.visible_fraction();
+  r.success = r.termination == "revealed";
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+Json rollout_to_json(const RolloutResult& r, bool with_timing) {
+  Json actions = Json::array();
+  for (const StepRecord& s : r.steps) {
+    Json a{
+        {"object", s.object},
+        {"label", s.action.label},
+        {"blade_side", s.action.side < 0 ? "left" : "right"},
+        {"blade_point_shelf", {s.action.q_shelf[0], s.action.q_shelf[1], s.action.q_shelf[2]}},
+        {"blade_point_camera", {s.action.q_camera[0], s.action.q_camera[1], s.action.q_camera[2]}},
+        {"requested_distance", s.action.distance},
+        {"actual_distance", s.actual_distance},
+        {"predicted_pixel_shift", s.action.pixel_shift},
+        {"objects_moved", s.carried},
+        {"candidates", s.candidates},
+        {"entropy", s.entropy},
+        {"visible_fraction", s.visible_fraction}};
+    if (with_timing) a["decision_seconds"] = s.decision_seconds;
+    actions.push_back(a);
+  }
+  Json j{{"policy", r.policy},
+         {"success", r.success},
+         {"termination", r.termination},
+         {"steps", r.steps.size()},
+         {"initial_visible_fraction", r.initial_visible_fraction},
+         {"final_visible_fraction", r.final_visible_fraction},
+         {"actions", actions}};
+  if (with_timing) j["seconds"] = r.seconds;
+  return j;
+}
+
+std::string trace_hash(const RolloutResult& r) {
+  return hex16(fnv1a(rollout_to_json(r, false).dump()));
+}
+
+}  // namespace laxray

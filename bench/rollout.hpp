@@ -1,0 +1,76 @@
+#pragma once
+// A rollout: a policy acting on a simulated scene until the target is revealed (at least
+// `reveal` of it visible), the action budget is spent, or no candidate push is left. The
+// simulator executes each chosen push on the true geometry (hidden objects in the way are
+// carried along, the target stops a chain), so predicted and actual motion can differ; both
+// are recorded.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "bench/true_prediction.hpp"
+#include "engine/env.hpp"
+#include "engine/noise.hpp"
+#include "engine/scene.hpp"
+#include "io/json_util.hpp"
+#include "policies/policy.hpp"
+
+namespace laxray {
+
+struct RolloutConfig {
+  int max_actions = 10;
+  double reveal = 0.9;       // visible fraction that counts as revealed
+  bool keep_frames = false;  // keep each step's images and distributions (for filmstrips)
+  // sensor noise on what the policy sees (engine/noise.hpp); null or all zero: none. With noise
+  // a chosen mask is mapped to the object most of its pixels truly show (-1: none, no push).
+  const NoiseModel* noise = nullptr;
+  uint64_t noise_key = 0;  // the rollout's noise stream key (the bench: the scene's seed)
+  // DER-n's `der.prediction = simulator` ablation: told the true state before each decision
+  // (not owned; null: none)
+  SimulatorPrediction* true_prediction = nullptr;
+};
+
+struct StepRecord {
+  int object = -1;              // simulator object pushed (the action's label mapped back)
+  PushAction action;            // as the policy chose it (requested distance, blade point)
+  double actual_distance = 0;   // signed distance the object actually moved (m)
+  int carried = 0;              // objects that moved, the pushed one included
+  double visible_fraction = 0;  // after the push
+  double entropy = 0;           // c_t of the decision
+  int candidates = 0;
+  double decision_seconds = 0;  // timing: not part of the trace hash
+};
+
+// images and distributions of one step, for pictures
+struct StepFrame {
+  std::vector<float> depth;  // (height x width) before the push
+  std::vector<uint8_t> rgb;  // (height x width x 3) before the push
+  std::vector<double> p1d, history_before, history_after;
+  bool has_action = false;
+  PushAction action;
+  double score = 0;  // the decision's score (policy-specific; Decision::score)
+};
+
+struct RolloutResult {
+  std::string policy;
+  bool success = false;
+  std::string termination;  // "revealed", "budget", "no_action"
+  double initial_visible_fraction = 0, final_visible_fraction = 0;
+  std::vector<StepRecord> steps;
+  std::vector<StepFrame> frames;  // when keep_frames: one per decision, plus the final view
+  double seconds = 0;
+};
+
+// the rollout: `policy` stepping an Env (engine/env.hpp) reset to `scene`
+RolloutResult run_rollout(const Scene& scene, Policy& policy, const RolloutConfig& config);
+// the trace's record of one step: the decision and what its push did
+StepRecord step_record(const Decision& decision, const EnvStep& step, double decision_seconds);
+// the Env a rollout steps (max_actions, reveal, noise, shaded frames with keep_frames)
+EnvConfig rollout_env_config(const RolloutConfig& config);
+
+// trace.json contents; `with_timing` false gives the deterministic part (hashed)
+Json rollout_to_json(const RolloutResult& result, bool with_timing);
+// FNV-1a 64 of the deterministic trace, as 16 hex digits
+std::string trace_hash(const RolloutResult& result);
+
+}  // namespace laxray

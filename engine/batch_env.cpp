@@ -1,0 +1,83 @@
+#include "engine/batch_env.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <exception>
+#include <string>
+
+#include "base/error.hpp"
+
+namespace laxray {
+
+namespace {
+
+// run body(i) for i in [0, n) on `threads` threads; the first exception is rethrown after all
+template <class Body>
+void parallel_for(int n, int threads, Body body) {
+  std::vector<std::string> errors(static_cast<size_t>(n));
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+  for (int i = 0; i < n; ++i) {
+    try {
+      body(i);
+    } catch (const std::exception& e) {
+      errors[static_cast<size_t>(i)] = e.what();
+    }
+  }
+  for (int i = 0; i < n; ++i)
+    if (!errors[static_cast<size_t>(i)].empty())
+      throw Error("env " + std::to_string(i) + ": " + errors[static_cast<size_t>(i)]);
+}
+
+}  // namespace
+
+BatchEnv::BatchEnv(int n, const EnvConfig& config, int threads) {
+  if (n < 1) throw Error("BatchEnv: the number of environments must be >= 1");
+  if (threads < 0) throw Error("BatchEnv: threads must be >= 0");
+  threads_ = threads > 0 ? threads : omp_get_max_threads();
+  for (int i = 0; i < n; ++i) envs_.push_back(std::make_unique<Env>(config));
+}
+
+void BatchEnv::reset(const uint64_t* seeds, const int* occluders,
+                     const GeneratorConfig& generator) {
+  parallel_for(size(), threads_, [&](int i) { env(i).reset(seeds[i], occluders[i], generator); });
+}
+
+void BatchEnv::observe(std::vector<Observation>& out) {
+  out.resize(envs_.size());
+  parallel_for(size(), threads_, [&](int i) { out[static_cast<size_t>(i)] = env(i).observe(); });
+}
+
+void BatchEnv::observe_into(float* depth, uint8_t* labels, uint8_t* target_mask) {
+  const Camera& c0 = env(0).scene().model.camera;
+  for (int i = 1; i < size(); ++i) {
+    const Camera& c = env(i).scene().model.camera;
+    if (c.width != c0.width || c.height != c0.height)
+      throw Error("BatchEnv: observe_into needs one camera size for every env");
+  }
+  const size_t n = static_cast<size_t>(c0.width) * static_cast<size_t>(c0.height);
+  parallel_for(size(), threads_, [&](int i) {
+    const Observation obs = env(i).observe();
+    const size_t at = static_cast<size_t>(i) * n;
+    if (depth) std::copy(obs.depth.begin(), obs.depth.end(), depth + at);
+    if (labels) std::copy(obs.labels.begin(), obs.labels.end(), labels + at);
+    if (target_mask) std::copy(obs.target_mask.begin(), obs.target_mask.end(), target_mask + at);
+  });
+}
+
+void BatchEnv::step(const PushAction* pushes, const uint8_t* active, const BatchStepOut& out) {
+  parallel_for(size(), threads_, [&](int i) {
+    Env& e = env(i);
+    EnvStep s;
+    s.visible_fraction = e.visible_fraction();
+    s.done = e.done();
+    if ((!active || active[i]) && !e.done()) s = e.step(pushes[i]);
+    if (out.object) out.object[i] = s.object;
+    if (out.actual_distance) out.actual_distance[i] = s.actual_distance;
+    if (out.carried) out.carried[i] = s.carried;
+    if (out.visible_fraction) out.visible_fraction[i] = s.visible_fraction;
+    if (out.done) out.done[i] = s.done ? 1 : 0;
+  });
+}
+
+}  // namespace laxray

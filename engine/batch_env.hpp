@@ -1,0 +1,47 @@
+#pragma once
+// N environments stepped together, in parallel (OpenMP), with the results written into arrays
+// the caller owns (EnvPool's shape). Environment i is an Env; every result is the same for any
+// thread count, since the environments share nothing.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "engine/env.hpp"
+
+namespace laxray {
+
+// the caller's arrays for one batched step, each of length size(); null arrays are skipped
+struct BatchStepOut {
+  int* object = nullptr;               // (n) simulator object pushed, -1 none
+  double* actual_distance = nullptr;   // (n) signed distance moved (m)
+  int* carried = nullptr;              // (n) objects that moved
+  double* visible_fraction = nullptr;  // (n) of the target, after the step
+  uint8_t* done = nullptr;             // (n) 1: revealed or budget spent
+};
+
+class BatchEnv {
+ public:
+  // `threads` 0: the OpenMP default
+  BatchEnv(int n, const EnvConfig& config = {}, int threads = 0);
+  int size() const { return static_cast<int>(envs_.size()); }
+  int threads() const { return threads_; }
+  Env& env(int i) { return *envs_[static_cast<size_t>(i)]; }
+  const Env& env(int i) const { return *envs_[static_cast<size_t>(i)]; }
+
+  // env i reset to generate_scene(generator with occluders[i], seeds[i]); seeds, occluders: (n)
+  void reset(const uint64_t* seeds, const int* occluders, const GeneratorConfig& generator = {});
+  // every env's observation, in parallel; `out` is resized to size()
+  void observe(std::vector<Observation>& out);
+  // the observations' images into caller arrays (n x height x width each; all envs must share
+  // the camera size); null arrays are skipped
+  void observe_into(float* depth, uint8_t* labels, uint8_t* target_mask);
+  // push env i with pushes[i] where active[i] != 0 (active null: all), in parallel; inactive or
+  // done environments are left as they are (object -1, their current visible fraction)
+  void step(const PushAction* pushes, const uint8_t* active, const BatchStepOut& out);
+
+ private:
+  std::vector<std::unique_ptr<Env>> envs_;
+  int threads_ = 1;
+};
+
+}  // namespace laxray

@@ -1,0 +1,107 @@
+#include "engine/env.hpp"
+
+#include "base/error.hpp"
+#include "engine/observe.hpp"
+#include "engine/push.hpp"
+#include "engine/renderer.hpp"
+
+namespace laxray {
+
+namespace {
+
+// the occluder most pixels of a (noisy) mask truly show, -1 when it shows none
+int object_behind_mask(const SceneModel& model, const Frame& frame,
+                       const std::vector<uint8_t>& labels, uint8_t label) {
+  std::vector<int> count(256, 0);
+  for (size_t p = 0; p < labels.size(); ++p)
+    if (labels[p] == label) ++count[frame.seg[p]];
+  int best = -1, most = 0;
+  for (size_t i = 0; i < model.object_count(); ++i) {
+    const int c = count[seg_id_of_object(static_cast<int>(i))];
+    if (static_cast<int>(i) != model.target && c > most) {
+      most = c;
+      best = static_cast<int>(i);
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+Env::Env(EnvConfig config) : config_(std::move(config)), frame_(std::make_unique<Frame>()) {
+  if (config_.max_actions < 0) throw Error("rollout: max_actions must be >= 0");
+  if (!(config_.reveal > 0 && config_.reveal <= 1))
+    throw Error("rollout: reveal must be in (0, 1]");
+}
+
+Env::~Env() = default;
+
+void Env::reset(uint64_t seed, int occluders, const GeneratorConfig& generator) {
+  GeneratorConfig g = generator;
+  g.occluders = occluders;
+  reset(generate_scene(g, seed), seed);
+}
+
+void Env::reset(const Scene& scene, uint64_t noise_key) {
+  scene_ = scene;
+  noise_key_ = noise_key;
+  state_ = scene_.state;
+  noisy_ = config_.noise.enabled();
+  // with camera jitter the true camera differs from the calibrated one the policy believes
+  jitter_ = noisy_ && config_.noise.jitters_camera();
+  if (jitter_) {
+    jittered_ = scene_.model;
+    jittered_.camera = jitter_camera(scene_.model.camera, config_.noise, noise_key);
+  }
+  renderer_ = std::make_unique<Renderer>(view_model());
+  steps_ = 0;
+  last_labels_.clear();
+  ready_ = true;
+  look();
+}
+
+const SceneModel& Env::view_model() const {
+  return jitter_ ? jittered_ : scene_.model;
+}
+
+const Frame& Env::frame() const {
+  return *frame_;
+}
+
+void Env::look() {
+  renderer_->set_state(state_);
+  renderer_->render(*frame_, config_.shade);
+  visible_ = target_visible_fraction(view_model(), state_, *frame_);
+}
+
+Observation Env::observe() {
+  if (!ready_) throw Error("env: observe() before reset()");
+  Observation obs = make_observation(view_model(), *frame_);
+  if (noisy_) {
+    // the policy believes the calibrated camera
+    obs.camera = scene_.model.camera;
+    apply_observation_noise(obs, config_.noise, noise_key_, steps_);
+  }
+  last_labels_ = obs.labels;
+  return obs;
+}
+
+EnvStep Env::step(const PushAction& push) {
+  if (!ready_) throw Error("env: step() before reset()");
+  if (done()) throw Error("env: step() after done() (revealed or the action budget spent)");
+  EnvStep s;
+  s.object = noisy_ ? object_behind_mask(view_model(), *frame_, last_labels_, push.label)
+                    : object_of_label(push.label);
+  if (s.object >= 0) {
+    const PushResult pushed = push_lateral(scene_.model, state_, s.object, push.distance);
+    s.actual_distance = push.distance >= 0 ? pushed.moved : -pushed.moved;
+    s.carried = static_cast<int>(pushed.carried.size());
+  }
+  ++steps_;
+  look();
+  s.visible_fraction = visible_;
+  s.done = done();
+  return s;
+}
+
+}  // namespace laxray

@@ -1,0 +1,85 @@
+#pragma once
+// The simulator as an environment the caller steps: reset to a scene, observe, push, observe
+// again. This is the whole loop of a rollout (bench/rollout.cpp runs its policies through it),
+// so a step loop written against Env reproduces `laxray bench` bit for bit.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "base/action.hpp"
+#include "base/observation.hpp"
+#include "engine/generator.hpp"
+#include "engine/noise.hpp"
+#include "engine/scene.hpp"
+
+namespace laxray {
+
+class Renderer;
+struct Frame;
+
+struct EnvConfig {
+  int max_actions = 10;  // pushes before done() (Table I: 10)
+  double reveal = 0.9;   // visible fraction that counts as revealed
+  NoiseModel noise;      // sensor noise on observe() (all zero: none); key = the reset's key
+  bool shade = false;    // shade the rendered frame (colour pictures; not needed to observe)
+};
+
+// what one push did in the simulator
+struct EnvStep {
+  int object = -1;              // simulator object pushed (-1: the label showed none, no push)
+  double actual_distance = 0;   // signed distance it actually moved (m)
+  int carried = 0;              // objects that moved, the pushed one included
+  double visible_fraction = 0;  // of the target, after the push
+  bool done = false;            // revealed or the action budget spent
+};
+
+class Env {
+ public:
+  explicit Env(EnvConfig config = {});
+  ~Env();
+  Env(const Env&) = delete;
+  Env& operator=(const Env&) = delete;
+
+  // a generated scene: generate_scene(generator with `occluders`, seed); the seed is also the
+  // noise key. With a bench's scene seed (bench_scene_seed) this is that Table I scene.
+  void reset(uint64_t seed, int occluders, const GeneratorConfig& generator = {});
+  // a given scene (copied), with the noise stream key `noise_key`
+  void reset(const Scene& scene, uint64_t noise_key);
+
+  // what the robot sees now (noise applied when configured); the last observation is kept to
+  // map a noisy mask back to an object in step()
+  Observation observe();
+  // execute `push` (its label and signed distance) on the true geometry; the label is read in
+  // the last observe()'s labels. laxray::Error before reset or after done().
+  EnvStep step(const PushAction& push);
+
+  double visible_fraction() const { return visible_; }
+  int steps() const { return steps_; }
+  bool revealed() const { return visible_ >= config_.reveal; }
+  bool done() const { return revealed() || steps_ >= config_.max_actions; }
+  const EnvConfig& config() const { return config_; }
+
+  // privileged (hidden) state, for tools and ablations only, never for a policy
+  const Scene& scene() const { return scene_; }
+  const SceneState& state() const { return state_; }
+  const SceneModel& view_model() const;  // the model the camera renders (jittered camera)
+  const Frame& frame() const;            // the last rendered frame
+
+ private:
+  void look();
+
+  EnvConfig config_;
+  Scene scene_;
+  SceneModel jittered_;  // the scene's model with the true (jittered) camera, when noisy
+  bool noisy_ = false, jitter_ = false, ready_ = false;
+  uint64_t noise_key_ = 0;
+  SceneState state_;
+  std::unique_ptr<Renderer> renderer_;
+  std::unique_ptr<Frame> frame_;
+  std::vector<uint8_t> last_labels_;  // (height x width) labels of the last observation
+  double visible_ = 0;
+  int steps_ = 0;
+};
+
+}  // namespace laxray

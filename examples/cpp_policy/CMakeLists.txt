@@ -1,0 +1,14 @@
+# An outside project: it links the installed laxray (cmake --install), defines its own search
+# policy and runs Table I with it beside DAR. Configure with
+#   cmake -S examples/cpp_policy -B /tmp/cpp_policy -DCMAKE_PREFIX_PATH=<laxray's install prefix>
+cmake_minimum_required(VERSION 3.18)
+project(nearest_first_policy LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+find_package(laxray 0.1 REQUIRED)
+add_executable(table1_nearest_first main.cpp)
+target_link_libraries(table1_nearest_first PRIVATE laxray::laxray)

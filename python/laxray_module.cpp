@@ -1,0 +1,18 @@
+// The Python module `laxray`: a thin layer over the C++ API (engine/env.hpp, batch_env.hpp,
+// policies/policy.hpp, bench/bench.hpp), not a second implementation. Observation images are
+// NumPy views of the C++ buffers (no copies); the GIL is released around every C++ loop and
+// taken only inside a Python policy's decide().
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "bindings.hpp"
+
+PYBIND11_MODULE(laxray, m) {
+  m.doc() = "laxray: mechanical search on shelves (LAX-RAY, Table I) as a library";
+  laxray::py_bind_types(m);
+  laxray::py_bind_env(m);
+  laxray::py_bind_policies(m);
+  laxray::py_bind_bench(m);
+}

@@ -1,0 +1,136 @@
+"""The Python module against the C++ engine: the CLI's JSON and trace hashes, zero-copy
+observations, BatchEnv against Env, Python policies in the bench, the example."""
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import laxray
+
+CLI = os.environ["LAXRAY_CLI"]
+SOURCE = os.environ["LAXRAY_SOURCE_DIR"]
+
+
+def before_timing(path):
+    # the result file's bytes before "timing" (keys are sorted: timing is the last one)
+    text = open(path).read()
+    return text[: text.index('\n  "timing":')]
+
+
+def test_bench_equals_the_cli(tmp_path):
+    cli_out, py_out = tmp_path / "cli.json", tmp_path / "py.json"
+    subprocess.run([CLI, "bench", "--policies", "scan,dar,der1", "--occluders", "2,4",
+                    "--scenes", "3", "--threads", "2", "-q", "-o", str(cli_out)], check=True)
+    result = laxray.bench(policies=["scan", "dar", "der1"], occluders=[2, 4], scenes=3,
+                          threads=2, out=str(py_out))
+    assert before_timing(cli_out) == before_timing(py_out)
+    cli = json.loads(cli_out.read_text())
+    assert [r["trace_hash"] for r in result["rollouts"]] == \
+        [r["trace_hash"] for r in cli["rollouts"]]
+    assert result["cells"] == cli["cells"]
+
+
+def test_bench_reads_scenario_files():
+    config = os.path.join(SOURCE, "scenarios", "ci_regression.json")
+    baseline = json.load(open(os.path.join(SOURCE, "tests", "baselines", "ci_regression.json")))
+    result = laxray.bench(policies=["dar"], config=config, scenes=2, threads=2)
+    want = {(r["occluders"], r["scene"]): r["trace_hash"] for r in baseline["rollouts"]
+            if r["policy"] == "dar"}
+    for r in result["rollouts"]:
+        assert r["trace_hash"] == want[(r["occluders"], r["scene"])]
+
+
+def test_observation_arrays_are_views():
+    env = laxray.Env()
+    env.reset(laxray.scene_seed(0, 4, 0), 4)
+    obs = env.observe()
+    depth = obs.depth
+    assert depth.shape == (obs.height, obs.width) and depth.dtype == np.float32
+    assert not depth.flags.owndata and not depth.flags.writeable
+    assert depth.base is obs
+    # two reads share the C++ buffer
+    assert np.shares_memory(obs.depth, depth)
+    assert obs.labels.dtype == np.uint8 and obs.target_mask.shape == depth.shape
+    assert depth.max() > 0
+
+
+def env_loop(seed, occluders):
+    env = laxray.Env()
+    env.reset(seed, occluders)
+    policy = laxray.Policy("dar")
+    trace = []
+    while not env.done:
+        d = policy.decide(env.observe())
+        if not d["has_action"]:
+            break
+        s = env.step(d["action"])
+        trace.append((s["object"], s["visible_fraction"]))
+    return trace
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_batch_env_equals_env(threads):
+    occ = [4, 4, 6]
+    seeds = [laxray.scene_seed(0, 4, 0), laxray.scene_seed(0, 4, 1), laxray.scene_seed(0, 6, 0)]
+    batch = laxray.BatchEnv(3, threads=threads)
+    batch.reset(np.array(seeds, dtype=np.uint64), np.array(occ, dtype=np.int32))
+    policies = [laxray.Policy("dar") for _ in seeds]
+    traces = [[] for _ in seeds]
+    done = np.zeros(3, dtype=np.uint8)
+    objects = np.zeros(3, dtype=np.int32)
+    visible = np.zeros(3, dtype=np.float64)
+    active = np.ones(3, dtype=np.uint8)
+    while active.any():
+        pushes, has = laxray.decide_batch(policies, batch.observe(), active, threads)
+        active &= has
+        batch.step(pushes, active, objects, visible, done)
+        for i in range(3):
+            if active[i]:
+                traces[i].append((int(objects[i]), float(visible[i])))
+        active &= 1 - done
+    for i in range(3):
+        assert traces[i] == env_loop(seeds[i], occ[i])
+    depth, labels, mask = batch.observe_arrays()
+    assert depth.shape == (3, 256, 256) and labels.dtype == np.uint8
+
+
+class Farthest:
+    name = "farthest_py"
+
+    def decide(self, observation, memory):
+        pushes = laxray.candidate_pushes(observation)
+        memory["calls"] = memory.get("calls", 0) + 1
+        return max(pushes, key=lambda p: abs(p.distance)) if pushes else None
+
+
+class Broken:
+    name = "broken_py"
+
+    def decide(self, observation, memory):
+        raise RuntimeError("no idea")
+
+
+def test_python_policy_beside_dar():
+    result = laxray.bench(policies=["dar", Farthest()], occluders=[2, 4], scenes=2, threads=2)
+    by = {}
+    for r in result["rollouts"]:
+        by.setdefault(r["policy"], []).append(r["scene_seed"])
+    assert by["dar"] == by["farthest_py"]
+    assert [a["policy"] for a in result["average"]] == ["dar", "farthest_py"]
+    # the registration lasted for the run only
+    assert "farthest_py" not in laxray.policies()
+    with pytest.raises(laxray.Error, match="broken_py.*no idea"):
+        laxray.bench(policies=[Broken()], occluders=[2], scenes=1)
+    with pytest.raises(laxray.Error, match="unknown argument"):
+        laxray.bench(policies=["dar"], scene=3)
+
+
+def test_example_runs(tmp_path):
+    out = tmp_path / "r.json"
+    p = subprocess.run([sys.executable, os.path.join(SOURCE, "examples", "my_policy.py"), "2",
+                        str(out)], capture_output=True, text=True, check=True)
+    assert "longest_push" in p.stdout and "dar" in p.stdout
+    assert len(json.loads(out.read_text())["rollouts"]) == 16

@@ -1,0 +1,47 @@
+# The outside C++ project (examples/cpp_policy): install laxray into a scratch prefix, configure
+# and build the example against it with find_package(laxray), run Table I (2 scenes per count)
+# with its policy beside DAR, and check the result file. Run by CTest:
+#   cmake -DBUILD=<build> -DSOURCE=<source> -DWORK=<scratch> -DCXX=<compiler> -P this file
+foreach(v BUILD SOURCE WORK CXX)
+  if(NOT DEFINED ${v})
+    message(FATAL_ERROR "example_cpp_policy: -D${v}= is missing")
+  endif()
+endforeach()
+file(REMOVE_RECURSE ${WORK})
+
+function(step what)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "example_cpp_policy: ${what} failed (${rc}):\n${out}\n${err}")
+  endif()
+  set(step_out "${out}" PARENT_SCOPE)
+endfunction()
+
+step("install" ${CMAKE_COMMAND} --install ${BUILD} --prefix ${WORK}/prefix)
+step("configure" ${CMAKE_COMMAND} -S ${SOURCE}/examples/cpp_policy -B ${WORK}/build
+     -DCMAKE_PREFIX_PATH=${WORK}/prefix -DCMAKE_CXX_COMPILER=${CXX})
+step("build" ${CMAKE_COMMAND} --build ${WORK}/build)
+step("run" ${WORK}/build/table1_nearest_first 2 ${WORK}/result.json)
+message("${step_out}")
+
+# 2 policies x 4 occluder counts x 2 scenes, both policies on the same scene seeds
+file(READ ${WORK}/result.json result)
+string(JSON n LENGTH "${result}" rollouts)
+if(NOT n EQUAL 16)
+  message(FATAL_ERROR "example_cpp_policy: ${n} rollouts, expected 16")
+endif()
+foreach(i RANGE 0 7)
+  math(EXPR j "${i} + 8")
+  string(JSON pa GET "${result}" rollouts ${i} policy)
+  string(JSON pb GET "${result}" rollouts ${j} policy)
+  string(JSON sa GET "${result}" rollouts ${i} scene_seed)
+  string(JSON sb GET "${result}" rollouts ${j} scene_seed)
+  if(NOT pa STREQUAL "dar" OR NOT pb STREQUAL "nearest_first" OR NOT sa STREQUAL sb)
+    message(FATAL_ERROR "example_cpp_policy: rollouts ${i}/${j}: ${pa} ${sa} vs ${pb} ${sb}")
+  endif()
+endforeach()
+string(FIND "${step_out}" "| nearest_first" at)
+if(at LESS 0)
+  message(FATAL_ERROR "example_cpp_policy: the Markdown table has no nearest_first row")
+endif()
+file(REMOVE_RECURSE ${WORK})

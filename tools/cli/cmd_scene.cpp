@@ -1,0 +1,39 @@
+// laxray scene: generate a seeded scene file.
+#include <cstdio>
+#include <memory>
+
+#include "engine/generator.hpp"
+#include "io/config_json.hpp"
+#include "io/scene_io.hpp"
+#include "tools/cli/commands.hpp"
+
+namespace laxray::cli {
+
+Run add_scene_command(CLI::App& app) {
+  struct Options {
+    int occluders = 4;
+    uint64_t seed = 0;
+    std::string config, out;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand("scene", "generate a seeded scene (target hidden at t = 0)");
+  sub->add_option("--occluders,-n", opt->occluders, "number of occluding objects")->required();
+  sub->add_option("--seed,-s", opt->seed, "random seed")->required();
+  sub->add_option("--config", opt->config, "generator settings (JSON object; see scenarios/)");
+  sub->add_option("-o,--out", opt->out, "output scene file")->required();
+  return [opt] {
+    GeneratorConfig config;
+    if (!opt->config.empty()) {
+      const Json j = read_json_file(opt->config);
+      config =
+          generator_config_from_json(j.contains("generator") ? j["generator"] : j, opt->config);
+    }
+    config.occluders = opt->occluders;
+    const Scene scene = generate_scene(config, opt->seed);
+    write_scene_file(scene, opt->out);
+    std::printf("wrote %s: %zu objects (target = object %d)\n", opt->out.c_str(),
+                scene.model.object_count(), scene.model.target);
+  };
+}
+
+}  // namespace laxray::cli

@@ -1,0 +1,363 @@
+#include "tools/dataset.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <memory>
+#include <mutex>
+
+#include "base/error.hpp"
+#include "base/rng.hpp"
+#include "engine/observe.hpp"
+#include "engine/renderer.hpp"
+#include "io/atomic_file.hpp"
+#include "io/config_json.hpp"
+#include "io/npy.hpp"
+#include "policies/candidates.hpp"
+#include "policies/net_input.hpp"
+#include "policies/perception.hpp"
+#include "policies/predict.hpp"
+
+namespace laxray {
+
+namespace {
+
+enum Split { kTrain = 0, kVal = 1, kTest = 2 };
+const char* const kSplitNames[] = {"train", "val", "test"};
+constexpr int kRatios = 5;
+
+struct TupleMeta {
+  int scene = 0, view = 0, occluders = 0;
+  uint64_t scene_seed = 0;
+  double aspect_ratio = 0, visible_fraction = 0;
+  int camera_index = 0;  // into dataset.json's camera_pool
+  std::array<int, kRatios> consistent{};
+  bool predicted = false;
+  std::vector<int> pushes;  // candidate index chosen at each predicted step
+  std::array<bool, kRatios> zero_label{};
+};
+
+// The oracle's silhouette tables (83 % of the time when built per view) depend on camera and
+// target only: views take their camera from a pool sampled once, and each (pose, aspect
+// ratio) table is built once, by the first thread that needs it, then shared read-only.
+struct CameraPool {
+  std::vector<Camera> cameras;                                 // (pool size)
+  std::vector<std::shared_ptr<const SilhouetteCache>> caches;  // (pool size x 5)
+  std::unique_ptr<std::once_flag[]> built;                     // (pool size x 5)
+  std::vector<std::vector<float>> empty_depth;                 // (pool size) x (H x W)
+  std::unique_ptr<std::once_flag[]> empty_built;               // (pool size)
+
+  const std::vector<float>& empty_shelf(int camera, const Shelf& shelf) {
+    const size_t i = static_cast<size_t>(camera);
+    std::call_once(empty_built[i], [&] { empty_depth[i] = empty_shelf_depth(cameras[i], shelf); });
+    return empty_depth[i];
+  }
+
+  const std::shared_ptr<const SilhouetteCache>& cache(int camera, int ratio, const Shelf& shelf) {
+    const size_t i = static_cast<size_t>(camera) * kRatios + static_cast<size_t>(ratio);
+    std::call_once(built[i], [&] {
+      caches[i] = std::make_shared<const SilhouetteCache>(
+          cameras[static_cast<size_t>(camera)], shelf,
+          target_for_aspect_ratio(kTargetAspectRatios[ratio]), PoseGrid{});
+    });
+    return caches[i];
+  }
+};
+
+// one split's open output files and per-tuple metadata
+struct SplitWriter {
+  std::unique_ptr<NpyRecordWriter> depth, mask, label;
+  std::vector<TupleMeta> meta;
+};
+
+void check_config(const DatasetConfig& c) {
+  if (c.scenes < 5) throw Error("dataset: --scenes must be >= 5 (one validation scene in five)");
+  if (c.test_scenes < 0) throw Error("dataset: --test-scenes must be >= 0");
+  if (c.views < 1 || c.views > 100) throw Error("dataset: views must be in [1, 100]");
+  if (c.predicted < 0 || c.predicted > 20) throw Error("dataset: --predicted must be in [0, 20]");
+  if (c.camera_pool < 1 || c.camera_pool > 1000)
+    throw Error("dataset: camera pool size must be in [1, 1000]");
+  if (c.min_occluders < 0 || c.max_occluders < c.min_occluders)
+    throw Error("dataset: occluder range must satisfy 0 <= min <= max");
+  if (c.net_width < 8 || c.net_height < 8 || c.net_width > c.generator.camera.width ||
+      c.net_height > c.generator.camera.height)
+    throw Error("dataset: network input size must be >= 8 and at most the camera's size");
+  const CameraRange& r = c.cameras;
+  for (double v : {r.x_min, r.x_max, r.y_min, r.y_max, r.z_min, r.z_max, r.yaw_min, r.yaw_max,
+                   r.pitch_min, r.pitch_max})
+    if (!std::isfinite(v)) throw Error("dataset: camera range values must be finite");
+  if (r.x_max < r.x_min || r.y_max < r.y_min || r.z_max < r.z_min || r.yaw_max < r.yaw_min ||
+      r.pitch_max < r.pitch_min)
+    throw Error("dataset: camera range needs min <= max");
+}
+
+Camera sample_camera(const Camera& base, const CameraRange& r, Rng& rng) {
+  Camera c = base;
+  c.position = {rng.uniform(r.x_min, r.x_max), rng.uniform(r.y_min, r.y_max),
+                rng.uniform(r.z_min, r.z_max)};
+  c.yaw_deg = rng.uniform(r.yaw_min, r.yaw_max);
+  c.pitch_deg = rng.uniform(r.pitch_min, r.pitch_max);
+  return c;
+}
+
+Json camera_json(const Camera& c) {
+  return Json{{"position", c.position}, {"yaw_deg", c.yaw_deg}, {"pitch_deg", c.pitch_deg}};
+}
+
+Json pool_json(const std::vector<Camera>& cameras) {
+  Json out = Json::array();
+  for (const Camera& c : cameras) out.push_back(camera_json(c));
+  return out;
+}
+
+Json meta_json(const DatasetConfig& config, Split split, const std::vector<TupleMeta>& meta) {
+  Json tuples = Json::array();
+  for (const TupleMeta& m : meta)
+    tuples.push_back(Json{{"scene", m.scene},
+                          {"view", m.view},
+                          {"scene_seed", m.scene_seed},
+                          {"occluders", m.occluders},
+                          {"target_aspect_ratio", m.aspect_ratio},
+                          {"visible_fraction", m.visible_fraction},
+                          {"camera", m.camera_index},
+                          {"consistent_poses", m.consistent},
+                          {"kind", m.predicted ? "predicted" : "observed"},
+                          {"pushes", m.pushes},
+                          {"zero_label", m.zero_label}});
+  return Json{{"format", kDatasetFormat},  {"split", kSplitNames[split]}, {"count", meta.size()},
+              {"width", config.net_width}, {"height", config.net_height}, {"tuples", tuples}};
+}
+
+// the tuples of one scene, written into its split's files at the scene's fixed slots
+void write_scene(const DatasetConfig& config, Split split, int scene_index, int slot,
+                 CameraPool& pool, SplitWriter& out) {
+  const uint64_t sp = static_cast<uint64_t>(split == kVal ? kTrain : split);
+  const uint64_t k = static_cast<uint64_t>(scene_index);
+  Rng rng(stream_key(config.seed, {sp, k}));
+  GeneratorConfig gen = split == kTest ? config.test_generator : config.generator;
+  gen.target_aspect_ratio = kTargetAspectRatios[rng.uniform_int(0, kRatios - 1)];
+  gen.occluders = static_cast<int>(rng.uniform_int(config.min_occluders, config.max_occluders));
+  gen.max_visible_fraction = 1.0;  // partly seen targets are part of the task
+  const uint64_t scene_seed = stream_key(config.seed, {sp, k, 1});
+  // a crowded draw the shelf cannot hold loses occluders one at a time (same seed, so still
+  // deterministic); the metadata records the count used
+  gen.max_attempts = 40;
+  Scene scene;
+  for (;;) {
+    try {
+      scene = generate_scene(gen, scene_seed);
+      break;
+    } catch (const Error&) {
+      if (gen.occluders <= config.min_occluders / 2) throw;
+      --gen.occluders;
+    }
+  }
+
+  const int nw = config.net_width, nh = config.net_height;
+  const size_t plane = static_cast<size_t>(nw) * nh;
+  std::vector<uint16_t> depth_mm(plane);
+  std::vector<uint8_t> mask(plane);
+  for (int view = 0; view < config.views; ++view) {
+    Rng view_rng(stream_key(config.seed, {sp, k, 2, static_cast<uint64_t>(view)}));
+    const int camera =
+        static_cast<int>(view_rng.uniform_int(0, static_cast<int64_t>(pool.cameras.size()) - 1));
+    SceneModel model = scene.model;
+    model.camera = pool.cameras[static_cast<size_t>(camera)];
+    Renderer renderer(model);
+    renderer.set_state(scene.state);
+    Frame frame;
+    renderer.render(frame);
+    Observation obs = make_observation(model, frame);
+
+    TupleMeta m;
+    m.scene = scene_index;
+    m.view = view;
+    m.occluders = gen.occluders;
+    m.scene_seed = scene_seed;
+    m.aspect_ratio = gen.target_aspect_ratio;
+    m.visible_fraction = target_visible_fraction(model, scene.state, frame);
+    m.camera_index = camera;
+
+    // the real view first, then `predicted` views after random pushes (predict_after_push)
+    const int per_view = 1 + config.predicted;
+    std::vector<Observation> images(1, obs);  // (1 + predicted): the real view, then predictions
+    std::vector<TupleMeta> metas(static_cast<size_t>(per_view), m);
+    Rng push_rng(stream_key(config.seed, {sp, k, 4, static_cast<uint64_t>(view)}));
+    for (int j = 1; j < per_view; ++j) {
+      Observation current = obs;
+      TupleMeta& pm = metas[static_cast<size_t>(j)];
+      pm.predicted = true;
+      const int chain = static_cast<int>(push_rng.uniform_int(1, 2));
+      for (int step = 0; step < chain; ++step) {
+        const std::vector<PushAction> cands =
+            candidate_pushes(current, estimate_objects(current), CandidateOptions{});
+        if (cands.empty()) break;
+        const int c =
+            static_cast<int>(push_rng.uniform_int(0, static_cast<int64_t>(cands.size()) - 1));
+        current = predict_after_push(current, pool.empty_shelf(camera, model.shelf),
+                                     cands[static_cast<size_t>(c)]);
+        pm.pushes.push_back(c);
+      }
+      images.push_back(std::move(current));
+    }
+
+    std::vector<std::vector<uint8_t>> labels(static_cast<size_t>(per_view),
+                                             std::vector<uint8_t>(kRatios * plane));
+    // the oracle's distribution for every aspect ratio: the real view as the oracle perception
+    // gives it, the predicted ones as DER-n asks for them (kHypothetical, after the real one)
+    for (int r = 0; r < kRatios; ++r) {
+      OraclePerception oracle(PoseGrid{}, OccupancyOptions{}, pool.cache(camera, r, model.shelf));
+      for (int j = 0; j < per_view; ++j) {
+        Observation& v = images[static_cast<size_t>(j)];
+        v.target = target_for_aspect_ratio(kTargetAspectRatios[r]);
+        const Occupancy occ =
+            oracle.predict(v, j == 0 ? PredictMode::kObserved : PredictMode::kHypothetical);
+        TupleMeta& tm = metas[static_cast<size_t>(j)];
+        tm.consistent[static_cast<size_t>(r)] = occ.consistent_poses;
+        const std::vector<double> reduced = reduce_sum(occ.p2d, occ.width, occ.height, nw, nh);
+        const double peak = *std::max_element(reduced.begin(), reduced.end());
+        tm.zero_label[static_cast<size_t>(r)] = !(peak > 0);
+        uint8_t* lab = labels[static_cast<size_t>(j)].data() + r * plane;
+        for (size_t i = 0; i < plane; ++i)
+          lab[i] = peak > 0 ? static_cast<uint8_t>(std::lround(255.0 * reduced[i] / peak)) : 0;
+      }
+    }
+    for (int j = 0; j < per_view; ++j) {
+      // the network input, depth in millimetres
+      const std::vector<float> input = net_input(images[static_cast<size_t>(j)], nw, nh);
+      for (size_t i = 0; i < plane; ++i) {
+        depth_mm[i] = static_cast<uint16_t>(std::min(65535.0, std::round(input[i] * 1000.0)));
+        mask[i] = input[plane + i] > 0 ? 1 : 0;
+      }
+      const int64_t index = (static_cast<int64_t>(slot) * config.views + view) * per_view + j;
+      out.depth->write(index, depth_mm.data());
+      out.mask->write(index, mask.data());
+      out.label->write(index, labels[static_cast<size_t>(j)].data());
+      out.meta[static_cast<size_t>(index)] = metas[static_cast<size_t>(j)];
+    }
+  }
+}
+
+}  // namespace
+
+DatasetConfig default_dataset_config() {
+  DatasetConfig c;
+  c.test_generator = c.generator;
+  c.test_generator.cylinder_sides = 5;  // pentagonal prisms instead of 16-gon cylinders
+  c.test_generator.cylinder_radius_min = 0.02;
+  c.test_generator.cylinder_radius_max = 0.055;
+  c.test_generator.cylinder_height_min = 0.08;
+  c.test_generator.cylinder_height_max = 0.24;
+  c.test_generator.cuboid_side_min = 0.03;  // wider and taller boxes than in training
+  c.test_generator.cuboid_side_max = 0.11;
+  c.test_generator.cuboid_height = 0.16;
+  return c;
+}
+
+void write_dataset(const DatasetConfig& config, const std::string& dir,
+                   const std::function<void(int, int)>& progress) {
+  check_config(config);
+  ensure_output_dir(dir);
+  const int val_scenes = config.scenes / 5;
+  const int counts[3] = {config.scenes - val_scenes, val_scenes, config.test_scenes};
+  SplitWriter writers[3];
+  for (int s = 0; s < 3; ++s) {
+    const std::string sub = dir + "/" + kSplitNames[s];
+    ensure_output_dir(sub);
+    const int64_t n = static_cast<int64_t>(counts[s]) * config.views * (1 + config.predicted);
+    const int64_t h = config.net_height, w = config.net_width;
+    writers[s].depth =
+        std::make_unique<NpyRecordWriter>(sub + "/depth.npy", "<u2", std::vector<int64_t>{n, h, w});
+    writers[s].mask =
+        std::make_unique<NpyRecordWriter>(sub + "/mask.npy", "|u1", std::vector<int64_t>{n, h, w});
+    writers[s].label = std::make_unique<NpyRecordWriter>(sub + "/label.npy", "|u1",
+                                                         std::vector<int64_t>{n, kRatios, h, w});
+    writers[s].meta.resize(static_cast<size_t>(n));
+  }
+
+  CameraPool pool;
+  for (int p = 0; p < config.camera_pool; ++p) {
+    Rng rng(stream_key(config.seed, {3, static_cast<uint64_t>(p)}));
+    pool.cameras.push_back(sample_camera(config.generator.camera, config.cameras, rng));
+  }
+  pool.caches.resize(pool.cameras.size() * kRatios);
+  pool.built = std::make_unique<std::once_flag[]>(pool.caches.size());
+  pool.empty_depth.resize(pool.cameras.size());
+  pool.empty_built = std::make_unique<std::once_flag[]>(pool.cameras.size());
+
+  // one task per scene: train/val scenes 0 .. scenes-1, then the test scenes
+  const int total = config.scenes + config.test_scenes;
+  std::vector<std::string> errors(static_cast<size_t>(total));
+  std::mutex progress_mutex;
+  int done = 0;
+  const int threads = config.threads > 0 ? config.threads : omp_get_max_threads();
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+  for (int t = 0; t < total; ++t) {
+    try {
+      if (t < config.scenes) {
+        const bool val = t % 5 == 4;
+        const int slot = val ? t / 5 : (t / 5) * 4 + t % 5;
+        write_scene(config, val ? kVal : kTrain, t, slot, pool, writers[val ? kVal : kTrain]);
+      } else {
+        const int k = t - config.scenes;
+        write_scene(config, kTest, k, k, pool, writers[kTest]);
+      }
+    } catch (const std::exception& e) {
+      errors[static_cast<size_t>(t)] = e.what();
+    }
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    ++done;
+    if (progress) progress(done, total);
+  }
+  for (int t = 0; t < total; ++t)
+    if (!errors[static_cast<size_t>(t)].empty())
+      throw Error("dataset: scene task " + std::to_string(t) + ": " +
+                  errors[static_cast<size_t>(t)]);
+
+  // everything succeeded: metadata, then move the arrays into place
+  for (int s = 0; s < 3; ++s) {
+    const std::string sub = dir + "/" + kSplitNames[s];
+    write_file_atomic(sub + "/meta.json",
+                      meta_json(config, static_cast<Split>(s), writers[s].meta).dump() + "\n");
+    writers[s].depth->commit();
+    writers[s].mask->commit();
+    writers[s].label->commit();
+  }
+  const CameraRange& r = config.cameras;
+  const Json summary{
+      {"format", kDatasetFormat},
+      {"version", LAXRAY_VERSION},
+      {"seed", config.seed},
+      {"scenes", config.scenes},
+      {"test_scenes", config.test_scenes},
+      {"views", config.views},
+      {"predicted_per_view", config.predicted},
+      {"camera_pool", pool_json(pool.cameras)},
+      {"occluders", {config.min_occluders, config.max_occluders}},
+      {"width", config.net_width},
+      {"height", config.net_height},
+      {"aspect_ratios", std::vector<double>(kTargetAspectRatios, kTargetAspectRatios + kRatios)},
+      {"counts",
+       {{"train", counts[0] * config.views * (1 + config.predicted)},
+        {"val", counts[1] * config.views * (1 + config.predicted)},
+        {"test", counts[2] * config.views * (1 + config.predicted)}}},
+      {"camera_range",
+       {{"x", {r.x_min, r.x_max}},
+        {"y", {r.y_min, r.y_max}},
+        {"z", {r.z_min, r.z_max}},
+        {"yaw_deg", {r.yaw_min, r.yaw_max}},
+        {"pitch_deg", {r.pitch_min, r.pitch_max}}}},
+      {"generator", generator_config_to_json(config.generator)},
+      {"test_generator", generator_config_to_json(config.test_generator)},
+      {"files",
+       {{"depth.npy", "(N, H, W) uint16 nearest depth per block, mm, 0 = missing"},
+        {"mask.npy", "(N, H, W) uint8 1 = target seen"},
+        {"label.npy",
+         "(N, 5, H, W) uint8 oracle distribution per aspect ratio, max = 255 (0 = no mass)"},
+        {"meta.json", "per-tuple metadata"}}}};
+  write_file_atomic(dir + "/dataset.json", summary.dump(2) + "\n");
+}
+
+}  // namespace laxray

@@ -1,0 +1,232 @@
+#include "tools/perception_eval.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+
+#include "base/error.hpp"
+#include "io/atomic_file.hpp"
+#include "io/npy.hpp"
+#include "policies/fcn_perception.hpp"
+#include "policies/net_input.hpp"
+#include "tools/dataset.hpp"
+
+namespace laxray {
+
+double occupancy_iou(const float* predicted, const float* truth, size_t pixels, double threshold,
+                     double tolerance) {
+  float pmax = 0, tmax = 0;
+  for (size_t i = 0; i < pixels; ++i) {
+    pmax = std::max(pmax, predicted[i]);
+    tmax = std::max(tmax, truth[i]);
+  }
+  size_t tp = 0, tn = 0;
+  for (size_t i = 0; i < pixels; ++i) {
+    const double p = pmax > 0 ? predicted[i] / pmax : predicted[i];
+    const double t = tmax > 0 ? truth[i] / tmax : truth[i];
+    const bool match = std::abs(p - t) <= tolerance;
+    if (p > threshold)
+      tp += match;
+    else
+      tn += match;
+  }
+  const size_t rest = pixels - tn;
+  return rest == 0 ? 1.0 : static_cast<double>(tp) / static_cast<double>(rest);
+}
+
+namespace {
+
+void expect_shape(const NpyArray& a, const std::string& dtype, const std::vector<int64_t>& shape,
+                  const std::string& path) {
+  if (a.dtype != dtype || a.shape != shape)
+    throw Error(path + ": expected dtype " + dtype + " and the dataset's shape");
+}
+
+Json split_result(const std::vector<double>& iou, const std::vector<double>& own,
+                  const std::vector<uint8_t>& seen, const std::vector<double>& ratios) {
+  const size_t n = own.size(), k = ratios.size();
+  auto mean = [](double sum, size_t count) { return count ? sum / count : 0.0; };
+  Json per_ratio = Json::object();
+  double all = 0;
+  for (size_t r = 0; r < k; ++r) {
+    double s = 0;
+    for (size_t i = 0; i < n; ++i) s += iou[i * k + r];
+    all += s;
+    char key[32];
+    std::snprintf(key, sizeof key, "%g", ratios[r]);
+    per_ratio[key] = mean(s, n);
+  }
+  double own_hidden = 0, own_seen = 0, own_all = 0;
+  size_t n_seen = 0;
+  for (size_t i = 0; i < n; ++i) {
+    own_all += own[i];
+    if (seen[i]) {
+      own_seen += own[i];
+      ++n_seen;
+    } else {
+      own_hidden += own[i];
+    }
+  }
+  return Json{{"count", n},
+              {"iou", mean(all, n * k)},
+              {"iou_per_aspect_ratio", per_ratio},
+              {"iou_own_aspect_ratio", mean(own_all, n)},
+              {"iou_own_hidden_target", mean(own_hidden, n - n_seen)},
+              {"iou_own_seen_target", mean(own_seen, n_seen)},
+              {"hidden_target_count", n - n_seen}};
+}
+
+// the predicted tuples (DER-n's images): IoU where the oracle has mass, and how well the
+// network's "nowhere to hide" (channel maximum below the card's zero_below) matches the
+// oracle's all-zero labels; over (tuple, aspect ratio) pairs
+Json predicted_result(const std::vector<double>& iou, const std::vector<uint8_t>& truth_zero,
+                      const std::vector<float>& peak, double zero_below, size_t tuples) {
+  size_t with_mass = 0, zero = 0, zero_hit = 0, false_zero = 0;  // (tuple, ratio) pairs
+  double iou_sum = 0;
+  for (size_t i = 0; i < iou.size(); ++i) {
+    const bool said_zero = peak[i] < zero_below;
+    if (truth_zero[i]) {
+      ++zero;
+      zero_hit += said_zero;
+    } else {
+      ++with_mass;
+      iou_sum += iou[i];
+      false_zero += said_zero;
+    }
+  }
+  auto ratio = [](size_t a, size_t b) { return b ? static_cast<double>(a) / b : 0.0; };
+  return Json{
+      {"count", tuples},
+      {"iou_with_mass", with_mass ? iou_sum / with_mass : 0.0},
+      {"pairs_with_mass", with_mass},
+      {"pairs_zero", zero},
+      {"zero_below", zero_below},
+      {"zero_recall", ratio(zero_hit, zero)},
+      {"zero_precision", zero_hit + false_zero ? ratio(zero_hit, zero_hit + false_zero) : 1.0},
+      {"false_zero_rate", ratio(false_zero, with_mass)}};
+}
+
+}  // namespace
+
+Json evaluate_perception(const PerceptionEvalOptions& options) {
+  const Json summary = read_json_file(options.data + "/dataset.json");
+  if (!summary.is_object() || summary.value("format", "") != kDatasetFormat)
+    throw Error(options.data + "/dataset.json: not a " + std::string(kDatasetFormat) + " dataset");
+  const auto model = std::make_shared<const FcnModel>(options.model);
+  const int w = model->width(), h = model->height();
+  if (summary.value("width", 0) != w || summary.value("height", 0) != h)
+    throw Error(options.data + ": dataset images are not the model's " + std::to_string(w) + "x" +
+                std::to_string(h) + " input");
+  const std::vector<double> ratios = summary.at("aspect_ratios").get<std::vector<double>>();
+  if (ratios != model->aspect_ratios())
+    throw Error(options.data + ": dataset aspect ratios differ from the model card's");
+  const size_t k = ratios.size(), plane = static_cast<size_t>(w) * h;
+  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+
+  Json splits = Json::object();
+  double run_seconds = 0;
+  long runs = 0;
+  for (const std::string& split : options.splits) {
+    const std::string dir = options.data + "/" + split;
+    const NpyArray depth = read_npy(dir + "/depth.npy");
+    if (depth.shape.size() != 3) throw Error(dir + "/depth.npy: expected (N, H, W)");
+    const int64_t total = depth.shape[0];
+    expect_shape(depth, "<u2", {total, h, w}, dir + "/depth.npy");
+    const NpyArray mask = read_npy(dir + "/mask.npy");
+    expect_shape(mask, "|u1", {total, h, w}, dir + "/mask.npy");
+    const NpyArray label = read_npy(dir + "/label.npy");
+    expect_shape(label, "|u1", {total, static_cast<int64_t>(k), h, w}, dir + "/label.npy");
+    const Json meta = read_json_file(dir + "/meta.json");
+    const Json& tuples = meta.at("tuples");
+    if (!tuples.is_array() || static_cast<int64_t>(tuples.size()) != total)
+      throw Error(dir + "/meta.json: tuple count differs from the arrays'");
+    const int64_t n = options.limit > 0 ? std::min<int64_t>(options.limit, total) : total;
+
+    std::vector<double> iou(static_cast<size_t>(n) * k), own(static_cast<size_t>(n));
+    std::vector<uint8_t> seen(static_cast<size_t>(n)), predicted(static_cast<size_t>(n));
+    std::vector<uint8_t> truth_zero(static_cast<size_t>(n) * k);  // label channel all zero
+    std::vector<float> peak(static_cast<size_t>(n) * k);          // network channel maximum
+    std::vector<double> seconds(static_cast<size_t>(n));
+    std::vector<std::string> errors(static_cast<size_t>(n));
+    const uint16_t* d16 = reinterpret_cast<const uint16_t*>(depth.bytes.data());
+#pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
+    for (int64_t i = 0; i < n; ++i) {
+      try {
+        // the network input as the dataset stores it: depth mm -> m, mask 0/1
+        std::vector<float> input(2 * plane);
+        for (size_t p = 0; p < plane; ++p) {
+          input[p] = static_cast<float>(d16[static_cast<size_t>(i) * plane + p]) / 1000.0f;
+          input[plane + p] = mask.bytes[static_cast<size_t>(i) * plane + p] ? 1.0f : 0.0f;
+        }
+        const auto t0 = std::chrono::steady_clock::now();
+        const std::vector<float> out = model->run(input);
+        seconds[static_cast<size_t>(i)] =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::vector<float> truth(plane);
+        for (size_t r = 0; r < k; ++r) {
+          const uint8_t* lab = label.bytes.data() + (static_cast<size_t>(i) * k + r) * plane;
+          for (size_t p = 0; p < plane; ++p) truth[p] = lab[p] / 255.0f;
+          const size_t ir = static_cast<size_t>(i) * k + r;
+          iou[ir] = occupancy_iou(out.data() + r * plane, truth.data(), plane);
+          truth_zero[ir] = *std::max_element(lab, lab + plane) == 0;
+          peak[ir] = *std::max_element(out.data() + r * plane, out.data() + (r + 1) * plane);
+        }
+        const Json& t = tuples[static_cast<size_t>(i)];
+        const int own_channel = model->channel_for(t.at("target_aspect_ratio").get<double>());
+        own[static_cast<size_t>(i)] =
+            iou[static_cast<size_t>(i) * k + static_cast<size_t>(own_channel)];
+        seen[static_cast<size_t>(i)] = t.at("visible_fraction").get<double>() > 0;
+        predicted[static_cast<size_t>(i)] = t.value("kind", "observed") == "predicted";
+      } catch (const std::exception& e) {
+        errors[static_cast<size_t>(i)] = e.what();
+      }
+    }
+    for (int64_t i = 0; i < n; ++i)
+      if (!errors[static_cast<size_t>(i)].empty())
+        throw Error(dir + ": tuple " + std::to_string(i) + ": " + errors[static_cast<size_t>(i)]);
+    for (double s : seconds) run_seconds += s;
+    runs += n;
+    // observed tuples: the paper's metric; predicted ones reported apart
+    std::vector<double> o_iou, o_own, p_iou;
+    std::vector<uint8_t> o_seen, p_zero;
+    std::vector<float> p_peak;
+    size_t p_count = 0;
+    for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
+      if (predicted[i]) {
+        ++p_count;
+        p_iou.insert(p_iou.end(), iou.begin() + i * k, iou.begin() + (i + 1) * k);
+        p_zero.insert(p_zero.end(), truth_zero.begin() + i * k, truth_zero.begin() + (i + 1) * k);
+        p_peak.insert(p_peak.end(), peak.begin() + i * k, peak.begin() + (i + 1) * k);
+      } else {
+        o_iou.insert(o_iou.end(), iou.begin() + i * k, iou.begin() + (i + 1) * k);
+        o_own.push_back(own[i]);
+        o_seen.push_back(seen[i]);
+      }
+    }
+    Json result = split_result(o_iou, o_own, o_seen, ratios);
+    if (p_count > 0)
+      result["predicted"] =
+          predicted_result(p_iou, p_zero, p_peak, model->hypothetical_zero_below(), p_count);
+    splits[split] = result;
+  }
+
+  Json card = read_json_file(options.model.substr(0, options.model.rfind('.')) + ".json");
+  return Json{{"format", "laxray.perception/1"},
+              {"version", LAXRAY_VERSION},
+              {"model", recorded_path(options.model)},
+              {"model_parameters", card.value("parameters", 0)},
+              {"data", recorded_path(options.data)},
+              {"dataset_seed", summary.value("seed", 0)},
+              {"metric",
+               "paper VI-A: maps scaled to max 1, positives > 0.1, match within 0.2, "
+               "IoU = TP / (pixels - TN); mean over tuples and the 5 aspect-ratio channels"},
+              {"paper", {{"val", 0.79}, {"test", 0.53}}},
+              {"ms_per_observation_network", runs ? 1e3 * run_seconds / runs : 0.0},
+              {"threads", threads},
+              {"splits", splits}};
+}
+
+}  // namespace laxray

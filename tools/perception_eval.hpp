@@ -1,0 +1,36 @@
+#pragma once
+// Evaluation of the learned perception against the oracle (paper §VI-A): the IoU of the
+// network's maps against the dataset's oracle distributions, per split and aspect ratio.
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "io/json_util.hpp"
+
+namespace laxray {
+
+// The paper's IoU (after X-RAY) of a predicted map against the ground truth, each first scaled
+// so that its maximum is 1 (an all-zero map stays zero): positives are pixels above
+// `threshold`; a pixel matches when it is within `tolerance` of the ground truth; matched
+// positives are true positives, matched non-positives true negatives, and
+// IoU = TP / (pixels - TN) (every pixel that is not a true negative counts in the union);
+// 1 when every pixel is a true negative. Same definition as scripts/train_fcn.py's iou().
+double occupancy_iou(const float* predicted, const float* truth, size_t pixels,
+                     double threshold = 0.1, double tolerance = 0.2);
+
+struct PerceptionEvalOptions {
+  std::string data;                       // a `laxray dataset` folder
+  std::string model = "models/fcn.onnx";  // its card beside it
+  std::vector<std::string> splits = {"val", "test"};
+  long limit = 0;   // tuples per split, 0 = all
+  int threads = 0;  // 0 = OpenMP default
+};
+
+// results/perception.json's content: per split the mean IoU over (tuple, aspect ratio), per
+// aspect ratio, for the tuple's own target's ratio, and split by whether the target is seen.
+// Predicted tuples (kind "predicted") are left out of those figures and summarised under
+// "predicted": IoU where the oracle has mass and the agreement on all-zero labels.
+// Throws laxray::Error naming the file for a missing or inconsistent dataset or model.
+Json evaluate_perception(const PerceptionEvalOptions& options);
+
+}  // namespace laxray

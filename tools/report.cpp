@@ -1,0 +1,298 @@
+#include "tools/report.hpp"
+
+#include <omp.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+
+#include "base/error.hpp"
+#include "bench/bench_result.hpp"
+#include "io/atomic_file.hpp"
+#include "policies/fcn_perception.hpp"
+#include "tools/filmstrip.hpp"
+#include "tools/report_assets.hpp"
+
+namespace laxray {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// a rollout's image, relative to the report folder: img/<policy>/o<occluders>-s<scene>.png
+std::string image_path(const RolloutRecord& r) {
+  return "img/" + r.policy + "/o" + std::to_string(r.occluders) + "-s" + std::to_string(r.scene) +
+         ".png";
+}
+
+// the frames the page shows (report_rollout_json's rule): after no_action the final view
+// repeats the last decision's image, so it is left out
+size_t shown_frames(const RolloutResult& r) {
+  return r.termination == "no_action" && !r.frames.empty() ? r.frames.size() - 1 : r.frames.size();
+}
+
+// an existing out_dir may be replaced only when it is empty or an earlier report
+void check_report_dir(const std::string& out_dir) {
+  const fs::path p(out_dir);
+  const fs::path parent = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (!fs::is_directory(parent, ec))
+    throw Error("--out " + out_dir + ": folder " + parent.string() + " does not exist");
+  if (::access(parent.c_str(), W_OK) != 0)
+    throw Error("--out " + out_dir + ": folder " + parent.string() + " is not writable");
+  if (!fs::exists(p, ec)) return;
+  if (!fs::is_directory(p, ec)) throw Error("--out " + out_dir + " exists and is not a folder");
+  const bool empty = fs::is_empty(p, ec);
+  const bool report = fs::exists(p / "data.js", ec) && fs::exists(p / "index.html", ec);
+  if (!empty && !report)
+    throw Error("--out " + out_dir +
+                " is a folder that holds something other than a report; refusing to replace it");
+}
+
+// move the finished temporary folder into place (the old report, if any, is removed after)
+void move_into_place(const fs::path& tmp, const fs::path& out) {
+  std::error_code ec;
+  fs::path old;
+  if (fs::exists(out, ec)) {
+    old = out.string() + ".old." + std::to_string(::getpid());
+    fs::rename(out, old, ec);
+    if (ec) throw Error(out.string() + ": cannot move the earlier report aside");
+  }
+  fs::rename(tmp, out, ec);
+  if (ec) {
+    if (!old.empty()) fs::rename(old, out, ec);
+    throw Error(out.string() + ": cannot move the finished report into place");
+  }
+  if (!old.empty()) fs::remove_all(old, ec);
+}
+
+uintmax_t folder_bytes(const fs::path& dir) {
+  uintmax_t total = 0;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) total += e.file_size();
+  return total;
+}
+
+// removes the temporary folder unless released (any error on the way leaves nothing behind)
+struct TempDir {
+  fs::path path;
+  bool keep = false;
+  ~TempDir() {
+    std::error_code ec;
+    if (!keep && !path.empty()) fs::remove_all(path, ec);
+  }
+};
+
+}  // namespace
+
+Json report_rollout_json(const RolloutRecord& rec, const RolloutResult& r,
+                         const std::string& image) {
+  Json frames = Json::array();
+  const size_t n = shown_frames(r);
+  for (size_t i = 0; i < n; ++i) {
+    const StepFrame& f = r.frames[i];
+    const double before = i == 0 ? r.initial_visible_fraction : r.steps[i - 1].visible_fraction;
+    Json j{{"visible", before}};
+    if (i < r.steps.size()) {
+      // a decision that pushed: what was chosen and what the simulator did with it
+      const StepRecord& s = r.steps[i];
+      j["kind"] = "push";
+      j["object"] = s.object;
+      j["label"] = s.action.label;
+      j["blade_side"] = s.action.side < 0 ? "left" : "right";
+      j["requested_distance"] = s.action.distance;
+      j["actual_distance"] = s.actual_distance;
+      j["objects_moved"] = s.carried;
+      j["visible_after"] = s.visible_fraction;
+      j["entropy"] = s.entropy;
+      j["candidates"] = s.candidates;
+      j["score"] = f.score;
+    } else if (i + 1 < r.frames.size()) {
+      // the decision that found no push (termination no_action)
+      j["kind"] = "no_action";
+      j["score"] = f.score;
+    } else {
+      j["kind"] = "final";
+    }
+    frames.push_back(j);
+  }
+  return Json{{"policy", rec.policy},
+              {"occluders", rec.occluders},
+              {"scene", rec.scene},
+              {"scene_seed", std::to_string(rec.scene_seed)},
+              {"success", rec.success},
+              {"steps", rec.steps},
+              {"termination", rec.termination},
+              {"final_visible_fraction", rec.final_visible_fraction},
+              {"trace_hash", rec.trace_hash},
+              {"image", image},
+              {"frames", frames}};
+}
+
+ReportSummary write_report(const Json& result, const std::string& source,
+                           const std::string& out_dir, const ReportOptions& options) {
+  const auto t_start = Clock::now();
+  // everything is validated before anything is written
+  const BenchConfig cfg = [&] {
+    // a policy this build does not know (renamed, removed) is named with the file
+    try {
+      return bench_config_from_result(result, source);
+    } catch (const Error& e) {
+      const std::string m = e.what();
+      throw Error(m.rfind(source, 0) == 0 ? m : source + ": " + m);
+    }
+  }();
+  const std::vector<RolloutRecord> records = bench_rollouts_from_result(result, source);
+  if (records.empty()) throw Error(source + ": no rollouts to report");
+  const std::vector<BenchTask> tasks = bench_tasks(cfg);
+  const std::map<BenchTaskKey, size_t> index = bench_task_index(cfg, tasks);
+  std::vector<char> seen(tasks.size(), 0);
+  std::vector<size_t> task_of(records.size());
+  for (size_t i = 0; i < records.size(); ++i) {
+    const RolloutRecord& r = records[i];
+    const BenchTaskKey key{r.policy, r.occluders, r.scene};
+    auto it = index.find(key);
+    if (it == index.end())
+      throw Error(source + ": " + describe_rollout(key) + " is not part of its configuration");
+    if (seen[it->second]) throw Error(source + ": " + describe_rollout(key) + " appears twice");
+    if (r.scene_seed != tasks[it->second].scene_seed)
+      throw Error(source + ": " + describe_rollout(key) + " has another scene seed");
+    seen[it->second] = 1;
+    task_of[i] = it->second;
+  }
+  check_report_dir(out_dir);
+  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+
+  // the scenes the rollouts ran on, each generated once, and their silhouette caches
+  std::map<std::pair<int, int>, size_t> scene_slot;  // (occluders, scene) -> scenes index
+  std::vector<const BenchTask*> scene_tasks;
+  for (size_t t : task_of) {
+    const BenchTask& task = tasks[t];
+    if (scene_slot.emplace(std::make_pair(task.occluders_index, task.scene), scene_tasks.size())
+            .second)
+      scene_tasks.push_back(&task);
+  }
+  std::vector<Scene> scenes(scene_tasks.size());
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+  for (long u = 0; u < static_cast<long>(scene_tasks.size()); ++u) {
+    const BenchTask& t = *scene_tasks[static_cast<size_t>(u)];
+    scenes[static_cast<size_t>(u)] = generate_bench_scene(
+        cfg, cfg.occluders[static_cast<size_t>(t.occluders_index)], t.scene_seed);
+  }
+  std::vector<std::shared_ptr<const SilhouetteCache>> caches;
+  std::vector<size_t> cache_of(scenes.size());
+  for (size_t u = 0; u < scenes.size(); ++u)
+    cache_of[u] = bench_silhouette_cache(caches, scenes[u], cfg.pose_grid);
+  std::shared_ptr<const FcnModel> fcn_model;
+  if (cfg.perception == "fcn") fcn_model = std::make_shared<const FcnModel>(cfg.fcn_model);
+
+  // the temporary folder beside out_dir, removed on any error
+  TempDir tmp;
+  tmp.path = fs::path(out_dir).string() + ".tmp." + std::to_string(::getpid());
+  std::error_code ec;
+  fs::remove_all(tmp.path, ec);
+  for (const std::string& p : cfg.policies) ensure_output_dir((tmp.path / "img" / p).string());
+
+  // re-run every rollout with its frames; check its hash; write its filmstrip
+  std::vector<Json> entries(records.size());
+  std::vector<long> frame_counts(records.size(), 0);
+  std::mutex mutex;
+  std::string error;
+  size_t error_at = records.size();
+  long done = 0;
+  int column_height = 0;  // every filmstrip column has the same height
+  auto last_progress = Clock::now();
+  const auto t_run = Clock::now();
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+  for (long j = 0; j < static_cast<long>(records.size()); ++j) {
+    const size_t i = static_cast<size_t>(j);
+    const RolloutRecord& rec = records[i];
+    const BenchTask& task = tasks[task_of[i]];
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!error.empty()) continue;
+    }
+    try {
+      const size_t u = scene_slot.at({task.occluders_index, task.scene});
+      const RolloutResult r = run_bench_rollout(cfg, rec.policy, scenes[u], rec.scene_seed,
+                                                caches[cache_of[u]], fcn_model, true);
+      const std::string hash = trace_hash(r);
+      if (hash != rec.trace_hash)
+        throw Error("the re-run's trace hash " + hash + " differs from the file's " +
+                    rec.trace_hash + ": the file came from another build (it was written by " +
+                    "version " + result.at("config").value("version", std::string("?")) +
+                    ") or another configuration");
+      std::vector<Image8> columns;
+      const size_t n = shown_frames(r);
+      for (size_t f = 0; f < n; ++f)
+        columns.push_back(filmstrip_column(scenes[u].model.camera, r.frames[f]));
+      const std::string image = image_path(rec);
+      const Image8 strip = stack_horizontal(columns, kReportFrameGap);
+      write_png8((tmp.path / image).string(), strip);
+      Json entry = report_rollout_json(rec, r, image);
+      std::lock_guard<std::mutex> lock(mutex);
+      column_height = strip.height;
+      entries[i] = std::move(entry);
+      frame_counts[i] = static_cast<long>(n);
+      ++done;
+      if (options.progress && seconds_since(last_progress) >= options.progress_interval) {
+        last_progress = Clock::now();
+        const double rate = done / std::max(1e-9, seconds_since(t_run));
+        char line[160];
+        std::snprintf(line, sizeof line, "report: %ld/%zu rollouts re-run (%.0f%%), ETA %.0f s",
+                      done, records.size(), 100.0 * done / records.size(),
+                      (records.size() - done) / rate);
+        options.progress(line);
+      }
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (i < error_at) {
+        error_at = i;
+        error = source + ": " + describe_rollout({rec.policy, rec.occluders, rec.scene}) +
+                " (scene seed " + std::to_string(rec.scene_seed) + "): " + e.what();
+      }
+    }
+  }
+  if (!error.empty()) throw Error(error);
+
+  // the page's data: protocol, cells (recomputed from the records shown), rollouts
+  const BenchSummary summary = summarize_rollouts(cfg.policies, cfg.occluders, records);
+  Json policies = Json::array();
+  for (const std::string& p : cfg.policies)
+    policies.push_back(Json{{"name", p}, {"display", policy_display_name(p)}});
+  const Camera& cam = scenes.front().model.camera;
+  Json data{{"format", kReportFormat},
+            {"source", source},
+            {"config", result.at("config")},
+            {"complete", result.value("complete", true)},
+            {"policies", policies},
+            {"occluders", cfg.occluders},
+            {"scenes", cfg.scenes},
+            {"cells", summary.cells},
+            {"average", summary.average},
+            {"frame", {{"width", cam.width}, {"height", column_height}, {"gap", kReportFrameGap}}},
+            {"rollouts", entries}};
+  write_file_atomic((tmp.path / "data.js").string(),
+                    "window.LAXRAY_REPORT = " + data.dump() + ";\n");
+  for (const ReportAsset& a : report_assets())
+    write_file_atomic((tmp.path / a.name).string(), a.content);
+
+  ReportSummary s;
+  s.rollouts = static_cast<long>(records.size());
+  for (long f : frame_counts) s.frames += f;
+  s.bytes = folder_bytes(tmp.path);
+  move_into_place(tmp.path, out_dir);
+  tmp.keep = true;
+  s.seconds = seconds_since(t_start);
+  return s;
+}
+
+}  // namespace laxray
