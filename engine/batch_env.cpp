@@ -43,9 +43,11 @@ void BatchEnv::reset(const uint64_t* seeds, const int* occluders,
   parallel_for(size(), threads_, [&](int i) { env(i).reset(seeds[i], occluders[i], generator); });
 }
 
-void BatchEnv::observe(std::vector<Observation>& out) {
+void BatchEnv::observe(std::vector<Observation>& out, const uint8_t* active) {
   out.resize(envs_.size());
-  parallel_for(size(), threads_, [&](int i) { out[static_cast<size_t>(i)] = env(i).observe(); });
+  parallel_for(size(), threads_, [&](int i) {
+    out[static_cast<size_t>(i)] = !active || active[i] ? env(i).observe() : Observation{};
+  });
 }
 
 void BatchEnv::observe_into(float* depth, uint8_t* labels, uint8_t* target_mask) {

@@ -30,8 +30,9 @@ class BatchEnv {
 
   // env i reset to generate_scene(generator with occluders[i], seeds[i]); seeds, occluders: (n)
   void reset(const uint64_t* seeds, const int* occluders, const GeneratorConfig& generator = {});
-  // every env's observation, in parallel; `out` is resized to size()
-  void observe(std::vector<Observation>& out);
+  // every env's observation, in parallel; `out` is resized to size(); with `active` (n), only
+  // those where active[i] != 0 (the others are left empty)
+  void observe(std::vector<Observation>& out, const uint8_t* active = nullptr);
   // the observations' images into caller arrays (n x height x width each; all envs must share
   // the camera size); null arrays are skipped
   void observe_into(float* depth, uint8_t* labels, uint8_t* target_mask);

@@ -15,3 +15,11 @@ add_test(NAME python_tests
 set_tests_properties(python_tests PROPERTIES
   TIMEOUT 300
   ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR};LAXRAY_CLI=$<TARGET_FILE:laxray>;LAXRAY_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+
+# the Python / CLI throughput record (bench/perf/python_batchenv.py), small: it must run and
+# give the CLI's rollouts; the recorded ratio is in results/bench_python.md
+add_test(NAME python_batchenv_record
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/bench/perf/python_batchenv.py
+                 $<TARGET_FILE:laxray> --threads 2 --scenes 3)
+set_tests_properties(python_batchenv_record PROPERTIES
+  TIMEOUT 120 ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}")

@@ -129,15 +129,24 @@ void bind_batch_env(py::module_& m) {
           py::arg("seeds"), py::arg("occluders"), py::arg("scenario") = "")
       .def(
           "observe",
-          [](BatchEnv& b) {
+          [](BatchEnv& b, py::object active) {
+            py::array_t<uint8_t, py::array::c_style | py::array::forcecast> act;
+            if (!active.is_none()) act = active.cast<decltype(act)>();
+            if (!active.is_none() && act.size() != b.size())
+              throw Error("BatchEnv.observe: active must have " + std::to_string(b.size()) +
+                          " entries");
             std::vector<Observation> obs;
             {
               py::gil_scoped_release release;
-              b.observe(obs);
+              b.observe(obs, active.is_none() ? nullptr : act.data());
             }
-            return obs;
+            // moved into the Python objects: no image is copied
+            py::list out;
+            for (Observation& o : obs) out.append(py::cast(std::move(o)));
+            return out;
           },
-          "every env's Observation (each a C++ object; its images are views)")
+          py::arg("active") = py::none(),
+          "every env's Observation (with `active`: the others empty); images are views")
       .def(
           "observe_arrays",
           [](BatchEnv& b) {

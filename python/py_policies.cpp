@@ -11,6 +11,7 @@
 #include "base/error.hpp"
 #include "bench/bench.hpp"
 #include "bindings.hpp"
+#include "engine/env.hpp"
 #include "policies/candidates.hpp"
 #include "policies/fcn_perception.hpp"
 #include "policies/objects.hpp"
@@ -37,6 +38,17 @@ std::shared_ptr<Perception> make_perception(const std::string& kind, const std::
   throw Error("unknown perception \"" + kind + "\" (oracle, fcn)");
 }
 
+// one silhouette cache per camera / shelf / target set-up, shared read-only by the oracle
+// perceptions made for an env's scene (as the bench shares them)
+std::shared_ptr<Perception> oracle_for(const Env& env) {
+  static std::mutex mutex;
+  static std::vector<std::shared_ptr<const SilhouetteCache>> caches;
+  const PoseGrid grid;
+  std::lock_guard<std::mutex> lock(mutex);
+  const size_t c = bench_silhouette_cache(caches, env.scene(), grid);
+  return std::make_shared<OraclePerception>(grid, OccupancyOptions{}, caches[c]);
+}
+
 py::dict decision_dict(const Decision& d) {
   py::dict r;
   r["has_action"] = d.has_action;
@@ -59,8 +71,11 @@ void bind_perception(py::module_& m) {
           "predict", [](Perception& p, const Observation& o) { return p.predict(o); },
           py::call_guard<py::gil_scoped_release>(), py::arg("observation"));
   m.def(
-      "OraclePerception", [] { return make_perception("oracle", ""); },
-      "the exact occupancy oracle over the 17x22x8 pose grid (its silhouette cache is kept)");
+      "OraclePerception",
+      [](const Env* env) { return env ? oracle_for(*env) : make_perception("oracle", ""); },
+      py::arg("env") = nullptr,
+      "the exact occupancy oracle over the 17x22x8 pose grid; with `env` (reset), its silhouette "
+      "cache is shared with every oracle made for the same set-up");
   m.def(
       "FcnPerception", [](const std::string& model) { return make_perception("fcn", model); },
       py::arg("model") = "models/fcn.onnx", "the learned perception (ONNX model, card beside it)");
@@ -92,7 +107,7 @@ void bind_policy(py::module_& m) {
 
   m.def(
       "decide_batch",
-      [](std::vector<PyPolicy*> policies, const std::vector<Observation>& obs, py::object active,
+      [](std::vector<PyPolicy*> policies, std::vector<const Observation*> obs, py::object active,
          int threads) {
         const size_t n = policies.size();
         if (obs.size() != n) throw Error("decide_batch: one observation per policy");
@@ -111,8 +126,12 @@ void bind_policy(py::module_& m) {
             const size_t k = static_cast<size_t>(i);
             h[k] = 0;
             if (!act[k]) continue;
+            if (!obs[k]) {
+              errors[k] = "no observation";
+              continue;
+            }
             try {
-              const Decision d = policies[k]->policy->decide(obs[k], policies[k]->memory);
+              const Decision d = policies[k]->policy->decide(*obs[k], policies[k]->memory);
               h[k] = d.has_action;
               pushes[k] = d.action;
             } catch (const std::exception& e) {

@@ -84,7 +84,7 @@ def test_batch_env_equals_env(threads):
     visible = np.zeros(3, dtype=np.float64)
     active = np.ones(3, dtype=np.uint8)
     while active.any():
-        pushes, has = laxray.decide_batch(policies, batch.observe(), active, threads)
+        pushes, has = laxray.decide_batch(policies, batch.observe(active), active, threads)
         active &= has
         batch.step(pushes, active, objects, visible, done)
         for i in range(3):

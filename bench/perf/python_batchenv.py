@@ -1,0 +1,101 @@
+#!/usr/bin/env python3
+"""Table I's DAR column driven from Python through BatchEnv, against `laxray bench --policies dar`
+on the same threads, in one run; writes the record (Markdown) to the given file.
+
+    PYTHONPATH=build /usr/bin/python3 bench/perf/python_batchenv.py build/laxray \
+        [--threads 2] [--scenes 50] [--out results/bench_python.md]
+
+Both sides run the 4 x 50 scenes of Table I (2, 4, 6, 8 occluders) with the oracle perception;
+the rates count everything from scene generation to the last rollout. Python's loop: observe
+all (C++ threads), decide all (C++ threads, GIL released), step all (C++ threads).
+"""
+import argparse
+import json
+import os
+import platform
+import subprocess
+import tempfile
+import time
+
+import numpy as np
+
+import laxray
+
+OCCLUDERS = [2, 4, 6, 8]
+
+
+def run_cli(cli, threads, scenes):
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "dar.json")
+        t0 = time.perf_counter()
+        subprocess.run([cli, "bench", "--policies", "dar", "--threads", str(threads),
+                        "--scenes", str(scenes), "-q", "-o", out], check=True)
+        wall = time.perf_counter() - t0
+        return json.load(open(out)), wall
+
+
+def run_batch(threads, scenes):
+    """every rollout: (success, steps), in the bench's order (occluders, then scene)"""
+    t0 = time.perf_counter()
+    occ = np.array([n for n in OCCLUDERS for _ in range(scenes)], dtype=np.int32)
+    seeds = np.array([laxray.scene_seed(0, n, k) for n in OCCLUDERS for k in range(scenes)],
+                     dtype=np.uint64)
+    batch = laxray.BatchEnv(len(seeds), threads=threads)
+    batch.reset(seeds, occ)
+    policies = [laxray.Policy("dar", laxray.OraclePerception(batch.env(i)))
+                for i in range(batch.size)]
+    n = batch.size
+    active = np.ones(n, dtype=np.uint8)
+    steps = np.zeros(n, dtype=np.int32)
+    objects = np.zeros(n, dtype=np.int32)
+    visible = np.zeros(n, dtype=np.float64)
+    done = np.zeros(n, dtype=np.uint8)
+    while active.any():
+        pushes, has = laxray.decide_batch(policies, batch.observe(active), active, threads)
+        active &= has
+        batch.step(pushes, active, objects, visible, done)
+        steps += active
+        active &= 1 - done
+    wall = time.perf_counter() - t0
+    revealed = [batch.env(i).revealed for i in range(n)]
+    return list(zip(revealed, steps.tolist())), wall
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("cli")
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--scenes", type=int, default=50)
+    ap.add_argument("--out", default="")
+    a = ap.parse_args()
+    cli_result, cli_wall = run_cli(a.cli, a.threads, a.scenes)
+    rollouts, py_wall = run_batch(a.threads, a.scenes)
+    want = [(r["success"], r["steps"]) for r in cli_result["rollouts"]]
+    same = rollouts == want
+    n = len(rollouts)
+    cli_rate, py_rate = n / cli_wall, n / py_wall
+    lines = [
+        "# Table I's DAR column from Python (BatchEnv) vs `laxray bench`",
+        "",
+        f"Recorded by `bench/perf/python_batchenv.py` on {platform.node()} "
+        f"({os.cpu_count()} CPUs), {a.threads} threads, {n} rollouts "
+        f"({a.scenes} scenes x {len(OCCLUDERS)} occluder counts), one run.",
+        "",
+        "| driver | wall (s) | rollouts/s |",
+        "|---|---:|---:|",
+        f"| `laxray bench --policies dar --threads {a.threads}` | {cli_wall:.2f} | {cli_rate:.1f} |",
+        f"| Python: `BatchEnv` + `decide_batch` | {py_wall:.2f} | {py_rate:.1f} |",
+        "",
+        f"Ratio Python / CLI: **{py_rate / cli_rate:.2f}**. Every rollout's success and steps "
+        f"equal the CLI's: {'yes' if same else 'NO'}.",
+        "",
+    ]
+    text = "\n".join(lines)
+    print(text)
+    if a.out:
+        open(a.out, "w").write(text)
+    return 0 if same else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
