@@ -98,6 +98,49 @@ void parse_shard(const std::string& text, int& index, int& count) {
   if (count < 1 || index >= count) throw Error(help);
 }
 
+namespace {
+
+// the scenario's "oracle", "candidates" and "der" objects
+void apply_component_options(BenchConfig& c, const Json& j, const std::string& src) {
+  if (j.contains("oracle")) {
+    const Json& o = j["oracle"];
+    const std::string p = src + ".oracle";
+    check_keys(o, {"nx", "nz", "nrot", "depth_tolerance"}, p, "oracle");
+    c.pose_grid.nx = get_int_or(o, "nx", p, c.pose_grid.nx);
+    c.pose_grid.nz = get_int_or(o, "nz", p, c.pose_grid.nz);
+    c.pose_grid.nrot = get_int_or(o, "nrot", p, c.pose_grid.nrot);
+    c.occupancy.depth_tolerance =
+        get_number_or(o, "depth_tolerance", p, c.occupancy.depth_tolerance);
+  }
+  if (j.contains("candidates")) {
+    const Json& o = j["candidates"];
+    const std::string p = src + ".candidates";
+    check_keys(o, {"blade_height", "min_push_distance", "blade_margin", "futile_memory"}, p,
+               "candidates");
+    c.candidates.blade_height = get_number_or(o, "blade_height", p, c.candidates.blade_height);
+    c.candidates.min_push_distance =
+        get_number_or(o, "min_push_distance", p, c.candidates.min_push_distance);
+    c.candidates.blade_margin = get_bool_or(o, "blade_margin", p, c.candidates.blade_margin);
+    c.candidates.futile_memory = get_bool_or(o, "futile_memory", p, c.candidates.futile_memory);
+  }
+  if (j.contains("der")) {
+    const Json& o = j["der"];
+    const std::string p = src + ".der";
+    check_keys(o, {"entropy", "lookahead", "tie_break", "cover_rule", "prediction"}, p, "der");
+    if (o.contains("entropy"))
+      c.der.entropy = parse_der_entropy(get_string(o, "entropy", p), p + ".entropy");
+    if (o.contains("lookahead"))
+      c.der.lookahead = parse_der_lookahead(get_string(o, "lookahead", p), p + ".lookahead");
+    if (o.contains("tie_break"))
+      c.der.tie_break = parse_der_tie_break(get_string(o, "tie_break", p), p + ".tie_break");
+    if (o.contains("cover_rule"))
+      c.der.cover_rule = parse_der_cover_rule(get_string(o, "cover_rule", p), p + ".cover_rule");
+    if (o.contains("prediction")) c.der_prediction = get_string(o, "prediction", p);
+  }
+}
+
+}  // namespace
+
 void apply_bench_config_json(BenchConfig& c, const Json& j, const std::string& src) {
   check_keys(j,
              {"format", "version", "description", "comment", "policies", "occluders", "scenes",
@@ -145,41 +188,7 @@ void apply_bench_config_json(BenchConfig& c, const Json& j, const std::string& s
   }
   if (j.contains("generator"))
     c.generator = generator_config_from_json(j["generator"], src + ".generator");
-  if (j.contains("oracle")) {
-    const Json& o = j["oracle"];
-    const std::string p = src + ".oracle";
-    check_keys(o, {"nx", "nz", "nrot", "depth_tolerance"}, p, "oracle");
-    c.pose_grid.nx = get_int_or(o, "nx", p, c.pose_grid.nx);
-    c.pose_grid.nz = get_int_or(o, "nz", p, c.pose_grid.nz);
-    c.pose_grid.nrot = get_int_or(o, "nrot", p, c.pose_grid.nrot);
-    c.occupancy.depth_tolerance =
-        get_number_or(o, "depth_tolerance", p, c.occupancy.depth_tolerance);
-  }
-  if (j.contains("candidates")) {
-    const Json& o = j["candidates"];
-    const std::string p = src + ".candidates";
-    check_keys(o, {"blade_height", "min_push_distance", "blade_margin", "futile_memory"}, p,
-               "candidates");
-    c.candidates.blade_height = get_number_or(o, "blade_height", p, c.candidates.blade_height);
-    c.candidates.min_push_distance =
-        get_number_or(o, "min_push_distance", p, c.candidates.min_push_distance);
-    c.candidates.blade_margin = get_bool_or(o, "blade_margin", p, c.candidates.blade_margin);
-    c.candidates.futile_memory = get_bool_or(o, "futile_memory", p, c.candidates.futile_memory);
-  }
-  if (j.contains("der")) {
-    const Json& o = j["der"];
-    const std::string p = src + ".der";
-    check_keys(o, {"entropy", "lookahead", "tie_break", "cover_rule", "prediction"}, p, "der");
-    if (o.contains("entropy"))
-      c.der.entropy = parse_der_entropy(get_string(o, "entropy", p), p + ".entropy");
-    if (o.contains("lookahead"))
-      c.der.lookahead = parse_der_lookahead(get_string(o, "lookahead", p), p + ".lookahead");
-    if (o.contains("tie_break"))
-      c.der.tie_break = parse_der_tie_break(get_string(o, "tie_break", p), p + ".tie_break");
-    if (o.contains("cover_rule"))
-      c.der.cover_rule = parse_der_cover_rule(get_string(o, "cover_rule", p), p + ".cover_rule");
-    if (o.contains("prediction")) c.der_prediction = get_string(o, "prediction", p);
-  }
+  apply_component_options(c, j, src);
 }
 
 void finalize_bench_config(BenchConfig& c) {

@@ -291,6 +291,49 @@ std::string join_ints(const Json& a) {
   return s;
 }
 
+// the paired McNemar table (none without comparisons)
+std::string paired_markdown(const Json& paired, const Json& occluders) {
+  std::string md;
+  if (!paired.at("comparisons").empty()) {
+    const std::string ref = policy_display_name(paired.at("reference").get<std::string>());
+    md += "\n### Paired: " + ref + " against each policy on the same scenes (exact McNemar)\n\n";
+    md += "b: " + ref + " succeeded and the other failed; c: the reverse; p: two-sided.\n\n";
+    md += "| " + ref + " vs. | b | c | p |";
+    for (size_t o = 0; o < occluders.size(); ++o)
+      md += " " + std::to_string(occluders[o].get<long>()) + " occl.: b/c (p) |";
+    md += "\n|---|---:|---:|---:|";
+    for (size_t o = 0; o < occluders.size(); ++o) md += "---:|";
+    md += "\n";
+    for (const Json& c : paired.at("comparisons")) {
+      md += "| " + policy_display_name(c.at("policy").get<std::string>()) + " | " +
+            std::to_string(c.at("b").get<long>()) + " | " + std::to_string(c.at("c").get<long>()) +
+            " | " + fmt("%.3g", c.at("p_value").get<double>()) + " |";
+      for (const Json& b : c.at("by_occluders"))
+        md += " " + std::to_string(b.at("b").get<long>()) + "/" +
+              std::to_string(b.at("c").get<long>()) + " (" +
+              fmt("%.2g", b.at("p_value").get<double>()) + ") |";
+      md += "\n";
+    }
+  }
+
+  return md;
+}
+
+// the timing line of a run or of merged shards
+std::string timing_markdown(const Json& t) {
+  std::string md;
+  if (t.contains("wall_seconds") && t.contains("rollouts_per_second")) {
+    md += "\nTiming: " + std::to_string(t.value("rollouts_run", 0L)) + " rollouts in " +
+          fmt("%.1f", t["wall_seconds"].get<double>()) + " s on " +
+          std::to_string(t.value("threads", 0L)) + " thread(s), " +
+          fmt("%.1f", t["rollouts_per_second"].get<double>()) + " rollouts/s.\n";
+  } else if (t.contains("shards")) {
+    md += "\nTiming: merged from " + std::to_string(t["shards"].size()) + " shards, " +
+          fmt("%.1f", t.value("wall_seconds_sum", 0.0)) + " s of shard wall time in all.\n";
+  }
+  return md;
+}
+
 }  // namespace
 
 std::string bench_markdown(const Json& result) {
@@ -344,39 +387,8 @@ std::string bench_markdown(const Json& result) {
     md += " " + fmt_steps(average.at(p)["steps_mean"]) + " |";
   md += "\n";
 
-  const Json& paired = result.at("paired");
-  if (!paired.at("comparisons").empty()) {
-    const std::string ref = policy_display_name(paired.at("reference").get<std::string>());
-    md += "\n### Paired: " + ref + " against each policy on the same scenes (exact McNemar)\n\n";
-    md += "b: " + ref + " succeeded and the other failed; c: the reverse; p: two-sided.\n\n";
-    md += "| " + ref + " vs. | b | c | p |";
-    for (size_t o = 0; o < n_occ; ++o)
-      md += " " + std::to_string(occluders[o].get<long>()) + " occl.: b/c (p) |";
-    md += "\n|---|---:|---:|---:|";
-    for (size_t o = 0; o < n_occ; ++o) md += "---:|";
-    md += "\n";
-    for (const Json& c : paired.at("comparisons")) {
-      md += "| " + policy_display_name(c.at("policy").get<std::string>()) + " | " +
-            std::to_string(c.at("b").get<long>()) + " | " + std::to_string(c.at("c").get<long>()) +
-            " | " + fmt("%.3g", c.at("p_value").get<double>()) + " |";
-      for (const Json& b : c.at("by_occluders"))
-        md += " " + std::to_string(b.at("b").get<long>()) + "/" +
-              std::to_string(b.at("c").get<long>()) + " (" +
-              fmt("%.2g", b.at("p_value").get<double>()) + ") |";
-      md += "\n";
-    }
-  }
-
-  const Json& t = result.value("timing", Json::object());
-  if (t.contains("wall_seconds") && t.contains("rollouts_per_second")) {
-    md += "\nTiming: " + std::to_string(t.value("rollouts_run", 0L)) + " rollouts in " +
-          fmt("%.1f", t["wall_seconds"].get<double>()) + " s on " +
-          std::to_string(t.value("threads", 0L)) + " thread(s), " +
-          fmt("%.1f", t["rollouts_per_second"].get<double>()) + " rollouts/s.\n";
-  } else if (t.contains("shards")) {
-    md += "\nTiming: merged from " + std::to_string(t["shards"].size()) + " shards, " +
-          fmt("%.1f", t.value("wall_seconds_sum", 0.0)) + " s of shard wall time in all.\n";
-  }
+  md += paired_markdown(result.at("paired"), occluders);
+  md += timing_markdown(result.value("timing", Json::object()));
   return md;
 }
 
