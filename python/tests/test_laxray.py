@@ -134,3 +134,19 @@ def test_example_runs(tmp_path):
                         str(out)], capture_output=True, text=True, check=True)
     assert "longest_push" in p.stdout and "dar" in p.stdout
     assert len(json.loads(out.read_text())["rollouts"]) == 16
+
+
+def test_perceptions():
+    env = laxray.Env()
+    env.reset(laxray.scene_seed(0, 4, 0), 4)
+    obs = env.observe()
+    oracle = laxray.OraclePerception(env).predict(obs)
+    fcn = laxray.FcnPerception(os.path.join(SOURCE, "models", "fcn.onnx")).predict(obs)
+    for occ in (oracle, fcn):
+        assert len(occ.p1d) == obs.width and abs(sum(occ.p1d) - 1) < 1e-6
+    assert oracle.consistent_poses > 0
+    d = laxray.Policy("der1", laxray.FcnPerception(
+        os.path.join(SOURCE, "models", "fcn.onnx"))).decide(obs)
+    assert d["has_action"] and isinstance(d["action"], laxray.PushAction)
+    with pytest.raises(laxray.Error, match="unknown policy"):
+        laxray.Policy("nope")
