@@ -47,7 +47,9 @@ const char* const kFiles[] = {"dataset.json",    "train/depth.npy", "train/mask.
 }  // namespace
 
 TEST_CASE("dataset files are byte-identical for 1 and 2 threads", "[dataset]") {
-  const std::string a = "/tmp/laxray_ds_t1", b = "/tmp/laxray_ds_t2";
+  // a scratch folder of this process (test processes run in parallel)
+  const test::Scratch scratch("laxray_ds_threads");
+  const std::string a = scratch("t1"), b = scratch("t2");
   fs::remove_all(a);
   fs::remove_all(b);
   write_dataset(tiny_config(1), a);
@@ -134,7 +136,8 @@ void check_tuple(const std::string& split_dir, int64_t i, const Observation& obs
 }  // namespace
 
 TEST_CASE("a dataset tuple is the oracle's distribution of its rendered view", "[dataset]") {
-  const std::string dir = "/tmp/laxray_ds_check";
+  const test::Scratch scratch("laxray_ds_check");
+  const std::string dir = scratch("ds");
   fs::remove_all(dir);
   const DatasetConfig c = tiny_config(2);
   write_dataset(c, dir);
@@ -167,7 +170,8 @@ TEST_CASE("a dataset tuple is the oracle's distribution of its rendered view", "
 }
 
 TEST_CASE("the real tuples do not depend on the predicted ones", "[dataset]") {
-  const std::string a = "/tmp/laxray_ds_p0", b = "/tmp/laxray_ds_p2";
+  const test::Scratch scratch("laxray_ds_predicted");
+  const std::string a = scratch("p0"), b = scratch("p2");
   fs::remove_all(a);
   fs::remove_all(b);
   DatasetConfig c = tiny_config(2);
@@ -195,16 +199,18 @@ TEST_CASE("the real tuples do not depend on the predicted ones", "[dataset]") {
 TEST_CASE("bad dataset requests are errors", "[dataset]") {
   DatasetConfig c = tiny_config(1);
   c.scenes = 3;
-  CHECK_THROWS_WITH(write_dataset(c, "/tmp/laxray_ds_bad"), Catch::Contains("--scenes"));
+  const test::Scratch scratch("laxray_ds_bad");
+  const std::string bad = scratch("ds");
+  CHECK_THROWS_WITH(write_dataset(c, bad), Catch::Contains("--scenes"));
   c = tiny_config(1);
   c.net_width = 512;
-  CHECK_THROWS_WITH(write_dataset(c, "/tmp/laxray_ds_bad"), Catch::Contains("input size"));
+  CHECK_THROWS_WITH(write_dataset(c, bad), Catch::Contains("input size"));
   c = tiny_config(1);
   c.min_occluders = 9;
   c.max_occluders = 3;
-  CHECK_THROWS_WITH(write_dataset(c, "/tmp/laxray_ds_bad"), Catch::Contains("occluder range"));
+  CHECK_THROWS_WITH(write_dataset(c, bad), Catch::Contains("occluder range"));
   c = tiny_config(1);
   c.predicted = -1;
-  CHECK_THROWS_WITH(write_dataset(c, "/tmp/laxray_ds_bad"), Catch::Contains("--predicted"));
-  fs::remove_all("/tmp/laxray_ds_bad");
+  CHECK_THROWS_WITH(write_dataset(c, bad), Catch::Contains("--predicted"));
+  fs::remove_all(bad);
 }
