@@ -137,15 +137,22 @@ void apply_component_options(BenchConfig& c, const Json& j, const std::string& s
       c.der.cover_rule = parse_der_cover_rule(get_string(o, "cover_rule", p), p + ".cover_rule");
     if (o.contains("prediction")) c.der_prediction = get_string(o, "prediction", p);
   }
+  if (j.contains("optimal")) {
+    const Json& o = j["optimal"];
+    const std::string p = src + ".optimal";
+    check_keys(o, {"half_steps", "max_states"}, p, "optimal");
+    c.optimal_half_steps = get_bool_or(o, "half_steps", p, c.optimal_half_steps);
+    c.optimal_max_states = get_int_or(o, "max_states", p, static_cast<int>(c.optimal_max_states));
+  }
 }
 
 }  // namespace
 
 void apply_bench_config_json(BenchConfig& c, const Json& j, const std::string& src) {
-  check_keys(j,
-             {"format", "version", "description", "comment", "policies", "occluders", "scenes",
-              "seed", "max_actions", "reveal", "horizons", "perception", "fcn_model", "shard",
-              "generator", "oracle", "candidates", "der", "noise"},
+  check_keys(j, {"format",    "version",    "description", "comment",     "policies",
+                 "occluders", "scenes",     "seed",        "max_actions", "reveal",
+                 "horizons",  "perception", "fcn_model",   "shard",       "generator",
+                 "oracle",    "candidates", "der",         "optimal",     "noise"},
              src, "bench");
   if (j.contains("noise")) c.noise = noise_model_from_json(j["noise"], src + ".noise");
   if (j.contains("policies")) {
@@ -205,7 +212,8 @@ void finalize_bench_config(BenchConfig& c) {
   OraclePerception probe;  // builds nothing until asked to predict
   for (std::string& p : c.policies) {
     p = canonical_policy_name(p, 1);
-    (void)make_policy(p, probe);  // throws naming an unknown policy
+    // throws naming an unknown policy; the optimum is the harness's own (bench/optimal.hpp)
+    if (p != kOptimalName) (void)make_policy(p, probe);
     if (!seen.insert(p).second) throw Error("bench: policy " + p + " is listed twice");
   }
   if (c.occluders.empty()) throw Error("bench: no occluder counts");
@@ -231,6 +239,7 @@ void finalize_bench_config(BenchConfig& c) {
   if (c.der_prediction != "image" && c.der_prediction != "simulator")
     throw Error("bench: der.prediction must be \"image\" or \"simulator\" (got \"" +
                 c.der_prediction + "\")");
+  if (c.optimal_max_states < 1) throw Error("bench: optimal.max_states must be >= 1");
   if (c.der_prediction == "simulator" && c.noise.enabled())
     throw Error("bench: der.prediction \"simulator\" cannot be combined with sensor noise");
 }
@@ -266,6 +275,9 @@ Json bench_config_to_json(const BenchConfig& c) {
              {"prediction", c.der_prediction}}}};
   if (c.perception == "fcn") out["fcn_model"] = c.fcn_model;
   if (c.noise.enabled()) out["noise"] = noise_model_to_json(c.noise);
+  // written only when the optimum runs, so other results keep their earlier form
+  if (std::find(c.policies.begin(), c.policies.end(), kOptimalName) != c.policies.end())
+    out["optimal"] = {{"half_steps", c.optimal_half_steps}, {"max_states", c.optimal_max_states}};
   return out;
 }
 
@@ -305,6 +317,14 @@ std::map<BenchTaskKey, size_t> bench_task_index(const BenchConfig& c,
   return m;
 }
 
+OptimalOptions optimal_options(const BenchConfig& config) {
+  OptimalOptions o;
+  o.candidates = config.candidates;
+  o.half_steps = config.optimal_half_steps;
+  o.max_states = config.optimal_max_states;
+  return o;
+}
+
 Scene generate_bench_scene(const BenchConfig& config, int occluders, uint64_t scene_seed) {
   GeneratorConfig g = config.generator;
   g.occluders = occluders;
@@ -330,6 +350,16 @@ RolloutResult run_bench_rollout(const BenchConfig& cfg, const std::string& polic
                                 const std::shared_ptr<const SilhouetteCache>& cache,
                                 const std::shared_ptr<const FcnModel>& fcn_model, bool keep_frames,
                                 double* perception_seconds) {
+  RolloutConfig rc;
+  rc.max_actions = cfg.max_actions;
+  rc.reveal = cfg.reveal;
+  rc.noise = &cfg.noise;
+  rc.noise_key = scene_seed;
+  rc.keep_frames = keep_frames;
+  if (policy_name == kOptimalName) {
+    if (perception_seconds) *perception_seconds = 0;
+    return run_optimal_rollout(scene, rc, optimal_options(cfg));
+  }
   // each rollout owns its perception and policy
   OraclePerception oracle(cfg.pose_grid, cfg.occupancy, cache);
   std::unique_ptr<FcnPerception> fcn;
@@ -345,13 +375,7 @@ RolloutResult run_bench_rollout(const BenchConfig& cfg, const std::string& polic
     po.next_observation = true_next.get();
   }
   std::unique_ptr<Policy> policy = make_policy(policy_name, perception, po);
-  RolloutConfig rc;
   rc.true_prediction = true_next.get();
-  rc.max_actions = cfg.max_actions;
-  rc.reveal = cfg.reveal;
-  rc.noise = &cfg.noise;
-  rc.noise_key = scene_seed;
-  rc.keep_frames = keep_frames;
   RolloutResult r = run_rollout(scene, *policy, rc);
   if (perception_seconds) *perception_seconds = perception.seconds;
   return r;

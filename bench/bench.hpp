@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "bench/bench_stats.hpp"
+#include "bench/optimal.hpp"
 #include "bench/rollout.hpp"
 #include "engine/generator.hpp"
 #include "engine/noise.hpp"
@@ -47,6 +48,9 @@ struct BenchConfig {
   // (the true next observation, rendered from the hidden state: an ablation that separates
   // prediction error from the objective; bench/true_prediction.hpp)
   std::string der_prediction = "image";
+  // the `optimal` column's search (bench/optimal.hpp): its candidates are `candidates` above
+  bool optimal_half_steps = true;
+  long optimal_max_states = 400000;
   int shard_index = 0, shard_count = 1;
   NoiseModel noise;  // sensor noise (engine/noise.hpp); rollout key = the scene's seed
 };
@@ -55,9 +59,9 @@ struct BenchConfig {
 // string), occluders, scenes, seed, max_actions, reveal, horizons, perception, shard ("i/n" or
 // {index, count}), generator, oracle {nx, nz, nrot, depth_tolerance}, candidates {blade_height,
 // min_push_distance, blade_margin, futile_memory}, der {entropy, lookahead, tie_break,
-// cover_rule, prediction}, noise (engine/noise.hpp; written back only when it is not all zero);
-// "format", "version", "description" and "comment" are ignored. Unknown
-// keys and bad values are errors naming them, prefixed by `source`.
+// cover_rule, prediction}, optimal {half_steps, max_states}, noise (engine/noise.hpp; written back
+// only when it is not all zero); "format", "version", "description" and "comment" are ignored.
+// Unknown keys and bad values are errors naming them, prefixed by `source`.
 void apply_bench_config_json(BenchConfig& config, const Json& json, const std::string& source);
 // Validate and canonicalise: folds horizons into policies ("der" -> "der1"), rejects unknown or
 // repeated policies and occluder counts, bad ranges, and perceptions that are not available.
@@ -88,6 +92,8 @@ std::string describe_rollout(const BenchTaskKey& key);
 // through these same functions, so a re-run's trace hash equals the one in the result file.
 // scene k of occluder count n: generate_scene(generator with occluders = n, its scene seed)
 Scene generate_bench_scene(const BenchConfig& config, int occluders, uint64_t scene_seed);
+// the optimum's search options of a protocol (its candidates are the policies')
+OptimalOptions optimal_options(const BenchConfig& config);
 // the index in `caches` of the silhouette cache for the scene's camera / shelf / target set-up,
 // built and appended when none matches (not thread-safe: call before the parallel part)
 size_t bench_silhouette_cache(std::vector<std::shared_ptr<const SilhouetteCache>>& caches,

@@ -22,8 +22,9 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// the DER horizon of a canonical policy name, 0 for the others
+// the DER horizon of a canonical policy name (the optimum's search counts as 4), 0 for the others
 int horizon_of(const std::string& p) {
+  if (p == kOptimalName) return 4;
   return p.size() > 3 && p.compare(0, 3, "der") == 0 ? std::atoi(p.c_str() + 3) : 0;
 }
 

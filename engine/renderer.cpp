@@ -178,7 +178,6 @@ void Renderer::set_state(const SceneState& state) {
 }
 
 void Renderer::render(Frame& out, bool with_shade) const {
-  set_ftz_daz();
   const Camera& k = camera_.intrinsics;
   const int W = k.width, H = k.height;
   out.width = W;
@@ -188,6 +187,26 @@ void Renderer::render(Frame& out, bool with_shade) const {
   out.depth.resize(pixels);
   out.seg.resize(pixels);
   if (with_shade) out.shade.resize(pixels);
+  trace_tiles(out, with_shade, 0, 0, W, H);
+}
+
+void Renderer::render_region(Frame& out, const PixelRect& rect) const {
+  const Camera& k = camera_.intrinsics;
+  const int W = k.width, H = k.height;
+  const size_t pixels = static_cast<size_t>(W) * H;
+  if (out.width != W || out.height != H || out.depth.size() != pixels || out.seg.size() != pixels)
+    throw Error("render_region: the frame must be a full render of this camera's size");
+  // the 4x4 tiles that meet the rectangle, on render()'s tile grid
+  const int u0 = std::max(0, rect.u0) / 4 * 4, v0 = std::max(0, rect.v0) / 4 * 4;
+  const int u1 = std::min(W, rect.u1), v1 = std::min(H, rect.v1);
+  if (u0 < u1 && v0 < v1) trace_tiles(out, false, u0, v0, u1, v1);
+}
+
+void Renderer::trace_tiles(Frame& out, bool with_shade, int tile_u0, int tile_v0, int u_end,
+                           int v_end) const {
+  set_ftz_daz();
+  const Camera& k = camera_.intrinsics;
+  const int W = k.width, H = k.height;
   float* const depth = out.depth.data();
   uint8_t* const seg = out.seg.data();
   float* const shade = with_shade ? out.shade.data() : nullptr;
@@ -210,8 +229,8 @@ void Renderer::render(Frame& out, bool with_shade) const {
   std::memset(&rh, 0, sizeof rh);  // hit fields of missed lanes stay determinate
 
   // 4x4 pixel tiles, one 16-ray packet each; lane l is pixel (u0 + l % 4, v0 + l / 4)
-  for (int v0 = 0; v0 < H; v0 += 4)
-    for (int u0 = 0; u0 < W; u0 += 4) {
+  for (int v0 = tile_v0; v0 < v_end; v0 += 4)
+    for (int u0 = tile_u0; u0 < u_end; u0 += 4) {
       const bool full = u0 + 4 <= W && v0 + 4 <= H;
       // directions: (R[3c] a + R[3c+1] b) + R[3c+2] in double, as ray_direction, then float
       if (full) {

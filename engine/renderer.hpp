@@ -41,6 +41,9 @@ class Renderer {
   void set_hidden(int object, bool hidden);
   // trace every pixel with 4x4 ray packets
   void render(Frame& out, bool with_shade = false) const;
+  // re-trace only the 4x4 tiles of render()'s grid that meet `rect` (same packets, so the same
+  // pixels as a full render of this state); `out` must hold a full render (any state), no shade
+  void render_region(Frame& out, const PixelRect& rect) const;
 
   const SceneModel& model() const { return model_; }
   const PinholeCamera& camera() const { return camera_; }
@@ -51,6 +54,10 @@ class Renderer {
  private:
   const SceneModel& model_;
   PinholeCamera camera_;
+  // trace the 4x4 tiles starting at (tile_u0, tile_v0) (multiples of 4) up to (u_end, v_end)
+  void trace_tiles(Frame& out, bool with_shade, int tile_u0, int tile_v0, int u_end,
+                   int v_end) const;
+
   void* scene_ = nullptr;    // RTCScene
   void* objects_ = nullptr;  // RTCGeometry of the merged object mesh
   unsigned objects_id_ = 0, shelf_id_ = 0;

@@ -4,6 +4,7 @@
 
 #include "base/camera.hpp"
 #include "base/error.hpp"
+#include "bench/optimal.hpp"
 #include "bench/rollout.hpp"
 #include "io/atomic_file.hpp"
 #include "io/scene_io.hpp"
@@ -13,6 +14,17 @@
 #include "tools/plot.hpp"
 
 namespace laxray::cli {
+
+void write_rollout_files(const Scene& scene, const RolloutResult& r, const std::string& scene_path,
+                         const std::string& out) {
+  Json trace = rollout_to_json(r, true);
+  trace["scene"] = scene_path;
+  trace["trace_hash"] = trace_hash(r);
+  std::vector<Image8> columns;
+  for (const StepFrame& f : r.frames) columns.push_back(filmstrip_column(scene.model.camera, f));
+  write_png8(out + "/filmstrip.png", stack_horizontal(columns, 4));
+  write_file_atomic(out + "/trace.json", trace.dump(2) + "\n");
+}
 
 Run add_rollout_command(CLI::App& app) {
   struct Options {
@@ -27,7 +39,8 @@ Run add_rollout_command(CLI::App& app) {
   CLI::App* sub =
       app.add_subcommand("rollout", "run a policy on a scene: trace.json + filmstrip.png");
   sub->add_option("scene", opt->scene, "scene file")->required();
-  sub->add_option("--policy", opt->policy, "scan, gupta, mdar, dar, der, der1, der2, der3, ...")
+  sub->add_option("--policy", opt->policy,
+                  "scan, gupta, mdar, dar, der, der1, der2, der3, ..., or optimal (privileged)")
       ->required();
   sub->add_option("--horizon", opt->horizon, "DER-n horizon n (with --policy der)");
   sub->add_option("--max-actions", opt->max_actions, "action budget");
@@ -65,21 +78,18 @@ Run add_rollout_command(CLI::App& app) {
       true_next = std::make_unique<SimulatorPrediction>(scene.model);
       options.next_observation = true_next.get();
     }
-    std::unique_ptr<Policy> policy = make_policy(opt->policy, perception, options);
     RolloutConfig config;
     config.true_prediction = true_next.get();
     config.max_actions = opt->max_actions;
     config.reveal = opt->reveal;
     config.keep_frames = true;
+    // the optimum is the harness's privileged planner, not a policy (bench/optimal.hpp)
+    std::unique_ptr<Policy> policy;
+    if (opt->policy != kOptimalName) policy = make_policy(opt->policy, perception, options);
     ensure_output_dir(opt->out);
-    const RolloutResult r = run_rollout(scene, *policy, config);
-    Json trace = rollout_to_json(r, true);
-    trace["scene"] = opt->scene;
-    trace["trace_hash"] = trace_hash(r);
-    std::vector<Image8> columns;
-    for (const StepFrame& f : r.frames) columns.push_back(filmstrip_column(scene.model.camera, f));
-    write_png8(opt->out + "/filmstrip.png", stack_horizontal(columns, 4));
-    write_file_atomic(opt->out + "/trace.json", trace.dump(2) + "\n");
+    const RolloutResult r = policy ? run_rollout(scene, *policy, config)
+                                   : run_optimal_rollout(scene, config, OptimalOptions{});
+    write_rollout_files(scene, r, opt->scene, opt->out);
     std::printf("%s: %s after %zu actions (%s), visible %.3f, %.3f s -> %s\n", r.policy.c_str(),
                 r.success ? "success" : "failure", r.steps.size(), r.termination.c_str(),
                 r.final_visible_fraction, r.seconds, opt->out.c_str());

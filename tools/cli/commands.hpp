@@ -3,6 +3,12 @@
 // function that runs it after parsing; errors are thrown as laxray::Error and reported by main.
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
+
+namespace laxray {
+struct Scene;
+struct RolloutResult;
+}  // namespace laxray
 
 namespace laxray::cli {
 
@@ -19,5 +25,10 @@ Run add_dataset_command(CLI::App& app);
 Run add_plan_command(CLI::App& app);
 Run add_eval_perception_command(CLI::App& app);
 Run add_report_command(CLI::App& app);
+Run add_optimal_command(CLI::App& app);
+
+// trace.json and filmstrip.png of a rollout (with frames) in `out` (which exists)
+void write_rollout_files(const Scene& scene, const RolloutResult& r, const std::string& scene_path,
+                         const std::string& out);
 
 }  // namespace laxray::cli

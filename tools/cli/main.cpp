@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   add(laxray::cli::add_plan_command);
   add(laxray::cli::add_eval_perception_command);
   add(laxray::cli::add_report_command);
+  add(laxray::cli::add_optimal_command);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

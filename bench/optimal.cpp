@@ -1,0 +1,328 @@
+// The optimum (optimal.hpp): breadth-first search over true scene states.
+#include "bench/optimal.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <unordered_set>
+
+#include "base/camera.hpp"
+#include "base/error.hpp"
+#include "engine/observe.hpp"
+#include "engine/push.hpp"
+#include "engine/renderer.hpp"
+#include "policies/objects.hpp"
+
+namespace laxray {
+
+const char* optimal_status_name(OptimalStatus s) {
+  switch (s) {
+    case OptimalStatus::kSolved:
+      return "solved";
+    case OptimalStatus::kUnsolvable:
+      return "unsolvable";
+    case OptimalStatus::kLimit:
+      return "limit";
+  }
+  return "?";
+}
+
+namespace {
+
+// the blade point and predicted image shift of a push of the object with world bounds `b`
+PushAction make_push_action(const SceneModel& model, int object, int side, double slot_x0,
+                            double slot_x1, double q_z, double distance, double y_top,
+                            const CandidateOptions& options) {
+  const PinholeCamera cam(model.camera);
+  PushAction a;
+  a.label = seg_id_of_object(object);
+  a.side = side;
+  a.q_shelf[0] = 0.5 * (slot_x0 + slot_x1);
+  a.q_shelf[1] = options.blade_height;
+  a.q_shelf[2] = q_z;
+  cam.to_camera(a.q_shelf, a.q_camera);
+  a.distance = distance;
+  const double before[3] = {a.q_shelf[0] - side * 0.5 * (slot_x1 - slot_x0), 0.5 * y_top, q_z};
+  const double after[3] = {before[0] + distance, before[1], q_z};
+  double u0, v0, u1, v1;
+  if (cam.project(before, u0, v0) && cam.project(after, u1, v1))
+    a.pixel_shift = static_cast<int>(std::lround(u1 - u0));
+  return a;
+}
+
+}  // namespace
+
+std::vector<OptimalPush> true_state_pushes(const SceneModel& model, const SceneState& state,
+                                           const OptimalOptions& options) {
+  std::vector<Vec2> world;
+  world_footprints(model, state, world);
+  const int n = static_cast<int>(model.object_count());
+  auto poly = [&](int i) {
+    return PolygonView{world.data() + model.footprint_offset[i], model.footprint_count[i]};
+  };
+  const Box2 inside = shelf_interior(model.shelf);
+  const double blade = model.blade_thickness;
+  std::vector<OptimalPush> out;
+  for (int i = 0; i < n; ++i) {
+    if (i == model.target) continue;
+    const Box2 b = polygon_bounds(poly(i));
+    const double q_z = 0.5 * (b.min_z + b.max_z);
+    for (int side : {-1, +1}) {
+      // the blade's slot beside the object, from the opening to its mid-depth
+      const double x0 = side < 0 ? b.min_x - blade : b.max_x;
+      const double x1 = side < 0 ? b.min_x : b.max_x + blade;
+      if (x0 < inside.min_x || x1 > inside.max_x) continue;
+      const Vec2 slot[4] = {{x0, 0.0}, {x1, 0.0}, {x1, q_z}, {x0, q_z}};
+      bool blocked = false;
+      for (int j = 0; j < n && !blocked; ++j)
+        blocked = j != i && polygons_overlap({slot, 4}, poly(j));
+      if (blocked) continue;
+      // free run to the first contact: a wall, another object or the target
+      const Vec2 dir{side < 0 ? 1.0 : -1.0, 0.0};
+      double room = side < 0 ? inside.max_x - b.max_x : b.min_x - inside.min_x;
+      for (int j = 0; j < n; ++j)
+        if (j != i) room = std::min(room, sweep_time_of_impact(poly(i), poly(j), dir, room));
+      if (options.candidates.blade_margin) room -= blade;
+      const double steps[2] = {room, 0.5 * room};
+      for (int k = 0; k < (options.half_steps ? 2 : 1); ++k) {
+        if (!(steps[k] >= options.candidates.min_push_distance)) continue;
+        OptimalPush p;
+        p.object = i;
+        p.action = make_push_action(model, i, side, x0, x1, q_z, dir.x * steps[k], model.height[i],
+                                    options.candidates);
+        p.source = k == 0 ? "contact" : "half";
+        out.push_back(std::move(p));
+      }
+    }
+  }
+  return out;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The search's state store: object x positions of every kept state, flat (states x objects),
+// with the parent and the action (index in the parent's action list) that reached it. Lateral
+// pushes never change z or yaw, so x is the whole state.
+class StateStore {
+ public:
+  explicit StateStore(size_t objects) : n_(objects), set_(1024, Hash{this}, Equal{this}) {}
+
+  size_t size() const { return parent_.size(); }
+  const double* x(uint32_t s) const { return xs_.data() + s * n_; }
+  int32_t parent(uint32_t s) const { return parent_[s]; }
+  uint32_t action(uint32_t s) const { return action_[s]; }
+
+  // add a state unless an identical one is kept; true when added
+  bool add(const std::vector<double>& x, int32_t parent, uint32_t action) {
+    xs_.insert(xs_.end(), x.begin(), x.end());
+    parent_.push_back(parent);
+    action_.push_back(action);
+    if (set_.insert(static_cast<uint32_t>(size() - 1)).second) return true;
+    xs_.resize(xs_.size() - n_);
+    parent_.pop_back();
+    action_.pop_back();
+    return false;
+  }
+
+ private:
+  struct Hash {
+    const StateStore* store;
+    size_t operator()(uint32_t s) const {
+      uint64_t h = 1469598103934665603ull;
+      const double* x = store->x(s);
+      for (size_t i = 0; i < store->n_; ++i) {
+        uint64_t bits;
+        std::memcpy(&bits, x + i, sizeof bits);
+        h = (h ^ bits) * 1099511628211ull;
+        h ^= h >> 29;
+      }
+      return static_cast<size_t>(h);
+    }
+  };
+  struct Equal {
+    const StateStore* store;
+    bool operator()(uint32_t a, uint32_t b) const {
+      return std::memcmp(store->x(a), store->x(b), store->n_ * sizeof(double)) == 0;
+    }
+  };
+
+  size_t n_;
+  std::vector<double> xs_;        // (states x objects)
+  std::vector<int32_t> parent_;   // (states) -1 for the root
+  std::vector<uint32_t> action_;  // (states)
+  std::unordered_set<uint32_t, Hash, Equal> set_;
+};
+
+// the scene as the planner renders it: one renderer, a full frame of the state last expanded,
+// and the target's pixel rectangle (a 4-pixel margin around its projection)
+class PlannerView {
+ public:
+  explicit PlannerView(const Scene& scene)
+      : model_(scene.model), renderer_(scene.model), state_(scene.state) {
+    const std::vector<Vec2> fp =
+        world_footprint(model_, state_, static_cast<size_t>(model_.target));
+    PixelRect r = prism_screen_rect(PinholeCamera(model_.camera), {fp.data(), fp.size()},
+                                    model_.height[static_cast<size_t>(model_.target)]);
+    rect_ = {std::max(0, r.u0 - 4), std::max(0, r.v0 - 4), std::min(model_.camera.width, r.u1 + 4),
+             std::min(model_.camera.height, r.v1 + 4)};
+    alone_ = target_alone_pixels(model_, state_);
+    target_id_ = seg_id_of_object(model_.target);
+  }
+
+  // a state with these x positions (z and yaw are the scene's)
+  const SceneState& state(const double* x) {
+    std::copy(x, x + model_.object_count(), state_.x.begin());
+    return state_;
+  }
+  // full render of the state; the candidates and the objects seen in the target's rectangle
+  void expand(const SceneState& s, const CandidateOptions& options, std::vector<OptimalPush>& out,
+              std::vector<char>& in_front) {
+    renderer_.set_state(s);
+    renderer_.render(frame_);
+    const Observation obs = make_observation(model_, frame_);
+    for (const PushAction& a : candidate_pushes(obs, estimate_objects(obs), options)) {
+      OptimalPush p;
+      p.object = object_of_label(a.label);
+      p.action = a;
+      p.source = "candidate";
+      out.push_back(std::move(p));
+    }
+    in_front.assign(model_.object_count(), 0);
+    const int W = model_.camera.width;
+    for (int v = rect_.v0; v < rect_.v1; ++v)
+      for (int u = rect_.u0; u < rect_.u1; ++u) {
+        const int i = object_of_label(frame_.seg[static_cast<size_t>(v) * W + u]);
+        if (i >= 0 && i != model_.target) in_front[static_cast<size_t>(i)] = 1;
+      }
+  }
+  // the target's visible fraction at a state, by re-tracing its rectangle only
+  double visible_fraction(const SceneState& s) {
+    renderer_.set_state(s);
+    if (frame_.seg.empty()) renderer_.render(frame_);
+    renderer_.render_region(frame_, rect_);
+    if (alone_ == 0) return 0.0;
+    const int W = model_.camera.width;
+    int visible = 0;
+    for (int v = rect_.v0; v < rect_.v1; ++v)
+      for (int u = rect_.u0; u < rect_.u1; ++u)
+        visible += frame_.seg[static_cast<size_t>(v) * W + u] == target_id_;
+    return static_cast<double>(visible) / alone_;
+  }
+
+ private:
+  const SceneModel& model_;
+  Renderer renderer_;
+  SceneState state_;
+  Frame frame_;
+  PixelRect rect_;
+  int alone_ = 0;
+  uint8_t target_id_ = 0;
+};
+
+// the actions of a state: its candidates, then the true-state edge pushes, without repeats of
+// the same (object, distance)
+void state_actions(PlannerView& view, const SceneModel& model, const SceneState& s,
+                   const OptimalOptions& options, std::vector<OptimalPush>& actions,
+                   std::vector<char>& in_front) {
+  actions.clear();
+  view.expand(s, options.candidates, actions, in_front);
+  for (OptimalPush& p : true_state_pushes(model, s, options)) {
+    bool repeat = false;
+    for (const OptimalPush& q : actions)
+      repeat = repeat || (q.object == p.object && q.action.distance == p.action.distance);
+    if (!repeat) actions.push_back(std::move(p));
+  }
+}
+
+}  // namespace
+
+OptimalResult plan_optimal(const Scene& scene, int max_actions, double reveal,
+                           const OptimalOptions& options) {
+  const auto t0 = Clock::now();
+  if (max_actions < 0) throw Error("optimal: max_actions must be >= 0");
+  if (!(reveal > 0 && reveal <= 1)) throw Error("optimal: reveal must be in (0, 1]");
+  if (options.max_states < 1) throw Error("optimal: max_states must be >= 1");
+  const SceneModel& model = scene.model;
+  PlannerView view(scene);
+  StateStore store(model.object_count());
+  OptimalResult result;
+  result.initial_visible_fraction = view.visible_fraction(scene.state);
+  store.add(scene.state.x, -1, 0);
+  std::vector<float> visible_of{static_cast<float>(result.initial_visible_fraction)};  // (states)
+
+  std::vector<uint32_t> layer{0}, next;
+  std::vector<OptimalPush> actions;
+  std::vector<char> in_front;
+  int32_t solved = result.initial_visible_fraction >= reveal ? 0 : -1;
+  result.final_visible_fraction = result.initial_visible_fraction;
+  bool limit = false;
+  for (int depth = 1; depth <= max_actions && solved < 0 && !limit && !layer.empty(); ++depth) {
+    next.clear();
+    for (size_t li = 0; li < layer.size() && solved < 0 && !limit; ++li) {
+      const uint32_t node = layer[li];
+      SceneState s = view.state(store.x(node));
+      state_actions(view, model, s, options, actions, in_front);
+      ++result.expansions;
+      for (uint32_t a = 0; a < actions.size(); ++a) {
+        SceneState child = s;
+        const PushResult pushed =
+            push_lateral(model, child, actions[a].object, actions[a].action.distance);
+        if (child.x == s.x) continue;  // nothing moved
+        // only a push that moves an object seen in front of the target can reveal more of it
+        bool may_reveal = false;
+        for (int i : pushed.carried) may_reveal = may_reveal || in_front[static_cast<size_t>(i)];
+        if (!may_reveal && depth == max_actions) continue;
+        if (!store.add(child.x, static_cast<int32_t>(node), a)) continue;
+        const uint32_t id = static_cast<uint32_t>(store.size() - 1);
+        // its visible fraction, or its parent's (an upper bound) when it cannot reveal more
+        double visible = visible_of[node];
+        if (may_reveal) {
+          ++result.visibility_tests;
+          visible = view.visible_fraction(child);
+          if (visible >= reveal) {
+            solved = static_cast<int32_t>(id);
+            result.final_visible_fraction = visible;
+            break;
+          }
+        }
+        visible_of.push_back(static_cast<float>(visible));
+        next.push_back(id);
+        if (static_cast<long>(store.size()) >= options.max_states) {
+          limit = true;
+          break;
+        }
+      }
+    }
+    if (solved < 0 && !limit) result.depth = depth;
+    // the next layer's most visible states first: any order finds a shortest plan, this one
+    // tends to find it early in the layer that holds it
+    std::stable_sort(next.begin(), next.end(),
+                     [&](uint32_t a, uint32_t b) { return visible_of[a] > visible_of[b]; });
+    layer.swap(next);
+  }
+  result.states = static_cast<long>(store.size());
+  if (solved >= 0) {
+    result.status = OptimalStatus::kSolved;
+    // the plan: walk back to the root, then regenerate each state's actions to name the push
+    std::vector<uint32_t> path;
+    for (int32_t s = solved; s > 0; s = store.parent(static_cast<uint32_t>(s)))
+      path.push_back(static_cast<uint32_t>(s));
+    std::reverse(path.begin(), path.end());
+    for (uint32_t s : path) {
+      const uint32_t parent = static_cast<uint32_t>(store.parent(s));
+      const SceneState ps = view.state(store.x(parent));
+      state_actions(view, model, ps, options, actions, in_front);
+      result.plan.push_back(actions[store.action(s)]);
+    }
+    result.depth = static_cast<int>(result.plan.size());
+  } else {
+    result.status = limit ? OptimalStatus::kLimit : OptimalStatus::kUnsolvable;
+  }
+  result.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return result;
+}
+
+}  // namespace laxray

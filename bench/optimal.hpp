@@ -1,0 +1,89 @@
+#pragma once
+// The optimum: a privileged planner that sees the true scene (every object, seen or not) and
+// finds the fewest lateral pushes that reveal the target (at least `reveal` of it visible), or
+// proves that none does within the action budget. It lives in bench/ because it reads hidden
+// state; no policy may use it.
+//
+// Physics: the engine's (push.hpp): objects slide along x, carry what they meet, stop at walls
+// and at the stationary target. Actions at a state, all executed by the engine:
+//   - every candidate push (candidates.hpp) of that state's rendered, noise-free observation:
+//     the pushes any built-in policy can choose there (a policy picks one of them), so no
+//     policy can beat the optimum on a noise-free protocol;
+//   - for every occluder and edge where the blade fits (a blade-thick slot beside the true
+//     footprint, from the shelf opening to the object's mid-depth, clear of every other true
+//     footprint and inside the walls): the push up to contact with the nearest object, the
+//     target or a wall less one blade thickness (the whole way with blade_margin false), and
+//     half of it (options.half_steps).
+// What it can miss: other push distances (a continuum), blades entering elsewhere, non-lateral
+// pushes, and the pushes a policy sees only through sensor noise (with noise the optimum is
+// still the noise-free one).
+//
+// Search: breadth-first over states (exact object positions, memoised), so the first state
+// that reveals is reached by a shortest plan. Exact savings: a push that moves nothing is
+// skipped; the visibility of a child is tested only if its push moved an object seen in front
+// of the target (otherwise nothing that covers the target moved, so it cannot be more visible:
+// an admissible bound that also spares the last level's children entirely); the visibility
+// test re-traces only the target's pixels (Renderer::render_region, equal to a full render).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "base/action.hpp"
+#include "bench/rollout.hpp"
+#include "engine/scene.hpp"
+#include "policies/candidates.hpp"
+
+namespace laxray {
+
+struct OptimalOptions {
+  CandidateOptions candidates;  // the candidate pushes the policies use (the bench's)
+  bool half_steps = true;       // also push half the distance to contact
+  long max_states = 400000;     // distinct states to keep before giving up (status kLimit)
+};
+
+enum class OptimalStatus {
+  kSolved,      // a shortest plan was found (zero pushes when the target is already revealed)
+  kUnsolvable,  // no sequence of its actions within the budget reveals the target (proven)
+  kLimit        // max_states reached first: no plan known
+};
+const char* optimal_status_name(OptimalStatus s);
+
+struct OptimalPush {
+  int object = -1;     // simulator object pushed
+  PushAction action;   // label, blade side and point, signed distance (m)
+  std::string source;  // "candidate", "contact" or "half"
+};
+
+struct OptimalResult {
+  OptimalStatus status = OptimalStatus::kLimit;
+  std::vector<OptimalPush> plan;  // a shortest plan when solved
+  int depth = 0;                  // pushes searched exhaustively (every shorter plan excluded)
+  long states = 0;                // distinct states kept
+  long expansions = 0;            // states whose actions were generated (one render each)
+  long visibility_tests = 0;      // children whose target visibility was traced
+  double initial_visible_fraction = 0, final_visible_fraction = 0;
+  double seconds = 0;
+};
+
+// the shortest plan from the scene's state within `max_actions` pushes
+OptimalResult plan_optimal(const Scene& scene, int max_actions, double reveal,
+                           const OptimalOptions& options = {});
+
+// the planner's actions at `state` besides the observation's candidates (the true-state edge
+// pushes above), with the object each one pushes
+std::vector<OptimalPush> true_state_pushes(const SceneModel& model, const SceneState& state,
+                                           const OptimalOptions& options);
+
+// ---- the optimum as a rollout (bench/optimal_rollout.cpp) ----
+
+// the bench's and `rollout`'s name for the optimum (not a policy: make_policy does not know it)
+constexpr const char* kOptimalName = "optimal";
+
+// The optimum run through the same rollout loop as every policy (so its trace, hash, frames and
+// statistics are like theirs): it plans at its first decision (timed there) and replays the
+// plan. Sensor noise is ignored (it sees the truth). Termination: "revealed" when solved, else
+// the search's status ("unsolvable" or "limit"). `plan` (optional) receives the search result.
+RolloutResult run_optimal_rollout(const Scene& scene, const RolloutConfig& config,
+                                  const OptimalOptions& options, OptimalResult* plan = nullptr);
+
+}  // namespace laxray

@@ -1,0 +1,244 @@
+// The optimum (bench/optimal.hpp): its visibility test equals the renderer's, it equals brute
+// force on small scenes, its plan replays as a rollout, and no policy beats it on the CI
+// protocol.
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <functional>
+#include <map>
+
+#include "bench/bench.hpp"
+#include "bench/bench_result.hpp"
+#include "bench/optimal.hpp"
+#include "engine/generator.hpp"
+#include "engine/push.hpp"
+#include "engine/renderer.hpp"
+#include "hand_scenes.hpp"
+#include "io/json_util.hpp"
+#include "policies/objects.hpp"
+
+using namespace laxray;
+
+namespace {
+
+Scene bench_scene(int occluders, int k) {
+  BenchConfig c;
+  return generate_bench_scene(c, occluders, bench_scene_seed(0, occluders, k));
+}
+
+// every action the planner has at a state, computed the slow way: a full render, the
+// observation's candidates, then the true-state edge pushes
+std::vector<OptimalPush> all_actions(const Scene& scene, const SceneState& s,
+                                     const OptimalOptions& o) {
+  Scene now = scene;
+  now.state = s;
+  const Observation obs = test::observe(now);
+  std::vector<OptimalPush> out;
+  for (const PushAction& a : candidate_pushes(obs, estimate_objects(obs), o.candidates))
+    out.push_back({object_of_label(a.label), a, "candidate"});
+  for (const OptimalPush& p : true_state_pushes(scene.model, s, o)) out.push_back(p);
+  return out;
+}
+
+// the visible fraction from a full render
+double full_visible(const Scene& scene, const SceneState& s) {
+  Renderer r(scene.model);
+  r.set_state(s);
+  Frame f;
+  r.render(f);
+  return target_visible_fraction(scene.model, s, f);
+}
+
+// Brute force: does any sequence of exactly `pushes_left` more pushes (stopping early when
+// revealed, as a rollout does) reveal the target? Every action, no memo, no bound.
+bool reveals_within(const Scene& scene, const SceneState& s, int pushes_left, double reveal,
+                    const OptimalOptions& o) {
+  if (full_visible(scene, s) >= reveal) return true;
+  if (pushes_left == 0) return false;
+  for (const OptimalPush& p : all_actions(scene, s, o)) {
+    SceneState child = s;
+    push_lateral(scene.model, child, p.object, p.action.distance);
+    if (reveals_within(scene, child, pushes_left - 1, reveal, o)) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+TEST_CASE("optimal: the target-rectangle visibility test equals a full render", "[optimal]") {
+  // random push sequences on generated scenes: the region re-trace (inside plan_optimal's
+  // visibility test) must give the full render's fraction bit for bit; checked through
+  // render_region directly on the same frames
+  for (int occluders : {2, 6, 8})
+    for (int k = 0; k < 3; ++k) {
+      Scene scene = bench_scene(occluders, k);
+      Renderer r(scene.model);
+      Frame full, region;
+      r.set_state(scene.state);
+      r.render(region);  // a stale full frame to re-trace into
+      uint64_t rng = 12345 + 77 * k + occluders;
+      for (int step = 0; step < 12; ++step) {
+        // a random occluder pushed a random distance
+        rng = rng * 6364136223846793005ull + 1442695040888963407ull;
+        int obj = static_cast<int>((rng >> 33) % scene.model.object_count());
+        if (obj == scene.model.target)
+          obj = (obj + 1) % static_cast<int>(scene.model.object_count());
+        const double d = (static_cast<double>((rng >> 11) % 2001) / 1000.0 - 1.0) * 0.15;
+        push_lateral(scene.model, scene.state, obj, d);
+        r.set_state(scene.state);
+        r.render(full);
+        const std::vector<Vec2> fp = world_footprint(scene.model, scene.state, scene.model.target);
+        PixelRect rect =
+            prism_screen_rect(PinholeCamera(scene.model.camera), {fp.data(), fp.size()},
+                              scene.model.height[scene.model.target]);
+        rect = {std::max(0, rect.u0 - 4), std::max(0, rect.v0 - 4),
+                std::min(scene.model.camera.width, rect.u1 + 4),
+                std::min(scene.model.camera.height, rect.v1 + 4)};
+        r.render_region(region, rect);
+        // inside the rectangle the region re-trace is the full render; outside it the full
+        // render shows no target pixel (the rectangle holds all of them)
+        const int W = full.width;
+        const uint8_t id = seg_id_of_object(scene.model.target);
+        int outside = 0, differ = 0;
+        for (int v = 0; v < full.height; ++v)
+          for (int u = 0; u < W; ++u) {
+            const size_t p = static_cast<size_t>(v) * W + u;
+            const bool in = u >= rect.u0 && u < rect.u1 && v >= rect.v0 && v < rect.v1;
+            if (in) differ += full.seg[p] != region.seg[p] || full.depth[p] != region.depth[p];
+            if (!in) outside += full.seg[p] == id;
+          }
+        CHECK(differ == 0);
+        CHECK(outside == 0);
+      }
+    }
+}
+
+TEST_CASE("optimal: true-state pushes on a hand scene", "[optimal]") {
+  // target cube at x = 0 far back; a spans x in [-0.10, 0], c spans [0.05, 0.12], both at
+  // z = 0.20; shelf walls at x = -0.25 and 0.25
+  test::Builder b;
+  b.target(0.0, 0.45);
+  const int a = b.box(-0.10, 0.00, 0.20);
+  const int c = b.box(0.05, 0.12, 0.20);
+  const double blade = b.scene.model.blade_thickness;
+  OptimalOptions o;
+  std::map<std::pair<int, int>, std::vector<double>> by_edge;  // (object, side) -> distances
+  for (const OptimalPush& p : true_state_pushes(b.scene.model, b.scene.state, o))
+    by_edge[{p.object, p.action.side}].push_back(p.action.distance);
+  auto check = [&](int object, int side, double contact) {
+    const std::vector<double>& d = by_edge[{object, side}];
+    REQUIRE(d.size() == 2);
+    const double dir = side < 0 ? 1.0 : -1.0;
+    CHECK(d[0] == Approx(dir * (contact - blade)).margin(1e-9));        // to contact less a blade
+    CHECK(d[1] == Approx(dir * 0.5 * (contact - blade)).margin(1e-9));  // and half of it
+  };
+  check(a, -1, 0.05);  // a to the right: meets c after 5 cm
+  check(a, +1, 0.15);  // a to the left: the wall after 15 cm
+  check(c, -1, 0.13);  // c to the right: the wall
+  check(c, +1, 0.05);  // c to the left: meets a
+  CHECK(by_edge.size() == 4);
+
+  // an object in the blade's way from the opening blocks that edge: e at x in [-0.13, -0.105]
+  // in front of a overlaps a's left slot [-0.11, -0.10] x [0, 0.20]
+  const int e = b.box(-0.13, -0.105, 0.08, 0.04);
+  by_edge.clear();
+  o.half_steps = false;
+  for (const OptimalPush& p : true_state_pushes(b.scene.model, b.scene.state, o))
+    by_edge[{p.object, p.action.side}].push_back(p.action.distance);
+  CHECK(by_edge.count({a, -1}) == 0);
+  REQUIRE(by_edge.count({a, +1}) == 1);
+  CHECK(by_edge[{a, +1}].size() == 1);  // no half step
+  // e to the left: the wall after 12 cm; to the right: blocked by nothing up to the target's
+  // column? e (z in [0.06, 0.10]) meets no object in its depth band: the wall after 35.5 cm
+  CHECK(by_edge[{e, +1}][0] == Approx(-(0.12 - blade)).margin(1e-9));
+  CHECK(by_edge[{e, -1}][0] == Approx(0.355 - blade).margin(1e-9));
+}
+
+TEST_CASE("optimal: equals brute force over every sequence of up to 3 pushes", "[optimal]") {
+  OptimalOptions o;
+  int multi_push = 0;
+  for (const auto& [occluders, k] :
+       std::vector<std::pair<int, int>>{{2, 0}, {2, 1}, {2, 3}, {3, 0}}) {
+    const Scene scene = bench_scene(occluders, k);
+    const OptimalResult r = plan_optimal(scene, 3, 0.9, o);
+    int brute = -1;  // the fewest pushes that reveal, by brute force (-1: none within 3)
+    for (int n = 0; n <= 3 && brute < 0; ++n)
+      if (reveals_within(scene, scene.state, n, 0.9, o)) brute = n;
+    INFO(occluders << " occluders, scene " << k);
+    REQUIRE(r.status != OptimalStatus::kLimit);
+    CHECK((r.status == OptimalStatus::kSolved ? static_cast<int>(r.plan.size()) : -1) == brute);
+    if (brute >= 2) ++multi_push;
+    // the plan, replayed on the true state, reveals the target after its last push only
+    SceneState s = scene.state;
+    for (size_t i = 0; i < r.plan.size(); ++i) {
+      CHECK(full_visible(scene, s) < 0.9);
+      push_lateral(scene.model, s, r.plan[i].object, r.plan[i].action.distance);
+    }
+    if (r.status == OptimalStatus::kSolved) {
+      CHECK(full_visible(scene, s) >= 0.9);
+      CHECK(full_visible(scene, s) == r.final_visible_fraction);
+    }
+  }
+  CHECK(multi_push >= 2);  // the cases are not all one push
+}
+
+TEST_CASE("optimal: a rollout replays the plan; budget 0 and unsolvable scenes", "[optimal]") {
+  const Scene scene = bench_scene(4, 2);
+  RolloutConfig c;
+  OptimalResult plan;
+  const RolloutResult r = run_optimal_rollout(scene, c, OptimalOptions{}, &plan);
+  REQUIRE(plan.status == OptimalStatus::kSolved);
+  CHECK(r.success);
+  CHECK(r.policy == "optimal");
+  CHECK(r.steps.size() == plan.plan.size());
+  CHECK(r.final_visible_fraction == plan.final_visible_fraction);
+  // the same result twice (deterministic)
+  CHECK(trace_hash(run_optimal_rollout(scene, c, OptimalOptions{})) == trace_hash(r));
+
+  // one push fewer than needed: proven unsolvable within that budget
+  c.max_actions = static_cast<int>(plan.plan.size()) - 1;
+  OptimalResult fewer;
+  const RolloutResult f = run_optimal_rollout(scene, c, OptimalOptions{}, &fewer);
+  CHECK(fewer.status == OptimalStatus::kUnsolvable);
+  CHECK(fewer.depth == c.max_actions);
+  CHECK_FALSE(f.success);
+  CHECK(f.termination == "unsolvable");
+  CHECK(f.steps.empty());
+
+  // a state limit too small: no plan known
+  OptimalOptions tiny;
+  tiny.max_states = 3;
+  c.max_actions = 10;
+  OptimalResult limited;
+  const RolloutResult l = run_optimal_rollout(scene, c, tiny, &limited);
+  CHECK(limited.status == OptimalStatus::kLimit);
+  CHECK(l.termination == "limit");
+}
+
+TEST_CASE("optimal: no policy beats it on the CI protocol", "[optimal][regression]") {
+  // the policies' rollouts are the baseline's (the regression test checks they are current)
+  const std::string root = LAXRAY_SOURCE_DIR;
+  const Json baseline = read_json_file(root + "/tests/baselines/ci_regression.json");
+  BenchConfig config;
+  apply_bench_config_json(config, read_json_file(root + "/scenarios/ci_regression.json"),
+                          "scenarios/ci_regression.json");
+  config.policies = {"optimal"};
+  finalize_bench_config(config);
+  const BenchResult run = run_bench(config);
+  std::map<std::pair<int, int>, const RolloutRecord*> optimum;
+  for (const RolloutRecord& r : run.rollouts) {
+    CHECK(r.termination != "limit");
+    optimum[{r.occluders, r.scene}] = &r;
+  }
+  int compared = 0;
+  for (const Json& j : baseline.at("rollouts")) {
+    const RolloutRecord p = rollout_record_from_json(j, "baseline");
+    const RolloutRecord& o = *optimum.at({p.occluders, p.scene});
+    INFO(p.policy << ", " << p.occluders << " occluders, scene " << p.scene);
+    if (p.success) {
+      CHECK(o.success);
+      CHECK(o.steps <= p.steps);
+    }
+    ++compared;
+  }
+  CHECK(compared >= 7 * 20);
+}
