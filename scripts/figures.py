@@ -334,6 +334,43 @@ def ablations(F, data, source):
            "; drawn by scripts/figures.")
 
 
+def optimality_gap(F, data, source):
+    """Success of each policy next to the optimum's per occluder count, and its mean extra pushes
+    over the optimum on the scenes both solve (results/optimality.json, the largest protocol)."""
+    if data.get("format") != "laxray.optimality/1" or not data.get("protocols"):
+        F.skip("optimality gap", f"{source} is not laxray.optimality/1")
+        return
+    proto = max(data["protocols"], key=lambda p: p["scenes"])
+    occ = proto["occluders"]
+    keys = [str(o) for o in occ]
+    fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.4))
+    opt = proto["optimum"]
+    a.plot(occ, [100 * opt[k]["success"] for k in keys], "k-", lw=3, label="optimum")
+    for i, (policy, row) in enumerate(proto["policies"].items()):
+        c = color(policy, i)
+        a.plot(occ, [100 * row[k]["success"] for k in keys], "o-", color=c, label=display(policy))
+        xs = [o for o, k in zip(occ, keys) if row[k]["extra_pushes"] is not None]
+        b.plot(xs, [row[str(o)]["extra_pushes"] for o in xs], "o-", color=c, label=display(policy))
+    a.set_xlabel("occluders")
+    a.set_ylabel("success (%)")
+    a.set_xticks(occ)
+    a.set_ylim(0, 105)
+    a.grid(alpha=0.3)
+    a.legend(fontsize=8, loc="lower left")
+    a.set_title("success: each policy and the optimum")
+    b.axhline(0, color="black", lw=3)
+    b.set_xlabel("occluders")
+    b.set_ylabel("extra pushes over the optimum")
+    b.set_xticks(occ)
+    b.grid(alpha=0.3)
+    b.set_title("mean extra pushes on the scenes both solve (0 = the optimum)")
+    fig.suptitle(f"The optimality gap: {proto['scenes']} seeded scenes per occluder count "
+                 "(the optimum plans on the true state; bench/optimal.hpp)")
+    fig.tight_layout(rect=(0, 0.05, 1, 0.95))
+    F.save(fig, "optimality_gap", f"Data: {source} (protocol {proto['name']}; "
+           "scripts/optimality); drawn by scripts/figures.")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--results", default="results", help="folder of the result files")
@@ -367,8 +404,9 @@ def main():
     abl = F.load("ablations.json", "ablations")
     if abl is not None:
         ablations(F, abl, F.path("ablations.json"))
-    # the optimality gap has no result file yet; its figure is drawn once one exists
-    F.skip("optimality gap", "no result file for it yet (not yet measured)")
+    gap = F.load("optimality.json", "optimality gap")
+    if gap is not None:
+        optimality_gap(F, gap, F.path("optimality.json"))
     print(f"figures: {len(F.made)} figures, {len(F.skipped)} skipped")
     return 0
 
