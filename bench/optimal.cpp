@@ -101,6 +101,44 @@ std::vector<OptimalPush> true_state_pushes(const SceneModel& model, const SceneS
 
 namespace {
 
+// a 4-pixel margin around a rectangle, inside the image
+PixelRect widen(const PixelRect& r, const Camera& k) {
+  return {std::max(0, r.u0 - 4), std::max(0, r.v0 - 4), std::min(k.width, r.u1 + 4),
+          std::min(k.height, r.v1 + 4)};
+}
+
+}  // namespace
+
+PixelRect target_pixel_rect(const SceneModel& model, const SceneState& state) {
+  const std::vector<Vec2> fp = world_footprint(model, state, static_cast<size_t>(model.target));
+  return widen(prism_screen_rect(PinholeCamera(model.camera), {fp.data(), fp.size()},
+                                 model.height[static_cast<size_t>(model.target)]),
+               model.camera);
+}
+
+PixelRect object_pixel_band(const SceneModel& model, const SceneState& state) {
+  // each object at both ends of its lateral range: a point's image row is monotonic in its x
+  // (a ratio of affine functions of x, the camera plane never crossed inside the shelf), so the
+  // two ends bound every position in between
+  const PinholeCamera cam(model.camera);
+  const Box2 inside = shelf_interior(model.shelf);
+  int v0 = model.camera.height, v1 = 0;
+  for (size_t i = 0; i < model.object_count(); ++i) {
+    const std::vector<Vec2> fp = world_footprint(model, state, i);
+    const Box2 b = polygon_bounds({fp.data(), fp.size()});
+    for (double shift : {inside.min_x - b.min_x, inside.max_x - b.max_x}) {
+      std::vector<Vec2> moved = fp;
+      for (Vec2& p : moved) p.x += shift;
+      const PixelRect r = prism_screen_rect(cam, {moved.data(), moved.size()}, model.height[i]);
+      v0 = std::min(v0, r.v0);
+      v1 = std::max(v1, r.v1);
+    }
+  }
+  return widen({0, v0, model.camera.width, v1}, model.camera);
+}
+
+namespace {
+
 using Clock = std::chrono::steady_clock;
 
 // The search's state store: object x positions of every kept state, flat (states x objects),
@@ -162,14 +200,15 @@ class PlannerView {
  public:
   explicit PlannerView(const Scene& scene)
       : model_(scene.model), renderer_(scene.model), state_(scene.state) {
-    const std::vector<Vec2> fp =
-        world_footprint(model_, state_, static_cast<size_t>(model_.target));
-    PixelRect r = prism_screen_rect(PinholeCamera(model_.camera), {fp.data(), fp.size()},
-                                    model_.height[static_cast<size_t>(model_.target)]);
-    rect_ = {std::max(0, r.u0 - 4), std::max(0, r.v0 - 4), std::min(model_.camera.width, r.u1 + 4),
-             std::min(model_.camera.height, r.v1 + 4)};
+    rect_ = target_pixel_rect(model_, state_);
+    band_ = object_pixel_band(model_, state_);
     alone_ = target_alone_pixels(model_, state_);
     target_id_ = seg_id_of_object(model_.target);
+    // outside the band no object is ever hit: those pixels stay as this first render has them
+    // (the shelf's depth there may differ from a full render's in its last bits, its boards
+    // overlap at the edges; the candidates read object pixels only)
+    renderer_.set_state(state_);
+    renderer_.render(frame_);
   }
 
   // a state with these x positions (z and yaw are the scene's)
@@ -177,11 +216,12 @@ class PlannerView {
     std::copy(x, x + model_.object_count(), state_.x.begin());
     return state_;
   }
-  // full render of the state; the candidates and the objects seen in the target's rectangle
+  // the state's whole image (its object band re-traced); the candidates and the objects seen in
+  // the target's rectangle
   void expand(const SceneState& s, const CandidateOptions& options, std::vector<OptimalPush>& out,
               std::vector<char>& in_front) {
     renderer_.set_state(s);
-    renderer_.render(frame_);
+    renderer_.render_region(frame_, band_);
     const Observation obs = make_observation(model_, frame_);
     for (const PushAction& a : candidate_pushes(obs, estimate_objects(obs), options)) {
       OptimalPush p;
@@ -201,7 +241,6 @@ class PlannerView {
   // the target's visible fraction at a state, by re-tracing its rectangle only
   double visible_fraction(const SceneState& s) {
     renderer_.set_state(s);
-    if (frame_.seg.empty()) renderer_.render(frame_);
     renderer_.render_region(frame_, rect_);
     if (alone_ == 0) return 0.0;
     const int W = model_.camera.width;
@@ -217,7 +256,7 @@ class PlannerView {
   Renderer renderer_;
   SceneState state_;
   Frame frame_;
-  PixelRect rect_;
+  PixelRect rect_, band_;
   int alone_ = 0;
   uint8_t target_id_ = 0;
 };

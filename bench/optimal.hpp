@@ -23,12 +23,14 @@
 // skipped; the visibility of a child is tested only if its push moved an object seen in front
 // of the target (otherwise nothing that covers the target moved, so it cannot be more visible:
 // an admissible bound that also spares the last level's children entirely); the visibility
-// test re-traces only the target's pixels (Renderer::render_region, equal to a full render).
+// test re-traces only the target's pixels, and an expansion's image only the rows objects can
+// reach (Renderer::render_region: the same pixels as a full render, tested).
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "base/action.hpp"
+#include "base/camera.hpp"
 #include "bench/rollout.hpp"
 #include "engine/scene.hpp"
 #include "policies/candidates.hpp"
@@ -73,6 +75,13 @@ OptimalResult plan_optimal(const Scene& scene, int max_actions, double reveal,
 // pushes above), with the object each one pushes
 std::vector<OptimalPush> true_state_pushes(const SceneModel& model, const SceneState& state,
                                            const OptimalOptions& options);
+
+// The image regions its visibility test and its renders re-trace (4-pixel margins): the
+// target's pixel rectangle (the target never moves), and the band of rows (full width) where any
+// object can appear at any lateral position: outside it every pixel shows the shelf or nothing
+// in every state reachable by lateral pushes.
+PixelRect target_pixel_rect(const SceneModel& model, const SceneState& state);
+PixelRect object_pixel_band(const SceneModel& model, const SceneState& state);
 
 // ---- the optimum as a rollout (bench/optimal_rollout.cpp) ----
 

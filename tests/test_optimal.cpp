@@ -64,17 +64,22 @@ bool reveals_within(const Scene& scene, const SceneState& s, int pushes_left, do
 
 }  // namespace
 
-TEST_CASE("optimal: the target-rectangle visibility test equals a full render", "[optimal]") {
-  // random push sequences on generated scenes: the region re-trace (inside plan_optimal's
-  // visibility test) must give the full render's fraction bit for bit; checked through
-  // render_region directly on the same frames
+TEST_CASE("optimal: its partial re-traces equal a full render", "[optimal]") {
+  // random push sequences on generated scenes: re-tracing the target's rectangle (the
+  // visibility test) gives the full render's pixels there, re-tracing the object band into the
+  // first state's frame (an expansion) gives its object pixels and candidates, and the full
+  // render has no target pixel outside the rectangle and no object pixel outside the band
   for (int occluders : {2, 6, 8})
     for (int k = 0; k < 3; ++k) {
       Scene scene = bench_scene(occluders, k);
+      const PixelRect band = object_pixel_band(scene.model, scene.state);
+      const PixelRect rect = target_pixel_rect(scene.model, scene.state);
+      CHECK(band.v1 - band.v0 < scene.model.camera.height);  // it saves something
       Renderer r(scene.model);
-      Frame full, region;
+      Frame full, region, banded;
       r.set_state(scene.state);
-      r.render(region);  // a stale full frame to re-trace into
+      r.render(region);
+      r.render(banded);
       uint64_t rng = 12345 + 77 * k + occluders;
       for (int step = 0; step < 12; ++step) {
         // a random occluder pushed a random distance
@@ -82,32 +87,44 @@ TEST_CASE("optimal: the target-rectangle visibility test equals a full render", 
         int obj = static_cast<int>((rng >> 33) % scene.model.object_count());
         if (obj == scene.model.target)
           obj = (obj + 1) % static_cast<int>(scene.model.object_count());
-        const double d = (static_cast<double>((rng >> 11) % 2001) / 1000.0 - 1.0) * 0.15;
+        const double d = (static_cast<double>((rng >> 11) % 2001) / 1000.0 - 1.0) * 0.25;
         push_lateral(scene.model, scene.state, obj, d);
         r.set_state(scene.state);
         r.render(full);
-        const std::vector<Vec2> fp = world_footprint(scene.model, scene.state, scene.model.target);
-        PixelRect rect =
-            prism_screen_rect(PinholeCamera(scene.model.camera), {fp.data(), fp.size()},
-                              scene.model.height[scene.model.target]);
-        rect = {std::max(0, rect.u0 - 4), std::max(0, rect.v0 - 4),
-                std::min(scene.model.camera.width, rect.u1 + 4),
-                std::min(scene.model.camera.height, rect.v1 + 4)};
         r.render_region(region, rect);
-        // inside the rectangle the region re-trace is the full render; outside it the full
-        // render shows no target pixel (the rectangle holds all of them)
+        r.render_region(banded, band);
         const int W = full.width;
         const uint8_t id = seg_id_of_object(scene.model.target);
-        int outside = 0, differ = 0;
+        int outside = 0, differ = 0, band_differ = 0, objects_outside_band = 0;
         for (int v = 0; v < full.height; ++v)
           for (int u = 0; u < W; ++u) {
             const size_t p = static_cast<size_t>(v) * W + u;
             const bool in = u >= rect.u0 && u < rect.u1 && v >= rect.v0 && v < rect.v1;
             if (in) differ += full.seg[p] != region.seg[p] || full.depth[p] != region.depth[p];
             if (!in) outside += full.seg[p] == id;
+            // object and target pixels (all that the candidates read, objects.cpp) are the
+            // full render's; the shelf's depth outside the band may differ in its last bits
+            // (its boards overlap at the edges: which one a ray hits depends on the BVH)
+            if (full.seg[p] >= kSegObjectBase || banded.seg[p] >= kSegObjectBase)
+              band_differ += full.seg[p] != banded.seg[p] || full.depth[p] != banded.depth[p];
+            const bool in_band = v >= band.v0 && v < band.v1;
+            if (!in_band) objects_outside_band += full.seg[p] >= kSegObjectBase;
           }
+        // so an expansion's candidates are the full render's
+        const Observation o_full = make_observation(scene.model, full);
+        const Observation o_band = make_observation(scene.model, banded);
+        const auto c_full = candidate_pushes(o_full, estimate_objects(o_full));
+        const auto c_band = candidate_pushes(o_band, estimate_objects(o_band));
+        REQUIRE(c_full.size() == c_band.size());
+        for (size_t i = 0; i < c_full.size(); ++i) {
+          CHECK(c_full[i].label == c_band[i].label);
+          CHECK(c_full[i].distance == c_band[i].distance);
+          CHECK(c_full[i].side == c_band[i].side);
+        }
         CHECK(differ == 0);
         CHECK(outside == 0);
+        CHECK(band_differ == 0);
+        CHECK(objects_outside_band == 0);
       }
     }
 }
