@@ -75,6 +75,9 @@ class TimedPerception : public Perception {
     seconds += seconds_since(t0);
     return o;
   }
+  std::shared_ptr<const SilhouetteCache> silhouettes() const override {
+    return inner_.silhouettes();
+  }
   double seconds = 0;
 
  private:
@@ -137,6 +140,22 @@ void apply_component_options(BenchConfig& c, const Json& j, const std::string& s
       c.der.cover_rule = parse_der_cover_rule(get_string(o, "cover_rule", p), p + ".cover_rule");
     if (o.contains("prediction")) c.der_prediction = get_string(o, "prediction", p);
   }
+  if (j.contains("unveil")) {
+    const Json& o = j["unveil"];
+    const std::string p = src + ".unveil";
+    check_keys(o, {"horizon", "visible", "object_weight", "discount", "depth_tolerance",
+                   "clip_depths", "movable_only"},
+               p,
+               "unveil");
+    c.unveil.horizon = get_int_or(o, "horizon", p, c.unveil.horizon);
+    c.unveil.visible = get_number_or(o, "visible", p, c.unveil.visible);
+    c.unveil.object_weight = get_number_or(o, "object_weight", p, c.unveil.object_weight);
+    c.unveil.discount = get_number_or(o, "discount", p, c.unveil.discount);
+    c.unveil.depth_tolerance = get_number_or(o, "depth_tolerance", p, c.unveil.depth_tolerance);
+    c.unveil.clip_depths = get_bool_or(o, "clip_depths", p, c.unveil.clip_depths);
+    c.unveil.movable_only = get_bool_or(o, "movable_only", p, c.unveil.movable_only);
+    validate_unveil_options(c.unveil, p);
+  }
 }
 
 }  // namespace
@@ -145,7 +164,7 @@ void apply_bench_config_json(BenchConfig& c, const Json& j, const std::string& s
   check_keys(j,
              {"format", "version", "description", "comment", "policies", "occluders", "scenes",
               "seed", "max_actions", "reveal", "horizons", "perception", "fcn_model", "shard",
-              "generator", "oracle", "candidates", "der", "noise"},
+              "generator", "oracle", "candidates", "der", "unveil", "noise"},
              src, "bench");
   if (j.contains("noise")) c.noise = noise_model_from_json(j["noise"], src + ".noise");
   if (j.contains("policies")) {
@@ -263,7 +282,15 @@ Json bench_config_to_json(const BenchConfig& c) {
              {"lookahead", der_lookahead_name(c.der.lookahead)},
              {"tie_break", der_tie_break_name(c.der.tie_break)},
              {"cover_rule", der_cover_rule_name(c.der.cover_rule)},
-             {"prediction", c.der_prediction}}}};
+             {"prediction", c.der_prediction}}},
+           {"unveil",
+            {{"horizon", c.unveil.horizon},
+             {"visible", c.unveil.visible},
+             {"object_weight", c.unveil.object_weight},
+             {"discount", c.unveil.discount},
+             {"depth_tolerance", c.unveil.depth_tolerance},
+             {"clip_depths", c.unveil.clip_depths},
+             {"movable_only", c.unveil.movable_only}}}};
   if (c.perception == "fcn") out["fcn_model"] = c.fcn_model;
   if (c.noise.enabled()) out["noise"] = noise_model_to_json(c.noise);
   return out;
@@ -338,6 +365,7 @@ RolloutResult run_bench_rollout(const BenchConfig& cfg, const std::string& polic
   PolicyOptions po;
   po.candidates = cfg.candidates;
   po.der = cfg.der;
+  po.unveil = cfg.unveil;
   // the `der.prediction = simulator` ablation: DER-n is told the true next observation
   std::unique_ptr<SimulatorPrediction> true_next;
   if (cfg.der_prediction == "simulator") {

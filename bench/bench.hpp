@@ -43,6 +43,7 @@ struct BenchConfig {
   OccupancyOptions occupancy;
   CandidateOptions candidates;
   DerOptions der;  // DER-n's variant (policies/lookahead.hpp)
+  UnveilOptions unveil;  // our policy's options (policies/unveil.hpp)
   // DER-n's next observation: "image" (the paper's prediction from the image) or "simulator"
   // (the true next observation, rendered from the hidden state: an ablation that separates
   // prediction error from the objective; bench/true_prediction.hpp)
@@ -55,7 +56,8 @@ struct BenchConfig {
 // string), occluders, scenes, seed, max_actions, reveal, horizons, perception, shard ("i/n" or
 // {index, count}), generator, oracle {nx, nz, nrot, depth_tolerance}, candidates {blade_height,
 // min_push_distance, blade_margin, futile_memory}, der {entropy, lookahead, tie_break,
-// cover_rule, prediction}, noise (engine/noise.hpp; written back only when it is not all zero);
+// cover_rule, prediction}, unveil {horizon, visible, object_weight, discount,
+// depth_tolerance}, noise (engine/noise.hpp; written back only when it is not all zero);
 // "format", "version", "description" and "comment" are ignored. Unknown
 // keys and bad values are errors naming them, prefixed by `source`.
 void apply_bench_config_json(BenchConfig& config, const Json& json, const std::string& source);

@@ -31,6 +31,10 @@ class Perception {
     (void)changed;
     return predict(obs, mode);
   }
+  // The silhouettes of the pose grid behind `Occupancy::consistent` (the poses the last
+  // predict described), when this perception reasons over target poses; null otherwise (the
+  // FCN's distribution has no poses). Shared, read-only.
+  virtual std::shared_ptr<const SilhouetteCache> silhouettes() const { return nullptr; }
 };
 
 // The exact geometric oracle. The silhouette cache depends only on camera, shelf and target:
@@ -46,6 +50,7 @@ class OraclePerception : public Perception {
   Occupancy predict_update(const Observation& obs, const Observation& parent,
                            const Occupancy& parent_occ, const PixelRect& changed,
                            PredictMode mode) override;
+  std::shared_ptr<const SilhouetteCache> silhouettes() const override { return cache_; }
 
  private:
   // the distribution from the exact test's flags, with the fallbacks described above

@@ -16,9 +16,10 @@ void record_history(Decision& d, PolicyMemory& memory, bool use_history) {
 }
 
 CandidateSet policy_candidates(const Observation& obs, PolicyMemory& memory,
-                               const CandidateOptions& options) {
+                               const CandidateOptions& options, void (*refine)(SceneEstimate&)) {
   CandidateSet set;
   set.estimate = estimate_objects(obs);
+  if (refine) refine(set.estimate);
   auto columns_now = [&](uint8_t label, int& u0, int& u1) {
     const ObjectEstimate* o = set.estimate.find(label);
     u0 = o ? o->u_min : -1;
@@ -125,6 +126,7 @@ std::string canonical_policy_name(const std::string& name, int horizon) {
 std::unique_ptr<Policy> make_policy(const std::string& name, Perception& perception,
                                     PolicyOptions options) {
   if (name == "scan") return make_scan_policy(perception, options);
+  if (name == "unveil") return make_unveil_policy(perception, options);
   if (name == "dar" || name == "mdar" || name == "gupta")
     return make_area_reduction_policy(name, perception, options);
   if (name == "der" || der_horizon(name) > 0) {
@@ -138,7 +140,7 @@ std::unique_ptr<Policy> make_policy(const std::string& name, Perception& percept
   std::string others;
   for (const std::string& r : registered_policies()) others += ", " + r;
   throw Error("unknown policy \"" + name +
-              "\" (scan, gupta, mdar, dar, der, der1, der2, der3, ..." + others + ")");
+              "\" (scan, gupta, mdar, dar, der, der1, der2, der3, ..., unveil" + others + ")");
 }
 
 }  // namespace laxray

@@ -12,6 +12,7 @@
 #include "policies/candidates.hpp"
 #include "policies/lookahead.hpp"
 #include "policies/perception.hpp"
+#include "policies/unveil.hpp"
 
 namespace laxray {
 
@@ -32,6 +33,9 @@ struct PolicyMemory {
   std::vector<Attempt> futile;
   bool has_last = false;
   Attempt last;  // the last push, with its object's mask columns before it
+  // Unveil: 1 for each grid pose consistent with every real observation so far (empty before
+  // the first step)
+  std::vector<uint8_t> poses;
 };
 
 struct Decision {
@@ -57,12 +61,14 @@ struct PolicyOptions {
   CandidateOptions candidates;
   int horizon = 1;  // DER-n's n
   DerOptions der;   // DER-n's objective, lookahead and tie-break (lookahead.hpp)
+  UnveilOptions unveil;  // Unveil's horizon and pose values (unveil.hpp)
   // DER-n's model of the next observation; null: predicted from the image (predict.hpp).
   // Not owned. The bench's `der.prediction = simulator` ablation plugs in the simulator.
   NextObservationModel* next_observation = nullptr;
 };
 
-// "scan", "gupta", "mdar", "dar", "der" (with options.horizon), or "derN" for N >= 1.
+// "scan", "gupta", "mdar", "dar", "der" (with options.horizon), "derN" for N >= 1, or
+// "unveil" (our policy, unveil.hpp).
 // Throws laxray::Error naming the policy when unknown.
 std::unique_ptr<Policy> make_policy(const std::string& name, Perception& perception,
                                     PolicyOptions options = {});

@@ -24,8 +24,11 @@ struct CandidateSet {
   SceneEstimate estimate;
   std::vector<PushAction> pushes;
 };
+// `refine`, when given, adjusts the object estimates the candidates are computed from (Unveil's
+// depth clipping, unveil.hpp); the set's estimate is the adjusted one
 CandidateSet policy_candidates(const Observation& obs, PolicyMemory& memory,
-                               const CandidateOptions& options);
+                               const CandidateOptions& options,
+                               void (*refine)(SceneEstimate&) = nullptr);
 // DAR's rule (paper §IV-B): would this push move an object in front of a partly seen target
 // over more of the target's columns? (only objects in front of it can cover it)
 bool covers_seen_target_more(const SceneEstimate& est, const ObjectEstimate& object,
@@ -41,5 +44,6 @@ std::unique_ptr<Policy> make_area_reduction_policy(const std::string& which, Per
                                                    PolicyOptions options);
 std::unique_ptr<Policy> make_scan_policy(Perception& perception, PolicyOptions options);
 std::unique_ptr<Policy> make_der_policy(Perception& perception, PolicyOptions options);
+std::unique_ptr<Policy> make_unveil_policy(Perception& perception, PolicyOptions options);
 
 }  // namespace laxray

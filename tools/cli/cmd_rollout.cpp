@@ -22,12 +22,13 @@ Run add_rollout_command(CLI::App& app) {
     std::string perception = "oracle", fcn_model = "models/fcn.onnx";
     std::string der_entropy = "paper", der_lookahead = "tree", der_tie_break = "area";
     std::string der_prediction = "image", der_cover_rule = "dar";
+    UnveilOptions unveil;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub =
       app.add_subcommand("rollout", "run a policy on a scene: trace.json + filmstrip.png");
   sub->add_option("scene", opt->scene, "scene file")->required();
-  sub->add_option("--policy", opt->policy, "scan, gupta, mdar, dar, der, der1, der2, der3, ...")
+  sub->add_option("--policy", opt->policy, "scan, gupta, mdar, dar, der, der1, der2, der3, ..., unveil")
       ->required();
   sub->add_option("--horizon", opt->horizon, "DER-n horizon n (with --policy der)");
   sub->add_option("--max-actions", opt->max_actions, "action budget");
@@ -42,6 +43,12 @@ Run add_rollout_command(CLI::App& app) {
                   "DER-n and a partly seen target: dar (never cover it more) | none");
   sub->add_option("--der-prediction", opt->der_prediction,
                   "DER-n next observation: image | simulator (privileged, for ablations)");
+  sub->add_option("--unveil-horizon", opt->unveil.horizon, "unveil: pushes looked ahead (1)");
+  sub->add_option("--unveil-visible", opt->unveil.visible,
+                  "unveil: seen share of a pose that counts as revealed (0.9)");
+  sub->add_option("--unveil-object-weight", opt->unveil.object_weight,
+                  "unveil: value factor per object in a pose's way (0.5)");
+  sub->add_option("--unveil-discount", opt->unveil.discount, "unveil: per-step discount (0.95)");
   return [opt] {
     const Scene scene = read_scene_file(opt->scene);
     if (opt->perception != "oracle" && opt->perception != "fcn")
@@ -57,6 +64,7 @@ Run add_rollout_command(CLI::App& app) {
     options.der.lookahead = parse_der_lookahead(opt->der_lookahead, "--der-lookahead");
     options.der.tie_break = parse_der_tie_break(opt->der_tie_break, "--der-tie-break");
     options.der.cover_rule = parse_der_cover_rule(opt->der_cover_rule, "--der-cover-rule");
+    options.unveil = opt->unveil;
     if (opt->der_prediction != "image" && opt->der_prediction != "simulator")
       throw Error("--der-prediction must be image or simulator (got \"" + opt->der_prediction +
                   "\")");
