@@ -144,7 +144,7 @@ void apply_component_options(BenchConfig& c, const Json& j, const std::string& s
     const Json& o = j["unveil"];
     const std::string p = src + ".unveil";
     check_keys(o, {"horizon", "visible", "object_weight", "discount", "depth_tolerance",
-                   "clip_depths", "movable_only"},
+                   "clip_depths", "movable_only", "sweep"},
                p,
                "unveil");
     c.unveil.horizon = get_int_or(o, "horizon", p, c.unveil.horizon);
@@ -154,6 +154,7 @@ void apply_component_options(BenchConfig& c, const Json& j, const std::string& s
     c.unveil.depth_tolerance = get_number_or(o, "depth_tolerance", p, c.unveil.depth_tolerance);
     c.unveil.clip_depths = get_bool_or(o, "clip_depths", p, c.unveil.clip_depths);
     c.unveil.movable_only = get_bool_or(o, "movable_only", p, c.unveil.movable_only);
+    c.unveil.sweep = get_bool_or(o, "sweep", p, c.unveil.sweep);
     validate_unveil_options(c.unveil, p);
   }
 }
@@ -290,7 +291,8 @@ Json bench_config_to_json(const BenchConfig& c) {
              {"discount", c.unveil.discount},
              {"depth_tolerance", c.unveil.depth_tolerance},
              {"clip_depths", c.unveil.clip_depths},
-             {"movable_only", c.unveil.movable_only}}}};
+             {"movable_only", c.unveil.movable_only},
+             {"sweep", c.unveil.sweep}}}};
   if (c.perception == "fcn") out["fcn_model"] = c.fcn_model;
   if (c.noise.enabled()) out["noise"] = noise_model_to_json(c.noise);
   return out;

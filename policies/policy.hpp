@@ -36,6 +36,7 @@ struct PolicyMemory {
   // Unveil: 1 for each grid pose consistent with every real observation so far (empty before
   // the first step)
   std::vector<uint8_t> poses;
+  int sweep_direction = 0;  // Unveil: the side objects are pushed to (+1 / -1), once chosen
 };
 
 struct Decision {

@@ -1,13 +1,19 @@
-// Unveil (our policy, unveil.hpp): the push whose predicted observations reveal the target at
-// the largest share of the poses it can still be at, within `unveil.horizon` pushes. The poses
-// are the oracle's consistent ones, intersected over the real observations so far. Ties
-// (within 1e-9: the prediction sees no difference, e.g. no pose would be seen) go to DAR's area
+// Unveil (our policy, unveil.hpp). Each push's gain is its score over the possible poses (the
+// oracle's consistent poses, intersected over the real observations so far) less the score of
+// pushing nothing. The push is chosen by the sweep rule (`unveil.sweep`, our finding from the
+// failing rollouts of DAR and DER-n at 8 occluders: pushing objects back and forth moves them
+// in front of places the target may be, and against walls, where no blade reaches them):
+//   1. at t = 0 the side objects go to is the half of the image with less mass of P'_t (the
+//      target is less likely there);
+//   2. the best push towards that side with a positive gain;
+//   3. else the best push the other way with a positive gain, and that becomes the side;
+//   4. else (nothing is predicted to help: the target's way out is blocked) the longest push
+//      away from the mass centre of P'_t, to change the arrangement.
+// Without the sweep rule, the best gain of all pushes. Ties (within 1e-9) go to DAR's area
 // reduction on P'_t, then to the first in candidate order. Like DAR, it never covers a partly
-// seen target more, and it drops futile pushes. With a perception that has no poses (the FCN)
-// every score ties and it decides as DAR does.
+// seen target more, and it drops futile pushes. With a perception that has no poses (the FCN's
+// distribution is an image) the gain is DAR's area reduction on P'_t.
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 #include "policies/distribution.hpp"
 #include "policies/policy_common.hpp"
@@ -26,56 +32,98 @@ class UnveilPolicy : public Policy {
   Decision decide(const Observation& obs, PolicyMemory& memory) override {
     Occupancy occ;
     Decision d = perceive(perception_, obs, memory, true, &occ);
-    const CandidateSet set = policy_candidates(obs, memory, options_.candidates,
-                                               options_.unveil.clip_depths ? clip_depths : nullptr);
+    const UnveilOptions& uo = options_.unveil;
+    const CandidateSet set =
+        policy_candidates(obs, memory, options_.candidates, uo.clip_depths ? clip_depths : nullptr);
     std::vector<PushAction> cands;
     for (const PushAction& a : set.pushes)
       if (!covers_seen_target_more(set.estimate, *set.estimate.find(a.label), a))
         cands.push_back(a);
     d.candidates = static_cast<int>(cands.size());
-    // the possible poses and each push's score over them (all 0 without poses)
+    // each push's score over the possible poses, and the score of no push (all 0 without poses)
     std::vector<double> scores(cands.size(), 0.0);
+    double baseline = 0;
     const std::shared_ptr<const SilhouetteCache> cache = perception_.silhouettes();
-    if (cache && occ.consistent.size() == static_cast<size_t>(cache->grid().size())) {
+    const bool with_poses =
+        cache && occ.consistent.size() == static_cast<size_t>(cache->grid().size());
+    if (with_poses) {
       const std::vector<int> poses = possible_poses(occ.consistent, memory);
-      UnveilSearch search(*cache, options_.candidates, options_.unveil);
+      UnveilSearch search(*cache, options_.candidates, uo);
       scores = search.scores(obs, poses, cands);
-      if (std::getenv("UNVEIL_DEBUG")) {
-        std::fprintf(stderr, "S=%zu\n", poses.size());
-        for (const ObjectEstimate& o : set.estimate.objects)
-          std::fprintf(stderr, " obj %d x [%.3f %.3f] z [%.3f %.3f] u [%d %d]\n", o.label, o.x_min,
-                       o.x_max, o.z_front, o.z_back, o.u_min, o.u_max);
-        if (set.estimate.target_seen)
-          std::fprintf(stderr, " target x [%.3f %.3f] z [%.3f %.3f]\n", set.estimate.target.x_min,
-                       set.estimate.target.x_max, set.estimate.target.z_front,
-                       set.estimate.target.z_back);
-        for (size_t k = 0; k < cands.size(); ++k)
-          std::fprintf(stderr, "  %d %+d shift %d score %.4f red %.4f\n", cands[k].label,
-                       cands[k].side, cands[k].pixel_shift, scores[k],
-                       area_reduction(*set.estimate.find(cands[k].label), cands[k], d.history_after));
-      }
+      baseline = search.baseline();
     }
-    // the best score; ties by area reduction, then candidate order
-    const bool hybrid = std::getenv("UNVEIL_HYBRID") && !set.estimate.target_seen;
-    double best = -INFINITY, best_reduction = -INFINITY;
+    std::vector<double> gain(cands.size()), reduction(cands.size());
     for (size_t k = 0; k < cands.size(); ++k) {
-      const PushAction& a = cands[k];
-      double reduction = area_reduction(*set.estimate.find(a.label), a, d.history_after);
-      double score = scores[k];
-      if (hybrid) std::swap(reduction, score);
-      if (score > best + 1e-9 || (score >= best - 1e-9 && reduction > best_reduction + 1e-12)) {
-        best = std::max(best, score);
-        best_reduction = reduction;
-        d.action = a;
-        d.has_action = true;
-        d.score = score;
+      reduction[k] = area_reduction(*set.estimate.find(cands[k].label), cands[k], d.history_after);
+      gain[k] = with_poses ? scores[k] - baseline : reduction[k];
+    }
+    // the best gain among pushes towards `side` (0: either) above `min_gain`
+    auto towards = [&](size_t k) { return cands[k].distance > 0 ? 1 : -1; };
+    auto best_of = [&](int side, double min_gain) {
+      int best = -1;
+      for (size_t k = 0; k < cands.size(); ++k) {
+        if ((side != 0 && towards(k) != side) || gain[k] <= min_gain) continue;
+        const size_t b = static_cast<size_t>(best);
+        if (best < 0 || gain[k] > gain[b] + 1e-9 ||
+            (gain[k] >= gain[b] - 1e-9 && reduction[k] > reduction[b] + 1e-12))
+          best = static_cast<int>(k);
       }
+      return best;
+    };
+    int chosen = -1;
+    if (uo.sweep && !cands.empty()) {
+      if (memory.sweep_direction == 0) memory.sweep_direction = lighter_side(d.history_after);
+      chosen = best_of(memory.sweep_direction, 1e-9);
+      if (chosen < 0) {
+        chosen = best_of(-memory.sweep_direction, 1e-9);
+        if (chosen >= 0) memory.sweep_direction = -memory.sweep_direction;
+      }
+      if (chosen < 0) chosen = longest_away(cands, set.estimate, d.history_after);
+    }
+    if (chosen < 0) chosen = best_of(0, -INFINITY);
+    if (chosen >= 0) {
+      d.action = cands[static_cast<size_t>(chosen)];
+      d.has_action = true;
+      d.score = gain[static_cast<size_t>(chosen)];
     }
     remember_push(memory, d, set.estimate);
     return d;
   }
 
  private:
+  // +1 (push right) when the right half of the image holds no more mass of p than the left
+  static int lighter_side(const std::vector<double>& p) {
+    const size_t W = p.size();
+    double left = 0, right = 0;
+    for (size_t u = 0; u < W; ++u) (2 * u < W ? left : right) += p[u];
+    return right <= left ? +1 : -1;
+  }
+
+  // the longest push away from the mass centre of p (any push when none goes away), -1 if none
+  static int longest_away(const std::vector<PushAction>& cands, const SceneEstimate& est,
+                          const std::vector<double>& p) {
+    double centre = 0, mass = 0;
+    for (size_t u = 0; u < p.size(); ++u) {
+      centre += static_cast<double>(u) * p[u];
+      mass += p[u];
+    }
+    centre = mass > 0 ? centre / mass : 0.5 * static_cast<double>(p.size());
+    int best = -1;
+    double best_length = -1;
+    for (size_t k = 0; k < cands.size(); ++k) {
+      const ObjectEstimate& o = *est.find(cands[k].label);
+      const int away = 0.5 * (o.u_min + o.u_max) >= centre ? 1 : -1;
+      const bool goes_away = (cands[k].distance > 0 ? 1 : -1) == away;
+      // pushes away first (a bonus longer than any shelf), then the longest
+      const double length = std::abs(cands[k].distance) + (goes_away ? 1e3 : 0.0);
+      if (length > best_length + 1e-12) {
+        best_length = length;
+        best = static_cast<int>(k);
+      }
+    }
+    return best;
+  }
+
   // the poses consistent with this and every earlier real observation (restarting from this
   // one when none is), remembered for the next decision
   static std::vector<int> possible_poses(const std::vector<uint8_t>& consistent,

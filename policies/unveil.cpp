@@ -193,6 +193,7 @@ std::vector<double> UnveilSearch::scores(const Observation& root, const std::vec
   poses_ = poses;
   const Node r = expand(root, nullptr, PixelRect{}, &first);
   const std::vector<double> zero(poses_.size(), 0.0);
+  baseline_ = mean(values_after(r.costs, zero, 1));
   // each first push, then the best continuation of its predicted observation
   for (size_t k = 0; k < first.size(); ++k) {
     PixelRect changed{0, 0, root.width(), root.height()};

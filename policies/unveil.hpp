@@ -40,6 +40,8 @@ struct UnveilOptions {
   bool clip_depths = true;
   // pixels covered by an object with no candidate push count as never uncovered (movable_only)
   bool movable_only = true;
+  // the sweep rule (policy_unveil.cpp): push objects towards one side while that helps
+  bool sweep = true;
 };
 
 // The paper's estimate lets an object extend back as far as it is wide (objects.hpp); where a
@@ -87,6 +89,8 @@ class UnveilSearch {
   double pose_value(int cost, int step) const;
 
   long predictions() const { return predictions_; }
+  // the mean value of the poses at the decision, as if the step were taken with no push
+  double baseline() const { return baseline_; }
 
  private:
   // an observation of the search: its pushes, the labels they move, the poses' costs
@@ -110,6 +114,7 @@ class UnveilSearch {
   std::vector<float> empty_depth_;  // the set-up's empty shelf (predict.hpp)
   std::vector<int> poses_;          // S
   long predictions_ = 0;
+  double baseline_ = 0;
 };
 
 }  // namespace laxray

@@ -49,6 +49,7 @@ Run add_rollout_command(CLI::App& app) {
   sub->add_option("--unveil-object-weight", opt->unveil.object_weight,
                   "unveil: value factor per object in a pose's way (0.5)");
   sub->add_option("--unveil-discount", opt->unveil.discount, "unveil: per-step discount (0.95)");
+  sub->add_option("--unveil-sweep", opt->unveil.sweep, "unveil: the sweep rule, true | false");
   return [opt] {
     const Scene scene = read_scene_file(opt->scene);
     if (opt->perception != "oracle" && opt->perception != "fcn")
