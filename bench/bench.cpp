@@ -143,10 +143,10 @@ void apply_component_options(BenchConfig& c, const Json& j, const std::string& s
   if (j.contains("unveil")) {
     const Json& o = j["unveil"];
     const std::string p = src + ".unveil";
-    check_keys(o, {"horizon", "visible", "object_weight", "discount", "depth_tolerance",
-                   "clip_depths", "movable_only", "sweep"},
-               p,
-               "unveil");
+    check_keys(o,
+               {"horizon", "visible", "object_weight", "discount", "depth_tolerance", "clip_depths",
+                "movable_only", "sweep"},
+               p, "unveil");
     c.unveil.horizon = get_int_or(o, "horizon", p, c.unveil.horizon);
     c.unveil.visible = get_number_or(o, "visible", p, c.unveil.visible);
     c.unveil.object_weight = get_number_or(o, "object_weight", p, c.unveil.object_weight);
@@ -162,10 +162,10 @@ void apply_component_options(BenchConfig& c, const Json& j, const std::string& s
 }  // namespace
 
 void apply_bench_config_json(BenchConfig& c, const Json& j, const std::string& src) {
-  check_keys(j,
-             {"format", "version", "description", "comment", "policies", "occluders", "scenes",
-              "seed", "max_actions", "reveal", "horizons", "perception", "fcn_model", "shard",
-              "generator", "oracle", "candidates", "der", "unveil", "noise"},
+  check_keys(j, {"format",    "version",    "description", "comment",     "policies",
+                 "occluders", "scenes",     "seed",        "max_actions", "reveal",
+                 "horizons",  "perception", "fcn_model",   "shard",       "generator",
+                 "oracle",    "candidates", "der",         "unveil",      "noise"},
              src, "bench");
   if (j.contains("noise")) c.noise = noise_model_from_json(j["noise"], src + ".noise");
   if (j.contains("policies")) {

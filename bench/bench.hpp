@@ -42,7 +42,7 @@ struct BenchConfig {
   PoseGrid pose_grid;
   OccupancyOptions occupancy;
   CandidateOptions candidates;
-  DerOptions der;  // DER-n's variant (policies/lookahead.hpp)
+  DerOptions der;        // DER-n's variant (policies/lookahead.hpp)
   UnveilOptions unveil;  // our policy's options (policies/unveil.hpp)
   // DER-n's next observation: "image" (the paper's prediction from the image) or "simulator"
   // (the true next observation, rendered from the hidden state: an ablation that separates

@@ -35,6 +35,13 @@ Json policy_memory_to_json(const PolicyMemory& m) {
          {"scan_reversed", m.scan_reversed},
          {"futile", futile},
          {"last", m.has_last ? attempt_to_json(m.last) : Json(nullptr)}};
+  // Unveil's possible poses (the indices flagged, of pose_count grid poses) and sweep side
+  Json poses = Json::array();
+  for (size_t i = 0; i < m.poses.size(); ++i)
+    if (m.poses[i]) poses.push_back(i);
+  j["pose_count"] = m.poses.size();
+  j["poses"] = poses;
+  j["sweep_direction"] = m.sweep_direction;
   return j;
 }
 
@@ -63,6 +70,26 @@ PolicyMemory policy_memory_from_json(const Json& j, const std::string& path) {
   if (!last.is_null()) {
     m.last = attempt_from_json(last, path + ".last");
     m.has_last = true;
+  }
+  // Unveil's keys (optional: state files of other policies written before them lack them)
+  if (j.contains("pose_count")) {
+    const int n = get_int(j, "pose_count", path);
+    if (n < 0 || n > (1 << 24)) throw Error(path + ".pose_count must be in [0, 2^24]");
+    m.poses.assign(static_cast<size_t>(n), 0);
+    const Json& ps = require_key(j, "poses", path);
+    if (!ps.is_array()) throw Error(path + ".poses must be an array of pose indices");
+    for (size_t i = 0; i < ps.size(); ++i) {
+      const std::string at = path + ".poses[" + std::to_string(i) + "]";
+      if (!ps[i].is_number_integer()) throw Error(at + " must be an integer");
+      const int64_t k = ps[i].get<int64_t>();
+      if (k < 0 || k >= n) throw Error(at + " must be in [0, pose_count)");
+      m.poses[static_cast<size_t>(k)] = 1;
+    }
+  }
+  if (j.contains("sweep_direction")) {
+    m.sweep_direction = get_int(j, "sweep_direction", path);
+    if (m.sweep_direction < -1 || m.sweep_direction > 1)
+      throw Error(path + ".sweep_direction must be -1, 0 or 1");
   }
   return m;
 }

@@ -60,8 +60,8 @@ class Policy {
 
 struct PolicyOptions {
   CandidateOptions candidates;
-  int horizon = 1;  // DER-n's n
-  DerOptions der;   // DER-n's objective, lookahead and tie-break (lookahead.hpp)
+  int horizon = 1;       // DER-n's n
+  DerOptions der;        // DER-n's objective, lookahead and tie-break (lookahead.hpp)
   UnveilOptions unveil;  // Unveil's horizon and pose values (unveil.hpp)
   // DER-n's model of the next observation; null: predicted from the image (predict.hpp).
   // Not owned. The bench's `der.prediction = simulator` ablation plugs in the simulator.

@@ -94,9 +94,9 @@ std::vector<int> pose_costs(const Observation& obs, const SilhouetteCache& cache
 }
 
 std::vector<int> pose_costs_update(const Observation& obs, const SilhouetteCache& cache,
-                                   const std::vector<int>& poses, double tolerance,
-                                   double visible, const std::vector<int>& parent_costs,
-                                   const PixelRect& changed, const std::vector<uint8_t>* movable) {
+                                   const std::vector<int>& poses, double tolerance, double visible,
+                                   const std::vector<int>& parent_costs, const PixelRect& changed,
+                                   const std::vector<uint8_t>* movable) {
   std::vector<int> out = parent_costs;
   if (changed.empty()) return out;
   // a pose whose rectangle misses the change sees the same pixels as in the parent
@@ -130,8 +130,7 @@ double UnveilSearch::mean(const std::vector<double>& values) const {
 }
 
 std::vector<double> UnveilSearch::values_after(const std::vector<int>& costs,
-                                               const std::vector<double>& values,
-                                               int step) const {
+                                               const std::vector<double>& values, int step) const {
   // each pose keeps the best step's value along the sequence
   std::vector<double> out(values.size());
   for (size_t k = 0; k < values.size(); ++k)
@@ -140,8 +139,8 @@ std::vector<double> UnveilSearch::values_after(const std::vector<int>& costs,
 }
 
 UnveilSearch::Node UnveilSearch::expand(const Observation& obs, const Node* parent,
-                                       const PixelRect& changed,
-                                       const std::vector<PushAction>* pushes) {
+                                        const PixelRect& changed,
+                                        const std::vector<PushAction>* pushes) {
   Node n;
   // the observation's own candidates (no futile memory at a predicted observation: the
   // prediction assumes every push moves its object), unless given (the decision's)
@@ -180,8 +179,8 @@ double UnveilSearch::best_after(const Observation& obs, const Node& node,
     const Observation next = predict_after_push(obs, empty_depth_, a, &changed);
     ++predictions_;
     const Node child = expand(next, &node, changed, nullptr);
-    best = std::max(best, best_after(next, child, values_after(child.costs, values, step + 1),
-                                     step + 1));
+    best = std::max(best,
+                    best_after(next, child, values_after(child.costs, values, step + 1), step + 1));
   }
   return best;
 }

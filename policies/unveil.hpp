@@ -30,10 +30,10 @@
 namespace laxray {
 
 struct UnveilOptions {
-  int horizon = 1;              // pushes looked ahead, [1, 4]
-  double visible = 0.9;         // seen share of a pose's silhouette that counts as revealed
-  double object_weight = 0.5;   // value factor per object in the way, (0, 1)
-  double discount = 0.95;       // per step of the sequence, (0, 1]
+  int horizon = 1;                 // pushes looked ahead, [1, 4]
+  double visible = 0.9;            // seen share of a pose's silhouette that counts as revealed
+  double object_weight = 0.5;      // value factor per object in the way, (0, 1)
+  double discount = 0.95;          // per step of the sequence, (0, 1]
   double depth_tolerance = 0.005;  // m; the oracle's: a pixel shows the target at a pose when
                                    // its depth is beyond the pose's depth + tolerance
   // clip each object's estimated back at the front of a seen object behind it (clip_depths)
@@ -69,9 +69,8 @@ std::vector<int> pose_costs(const Observation& obs, const SilhouetteCache& cache
 // the same for `obs`, which equals `parent` (costs `parent_costs`) outside `changed`: only the
 // poses whose rectangle meets `changed` are computed again (equal to pose_costs)
 std::vector<int> pose_costs_update(const Observation& obs, const SilhouetteCache& cache,
-                                   const std::vector<int>& poses, double tolerance,
-                                   double visible, const std::vector<int>& parent_costs,
-                                   const PixelRect& changed,
+                                   const std::vector<int>& poses, double tolerance, double visible,
+                                   const std::vector<int>& parent_costs, const PixelRect& changed,
                                    const std::vector<uint8_t>* movable = nullptr);
 
 // One decision's search over predicted push sequences. Not thread-safe; one per decision.
@@ -104,8 +103,8 @@ class UnveilSearch {
   double best_after(const Observation& obs, const Node& node, const std::vector<double>& values,
                     int step);
   double mean(const std::vector<double>& values) const;
-  std::vector<double> values_after(const std::vector<int>& costs,
-                                   const std::vector<double>& values, int step) const;
+  std::vector<double> values_after(const std::vector<int>& costs, const std::vector<double>& values,
+                                   int step) const;
 
   const SilhouetteCache& cache_;
   CandidateOptions candidate_options_;

@@ -161,7 +161,8 @@ void py_bind_policies(py::module_& m) {
   m.def("scene_seed", &bench_scene_seed, py::arg("seed"), py::arg("occluders"), py::arg("scene"),
         "the bench's seed of scene `scene` with `occluders` occluders for base seed `seed`");
   m.def("policies", [] {
-    std::vector<std::string> names = {"scan", "gupta", "mdar", "dar", "der1", "der2", "der3"};
+    std::vector<std::string> names = {"scan", "gupta", "mdar", "dar",
+                                      "der1", "der2",  "der3", "unveil"};
     for (const std::string& r : registered_policies()) names.push_back(r);
     return names;
   });

@@ -218,7 +218,7 @@ TEST_CASE("plan: whole rollouts driven through plan calls match the in-process r
   const std::pair<int, uint64_t> scenes[] = {{4, 7}, {6, 11}};
   for (const auto& [occluders, seed] : scenes) {
     const Scene scene = generated(occluders, seed);
-    for (const char* policy : {"dar", "scan", "der1"}) {
+    for (const char* policy : {"dar", "scan", "der1", "unveil"}) {
       INFO(occluders << " occluders, seed " << seed << ", " << policy);
       check_same_rollout(oracle_rollout(scene, policy), drive_through_plan(scene, policy, true));
     }
@@ -392,7 +392,7 @@ TEST_CASE("plan: bad input is one line naming the file or field, and writes noth
 
 TEST_CASE("plan: a policy's memory survives the state file bit for bit", "[plan]") {
   const Scene scene = generated(6, 42);
-  for (const char* name : {"scan", "dar", "der1"}) {
+  for (const char* name : {"scan", "dar", "der1", "unveil"}) {
     INFO(name);
     OraclePerception perception(PoseGrid{}, OccupancyOptions{}, test::shared_cache());
     std::unique_ptr<Policy> a = make_policy(name, perception), b = make_policy(name, perception);

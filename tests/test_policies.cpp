@@ -229,7 +229,8 @@ TEST_CASE("der1 and dar choose differently by their definitions", "[policies]") 
 
 TEST_CASE("make_policy: names", "[policies]") {
   OraclePerception perception(PoseGrid{}, OccupancyOptions{}, shared_cache());
-  for (const char* name : {"scan", "gupta", "mdar", "dar", "der1", "der2", "der3", "der7"})
+  for (const char* name :
+       {"scan", "gupta", "mdar", "dar", "der1", "der2", "der3", "der7", "unveil"})
     CHECK(make_policy(name, perception)->name() == name);
   PolicyOptions two;
   two.horizon = 2;

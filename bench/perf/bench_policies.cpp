@@ -106,6 +106,18 @@ BENCHMARK(BM_Der3Lookahead)
     ->ArgNames({"occluders", "greedy"})
     ->Unit(benchmark::kMillisecond);
 
+// Unveil's decision (our policy, policies/unveil.hpp) against DER-3's on the same observations,
+// per occluder count (arg 0); arg 1 = 0: unveil, 1: der3 (alternating, under the same load)
+void BM_UnveilDecide(benchmark::State& state) {
+  const std::string name = state.range(1) == 0 ? "unveil" : "der3";
+  state.SetLabel(name);
+  decide_loop(state, name, static_cast<int>(state.range(0)));
+}
+BENCHMARK(BM_UnveilDecide)
+    ->ArgsProduct({{2, 4, 6, 8}, {0, 1}})
+    ->ArgNames({"occluders", "der3"})
+    ->Unit(benchmark::kMillisecond);
+
 // Whole rollouts (the Table I protocol's: 10 actions, 90 % revealed) of DER-3 against DAR on
 // the same scenes (Table I's first eight per count), per occluder count (arg 0); arg 1 = 0:
 // DAR, 1: DER-3. The two alternate, so their ratio is measured under the same machine load

@@ -27,9 +27,10 @@ Run add_bench_command(CLI::App& app) {
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
       "bench", "run the Table I protocol: policies x occluder counts x seeded scenes, in parallel");
-  auto* o_policies = sub->add_option("--policies", opt->policies,
-                                     "comma list (default scan,gupta,mdar,dar,der1,der2,der3)")
-                         ->delimiter(',');
+  auto* o_policies =
+      sub->add_option("--policies", opt->policies,
+                      "comma list (default scan,gupta,mdar,dar,der1,der2,der3; also unveil)")
+          ->delimiter(',');
   auto* o_occluders =
       sub->add_option("--occluders", opt->occluders, "occluder counts (default 2,4,6,8)")
           ->delimiter(',');

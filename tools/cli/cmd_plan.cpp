@@ -23,7 +23,8 @@ Run add_plan_command(CLI::App& app) {
                   "segmentation PNG (0 background, 1 shelf, >= 2 objects) instead of the depth "
                   "edge detector");
   sub->add_option("--target-label", rq->target_label, "with --labels: the target's id");
-  sub->add_option("--policy", rq->policy, "scan, gupta, mdar, dar, der, der1, der2, der3, ...")
+  sub->add_option("--policy", rq->policy,
+                  "scan, gupta, mdar, dar, der, der1, der2, der3, ..., unveil")
       ->required();
   sub->add_option("--horizon", rq->horizon, "DER-n horizon n (with --policy der)");
   sub->add_option("--state", rq->state,

@@ -28,7 +28,8 @@ Run add_rollout_command(CLI::App& app) {
   CLI::App* sub =
       app.add_subcommand("rollout", "run a policy on a scene: trace.json + filmstrip.png");
   sub->add_option("scene", opt->scene, "scene file")->required();
-  sub->add_option("--policy", opt->policy, "scan, gupta, mdar, dar, der, der1, der2, der3, ..., unveil")
+  sub->add_option("--policy", opt->policy,
+                  "scan, gupta, mdar, dar, der, der1, der2, der3, ..., unveil")
       ->required();
   sub->add_option("--horizon", opt->horizon, "DER-n horizon n (with --policy der)");
   sub->add_option("--max-actions", opt->max_actions, "action budget");
