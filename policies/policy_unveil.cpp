@@ -48,7 +48,13 @@ class UnveilPolicy : public Policy {
         cache && occ.consistent.size() == static_cast<size_t>(cache->grid().size());
     if (with_poses) {
       const std::vector<int> poses = possible_poses(occ.consistent, memory);
-      UnveilSearch search(*cache, options_.candidates, uo);
+      // the empty shelf's depth depends only on the set-up: computed once per set-up
+      if (empty_depth_.empty() || !(obs.camera == camera_) || !(obs.shelf == shelf_)) {
+        empty_depth_ = empty_shelf_depth(obs.camera, obs.shelf);
+        camera_ = obs.camera;
+        shelf_ = obs.shelf;
+      }
+      UnveilSearch search(*cache, options_.candidates, uo, true, &empty_depth_);
       scores = search.scores(obs, poses, cands);
       baseline = search.baseline();
     }
@@ -144,6 +150,9 @@ class UnveilPolicy : public Policy {
 
   Perception& perception_;
   PolicyOptions options_;
+  std::vector<float> empty_depth_;  // (height x width) of camera_ and shelf_
+  Camera camera_;
+  Shelf shelf_;
 };
 
 }  // namespace

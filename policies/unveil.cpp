@@ -110,12 +110,13 @@ std::vector<int> pose_costs_update(const Observation& obs, const SilhouetteCache
 }
 
 UnveilSearch::UnveilSearch(const SilhouetteCache& cache, CandidateOptions candidates,
-                           UnveilOptions options, bool cover_rule)
+                           UnveilOptions options, bool cover_rule,
+                           const std::vector<float>* empty_depth)
     : cache_(cache),
       candidate_options_(candidates),
       options_(options),
       cover_rule_(cover_rule),
-      empty_depth_(empty_shelf_depth(cache.camera(), cache.shelf())) {}
+      empty_depth_(empty_depth ? *empty_depth : empty_shelf_depth(cache.camera(), cache.shelf())) {}
 
 double UnveilSearch::pose_value(int cost, int step) const {
   if (cost >= kUnreachable) return 0;

@@ -76,8 +76,10 @@ std::vector<int> pose_costs_update(const Observation& obs, const SilhouetteCache
 // One decision's search over predicted push sequences. Not thread-safe; one per decision.
 class UnveilSearch {
  public:
+  // `empty_depth`: empty_shelf_depth of the cache's camera and shelf (predict.hpp), computed
+  // here when not given
   UnveilSearch(const SilhouetteCache& cache, CandidateOptions candidates, UnveilOptions options,
-               bool cover_rule = true);
+               bool cover_rule = true, const std::vector<float>* empty_depth = nullptr);
 
   // the score of each of `first` (pushes from `root`) over the poses `poses` (ascending
   // indices into the cache's grid; empty: every score is 0)
