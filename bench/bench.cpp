@@ -145,7 +145,7 @@ void apply_component_options(BenchConfig& c, const Json& j, const std::string& s
     const std::string p = src + ".unveil";
     check_keys(o,
                {"horizon", "visible", "object_weight", "discount", "depth_tolerance", "clip_depths",
-                "movable_only", "sweep"},
+                "movable_only", "sweep", "pose_gain"},
                p, "unveil");
     c.unveil.horizon = get_int_or(o, "horizon", p, c.unveil.horizon);
     c.unveil.visible = get_number_or(o, "visible", p, c.unveil.visible);
@@ -155,6 +155,7 @@ void apply_component_options(BenchConfig& c, const Json& j, const std::string& s
     c.unveil.clip_depths = get_bool_or(o, "clip_depths", p, c.unveil.clip_depths);
     c.unveil.movable_only = get_bool_or(o, "movable_only", p, c.unveil.movable_only);
     c.unveil.sweep = get_bool_or(o, "sweep", p, c.unveil.sweep);
+    c.unveil.pose_gain = get_bool_or(o, "pose_gain", p, c.unveil.pose_gain);
     validate_unveil_options(c.unveil, p);
   }
 }
@@ -292,7 +293,8 @@ Json bench_config_to_json(const BenchConfig& c) {
              {"depth_tolerance", c.unveil.depth_tolerance},
              {"clip_depths", c.unveil.clip_depths},
              {"movable_only", c.unveil.movable_only},
-             {"sweep", c.unveil.sweep}}}};
+             {"sweep", c.unveil.sweep},
+             {"pose_gain", c.unveil.pose_gain}}}};
   if (c.perception == "fcn") out["fcn_model"] = c.fcn_model;
   if (c.noise.enabled()) out["noise"] = noise_model_to_json(c.noise);
   return out;

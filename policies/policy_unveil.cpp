@@ -12,7 +12,8 @@
 // Without the sweep rule, the best gain of all pushes. Ties (within 1e-9) go to DAR's area
 // reduction on P'_t, then to the first in candidate order. Like DAR, it never covers a partly
 // seen target more, and it drops futile pushes. With a perception that has no poses (the FCN's
-// distribution is an image) the gain is DAR's area reduction on P'_t.
+// distribution is an image), or with `unveil.pose_gain` false, the gain is DAR's area reduction
+// on P'_t.
 #include <cmath>
 
 #include "policies/distribution.hpp"
@@ -45,7 +46,7 @@ class UnveilPolicy : public Policy {
     double baseline = 0;
     const std::shared_ptr<const SilhouetteCache> cache = perception_.silhouettes();
     const bool with_poses =
-        cache && occ.consistent.size() == static_cast<size_t>(cache->grid().size());
+        uo.pose_gain && cache && occ.consistent.size() == static_cast<size_t>(cache->grid().size());
     if (with_poses) {
       const std::vector<int> poses = possible_poses(occ.consistent, memory);
       // the empty shelf's depth depends only on the set-up: computed once per set-up

@@ -42,6 +42,8 @@ struct UnveilOptions {
   bool movable_only = true;
   // the sweep rule (policy_unveil.cpp): push objects towards one side while that helps
   bool sweep = true;
+  // a push's gain from the pose values above; false: DAR's area reduction on P'_t instead
+  bool pose_gain = true;
 };
 
 // The paper's estimate lets an object extend back as far as it is wide (objects.hpp); where a

@@ -190,9 +190,12 @@ TEST_CASE("unveil: a name make_policy, the registry and bench options know", "[u
   CHECK(make_policy("unveil", perception)->name() == "unveil");
   CHECK_THROWS_WITH(register_policy("unveil", nullptr), Catch::Contains("built-in"));
   BenchConfig c;
-  apply_bench_config_json(c, Json::parse(R"({"unveil": {"horizon": 2, "sweep": false}})"), "s");
+  apply_bench_config_json(
+      c, Json::parse(R"({"unveil": {"horizon": 2, "sweep": false, "pose_gain": false}})"), "s");
   CHECK(c.unveil.horizon == 2);
   CHECK_FALSE(c.unveil.sweep);
+  CHECK_FALSE(c.unveil.pose_gain);
+  CHECK(bench_config_to_json(c)["unveil"]["pose_gain"] == false);
   CHECK(bench_config_to_json(c)["unveil"]["horizon"] == 2);
   CHECK_THROWS_WITH(apply_bench_config_json(c, Json::parse(R"({"unveil": {"nope": 1}})"), "s"),
                     Catch::Contains("nope"));

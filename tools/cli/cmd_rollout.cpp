@@ -51,6 +51,8 @@ Run add_rollout_command(CLI::App& app) {
                   "unveil: value factor per object in a pose's way (0.5)");
   sub->add_option("--unveil-discount", opt->unveil.discount, "unveil: per-step discount (0.95)");
   sub->add_option("--unveil-sweep", opt->unveil.sweep, "unveil: the sweep rule, true | false");
+  sub->add_option("--unveil-pose-gain", opt->unveil.pose_gain,
+                  "unveil: gain from pose values (true) or DAR's area reduction (false)");
   return [opt] {
     const Scene scene = read_scene_file(opt->scene);
     if (opt->perception != "oracle" && opt->perception != "fcn")
