@@ -43,7 +43,8 @@ struct BenchConfig {
   PoseGrid pose_grid;
   OccupancyOptions occupancy;
   CandidateOptions candidates;
-  DerOptions der;  // DER-n's variant (policies/lookahead.hpp)
+  DerOptions der;        // DER-n's variant (policies/lookahead.hpp)
+  UnveilOptions unveil;  // our policy's options (policies/unveil.hpp)
   // DER-n's next observation: "image" (the paper's prediction from the image) or "simulator"
   // (the true next observation, rendered from the hidden state: an ablation that separates
   // prediction error from the objective; bench/true_prediction.hpp)
@@ -59,9 +60,11 @@ struct BenchConfig {
 // string), occluders, scenes, seed, max_actions, reveal, horizons, perception, shard ("i/n" or
 // {index, count}), generator, oracle {nx, nz, nrot, depth_tolerance}, candidates {blade_height,
 // min_push_distance, blade_margin, futile_memory}, der {entropy, lookahead, tie_break,
-// cover_rule, prediction}, optimal {half_steps, max_states}, noise (engine/noise.hpp; written back
-// only when it is not all zero); "format", "version", "description" and "comment" are ignored.
-// Unknown keys and bad values are errors naming them, prefixed by `source`.
+// cover_rule, prediction}, unveil {horizon, visible, object_weight, discount, depth_tolerance,
+// clip_depths, movable_only, sweep, pose_gain}, optimal {half_steps, max_states}, noise
+// (engine/noise.hpp; written back only when it is not all zero); "format", "version",
+// "description" and "comment" are ignored. Unknown keys and bad values are errors naming them,
+// prefixed by `source`.
 void apply_bench_config_json(BenchConfig& config, const Json& json, const std::string& source);
 // Validate and canonicalise: folds horizons into policies ("der" -> "der1"), rejects unknown or
 // repeated policies and occluder counts, bad ranges, and perceptions that are not available.

@@ -13,6 +13,7 @@
 #include "engine/push.hpp"
 #include "engine/renderer.hpp"
 #include "policies/objects.hpp"
+#include "policies/unveil.hpp"
 
 namespace laxray {
 
@@ -223,13 +224,12 @@ class PlannerView {
     renderer_.set_state(s);
     renderer_.render_region(frame_, band_);
     const Observation obs = make_observation(model_, frame_);
-    for (const PushAction& a : candidate_pushes(obs, estimate_objects(obs), options)) {
-      OptimalPush p;
-      p.object = object_of_label(a.label);
-      p.action = a;
-      p.source = "candidate";
-      out.push_back(std::move(p));
-    }
+    // the estimates as every built-in policy computes them: plain, and with Unveil's depth
+    // clipping (unveil.hpp), which can free pushes the plain estimate blocks
+    SceneEstimate est = estimate_objects(obs);
+    for (const PushAction& a : candidate_pushes(obs, est, options)) add(out, a);
+    clip_depths(est);
+    for (const PushAction& a : candidate_pushes(obs, est, options)) add(out, a);
     in_front.assign(model_.object_count(), 0);
     const int W = model_.camera.width;
     for (int v = rect_.v0; v < rect_.v1; ++v)
@@ -237,6 +237,17 @@ class PlannerView {
         const int i = object_of_label(frame_.seg[static_cast<size_t>(v) * W + u]);
         if (i >= 0 && i != model_.target) in_front[static_cast<size_t>(i)] = 1;
       }
+  }
+  // a candidate push, unless the same (object, distance) is already there
+  static void add(std::vector<OptimalPush>& out, const PushAction& a) {
+    const int object = object_of_label(a.label);
+    for (const OptimalPush& q : out)
+      if (q.object == object && q.action.distance == a.distance) return;
+    OptimalPush p;
+    p.object = object;
+    p.action = a;
+    p.source = "candidate";
+    out.push_back(std::move(p));
   }
   // the target's visible fraction at a state, by re-tracing its rectangle only
   double visible_fraction(const SceneState& s) {

@@ -6,9 +6,10 @@
 //
 // Physics: the engine's (push.hpp): objects slide along x, carry what they meet, stop at walls
 // and at the stationary target. Actions at a state, all executed by the engine:
-//   - every candidate push (candidates.hpp) of that state's rendered, noise-free observation:
-//     the pushes any built-in policy can choose there (a policy picks one of them), so no
-//     policy can beat the optimum on a noise-free protocol;
+//   - every candidate push (candidates.hpp) of that state's rendered, noise-free observation,
+//     from the object estimates as the built-in policies compute them (plain, and with Unveil's
+//     depth clipping, unveil.hpp): the pushes any built-in policy can choose there (a policy
+//     picks one of them), so no built-in policy can beat the optimum on a noise-free protocol;
 //   - for every occluder and edge where the blade fits (a blade-thick slot beside the true
 //     footprint, from the shelf opening to the object's mid-depth, clear of every other true
 //     footprint and inside the walls): the push up to contact with the nearest object, the

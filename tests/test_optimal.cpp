@@ -15,6 +15,7 @@
 #include "hand_scenes.hpp"
 #include "io/json_util.hpp"
 #include "policies/objects.hpp"
+#include "policies/unveil.hpp"
 
 using namespace laxray;
 
@@ -33,7 +34,11 @@ std::vector<OptimalPush> all_actions(const Scene& scene, const SceneState& s,
   now.state = s;
   const Observation obs = test::observe(now);
   std::vector<OptimalPush> out;
-  for (const PushAction& a : candidate_pushes(obs, estimate_objects(obs), o.candidates))
+  SceneEstimate est = estimate_objects(obs);
+  for (const PushAction& a : candidate_pushes(obs, est, o.candidates))
+    out.push_back({object_of_label(a.label), a, "candidate"});
+  clip_depths(est);  // Unveil's estimates
+  for (const PushAction& a : candidate_pushes(obs, est, o.candidates))
     out.push_back({object_of_label(a.label), a, "candidate"});
   for (const OptimalPush& p : true_state_pushes(scene.model, s, o)) out.push_back(p);
   return out;
@@ -113,13 +118,20 @@ TEST_CASE("optimal: its partial re-traces equal a full render", "[optimal]") {
         // so an expansion's candidates are the full render's
         const Observation o_full = make_observation(scene.model, full);
         const Observation o_band = make_observation(scene.model, banded);
-        const auto c_full = candidate_pushes(o_full, estimate_objects(o_full));
-        const auto c_band = candidate_pushes(o_band, estimate_objects(o_band));
-        REQUIRE(c_full.size() == c_band.size());
-        for (size_t i = 0; i < c_full.size(); ++i) {
-          CHECK(c_full[i].label == c_band[i].label);
-          CHECK(c_full[i].distance == c_band[i].distance);
-          CHECK(c_full[i].side == c_band[i].side);
+        for (bool clipped : {false, true}) {
+          SceneEstimate e_full = estimate_objects(o_full), e_band = estimate_objects(o_band);
+          if (clipped) {
+            clip_depths(e_full);
+            clip_depths(e_band);
+          }
+          const auto c_full = candidate_pushes(o_full, e_full);
+          const auto c_band = candidate_pushes(o_band, e_band);
+          REQUIRE(c_full.size() == c_band.size());
+          for (size_t i = 0; i < c_full.size(); ++i) {
+            CHECK(c_full[i].label == c_band[i].label);
+            CHECK(c_full[i].distance == c_band[i].distance);
+            CHECK(c_full[i].side == c_band[i].side);
+          }
         }
         CHECK(differ == 0);
         CHECK(outside == 0);
