@@ -39,16 +39,18 @@ def main():
         out = figures(empty)
         check("skipped Table I figures" in out, "no table1.json: Table I figures skipped")
         check("skipped noise sweep" in out, "no noise_sweep.json: noise figure skipped")
+        check("skipped optimality gap" in out, "no optimality.json: its figure skipped")
         check(not os.path.exists(os.path.join(empty, "figures")), "nothing drawn from no data")
 
         # the committed Table I and noise sweep
         res = os.path.join(tmp, "results")
         os.makedirs(res)
-        for name in ("table1.json", "noise_sweep.json"):
+        for name in ("table1.json", "noise_sweep.json", "optimality.json"):
             shutil.copy(os.path.join(root, "results", name), res)
         out = figures(res)
         fig = os.path.join(res, "figures")
-        for name in ("table1_success", "table1_steps", "der_horizon", "noise_sweep"):
+        for name in ("table1_success", "table1_steps", "der_horizon", "noise_sweep",
+                     "optimality_gap"):
             for ext in ("svg", "png"):
                 p = os.path.join(fig, f"{name}.{ext}")
                 check(os.path.exists(p) and os.path.getsize(p) > 1000, f"{name}.{ext} written")
