@@ -143,8 +143,9 @@ void apply_component_options(BenchConfig& c, const Json& j, const std::string& s
   if (j.contains("optimal")) {
     const Json& o = j["optimal"];
     const std::string p = src + ".optimal";
-    check_keys(o, {"half_steps", "max_states"}, p, "optimal");
+    check_keys(o, {"half_steps", "max_states", "beam_width"}, p, "optimal");
     c.optimal_half_steps = get_bool_or(o, "half_steps", p, c.optimal_half_steps);
+    c.optimal_beam_width = get_int_or(o, "beam_width", p, c.optimal_beam_width);
     c.optimal_max_states = get_int_or(o, "max_states", p, static_cast<int>(c.optimal_max_states));
   }
   if (j.contains("unveil")) {
@@ -261,6 +262,7 @@ void finalize_bench_config(BenchConfig& c) {
     throw Error("bench: der.prediction must be \"image\" or \"simulator\" (got \"" +
                 c.der_prediction + "\")");
   if (c.optimal_max_states < 1) throw Error("bench: optimal.max_states must be >= 1");
+  if (c.optimal_beam_width < 0) throw Error("bench: optimal.beam_width must be >= 0");
   if (c.der_prediction == "simulator" && c.noise.enabled())
     throw Error("bench: der.prediction \"simulator\" cannot be combined with sensor noise");
 }
@@ -308,7 +310,9 @@ Json bench_config_to_json(const BenchConfig& c) {
   if (c.noise.enabled()) out["noise"] = noise_model_to_json(c.noise);
   // written only when the optimum runs, so other results keep their earlier form
   if (std::find(c.policies.begin(), c.policies.end(), kOptimalName) != c.policies.end())
-    out["optimal"] = {{"half_steps", c.optimal_half_steps}, {"max_states", c.optimal_max_states}};
+    out["optimal"] = {{"half_steps", c.optimal_half_steps},
+                      {"max_states", c.optimal_max_states},
+                      {"beam_width", c.optimal_beam_width}};
   return out;
 }
 
@@ -353,6 +357,7 @@ OptimalOptions optimal_options(const BenchConfig& config) {
   o.candidates = config.candidates;
   o.half_steps = config.optimal_half_steps;
   o.max_states = config.optimal_max_states;
+  o.beam_width = config.optimal_beam_width;
   return o;
 }
 

@@ -52,6 +52,7 @@ struct BenchConfig {
   // the `optimal` column's search (bench/optimal.hpp): its candidates are `candidates` above
   bool optimal_half_steps = true;
   long optimal_max_states = 400000;
+  int optimal_beam_width = 2000;
   int shard_index = 0, shard_count = 1;
   NoiseModel noise;  // sensor noise (engine/noise.hpp); rollout key = the scene's seed
 };
@@ -61,7 +62,7 @@ struct BenchConfig {
 // {index, count}), generator, oracle {nx, nz, nrot, depth_tolerance}, candidates {blade_height,
 // min_push_distance, blade_margin, futile_memory}, der {entropy, lookahead, tie_break,
 // cover_rule, prediction}, unveil {horizon, visible, object_weight, discount, depth_tolerance,
-// clip_depths, movable_only, sweep, pose_gain}, optimal {half_steps, max_states}, noise
+// clip_depths, movable_only, sweep, pose_gain}, optimal {half_steps, max_states, beam_width}, noise
 // (engine/noise.hpp; written back only when it is not all zero); "format", "version",
 // "description" and "comment" are ignored. Unknown keys and bad values are errors naming them,
 // prefixed by `source`.

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <unordered_set>
 
 #include "base/camera.hpp"
@@ -25,6 +26,8 @@ const char* optimal_status_name(OptimalStatus s) {
       return "unsolvable";
     case OptimalStatus::kLimit:
       return "limit";
+    case OptimalStatus::kBound:
+      return "bound";
   }
   return "?";
 }
@@ -289,30 +292,38 @@ void state_actions(PlannerView& view, const SceneModel& model, const SceneState&
 
 }  // namespace
 
-OptimalResult plan_optimal(const Scene& scene, int max_actions, double reveal,
-                           const OptimalOptions& options) {
-  const auto t0 = Clock::now();
-  if (max_actions < 0) throw Error("optimal: max_actions must be >= 0");
-  if (!(reveal > 0 && reveal <= 1)) throw Error("optimal: reveal must be in (0, 1]");
-  if (options.max_states < 1) throw Error("optimal: max_states must be >= 1");
-  const SceneModel& model = scene.model;
-  PlannerView view(scene);
-  StateStore store(model.object_count());
-  OptimalResult result;
-  result.initial_visible_fraction = view.visible_fraction(scene.state);
-  store.add(scene.state.x, -1, 0);
-  std::vector<float> visible_of{static_cast<float>(result.initial_visible_fraction)};  // (states)
+namespace {
 
-  std::vector<uint32_t> layer{0}, next;
+// One search's state: the view, the kept states with their visible fractions (tested, or the
+// parent's where a push could not reveal more), and the result's counters.
+struct Search {
+  const SceneModel& model;
+  const OptimalOptions& options;
+  int max_actions;
+  double reveal;
+  OptimalResult& result;
+  PlannerView view;
+  StateStore store;
+  std::vector<float> visible_of;  // (states)
   std::vector<OptimalPush> actions;
   std::vector<char> in_front;
-  int32_t solved = result.initial_visible_fraction >= reveal ? 0 : -1;
-  result.final_visible_fraction = result.initial_visible_fraction;
-  bool limit = false;
-  for (int depth = 1; depth <= max_actions && solved < 0 && !limit && !layer.empty(); ++depth) {
+
+  Search(const Scene& scene, const OptimalOptions& o, int budget, double r, OptimalResult& out)
+      : model(scene.model),
+        options(o),
+        max_actions(budget),
+        reveal(r),
+        result(out),
+        view(scene),
+        store(scene.model.object_count()) {}
+
+  // The children of `layer` (states reached with depth - 1 pushes) that are new, most visible
+  // first, into `next`. Returns the first child that reveals the target (-1: none); `limit`
+  // becomes true when `cap` states are kept.
+  int32_t expand(const std::vector<uint32_t>& layer, int depth, long cap,
+                 std::vector<uint32_t>& next, bool& limit) {
     next.clear();
-    for (size_t li = 0; li < layer.size() && solved < 0 && !limit; ++li) {
-      const uint32_t node = layer[li];
+    for (const uint32_t node : layer) {
       SceneState s = view.state(store.x(node));
       state_actions(view, model, s, options, actions, in_front);
       ++result.expansions;
@@ -327,50 +338,97 @@ OptimalResult plan_optimal(const Scene& scene, int max_actions, double reveal,
         if (!may_reveal && depth == max_actions) continue;
         if (!store.add(child.x, static_cast<int32_t>(node), a)) continue;
         const uint32_t id = static_cast<uint32_t>(store.size() - 1);
-        // its visible fraction, or its parent's (an upper bound) when it cannot reveal more
         double visible = visible_of[node];
         if (may_reveal) {
           ++result.visibility_tests;
           visible = view.visible_fraction(child);
-          if (visible >= reveal) {
-            solved = static_cast<int32_t>(id);
-            result.final_visible_fraction = visible;
-            break;
-          }
         }
         visible_of.push_back(static_cast<float>(visible));
+        if (visible >= reveal) {
+          result.final_visible_fraction = visible;
+          return static_cast<int32_t>(id);
+        }
         next.push_back(id);
-        if (static_cast<long>(store.size()) >= options.max_states) {
+        if (static_cast<long>(store.size()) >= cap) {
           limit = true;
-          break;
+          return -1;
         }
       }
     }
-    if (solved < 0 && !limit) result.depth = depth;
-    // the next layer's most visible states first: any order finds a shortest plan, this one
-    // tends to find it early in the layer that holds it
+    // any order finds a shortest plan; the most visible first tends to find it early in the
+    // layer that holds it
     std::stable_sort(next.begin(), next.end(),
                      [&](uint32_t a, uint32_t b) { return visible_of[a] > visible_of[b]; });
-    layer.swap(next);
+    return -1;
   }
-  result.states = static_cast<long>(store.size());
-  if (solved >= 0) {
-    result.status = OptimalStatus::kSolved;
-    // the plan: walk back to the root, then regenerate each state's actions to name the push
+
+  // the pushes from the root to `state`, each named by regenerating its parent's actions
+  std::vector<OptimalPush> plan_to(int32_t state) {
     std::vector<uint32_t> path;
-    for (int32_t s = solved; s > 0; s = store.parent(static_cast<uint32_t>(s)))
+    for (int32_t s = state; s > 0; s = store.parent(static_cast<uint32_t>(s)))
       path.push_back(static_cast<uint32_t>(s));
     std::reverse(path.begin(), path.end());
+    std::vector<OptimalPush> plan;
     for (uint32_t s : path) {
-      const uint32_t parent = static_cast<uint32_t>(store.parent(s));
-      const SceneState ps = view.state(store.x(parent));
+      const SceneState ps = view.state(store.x(static_cast<uint32_t>(store.parent(s))));
       state_actions(view, model, ps, options, actions, in_front);
-      result.plan.push_back(actions[store.action(s)]);
+      plan.push_back(actions[store.action(s)]);
     }
-    result.depth = static_cast<int>(result.plan.size());
-  } else {
-    result.status = limit ? OptimalStatus::kLimit : OptimalStatus::kUnsolvable;
+    return plan;
   }
+};
+
+}  // namespace
+
+OptimalResult plan_optimal(const Scene& scene, int max_actions, double reveal,
+                           const OptimalOptions& options) {
+  const auto t0 = Clock::now();
+  if (max_actions < 0) throw Error("optimal: max_actions must be >= 0");
+  if (!(reveal > 0 && reveal <= 1)) throw Error("optimal: reveal must be in (0, 1]");
+  if (options.max_states < 1) throw Error("optimal: max_states must be >= 1");
+  if (options.beam_width < 0) throw Error("optimal: beam_width must be >= 0");
+  OptimalResult result;
+  Search search(scene, options, max_actions, reveal, result);
+  result.initial_visible_fraction = search.view.visible_fraction(scene.state);
+  result.final_visible_fraction = result.initial_visible_fraction;
+  search.store.add(scene.state.x, -1, 0);
+  search.visible_of.push_back(static_cast<float>(result.initial_visible_fraction));
+
+  // breadth first: every state of depth d before any of depth d + 1
+  int32_t solved = result.initial_visible_fraction >= reveal ? 0 : -1;
+  std::vector<uint32_t> layer{0}, next;
+  bool limit = false;
+  int depth = 1;
+  for (; depth <= max_actions && solved < 0 && !limit && !layer.empty(); ++depth) {
+    solved = search.expand(layer, depth, options.max_states, next, limit);
+    if (solved < 0 && !limit) result.depth = depth;
+    layer.swap(next);
+  }
+  if (solved >= 0) {
+    result.status = OptimalStatus::kSolved;
+  } else if (!limit) {
+    result.status = OptimalStatus::kUnsolvable;
+  } else {
+    // Gave up: a beam over the deeper levels from the states kept so far (the most visible
+    // beam_width of each level) may still find a plan; not proven shortest
+    result.status = OptimalStatus::kLimit;
+    std::vector<uint32_t> beam = layer;  // the partial level the limit interrupted, sorted
+    std::stable_sort(beam.begin(), beam.end(), [&](uint32_t a, uint32_t b) {
+      return search.visible_of[a] > search.visible_of[b];
+    });
+    for (int d = depth; d <= max_actions && solved < 0 && options.beam_width > 0; ++d) {
+      if (beam.size() > static_cast<size_t>(options.beam_width))
+        beam.resize(static_cast<size_t>(options.beam_width));
+      if (beam.empty()) break;
+      bool ignored = false;
+      solved = search.expand(beam, d, std::numeric_limits<long>::max(), next, ignored);
+      beam.swap(next);
+    }
+    if (solved >= 0) result.status = OptimalStatus::kBound;
+  }
+  if (solved >= 0) result.plan = search.plan_to(solved);
+  if (result.status == OptimalStatus::kSolved) result.depth = static_cast<int>(result.plan.size());
+  result.states = static_cast<long>(search.store.size());
   result.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return result;
 }

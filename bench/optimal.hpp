@@ -20,7 +20,9 @@
 // still the noise-free one).
 //
 // Search: breadth-first over states (exact object positions, memoised), so the first state
-// that reveals is reached by a shortest plan. Exact savings: a push that moves nothing is
+// that reveals is reached by a shortest plan. When max_states is reached first, a beam over the
+// deeper levels may still find a plan (status kBound: a plan, with every shorter than `depth` + 1
+// pushes excluded, but not proven shortest). Exact savings: a push that moves nothing is
 // skipped; the visibility of a child is tested only if its push moved an object seen in front
 // of the target (otherwise nothing that covers the target moved, so it cannot be more visible:
 // an admissible bound that also spares the last level's children entirely); the visibility
@@ -42,12 +44,16 @@ struct OptimalOptions {
   CandidateOptions candidates;  // the candidate pushes the policies use (the bench's)
   bool half_steps = true;       // also push half the distance to contact
   long max_states = 400000;     // distinct states to keep before giving up (status kLimit)
+  // after giving up, a beam search over the deeper levels keeps this many of the most visible
+  // states per level (0: none); a plan it finds is status kBound
+  int beam_width = 2000;
 };
 
 enum class OptimalStatus {
   kSolved,      // a shortest plan was found (zero pushes when the target is already revealed)
   kUnsolvable,  // no sequence of its actions within the budget reveals the target (proven)
-  kLimit        // max_states reached first: no plan known
+  kLimit,       // max_states reached first: no plan known
+  kBound        // max_states reached first, then the beam found a plan: not proven shortest
 };
 const char* optimal_status_name(OptimalStatus s);
 
@@ -59,11 +65,12 @@ struct OptimalPush {
 
 struct OptimalResult {
   OptimalStatus status = OptimalStatus::kLimit;
-  std::vector<OptimalPush> plan;  // a shortest plan when solved
-  int depth = 0;                  // pushes searched exhaustively (every shorter plan excluded)
-  long states = 0;                // distinct states kept
-  long expansions = 0;            // states whose actions were generated (one render each)
-  long visibility_tests = 0;      // children whose target visibility was traced
+  std::vector<OptimalPush> plan;  // a shortest plan when solved; the beam's plan when bound
+  int depth =
+      0;  // pushes searched exhaustively (every plan this short excluded); solved: the plan's
+  long states = 0;            // distinct states kept
+  long expansions = 0;        // states whose actions were generated (one render each)
+  long visibility_tests = 0;  // children whose target visibility was traced
   double initial_visible_fraction = 0, final_visible_fraction = 0;
   double seconds = 0;
 };
@@ -91,8 +98,9 @@ constexpr const char* kOptimalName = "optimal";
 
 // The optimum run through the same rollout loop as every policy (so its trace, hash, frames and
 // statistics are like theirs): it plans at its first decision (timed there) and replays the
-// plan. Sensor noise is ignored (it sees the truth). Termination: "revealed" when solved, else
-// the search's status ("unsolvable" or "limit"). `plan` (optional) receives the search result.
+// plan. Sensor noise is ignored (it sees the truth). Termination: "revealed" when solved,
+// "bound" (a success) when the beam found the plan, else "unsolvable" or "limit". `plan` (optional)
+// receives the search result.
 RolloutResult run_optimal_rollout(const Scene& scene, const RolloutConfig& config,
                                   const OptimalOptions& options, OptimalResult* plan = nullptr);
 

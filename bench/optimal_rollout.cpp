@@ -61,6 +61,7 @@ RolloutResult run_optimal_rollout(const Scene& scene, const RolloutConfig& confi
     if (plan) *plan = zero;
     return r;
   }
+  // a bound plan still reveals (r.success); its termination says it is not proven shortest
   if (replay.result().status != OptimalStatus::kSolved)
     r.termination = optimal_status_name(replay.result().status);
   if (plan) *plan = replay.result();

@@ -233,14 +233,27 @@ TEST_CASE("optimal: a rollout replays the plan; budget 0 and unsolvable scenes",
   CHECK(f.termination == "unsolvable");
   CHECK(f.steps.empty());
 
-  // a state limit too small: no plan known
+  // a state limit too small, no beam: no plan known
   OptimalOptions tiny;
   tiny.max_states = 3;
+  tiny.beam_width = 0;
   c.max_actions = 10;
   OptimalResult limited;
   const RolloutResult l = run_optimal_rollout(scene, c, tiny, &limited);
   CHECK(limited.status == OptimalStatus::kLimit);
   CHECK(l.termination == "limit");
+  CHECK_FALSE(l.success);
+  // the same with the beam: a plan that reveals, no shorter than the optimum, with only the
+  // levels searched whole excluded
+  tiny.beam_width = 50;
+  OptimalResult beam;
+  const RolloutResult b = run_optimal_rollout(scene, c, tiny, &beam);
+  REQUIRE(beam.status == OptimalStatus::kBound);
+  CHECK(b.success);
+  CHECK(b.termination == "bound");
+  CHECK(beam.plan.size() >= plan.plan.size());
+  CHECK(beam.depth < static_cast<int>(plan.plan.size()));
+  CHECK(b.steps.size() == beam.plan.size());
 }
 
 TEST_CASE("optimal: no policy beats it on the CI protocol", "[optimal][regression]") {

@@ -27,8 +27,10 @@ Json plan_json(const OptimalResult& r, const std::string& scene_path, int max_ac
               {"reveal", reveal},
               {"half_steps", o.half_steps},
               {"max_states", o.max_states},
+              {"beam_width", o.beam_width},
               {"status", optimal_status_name(r.status)},
-              {"pushes", r.status == OptimalStatus::kSolved ? Json(r.plan.size()) : Json()},
+              {"pushes",
+               r.plan.empty() && r.status != OptimalStatus::kSolved ? Json() : Json(r.plan.size())},
               {"depth_searched", r.depth},
               {"plan", pushes},
               {"states", r.states},
@@ -47,6 +49,7 @@ Run add_optimal_command(CLI::App& app) {
     int max_actions = 10;
     double reveal = 0.9;
     long max_states = OptimalOptions{}.max_states;
+    int beam_width = OptimalOptions{}.beam_width;
     bool no_half_steps = false;
   };
   auto opt = std::make_shared<Options>();
@@ -59,6 +62,9 @@ Run add_optimal_command(CLI::App& app) {
   sub->add_option("--max-actions", opt->max_actions, "action budget (default 10)");
   sub->add_option("--reveal", opt->reveal, "visible fraction that counts as revealed");
   sub->add_option("--max-states", opt->max_states, "states to search before giving up");
+  sub->add_option("--beam-width", opt->beam_width,
+                  "after giving up, states per level of the beam that may still find a plan (0: "
+                  "none)");
   sub->add_flag("--no-half-steps", opt->no_half_steps,
                 "leave out the half-distance pushes (an ablation)");
   return [opt] {
@@ -66,8 +72,10 @@ Run add_optimal_command(CLI::App& app) {
     if (opt->max_actions < 0) throw Error("--max-actions must be >= 0");
     if (!(opt->reveal > 0 && opt->reveal <= 1)) throw Error("--reveal must be in (0, 1]");
     if (opt->max_states < 1) throw Error("--max-states must be >= 1");
+    if (opt->beam_width < 0) throw Error("--beam-width must be >= 0");
     OptimalOptions options;
     options.max_states = opt->max_states;
+    options.beam_width = opt->beam_width;
     options.half_steps = !opt->no_half_steps;
     RolloutConfig config;
     config.max_actions = opt->max_actions;
@@ -87,6 +95,11 @@ Run add_optimal_command(CLI::App& app) {
       std::printf(
           "optimal: no plan of at most %d pushes reveals the target (proven, %d searched)\n",
           opt->max_actions, plan.depth);
+    } else if (plan.status == OptimalStatus::kBound) {
+      std::printf(
+          "optimal: %zu push(es) reveal the target, found by the beam after the state "
+          "limit: not proven shortest (every plan of at most %d pushes excluded)\n",
+          plan.plan.size(), plan.depth);
     } else {
       std::printf("optimal: gave up after %ld states; every plan of at most %d pushes excluded\n",
                   plan.states, plan.depth);
