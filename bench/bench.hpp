@@ -123,6 +123,9 @@ struct BenchRunOptions {
   // or, when it is 0, each time a scene unit (all the policies' rollouts of one scene) finishes
   std::function<void(const Json&)> checkpoint;
   double checkpoint_interval = 30.0;
+  // non-empty: each rollout run here also writes its trace (with the push diagnostics of
+  // bench/rollout.hpp) to traces_dir/POLICY_OCCLUDERS_SCENE.json; the folder must exist
+  std::string traces_dir;
 };
 
 struct BenchResult {

@@ -11,6 +11,7 @@
 #include "base/error.hpp"
 #include "bench/bench.hpp"
 #include "bench/bench_result.hpp"
+#include "io/atomic_file.hpp"
 #include "policies/fcn_perception.hpp"
 
 namespace laxray {
@@ -217,6 +218,17 @@ void run_rollouts(BenchRun& b) {
           run_bench_rollout(b.cfg, policy, b.scenes[u], t.scene_seed, b.caches[b.cache_of[u]],
                             b.fcn_model, false, &perception_seconds);
       RolloutRecord rec = bench_rollout_record(policy, b.occluders_of(t), t.scene, t.scene_seed, r);
+      if (!b.options.traces_dir.empty()) {
+        Json trace = rollout_to_json(r, true);
+        trace["occluders"] = b.occluders_of(t);
+        trace["scene"] = t.scene;
+        trace["scene_seed"] = t.scene_seed;
+        trace["trace_hash"] = rec.trace_hash;
+        write_file_atomic(b.options.traces_dir + "/" + policy + "_" +
+                              std::to_string(b.occluders_of(t)) + "_" + std::to_string(t.scene) +
+                              ".json",
+                          trace.dump() + "\n");
+      }
       std::lock_guard<std::mutex> lock(mutex);
       record_rollout(b, i, std::move(rec), r, perception_seconds, last_progress, last_checkpoint);
     } catch (const std::exception& e) {

@@ -205,6 +205,7 @@ class PlannerView {
   explicit PlannerView(const Scene& scene)
       : model_(scene.model), renderer_(scene.model), state_(scene.state) {
     rect_ = target_pixel_rect(model_, state_);
+    rect_target_x_ = state_.x[static_cast<size_t>(model_.target)];
     band_ = object_pixel_band(model_, state_);
     alone_ = target_alone_pixels(model_, state_);
     target_id_ = seg_id_of_object(model_.target);
@@ -233,6 +234,7 @@ class PlannerView {
     for (const PushAction& a : candidate_pushes(obs, est, options)) add(out, a);
     clip_depths(est);
     for (const PushAction& a : candidate_pushes(obs, est, options)) add(out, a);
+    follow_target(s);
     in_front.assign(model_.object_count(), 0);
     const int W = model_.camera.width;
     for (int v = rect_.v0; v < rect_.v1; ++v)
@@ -254,6 +256,7 @@ class PlannerView {
   }
   // the target's visible fraction at a state, by re-tracing its rectangle only
   double visible_fraction(const SceneState& s) {
+    follow_target(s);
     renderer_.set_state(s);
     renderer_.render_region(frame_, rect_);
     if (alone_ == 0) return 0.0;
@@ -266,12 +269,23 @@ class PlannerView {
   }
 
  private:
+  // a chain may carry the target (TargetContact::kCarried): its rectangle and its pixel count
+  // alone follow it (rows do not change: pushes are lateral, so the band stays valid)
+  void follow_target(const SceneState& s) {
+    const size_t t = static_cast<size_t>(model_.target);
+    if (s.x[t] == rect_target_x_) return;
+    rect_ = target_pixel_rect(model_, s);
+    alone_ = target_alone_pixels(model_, s);
+    rect_target_x_ = s.x[t];
+  }
+
   const SceneModel& model_;
   Renderer renderer_;
   SceneState state_;
   Frame frame_;
   PixelRect rect_, band_;
   int alone_ = 0;
+  double rect_target_x_ = 0;  // the target's x the rectangle and alone_ were computed at
   uint8_t target_id_ = 0;
 };
 
@@ -334,7 +348,8 @@ struct Search {
         if (child.x == s.x) continue;  // nothing moved
         // only a push that moves an object seen in front of the target can reveal more of it
         bool may_reveal = false;
-        for (int i : pushed.carried) may_reveal = may_reveal || in_front[static_cast<size_t>(i)];
+        for (int i : pushed.carried)
+          may_reveal = may_reveal || in_front[static_cast<size_t>(i)] || i == model.target;
         if (!may_reveal && depth == max_actions) continue;
         if (!store.add(child.x, static_cast<int32_t>(node), a)) continue;
         const uint32_t id = static_cast<uint32_t>(store.size() - 1);

@@ -1,5 +1,6 @@
 #include "bench/rollout.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
@@ -78,7 +79,23 @@ RolloutResult run_rollout(const Scene& scene, Policy& policy, const RolloutConfi
       break;
     }
     // the simulator executes the push on the true geometry
-    r.steps.push_back(step_record(d, env.step(d.action), dt));
+    const EnvStep e = env.step(d.action);
+    r.steps.push_back(step_record(d, e, dt));
+    // diagnostics: which objects of the chain the policy could see
+    StepRecord& s = r.steps.back();
+    s.stop = e.stop == PushResult::Stop::kWall     ? "wall"
+             : e.stop == PushResult::Stop::kTarget ? "target"
+                                                   : "completed";
+    s.chain = e.chain;
+    for (int i : e.chain) {
+      if (i == env.scene().model.target) {
+        s.target_carried = true;
+        continue;
+      }
+      const uint8_t id = seg_id_of_object(i);
+      if (std::find(obs.labels.begin(), obs.labels.end(), id) == obs.labels.end())
+        ++s.chain_unseen;
+    }
   }
   if (config.keep_frames) r.frames.push_back(step_frame(env, nullptr));
   r.final_visible_fraction = env.visible_fraction();
@@ -103,7 +120,14 @@ Json rollout_to_json(const RolloutResult& r, bool with_timing) {
         {"candidates", s.candidates},
         {"entropy", s.entropy},
         {"visible_fraction", s.visible_fraction}};
-    if (with_timing) a["decision_seconds"] = s.decision_seconds;
+    // timing and diagnostics: not part of the trace hash
+    if (with_timing) {
+      a["decision_seconds"] = s.decision_seconds;
+      a["stop"] = s.stop;
+      a["chain"] = s.chain;
+      a["chain_unseen"] = s.chain_unseen;
+      a["target_carried"] = s.target_carried;
+    }
     actions.push_back(a);
   }
   Json j{{"policy", r.policy},

@@ -96,6 +96,8 @@ EnvStep Env::step(const PushAction& push) {
     const PushResult pushed = push_lateral(scene_.model, state_, s.object, push.distance);
     s.actual_distance = push.distance >= 0 ? pushed.moved : -pushed.moved;
     s.carried = static_cast<int>(pushed.carried.size());
+    s.chain = pushed.carried;
+    s.stop = pushed.stop;
   }
   ++steps_;
   look();

@@ -11,6 +11,7 @@
 #include "base/observation.hpp"
 #include "engine/generator.hpp"
 #include "engine/noise.hpp"
+#include "engine/push.hpp"
 #include "engine/scene.hpp"
 
 namespace laxray {
@@ -30,6 +31,10 @@ struct EnvStep {
   int object = -1;              // simulator object pushed (-1: the label showed none, no push)
   double actual_distance = 0;   // signed distance it actually moved (m)
   int carried = 0;              // objects that moved, the pushed one included
+  // the push's chain (the pushed object first, then those it met, in contact order; for a push
+  // that moved nothing, the objects in contact up to what blocked it) and why it ended
+  std::vector<int> chain;
+  PushResult::Stop stop = PushResult::Stop::kCompleted;
   double visible_fraction = 0;  // of the target, after the push
   bool done = false;            // revealed or the action budget spent
 };

@@ -118,6 +118,7 @@ Scene generate_scene(const GeneratorConfig& config, uint64_t seed) {
     scene.model.shelf = config.shelf;
     scene.model.camera = config.camera;
     scene.model.blade_thickness = config.blade_thickness;
+    scene.model.target_contact = config.target_contact;
     Placer placer{config, scene, rng, {}};
     bool ok = placer.place(ObjectKind::kTarget, box_footprint(target.width, target.depth),
                            target.height, kTargetColor, false);

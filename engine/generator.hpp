@@ -14,6 +14,8 @@ struct GeneratorConfig {
   Shelf shelf;
   Camera camera;
   double blade_thickness = 0.01;  // m; minimum clearance from the side walls
+  // the scene's push rule at the target (SceneModel::target_contact; §V: carried)
+  SceneModel::TargetContact target_contact = SceneModel::TargetContact::kCarried;
   int occluders = 4;
 
   // families (§V): cuboids with square base U(min, max), fixed height; cylinders as regular
@@ -26,16 +28,18 @@ struct GeneratorConfig {
   bool random_yaw = false;  // the paper translates objects only; true draws yaw U(0, 2pi)
 
   double target_aspect_ratio = 1.0;  // height : width (see target_for_aspect_ratio)
-  // minimum clearance between objects (m): the blade thickness by default, so that every
-  // object can be reached by the blade at t = 0 (our choice; the paper states it for walls)
-  double min_gap = 0.01;
+  // minimum clearance between objects (m). 0 is the paper's rule (§IV-A: objects placed "such
+  // that they do not collide"; §V states the blade-thickness clearance for the walls only); our
+  // earlier protocol kept the blade thickness between objects too (0.01)
+  double min_gap = 0.0;
 
   // occlusion: the target's visible fraction at t = 0 must not exceed this (0 = fully hidden)
   double max_visible_fraction = 0.0;
   // each occluder is placed in the target's view cone (in front of it, overlapping its line of
-  // sight) with this probability, uniformly elsewhere otherwise; this makes hidden targets
-  // likely without fixing where the occluders go
-  double view_cone_probability = 0.5;
+  // sight) with this probability, uniformly elsewhere otherwise. 0 is the paper's rule (§IV-A:
+  // occluders "iteratively placed in the same manner", a random translation); our earlier
+  // protocol used 0.5, which stacks occluders in front of the target
+  double view_cone_probability = 0.0;
 
   int max_tries_per_object = 200;  // placements tried per object in one attempt
   int max_attempts = 2000;         // whole-scene attempts before giving up

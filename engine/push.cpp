@@ -27,7 +27,7 @@ PushResult push_object(const SceneModel& m, SceneState& s, int object, Vec2 dir,
   if (object < 0 || object >= n)
     throw Error("push: object id " + std::to_string(object) + " is not in the scene (0.." +
                 std::to_string(n - 1) + ")");
-  if (object == m.target) throw Error("push: the target never moves; choose another object");
+  if (object == m.target) throw Error("push: the target is never pushed itself; choose another object");
   if (!std::isfinite(distance) || distance < 0)
     throw Error("push: distance must be finite and non-negative");
   const double len = std::sqrt(dir.x * dir.x + dir.z * dir.z);
@@ -74,13 +74,15 @@ PushResult push_object(const SceneModel& m, SceneState& s, int object, Vec2 dir,
       break;
     }
     if (remaining <= 0 || t_hit > t + kSimultaneous) break;  // the full distance was travelled
-    // contacts at this instant: a target contact stops the push, others join the group
+    // contacts at this instant: they join the group, except that the target stops the push
+    // under TargetContact::kStops
+    const bool target_stops = m.target_contact == SceneModel::TargetContact::kStops;
     bool hit_target = false;
     std::vector<int> joined;
     for (int i : result.carried)
       for (int j = 0; j < n; ++j)
         if (!moving[j] && sweep_time_of_impact(poly(i), poly(j), dir, remaining) <= kSimultaneous) {
-          if (j == m.target)
+          if (j == m.target && target_stops)
             hit_target = true;
           else if (std::find(joined.begin(), joined.end(), j) == joined.end())
             joined.push_back(j);

@@ -1,8 +1,9 @@
 #pragma once
 // Pushes: translate one object along a direction in the floor plane with exact continuous
 // collision. Objects it meets are carried along for the rest of the push (chains of any
-// length); the push stops when the chain meets a shelf wall or the target (the target never
-// moves: the paper's assumption). Objects do not rotate.
+// length); the push stops when the chain meets a shelf wall. A chain that meets the target
+// carries it like any object (the paper's FOSS, §V) or stops there, per the model's
+// target_contact. Objects do not rotate.
 #include <vector>
 
 #include "engine/scene.hpp"
@@ -16,7 +17,7 @@ struct PushResult {
 };
 
 // Push object `object` by `distance` (m, >= 0) along unit `direction` in the (x, z) plane.
-// Pushing the target is an error (it never moves). State is updated in place.
+// Pushing the target itself is an error (no policy pushes it). State is updated in place.
 PushResult push_object(const SceneModel& model, SceneState& state, int object, Vec2 direction,
                        double distance);
 

@@ -23,6 +23,17 @@ const char* object_kind_name(ObjectKind kind) {
   return "?";
 }
 
+const char* target_contact_name(SceneModel::TargetContact contact) {
+  return contact == SceneModel::TargetContact::kStops ? "stops" : "carried";
+}
+
+SceneModel::TargetContact parse_target_contact(const std::string& name, const std::string& path) {
+  if (name == "carried") return SceneModel::TargetContact::kCarried;
+  if (name == "stops") return SceneModel::TargetContact::kStops;
+  throw Error(path + " must be \"carried\" (the paper's FOSS) or \"stops\" (got \"" + name +
+              "\")");
+}
+
 std::array<double, 9> camera_rotation(const Camera& c) {
   // columns are the camera axes in the shelf frame: x right, y down, z forward. Start from the
   // straight-ahead view (cam x = +x, cam y = -y, cam z = +z), pitch about cam x, then yaw.

@@ -27,6 +27,12 @@ struct SceneModel {
   Shelf shelf;
   Camera camera;
   double blade_thickness = 0.01;  // m; also the generator's minimum wall clearance
+  // What a push chain does when it meets the target. kCarried is the paper's FOSS (§V: "If an
+  // object collides with another object during the push, both objects move together", no
+  // exception for the target); kStops stops the push there, so the target never moves (§III's
+  // assumption; this project's earlier rule, the option `generator.target_contact = stops`).
+  enum class TargetContact : uint8_t { kCarried, kStops };
+  TargetContact target_contact = TargetContact::kCarried;
 
   std::vector<ObjectKind> kind;               // (n_objects)
   std::vector<uint32_t> footprint_offset;     // (n_objects)
@@ -64,6 +70,10 @@ void world_footprints(const SceneModel& model, const SceneState& state,
                       std::vector<Vec2>& out);  // (total vertices)
 // one object's world footprint
 std::vector<Vec2> world_footprint(const SceneModel& model, const SceneState& state, size_t i);
+
+// "carried" | "stops" (scene files and scenario keys); the parse throws naming `path`
+const char* target_contact_name(SceneModel::TargetContact contact);
+SceneModel::TargetContact parse_target_contact(const std::string& name, const std::string& path);
 
 // the four interior wall limits as polygons can touch them
 Box2 shelf_interior(const Shelf& shelf);

@@ -11,6 +11,7 @@ Json generator_config_to_json(const GeneratorConfig& c) {
   return Json{{"shelf", shelf_to_json(c.shelf)},
               {"camera", camera_to_json(c.camera)},
               {"blade_thickness", c.blade_thickness},
+              {"target_contact", target_contact_name(c.target_contact)},
               {"occluders", c.occluders},
               {"cylinder_probability", c.cylinder_probability},
               {"cuboid_side_min", c.cuboid_side_min},
@@ -45,6 +46,9 @@ GeneratorConfig generator_config_from_json(const Json& j, const std::string& src
   if (j.contains("shelf")) c.shelf = shelf_from_json(j["shelf"], src + ".shelf");
   if (j.contains("camera")) c.camera = camera_from_json(j["camera"], src + ".camera");
   c.blade_thickness = get_number_or(j, "blade_thickness", src, c.blade_thickness);
+  if (j.contains("target_contact"))
+    c.target_contact =
+        parse_target_contact(get_string(j, "target_contact", src), src + ".target_contact");
   c.occluders = get_int_or(j, "occluders", src, c.occluders);
   c.cylinder_probability = get_number_or(j, "cylinder_probability", src, c.cylinder_probability);
   c.cuboid_side_min = get_number_or(j, "cuboid_side_min", src, c.cuboid_side_min);

@@ -66,6 +66,7 @@ Json scene_to_json(const Scene& scene) {
               {"shelf", shelf_to_json(m.shelf)},
               {"camera", camera_to_json(m.camera)},
               {"blade_thickness", m.blade_thickness},
+              {"target_contact", target_contact_name(m.target_contact)},
               {"objects", objects}};
 }
 
@@ -91,6 +92,10 @@ Scene scene_from_json(const Json& j, const std::string& source) {
   m.shelf = shelf_from_json(require_key(j, "shelf", source), source + ".shelf");
   m.camera = camera_from_json(require_key(j, "camera", source), source + ".camera");
   m.blade_thickness = get_number(j, "blade_thickness", source);
+  // optional: files written before the key existed meant "stops"; a missing key is the paper's
+  if (j.contains("target_contact"))
+    m.target_contact =
+        parse_target_contact(get_string(j, "target_contact", source), source + ".target_contact");
   const Json& objects = require_key(j, "objects", source);
   if (!objects.is_array()) throw Error(source + ".objects must be an array");
   if (objects.size() > 250) throw Error(source + ".objects holds more than 250 objects");

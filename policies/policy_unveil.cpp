@@ -11,7 +11,8 @@
 //      away from the mass centre of P'_t, to change the arrangement.
 // Without the sweep rule, the best gain of all pushes. Ties (within 1e-9) go to DAR's area
 // reduction on P'_t, then to the first in candidate order. Like DAR, it never covers a partly
-// seen target more, and it drops futile pushes. With a perception that has no poses (the FCN's
+// seen target more, and it drops futile pushes (its own memory, whatever
+// candidates.futile_memory says: that option is about the paper's policies). With a perception that has no poses (the FCN's
 // distribution is an image), or with `unveil.pose_gain` false, the gain is DAR's area reduction
 // on P'_t.
 #include <cmath>
@@ -27,7 +28,9 @@ namespace {
 class UnveilPolicy : public Policy {
  public:
   UnveilPolicy(Perception& perception, PolicyOptions options)
-      : perception_(perception), options_(options) {}
+      : perception_(perception), options_(options) {
+    options_.candidates.futile_memory = true;
+  }
   std::string name() const override { return "unveil"; }
 
   Decision decide(const Observation& obs, PolicyMemory& memory) override {

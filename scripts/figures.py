@@ -98,10 +98,13 @@ def bench_cells(result):
     return {(c["policy"], c["occluders"]): c for c in result["cells"]}
 
 
-def table1_success(F, result, source):
+def table1_success(F, result, source, ours=None, ours_source=None):
+    """Success per policy and occluder count under the paper's rules (results/table1.json), with
+    our earlier protocol (results/table1_ours.json, when given) dashed beside it."""
     cfg = result["config"]
     policies, occluders = cfg["policies"], cfg["occluders"]
     cells = bench_cells(result)
+    ours_cells = bench_cells(ours) if ours is not None else {}
     cols = 4
     rows = math.ceil(len(policies) / cols)
     fig, axes = plt.subplots(rows, cols, figsize=(12, 3.1 * rows + 0.6), sharex=True, sharey=True,
@@ -113,8 +116,13 @@ def table1_success(F, result, source):
         rate = [100 * cells[(p, n)]["success_rate"] for n in xs]
         lo = [100 * cells[(p, n)]["success_ci95"][0] for n in xs]
         hi = [100 * cells[(p, n)]["success_ci95"][1] for n in xs]
-        ax.fill_between(xs, lo, hi, color=c, alpha=0.2, linewidth=0, label="ours: Wilson 95 %")
-        ax.plot(xs, rate, "o-", color=c, label="ours")
+        ax.fill_between(xs, lo, hi, color=c, alpha=0.2, linewidth=0,
+                        label="paper's rules: Wilson 95 %")
+        ax.plot(xs, rate, "o-", color=c, label="ours, the paper's rules")
+        oxs = [n for n in occluders if (p, n) in ours_cells]
+        if oxs:
+            ax.plot(oxs, [100 * ours_cells[(p, n)]["success_rate"] for n in oxs], "s--",
+                    color=c, alpha=0.55, ms=4, label="ours, our earlier protocol")
         if p in PAPER_TABLE1:
             px = [n for n in xs if n in PAPER_TABLE1[p]["success"]]
             ax.plot(px, [PAPER_TABLE1[p]["success"][n] for n in px], "o", mfc="none", mec="black",
@@ -139,8 +147,9 @@ def table1_success(F, result, source):
     fig.suptitle(f"Table I: success vs occluder count ({n} seeded scenes per cell, "
                  f"≥ {100 * cfg['reveal']:.0f} % revealed within {cfg['max_actions']} actions)")
     fig.tight_layout(rect=(0, 0.04, 1, 1))
+    also = (f"; dashed: {ours_source} (scenarios/table1_ours.json)" if ours_cells else "")
     F.save(fig, "table1_success",
-           f"Data: {source} (scripts/table1 = laxray bench --config scenarios/table1.json); "
+           f"Data: {source} (scripts/table1 = laxray bench --config scenarios/table1.json){also}; "
            f"drawn by scripts/figures. Bands: Wilson 95 % intervals; {PAPER_SOURCE}.")
 
 
@@ -297,37 +306,50 @@ def noise_sweep(F, sweep, source):
 
 
 def ablations(F, data, source):
-    if data.get("format") != "laxray.ablations/1":
-        F.skip("ablations", f"{source} is not laxray.ablations/1")
+    """Each variant's change to each claim's contrast, with its 95 % interval: one panel per
+    contrast, one row per variant (results/ablations.json, scripts/ablations)."""
+    if data.get("format") != "laxray.ablations/2":
+        F.skip("ablations", f"{source} is not laxray.ablations/2")
         return
-    rows = data["rows"]
-    if not rows:
-        F.skip("ablations", f"{source} has no rows")
+    variants = list(data.get("variants", {}).items())
+    contrasts = data.get("contrasts", [])
+    if not variants or not contrasts:
+        F.skip("ablations", f"{source} has no variants")
         return
-    fig, ax = plt.subplots(figsize=(11, 0.4 * len(rows) + 1.9))
-    ys = list(range(len(rows)))[::-1]
-    for y, r in zip(ys, rows):
-        d, (lo, hi) = 100 * r["diff"], r["ci"]
-        c = "#c62828" if hi < 0 else "#1a7f37" if lo > 0 else "#444"
-        ax.plot([100 * lo, 100 * hi], [y, y], color=c, lw=2)
-        ax.plot(d, y, "s", color=c, ms=6)
-        # unpaired rows (a generator variant draws other scenes) have no b / c
-        pairs = f"b={r['b']} c={r['c']}" if r.get("b") is not None else "Fisher, other scenes"
-        ax.text(1.01, y, f"{100 * r['default_success']:.1f} → {100 * r['variant_success']:.1f} %  "
-                f"{pairs}  p={r['p']:.2g}  (n={r['n']})", transform=ax.get_yaxis_transform(),
-                va="center", fontsize=8)
-    ax.axvline(0, color="black", lw=0.8)
-    ax.set_yticks(ys)
-    ax.set_yticklabels([f"{r['name']} ({display(r['policy'])})" for r in rows], fontsize=9)
-    ax.set_xlabel("variant − default success (percentage points), 95 % interval")
-    ax.grid(axis="x", alpha=0.3)
-    lim = max(5.0, max(100 * max(abs(r["ci"][0]), abs(r["ci"][1])) for r in rows) * 1.1)
-    ax.set_xlim(-lim, lim)
-    ax.set_ylim(-0.6, len(rows) - 0.4)
-    fig.suptitle("Ablations: variant − default (same scenes: b = default succeeded and variant "
-                 "failed, c = the reverse, exact McNemar p; generator variants: other scenes, "
-                 "Fisher's exact p)", fontsize=10)
-    fig.tight_layout(rect=(0, 0.05, 0.74, 0.95))
+    fig, axes = plt.subplots(1, len(contrasts), figsize=(2.3 * len(contrasts) + 2.6,
+                                                        0.34 * len(variants) + 1.9), sharey=True)
+    axes = list(axes) if len(contrasts) > 1 else [axes]
+    ys = list(range(len(variants)))[::-1]
+    lim = 5.0
+    for k, (ax, c) in enumerate(zip(axes, contrasts)):
+        for y, (name, v) in zip(ys, variants):
+            ch = v["contrasts"][k]
+            if ch is None:
+                continue
+            d, (lo, hi) = 100 * ch["change"], ch["ci"]
+            col = "#c62828" if hi < 0 else "#1a7f37" if lo > 0 else "#444"
+            ax.plot([100 * lo, 100 * hi], [y, y], color=col, lw=2)
+            ax.plot(d, y, "s" if v["same_scenes"] else "o", color=col, ms=5)
+            lim = max(lim, 100 * max(abs(lo), abs(hi)) * 1.1)
+        base = data["default_contrasts"][k]
+        title = c["label"]
+        if base is not None:
+            title += f"\n(default {100 * base['value']:+.1f})"
+        ax.set_title(title, fontsize=8)
+        ax.axvline(0, color="black", lw=0.8)
+        ax.grid(axis="x", alpha=0.3)
+        ax.tick_params(labelsize=7)
+    for ax in axes:
+        ax.set_xlim(-lim, lim)
+    axes[0].set_yticks(ys)
+    axes[0].set_yticklabels([f"{n} ({'paired' if v['same_scenes'] else 'unpaired'})"
+                             for n, v in variants], fontsize=8)
+    axes[0].set_ylim(-0.6, len(variants) - 0.4)
+    fig.supxlabel("change of the contrast, variant − default (points), 95 % interval",
+                  fontsize=9)
+    fig.suptitle("Ablations judged by the paper's claims (squares: same scenes, paired; "
+                 "circles: other scenes, unpaired)", fontsize=10)
+    fig.tight_layout(rect=(0, 0.04, 1, 0.95))
     proto = data.get("protocol", {})
     command = proto.get("command") if isinstance(proto, dict) else None
     F.save(fig, "ablations", f"Data: {source}" + (f" ({command})" if command else "") +
@@ -382,8 +404,13 @@ def main():
     # Table I: success, steps, and (without a sweep file of its own) the DER horizons 1..3
     t1 = F.load("table1.json", "Table I figures")
     t1_src = F.path("table1.json")
+    ours_src = F.path("table1_ours.json")
+    ours = None
+    if os.path.exists(ours_src):
+        with open(ours_src) as f:
+            ours = json.load(f)
     if t1 is not None:
-        table1_success(F, t1, t1_src)
+        table1_success(F, t1, t1_src, ours, ours_src)
         table1_steps(F, t1, t1_src)
     sweep = F.path("der_horizon.json")
     if os.path.exists(sweep):

@@ -209,3 +209,78 @@ def pct(x):
 
 def fmt_p(p):
     return f"{p:.2g}" if p >= 1e-4 else f"{p:.1e}"
+
+
+# The claims' contrasts (issue 21): the paper's better policy minus the other, per scene; a
+# group (DER-n) counts as the mean of its policies' successes on the scene; `many` restricts the
+# contrast to the scenes with 6 or more occluders (claim 4's setting).
+CONTRASTS = [
+    {"id": "dar_mdar", "label": "DAR − M-DAR", "better": ["dar"], "worse": ["mdar"]},
+    {"id": "dar_gupta", "label": "DAR − Gupta-2013", "better": ["dar"], "worse": ["gupta"]},
+    {"id": "dar_scan", "label": "DAR − Scan", "better": ["dar"], "worse": ["scan"]},
+    {"id": "dern_scan", "label": "DER-n − Scan", "better": ["der1", "der2", "der3"],
+     "worse": ["scan"]},
+    {"id": "der2_dar", "label": "DER-2 − DAR (6–8 occl.)", "better": ["der2"], "worse": ["dar"],
+     "many": True},
+    {"id": "der2_der3", "label": "DER-2 − DER-3 (6–8 occl.)", "better": ["der2"],
+     "worse": ["der3"], "many": True},
+]
+
+
+def contrast_per_scene(table, c):
+    """{(occluders, scene): mean success of c's better policies - of its worse ones} over the
+    scenes where every one of them ran."""
+    scenes = {k[1:] for k in table}
+    out = {}
+    for s in scenes:
+        if c.get("many") and s[0] < 6:
+            continue
+        keys_b = [(p,) + s for p in c["better"]]
+        keys_w = [(p,) + s for p in c["worse"]]
+        if all(k in table for k in keys_b + keys_w):
+            out[s] = (sum(table[k] for k in keys_b) / len(keys_b) -
+                      sum(table[k] for k in keys_w) / len(keys_w))
+    return out
+
+
+def _mean_se(values):
+    n = len(values)
+    m = sum(values) / n
+    var = sum((v - m) ** 2 for v in values) / (n - 1) if n > 1 else 0.0
+    return m, math.sqrt(var / n)
+
+
+def contrast_value(table, c):
+    """A contrast on one table: mean per-scene difference with a 95 % interval (normal)."""
+    v = list(contrast_per_scene(table, c).values())
+    if not v:
+        return None
+    m, se = _mean_se(v)
+    return {"id": c["id"], "value": m, "ci": [m - 1.959964 * se, m + 1.959964 * se],
+            "n": len(v)}
+
+
+def contrast_change(base, variant, c, same_scenes):
+    """How a variant changes a contrast: paired over the scenes both ran (the mean per-scene
+    change) when they are the same scenes, else the difference of two independent means; a
+    95 % interval either way. None when either side lacks the contrast's policies."""
+    vb, vv = contrast_per_scene(base, c), contrast_per_scene(variant, c)
+    if same_scenes:
+        common = sorted(set(vb) & set(vv))
+        if not common:
+            return None
+        d = [vv[s] - vb[s] for s in common]
+        m, se = _mean_se(d)
+        dm = sum(vb[s] for s in common) / len(common)
+        vm = sum(vv[s] for s in common) / len(common)
+        n, nb = len(common), len(common)
+    else:
+        if not vb or not vv:
+            return None
+        dm, seb = _mean_se(list(vb.values()))
+        vm, sev = _mean_se(list(vv.values()))
+        m, se = vm - dm, math.sqrt(seb ** 2 + sev ** 2)
+        n, nb = len(vv), len(vb)
+    return {"id": c["id"], "default": dm, "variant": vm, "change": m,
+            "ci": [m - 1.959964 * se, m + 1.959964 * se], "n": n, "n_default": nb,
+            "paired": same_scenes}

@@ -62,12 +62,19 @@ def main():
         check("scripts/figures" in svg, "the caption names the command")
 
         # an ablations file of the schema the ablation runner writes (a test fixture)
-        rows = [{"name": "variant " + str(i), "policy": p, "default_success": 0.8,
-                 "variant_success": 0.8 + d, "n": 200, "b": b, "c": c, "diff": d,
-                 "ci": [d - 0.06, d + 0.06], "p": 0.5}
-                for i, (p, d, b, c) in enumerate([("dar", -0.05, 14, 4), ("der2", 0.02, 6, 10)])]
+        contrasts = [{"id": "dar_mdar", "label": "DAR − M-DAR"},
+                     {"id": "dar_scan", "label": "DAR − Scan"}]
+
+        def change(d, paired):
+            return {"id": "x", "default": 0.05, "variant": 0.05 + d, "change": d,
+                    "ci": [d - 0.03, d + 0.03], "n": 800, "n_default": 800, "paired": paired}
+        variants = {"variant a": {"same_scenes": True, "contrasts": [change(-0.05, True), None]},
+                    "variant b": {"same_scenes": False,
+                                  "contrasts": [change(0.02, False), change(0.01, False)]}}
         with open(os.path.join(res, "ablations.json"), "w") as f:
-            json.dump({"format": "laxray.ablations/1", "protocol": {}, "rows": rows}, f)
+            json.dump({"format": "laxray.ablations/2", "protocol": {}, "contrasts": contrasts,
+                       "default_contrasts": [{"value": 0.05}, {"value": 0.1}],
+                       "variants": variants}, f)
         before = {n: open(os.path.join(fig, n), "rb").read() for n in os.listdir(fig)}
         figures(res)
         check(os.path.exists(os.path.join(fig, "ablations.svg")), "ablations forest plot written")

@@ -386,3 +386,58 @@ TEST_CASE("cli: --help and --version", "[cli]") {
   CHECK(run(dir, "").code != 0);
   CHECK(run(dir, "fly").code != 0);
 }
+
+// `rollout --config` replays a protocol's rollout exactly as `bench` ran it: the same trace
+// hash, under non-default rules (our earlier protocol's), with its trace and filmstrip
+TEST_CASE("cli: rollout --config replays the bench's rollout", "[cli]") {
+  TempDir dir;
+  const std::string scenario = dir.file("protocol.json");
+  write_text(scenario, R"({"policies": ["scan", "dar"], "occluders": [4], "scenes": 3,
+    "seed": 5, "generator": {"view_cone_probability": 0.5, "min_gap": 0.01,
+    "target_contact": "stops"}, "candidates": {"blade_margin": true, "futile_memory": true}})");
+  const Result bench =
+      run(dir, "bench --config '" + scenario + "' --quiet -o '" + dir.file("r.json") + "'");
+  INFO(bench.err);
+  REQUIRE(bench.code == 0);
+  const Json result = Json::parse(slurp(dir.file("r.json")));
+  REQUIRE(result["rollouts"].size() == 6);
+  for (const Json& rec : result["rollouts"]) {
+    const std::string out = dir.file("replay");
+    const Result r = run(dir, "rollout --config '" + scenario + "' --policy " +
+                                  rec["policy"].get<std::string>() + " --occluders 4 --scene " +
+                                  std::to_string(rec["scene"].get<int>()) + " --out '" + out +
+                                  "'");
+    INFO(r.err);
+    REQUIRE(r.code == 0);
+    const Json trace = Json::parse(slurp(out + "/trace.json"));
+    CHECK(trace["trace_hash"] == rec["trace_hash"]);
+    CHECK(trace["protocol"]["scene_seed"] == rec["scene_seed"]);
+    CHECK(trace["success"] == rec["success"]);
+    CHECK(fs::file_size(out + "/filmstrip.png") > 100);
+    // the scene written beside the trace is the bench's scene, with its push rule
+    const Scene scene = read_scene_file(out + "/scene.json");
+    CHECK(scene.model.target_contact == SceneModel::TargetContact::kStops);
+    fs::remove_all(out);
+  }
+  // bad combinations: one line each, nothing written
+  const std::string out = dir.file("bad");
+  check_failure(dir, run(dir, "rollout --config '" + scenario + "' --policy dar --out '" + out + "'"),
+                {"--occluders", "--scene"}, out);
+  check_failure(dir,
+                run(dir, "rollout --config '" + scenario +
+                             "' --policy dar --occluders 6 --scene 0 --out '" + out + "'"),
+                {"--occluders 6", "protocol.json"}, out);
+  check_failure(dir,
+                run(dir, "rollout --config '" + scenario +
+                             "' --policy dar --occluders 4 --scene 3 --out '" + out + "'"),
+                {"--scene 3", "0..2"}, out);
+  check_failure(dir,
+                run(dir, "rollout --config '" + scenario +
+                             "' --policy dar --occluders 4 --scene 0 --der-entropy paper --out '" +
+                             out + "'"),
+                {"--der-entropy", "--config"}, out);
+  check_failure(dir,
+                run(dir, "rollout --config '" + scenario +
+                             "' --policy nosuch --occluders 4 --scene 0 --out '" + out + "'"),
+                {"nosuch"}, out);
+}

@@ -145,10 +145,15 @@ TEST_CASE("a dataset tuple is the oracle's distribution of its rendered view", "
   const Json meta = read_json_file(dir + "/train/meta.json");
 
   // tuple 0 of train: scene 0, view 0
-  Observation obs = rebuild_view(c, summary, meta["tuples"][0]);
+  // the tool predicts from the view with the scene's own target shape, then labels each ratio
+  const Observation view = rebuild_view(c, summary, meta["tuples"][0]);
+  Observation obs = view;
   obs.target = target_for_aspect_ratio(1.0);
   OraclePerception oracle;
-  check_tuple(dir + "/train", 0, obs, oracle.predict(obs));
+  {
+    INFO("tuple 0: the real view");
+    check_tuple(dir + "/train", 0, obs, oracle.predict(obs));
+  }
 
   // tuple 1: the same view after the recorded candidate pushes, predicted from the image and
   // labelled with the oracle's hypothetical distribution (what DER-n asks of a perception)
@@ -156,7 +161,7 @@ TEST_CASE("a dataset tuple is the oracle's distribution of its rendered view", "
   REQUIRE(t["kind"] == "predicted");
   REQUIRE(t["scene"] == 0);
   const std::vector<float> empty = empty_shelf_depth(obs.camera, obs.shelf);
-  Observation predicted = obs;
+  Observation predicted = view;
   for (const Json& choice : t["pushes"]) {
     const std::vector<PushAction> cands =
         candidate_pushes(predicted, estimate_objects(predicted), CandidateOptions{});
@@ -165,6 +170,8 @@ TEST_CASE("a dataset tuple is the oracle's distribution of its rendered view", "
   }
   CHECK(t["pushes"].size() >= 1u);
   CHECK(predicted.depth != obs.depth);
+  predicted.target = target_for_aspect_ratio(1.0);
+  INFO("tuple 1: a predicted view");
   check_tuple(dir + "/train", 1, predicted, oracle.predict(predicted, PredictMode::kHypothetical));
   fs::remove_all(dir);
 }

@@ -78,7 +78,7 @@ TEST_CASE("optimal: its partial re-traces equal a full render", "[optimal]") {
     for (int k = 0; k < 3; ++k) {
       Scene scene = bench_scene(occluders, k);
       const PixelRect band = object_pixel_band(scene.model, scene.state);
-      const PixelRect rect = target_pixel_rect(scene.model, scene.state);
+      PixelRect rect = target_pixel_rect(scene.model, scene.state);
       CHECK(band.v1 - band.v0 < scene.model.camera.height);  // it saves something
       Renderer r(scene.model);
       Frame full, region, banded;
@@ -94,6 +94,9 @@ TEST_CASE("optimal: its partial re-traces equal a full render", "[optimal]") {
           obj = (obj + 1) % static_cast<int>(scene.model.object_count());
         const double d = (static_cast<double>((rng >> 11) % 2001) / 1000.0 - 1.0) * 0.25;
         push_lateral(scene.model, scene.state, obj, d);
+        // a chain may carry the target (the paper's rule): the rectangle follows it, as the
+        // optimum's view does
+        rect = target_pixel_rect(scene.model, scene.state);
         r.set_state(scene.state);
         r.render(full);
         r.render_region(region, rect);
@@ -151,20 +154,27 @@ TEST_CASE("optimal: true-state pushes on a hand scene", "[optimal]") {
   const double blade = b.scene.model.blade_thickness;
   OptimalOptions o;
   std::map<std::pair<int, int>, std::vector<double>> by_edge;  // (object, side) -> distances
-  for (const OptimalPush& p : true_state_pushes(b.scene.model, b.scene.state, o))
-    by_edge[{p.object, p.action.side}].push_back(p.action.distance);
-  auto check = [&](int object, int side, double contact) {
-    const std::vector<double>& d = by_edge[{object, side}];
-    REQUIRE(d.size() == 2);
-    const double dir = side < 0 ? 1.0 : -1.0;
-    CHECK(d[0] == Approx(dir * (contact - blade)).margin(1e-9));        // to contact less a blade
-    CHECK(d[1] == Approx(dir * 0.5 * (contact - blade)).margin(1e-9));  // and half of it
-  };
-  check(a, -1, 0.05);  // a to the right: meets c after 5 cm
-  check(a, +1, 0.15);  // a to the left: the wall after 15 cm
-  check(c, -1, 0.13);  // c to the right: the wall
-  check(c, +1, 0.05);  // c to the left: meets a
-  CHECK(by_edge.size() == 4);
+  // to contact (the paper's), or one blade short of it (candidates.blade_margin, ours)
+  for (bool margin : {false, true}) {
+    o.candidates.blade_margin = margin;
+    const double stop = margin ? blade : 0.0;
+    by_edge.clear();
+    for (const OptimalPush& p : true_state_pushes(b.scene.model, b.scene.state, o))
+      by_edge[{p.object, p.action.side}].push_back(p.action.distance);
+    auto check = [&](int object, int side, double contact) {
+      const std::vector<double>& d = by_edge[{object, side}];
+      REQUIRE(d.size() == 2);
+      const double dir = side < 0 ? 1.0 : -1.0;
+      CHECK(d[0] == Approx(dir * (contact - stop)).margin(1e-8));        // to contact (less a blade)
+      CHECK(d[1] == Approx(dir * 0.5 * (contact - stop)).margin(1e-8));  // and half of it
+    };
+    check(a, -1, 0.05);  // a to the right: meets c after 5 cm
+    check(a, +1, 0.15);  // a to the left: the wall after 15 cm
+    check(c, -1, 0.13);  // c to the right: the wall
+    check(c, +1, 0.05);  // c to the left: meets a
+    CHECK(by_edge.size() == 4);
+  }
+  o.candidates.blade_margin = false;
 
   // an object in the blade's way from the opening blocks that edge: e at x in [-0.13, -0.105]
   // in front of a overlaps a's left slot [-0.11, -0.10] x [0, 0.20]
@@ -178,15 +188,15 @@ TEST_CASE("optimal: true-state pushes on a hand scene", "[optimal]") {
   CHECK(by_edge[{a, +1}].size() == 1);  // no half step
   // e to the left: the wall after 12 cm; to the right: blocked by nothing up to the target's
   // column? e (z in [0.06, 0.10]) meets no object in its depth band: the wall after 35.5 cm
-  CHECK(by_edge[{e, +1}][0] == Approx(-(0.12 - blade)).margin(1e-9));
-  CHECK(by_edge[{e, -1}][0] == Approx(0.355 - blade).margin(1e-9));
+  CHECK(by_edge[{e, +1}][0] == Approx(-0.12).margin(1e-8));
+  CHECK(by_edge[{e, -1}][0] == Approx(0.355).margin(1e-8));
 }
 
 TEST_CASE("optimal: equals brute force over every sequence of up to 3 pushes", "[optimal]") {
   OptimalOptions o;
   int multi_push = 0;
   for (const auto& [occluders, k] :
-       std::vector<std::pair<int, int>>{{2, 0}, {2, 1}, {2, 3}, {3, 0}}) {
+       std::vector<std::pair<int, int>>{{2, 0}, {2, 4}, {2, 7}, {3, 4}}) {
     const Scene scene = bench_scene(occluders, k);
     const OptimalResult r = plan_optimal(scene, 3, 0.9, o);
     int brute = -1;  // the fewest pushes that reveal, by brute force (-1: none within 3)

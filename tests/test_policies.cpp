@@ -19,6 +19,7 @@
 #include "policies/distribution.hpp"
 #include "policies/perception.hpp"
 #include "policies/policy.hpp"
+#include "policies/policy_common.hpp"
 #include "policies/predict.hpp"
 #include "tests/hand_scenes.hpp"
 
@@ -42,7 +43,8 @@ double visible(const Scene& scene) {
 struct Run {
   OraclePerception perception{PoseGrid{}, OccupancyOptions{}, shared_cache()};
   std::unique_ptr<Policy> policy;
-  explicit Run(const std::string& name) : policy(make_policy(name, perception)) {}
+  explicit Run(const std::string& name, const PolicyOptions& options = {})
+      : policy(make_policy(name, perception, options)) {}
   RolloutResult rollout(const Scene& s, int max_actions = 10) {
     RolloutConfig c;
     c.max_actions = max_actions;
@@ -156,16 +158,19 @@ TEST_CASE("dar, gupta: never cover a partly revealed target more", "[policies]")
 // A (0.10 wide) and C (0.07 wide, the target behind it) in the front row. Both push A right
 // first (more mass behind it), into columns seen empty at t = 0. M-DAR, without history, then
 // sees the target's mass behind A's new place and pushes A straight back; DAR's P'_t remembers
-// those columns were empty and pushes C, which reveals the target.
+// those columns were empty and pushes C, which reveals the target. With the blade margin (our
+// earlier rule): pushed to contact (the paper's), A ends against C and no candidate is left.
 TEST_CASE("mdar undoes its push where dar's history does not", "[policies]") {
+  PolicyOptions margin;
+  margin.candidates.blade_margin = true;
   Builder b;
   b.target(0.12, 0.42);
   const int a = b.box(-0.17, -0.07, 0.10);
   const int c = b.box(0.04, 0.11, 0.10);
   validate_scene(b.scene);
   REQUIRE(visible(b.scene) < 0.05);
-  const RolloutResult mdar = Run("mdar").rollout(b.scene);
-  const RolloutResult dar = Run("dar").rollout(b.scene);
+  const RolloutResult mdar = Run("mdar", margin).rollout(b.scene);
+  const RolloutResult dar = Run("dar", margin).rollout(b.scene);
   // the same first push
   REQUIRE(mdar.steps.size() >= 2);
   REQUIRE(dar.steps.size() >= 2);
@@ -183,6 +188,14 @@ TEST_CASE("mdar undoes its push where dar's history does not", "[policies]") {
                  dar.steps[i].action.distance * dar.steps[i - 1].action.distance < 0));
   CHECK(dar.success);
   CHECK(dar.steps.size() < mdar.steps.size());
+  // to contact, the same first push leaves A touching C: no blade fits between them and
+  // neither can move further the other way, so both policies end with no candidate
+  for (const char* name : {"mdar", "dar"}) {
+    const RolloutResult r = Run(name).rollout(b.scene);
+    REQUIRE(r.steps.size() == 1);
+    CHECK(r.steps[0].object == a);
+    CHECK(r.termination == "no_action");
+  }
 }
 
 // the target behind a far box, with a near box on each side: several candidate pushes
@@ -279,5 +292,63 @@ TEST_CASE("policies decide the same after a depth PNG round trip", "[policies]")
     CHECK(same_action(d1.action, d2.action));
     CHECK(d1.action.distance == Approx(d2.action.distance).margin(2e-3));
     CHECK(d1.candidates == d2.candidates);
+  }
+}
+
+// §IV-B: a candidate's distance is "the distance the object can be pushed until it collides
+// either with another object or the shelf" (the default); our earlier rule stops one blade
+// thickness short. The two differ by exactly the blade thickness, push for push.
+TEST_CASE("candidates: pushes run to contact; blade_margin stops one blade short", "[policies]") {
+  Builder b;
+  b.target(0.0, 0.45);
+  b.box(-0.06, 0.02, 0.15);
+  b.box(0.08, 0.14, 0.12);
+  const Observation obs = observe(b.scene);
+  const SceneEstimate est = estimate_objects(obs);
+  CandidateOptions paper;
+  CHECK_FALSE(paper.blade_margin);
+  CHECK_FALSE(paper.futile_memory);
+  CandidateOptions ours;
+  ours.blade_margin = true;
+  const std::vector<PushAction> to_contact = candidate_pushes(obs, est, paper);
+  const std::vector<PushAction> short_of = candidate_pushes(obs, est, ours);
+  REQUIRE(to_contact.size() >= 2);
+  int matched = 0;
+  for (const PushAction& a : to_contact)
+    for (const PushAction& c : short_of)
+      if (same_action(a, c)) {
+        ++matched;
+        CHECK(std::abs(a.distance) - std::abs(c.distance) ==
+              Approx(obs.blade_thickness).margin(1e-12));
+        CHECK((a.distance > 0) == (c.distance > 0));
+      }
+  CHECK(matched == static_cast<int>(short_of.size()));
+}
+
+// the futile-push memory (our earlier rule) drops a push whose object did not move; without it
+// (the paper's) the same push stays a candidate
+TEST_CASE("candidates: only futile_memory drops a push that moved nothing", "[policies]") {
+  Builder b;
+  b.target(0.0, 0.45);
+  b.box(-0.06, 0.02, 0.15);
+  const Observation obs = observe(b.scene);
+  for (bool memory : {false, true}) {
+    PolicyOptions po;
+    po.candidates.futile_memory = memory;
+    PolicyMemory m;
+    const CandidateSet first = policy_candidates(obs, m, po.candidates);
+    REQUIRE_FALSE(first.pushes.empty());
+    // the last push "moved nothing": the same observation comes back
+    m.has_last = true;
+    m.last.label = first.pushes[0].label;
+    m.last.side = first.pushes[0].side;
+    const ObjectEstimate* o = first.estimate.find(first.pushes[0].label);
+    REQUIRE(o != nullptr);
+    m.last.u_min = o->u_min;
+    m.last.u_max = o->u_max;
+    const CandidateSet again = policy_candidates(obs, m, po.candidates);
+    bool offered = false;
+    for (const PushAction& a : again.pushes) offered |= same_action(a, first.pushes[0]);
+    CHECK(offered == !memory);
   }
 }

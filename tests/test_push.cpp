@@ -150,9 +150,11 @@ TEST_CASE("push: a chain stops when its last object meets the wall", "[push]") {
   validate_scene({b.scene.model, s});
 }
 
-// the target (x in [0.065, 0.135]) never moves; a chain that reaches it stops there
-TEST_CASE("push: the target stops the chain and never moves", "[push]") {
+// under TargetContact::kStops (our earlier rule) the target (x in [0.065, 0.135]) never moves;
+// a chain that reaches it stops there
+TEST_CASE("push: with target_contact stops the target stops the chain and never moves", "[push]") {
   Builder b;
+  b.scene.model.target_contact = SceneModel::TargetContact::kStops;
   const int t = b.target(0.1, 0.1);
   SECTION("one box: stops after the 0.145 gap") {
     const int i = b.box(-0.1, 0.1);
@@ -183,6 +185,39 @@ TEST_CASE("push: the target stops the chain and never moves", "[push]") {
     const PushResult r = push_lateral(b.scene.model, s, i, 0.1);
     CHECK(r.stop == PushResult::Stop::kCompleted);
     CHECK(r.moved == near(0.1).margin(1e-12));
+  }
+}
+
+// the paper's FOSS (§V, the default): a chain that meets the target carries it like any object
+// and stops at the wall. Target x in [0.065, 0.135], wall at 0.25.
+TEST_CASE("push: by default a chain carries the target to the wall", "[push]") {
+  Builder b;
+  CHECK(b.scene.model.target_contact == SceneModel::TargetContact::kCarried);
+  const int t = b.target(0.1, 0.1);
+  SECTION("one box: 0.145 to the target, then both together until the target meets the wall") {
+    const int i = b.box(-0.1, 0.1);
+    SceneState s = b.scene.state;
+    const PushResult r = push_lateral(b.scene.model, s, i, 0.3);
+    CHECK(r.stop == PushResult::Stop::kWall);
+    // the target's right edge travels 0.25 - 0.135 = 0.115 after contact
+    CHECK(r.moved == near(0.145 + 0.115).margin(kEps));
+    CHECK(s.x[t] == near(0.1 + 0.115).margin(kEps));
+    CHECK(r.carried == std::vector<int>{i, t});
+    validate_scene({b.scene.model, s});
+  }
+  SECTION("a push that ends 0.05 past the contact moves the target 0.05") {
+    const int i = b.box(-0.1, 0.1);
+    SceneState s = b.scene.state;
+    const PushResult r = push_lateral(b.scene.model, s, i, 0.195);
+    CHECK(r.stop == PushResult::Stop::kCompleted);
+    CHECK(r.moved == near(0.195).margin(1e-12));
+    CHECK(s.x[t] == near(0.15).margin(kEps));
+  }
+  SECTION("a push that ends before the target leaves it where it is") {
+    const int i = b.box(-0.1, 0.1);
+    SceneState s = b.scene.state;
+    push_lateral(b.scene.model, s, i, 0.1);
+    CHECK(s.x[t] == b.scene.state.x[t]);
   }
 }
 
@@ -451,6 +486,7 @@ TEST_CASE("push: swept distance agrees with a small-step reference", "[push][ref
     const std::vector<Vec2> pb = random_convex(rng, rng.uniform(0.002, 0.05));
     scene.model.add_object(ObjectKind::kCuboid, pa, 0.1, {1, 2, 3});
     scene.model.add_object(ObjectKind::kTarget, pb, 0.07, {30, 200, 60});
+    scene.model.target_contact = SceneModel::TargetContact::kStops;  // b is the obstacle
     scene.state.x = {-0.15, rng.uniform(0.0, 0.15)};
     scene.state.z = {rng.uniform(0.1, 0.3), rng.uniform(0.1, 0.46)};
     scene.state.yaw = {0, 0};
@@ -496,10 +532,13 @@ TEST_CASE("push: swept distance agrees with a small-step reference", "[push][ref
 }
 
 // invariant: on generated scenes, random 2D pushes keep every object inside the shelf and
-// apart, never move the target, and never travel further than asked
+// apart, never travel further than asked, and move the target only when carried (never under
+// target_contact stops, the odd seeds)
 TEST_CASE("push: random pushes on generated scenes keep the scene valid", "[push]") {
   for (uint64_t seed = 0; seed < 12; ++seed) {
     GeneratorConfig config;
+    const bool stops = seed % 2 == 1;
+    if (stops) config.target_contact = SceneModel::TargetContact::kStops;
     config.occluders = 2 + 2 * static_cast<int>(seed % 4);
     config.random_yaw = seed % 2 == 1;
     const Scene scene = generate_scene(config, seed);
@@ -518,8 +557,13 @@ TEST_CASE("push: random pushes on generated scenes keep the scene valid", "[push
       CHECK(r.moved >= 0);
       CHECK(r.moved <= distance + 1e-15);
       check_displacement(before, s, i, dir, r);
-      CHECK(s.x[scene.model.target] == scene.state.x[scene.model.target]);
-      CHECK(s.z[scene.model.target] == scene.state.z[scene.model.target]);
+      const int t = scene.model.target;
+      const bool carried_target = std::find(r.carried.begin(), r.carried.end(), t) != r.carried.end();
+      if (stops) CHECK_FALSE(carried_target);
+      if (!carried_target) {
+        CHECK(s.x[t] == before.x[t]);
+        CHECK(s.z[t] == before.z[t]);
+      }
       // objects not carried keep their pose
       for (int j = 0; j < n; ++j)
         if (std::find(r.carried.begin(), r.carried.end(), j) == r.carried.end()) {

@@ -186,6 +186,19 @@ TEST_CASE("scene_io: awkward doubles round-trip exactly", "[scene_io]") {
   CHECK(scene_from_json(k, "src").model.camera.yaw_deg == 0.0);
 }
 
+// the push rule at the target: written always, optional on reading (the paper's "carried")
+TEST_CASE("scene_io: target_contact round-trips and defaults to carried", "[scene_io]") {
+  Json j = base_scene();
+  j.erase("target_contact");
+  CHECK(scene_from_json(j, "src").model.target_contact == SceneModel::TargetContact::kCarried);
+  j["target_contact"] = "stops";
+  const Scene s = scene_from_json(j, "src");
+  CHECK(s.model.target_contact == SceneModel::TargetContact::kStops);
+  CHECK(scene_to_json(s)["target_contact"] == "stops");
+  CHECK(scene_from_json(scene_to_json(s), "again").model.target_contact ==
+        SceneModel::TargetContact::kStops);
+}
+
 // every bad input is a laxray::Error whose message names the field, prefixed by the source
 TEST_CASE("scene_io: bad inputs name the field", "[scene_io]") {
   auto fails = [](const Json& j, std::initializer_list<const char*> parts) {
@@ -216,6 +229,12 @@ TEST_CASE("scene_io: bad inputs name the field", "[scene_io]") {
   j = base_scene();
   j["blade_thickness"] = "thin";
   fails(j, {"src.blade_thickness", "number"});
+  j = base_scene();
+  j["target_contact"] = "pushed";
+  fails(j, {"src.target_contact", "carried", "stops"});
+  j = base_scene();
+  j["target_contact"] = 1;
+  fails(j, {"src.target_contact", "string"});
   j = base_scene();
   j["camera"]["position"] = {0.0, 0.1};
   fails(j, {"src.camera.position", "3 numbers"});

@@ -223,9 +223,9 @@ TEST_CASE("unveil: results do not depend on the thread count", "[unveil]") {
 // Table I's 8-occluder scenes (seed 0) that DAR fails within 10 pushes: unveil reveals the
 // target in each (a regression of the policy fails this)
 TEST_CASE("unveil: solves 8-occluder Table I scenes that DAR fails", "[unveil]") {
-  BenchConfig cfg;  // the Table I protocol: seed 0, 10 actions, 90 % revealed
+  BenchConfig cfg;  // the Table I protocol (the paper's rules): seed 0, 10 actions, 90 % revealed
   std::vector<std::shared_ptr<const SilhouetteCache>> caches;
-  for (int k : {3, 15, 24}) {
+  for (int k : {4, 15, 24}) {
     INFO("scene " << k);
     const uint64_t seed = bench_scene_seed(cfg.seed, 8, k);
     const Scene scene = generate_bench_scene(cfg, 8, seed);

@@ -21,7 +21,7 @@ Run add_bench_command(CLI::App& app) {
     int scenes = 50, threads = 0, max_actions = 10;
     uint64_t seed = 0;
     double reveal = 0.9, checkpoint_seconds = 30;
-    std::string perception = "oracle", fcn_model, config, shard, out, markdown, noise;
+    std::string perception = "oracle", fcn_model, config, shard, out, markdown, noise, traces;
     bool resume = false, quiet = false;
   };
   auto opt = std::make_shared<Options>();
@@ -62,6 +62,9 @@ Run add_bench_command(CLI::App& app) {
                   "write the finished rollouts to -o at most this often (default 30; 0: after "
                   "every finished scene)");
   sub->add_flag("-q,--quiet", opt->quiet, "no progress on stderr, no table on stdout");
+  sub->add_option("--traces", opt->traces,
+                  "also write every rollout's trace.json (with push diagnostics: stop, chain, "
+                  "unseen objects in it) to this folder as POLICY_OCCLUDERS_SCENE.json");
   return [=] {
     BenchConfig config;
     if (!opt->config.empty())
@@ -87,6 +90,10 @@ Run add_bench_command(CLI::App& app) {
 
     BenchRunOptions run;
     run.threads = opt->threads;
+    if (!opt->traces.empty()) {
+      ensure_output_dir(opt->traces);
+      run.traces_dir = opt->traces;
+    }
     if (opt->resume) {
       if (opt->out.empty()) throw Error("--resume needs -o (the file to continue)");
       if (is_write_through(opt->out))

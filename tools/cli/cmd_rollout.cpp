@@ -1,12 +1,17 @@
-// laxray rollout: run one policy on one scene; trace.json and filmstrip.png.
+// laxray rollout: run one policy on one scene; trace.json and filmstrip.png. With --config it
+// replays one rollout of a protocol exactly as `laxray bench` ran it (same trace hash).
+#include <algorithm>
 #include <cstdio>
 #include <memory>
+#include <vector>
 
 #include "base/camera.hpp"
 #include "base/error.hpp"
+#include "bench/bench.hpp"
 #include "bench/optimal.hpp"
 #include "bench/rollout.hpp"
 #include "io/atomic_file.hpp"
+#include "io/config_json.hpp"
 #include "io/scene_io.hpp"
 #include "policies/fcn_perception.hpp"
 #include "tools/cli/commands.hpp"
@@ -15,10 +20,16 @@
 
 namespace laxray::cli {
 
-void write_rollout_files(const Scene& scene, const RolloutResult& r, const std::string& scene_path,
-                         const std::string& out) {
+namespace {
+
+// the trace (with `protocol`, the replayed bench rollout's coordinates, unless null) and the
+// filmstrip
+void write_trace_and_filmstrip(const Scene& scene, const RolloutResult& r,
+                               const std::string& scene_path, const std::string& out,
+                               const Json& protocol) {
   Json trace = rollout_to_json(r, true);
   trace["scene"] = scene_path;
+  if (!protocol.is_null()) trace["protocol"] = protocol;
   trace["trace_hash"] = trace_hash(r);
   std::vector<Image8> columns;
   for (const StepFrame& f : r.frames) columns.push_back(filmstrip_column(scene.model.camera, f));
@@ -26,9 +37,65 @@ void write_rollout_files(const Scene& scene, const RolloutResult& r, const std::
   write_file_atomic(out + "/trace.json", trace.dump(2) + "\n");
 }
 
+}  // namespace
+
+void write_rollout_files(const Scene& scene, const RolloutResult& r, const std::string& scene_path,
+                         const std::string& out) {
+  write_trace_and_filmstrip(scene, r, scene_path, out, Json());
+}
+
+namespace {
+
+// --config FILE --occluders N --scene K: the bench's rollout of that protocol, its scene
+// written beside the trace so it can be opened on its own
+void replay_bench_rollout(const std::string& config_path, const std::string& policy_name,
+                          int occluders, int scene_index, const std::string& out) {
+  BenchConfig cfg;
+  // a scenario file, or a bench result (its "config" is a scenario file of the run)
+  const Json file = read_json_file(config_path);
+  const bool result = file.is_object() && file.contains("config") && file.contains("rollouts");
+  apply_bench_config_json(cfg, result ? file["config"] : file,
+                          result ? config_path + ".config" : config_path);
+  finalize_bench_config(cfg);
+  const std::string policy = canonical_policy_name(policy_name, 1);
+  if (std::find(cfg.occluders.begin(), cfg.occluders.end(), occluders) == cfg.occluders.end())
+    throw Error("--occluders " + std::to_string(occluders) + " is not one of " + config_path +
+                "'s occluder counts");
+  if (scene_index < 0 || scene_index >= cfg.scenes)
+    throw Error("--scene " + std::to_string(scene_index) + " is outside " + config_path +
+                "'s scenes (0.." + std::to_string(cfg.scenes - 1) + ")");
+  if (policy != kOptimalName) {
+    OraclePerception probe;  // throws naming an unknown policy before anything is written
+    (void)make_policy(policy, probe);
+  }
+  const uint64_t seed = bench_scene_seed(cfg.seed, occluders, scene_index);
+  const Scene scene = generate_bench_scene(cfg, occluders, seed);
+  std::vector<std::shared_ptr<const SilhouetteCache>> caches;
+  const size_t c = bench_silhouette_cache(caches, scene, cfg.pose_grid);
+  std::shared_ptr<const FcnModel> fcn_model;
+  if (cfg.perception == "fcn") fcn_model = std::make_shared<const FcnModel>(cfg.fcn_model);
+  ensure_output_dir(out);
+  const RolloutResult r =
+      run_bench_rollout(cfg, policy, scene, seed, caches[c], fcn_model, true);
+  write_file_atomic(out + "/scene.json", scene_to_json(scene).dump(2) + "\n");
+  write_trace_and_filmstrip(scene, r, out + "/scene.json", out,
+                            Json{{"config", config_path},
+                           {"occluders", occluders},
+                           {"scene", scene_index},
+                           {"scene_seed", seed}});
+  std::printf("%s, %d occluders, scene %d (seed %llu): %s after %zu actions (%s), visible "
+              "%.3f, trace %s -> %s\n",
+              r.policy.c_str(), occluders, scene_index, static_cast<unsigned long long>(seed),
+              r.success ? "success" : "failure", r.steps.size(), r.termination.c_str(),
+              r.final_visible_fraction, trace_hash(r).c_str(), out.c_str());
+}
+
+}  // namespace
+
 Run add_rollout_command(CLI::App& app) {
   struct Options {
-    std::string scene, policy, out;
+    std::string scene, policy, out, config;
+    int occluders = -1, scene_index = -1;
     int horizon = 1, max_actions = 10;
     double reveal = 0.9;
     std::string perception = "oracle", fcn_model = "models/fcn.onnx";
@@ -39,7 +106,15 @@ Run add_rollout_command(CLI::App& app) {
   auto opt = std::make_shared<Options>();
   CLI::App* sub =
       app.add_subcommand("rollout", "run a policy on a scene: trace.json + filmstrip.png");
-  sub->add_option("scene", opt->scene, "scene file")->required();
+  CLI::Option* o_scene = sub->add_option("scene", opt->scene, "scene file (or --config)");
+  CLI::Option* o_config = sub->add_option(
+      "--config", opt->config,
+      "scenario file or bench result: replay the bench's rollout of --occluders N --scene K "
+      "under it (instead of a scene file; every option comes from the file)");
+  CLI::Option* o_occ =
+      sub->add_option("--occluders", opt->occluders, "with --config: the occluder count");
+  CLI::Option* o_k =
+      sub->add_option("--scene", opt->scene_index, "with --config: the scene index (0-based)");
   sub->add_option("--policy", opt->policy,
                   "scan, gupta, mdar, dar, der, der1, der2, der3, ..., unveil, or optimal "
                   "(privileged)")
@@ -66,7 +141,27 @@ Run add_rollout_command(CLI::App& app) {
   sub->add_option("--unveil-sweep", opt->unveil.sweep, "unveil: the sweep rule, true | false");
   sub->add_option("--unveil-pose-gain", opt->unveil.pose_gain,
                   "unveil: gain from pose values (true) or DAR's area reduction (false)");
-  return [opt] {
+  // every policy option of the command: a protocol file sets them all
+  std::vector<CLI::Option*> own;
+  for (CLI::Option* o : sub->get_options())
+    if (o != o_scene && o != o_config && o != o_occ && o != o_k && o->get_name() != "--policy" &&
+        o->get_name() != "--out" && o->get_name() != "--help")
+      own.push_back(o);
+  return [opt, o_scene, o_config, o_occ, o_k, own] {
+    if (o_config->count() > 0) {
+      if (o_scene->count() > 0) throw Error("rollout: give a scene file or --config, not both");
+      if (o_occ->count() == 0 || o_k->count() == 0)
+        throw Error("rollout: --config needs --occluders N and --scene K");
+      for (const CLI::Option* o : own)
+        if (o->count() > 0)
+          throw Error("rollout: " + o->get_name() +
+                      " cannot be combined with --config (the scenario file sets it)");
+      replay_bench_rollout(opt->config, opt->policy, opt->occluders, opt->scene_index, opt->out);
+      return;
+    }
+    if (o_scene->count() == 0) throw Error("rollout: a scene file (or --config) is required");
+    if (o_occ->count() > 0 || o_k->count() > 0)
+      throw Error("rollout: --occluders and --scene go with --config");
     const Scene scene = read_scene_file(opt->scene);
     if (opt->perception != "oracle" && opt->perception != "fcn")
       throw Error("--perception must be oracle or fcn (got \"" + opt->perception + "\")");
