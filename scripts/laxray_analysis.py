@@ -284,3 +284,27 @@ def contrast_change(base, variant, c, same_scenes):
     return {"id": c["id"], "default": dm, "variant": vm, "change": m,
             "ci": [m - 1.959964 * se, m + 1.959964 * se], "n": n, "n_default": nb,
             "paired": same_scenes}
+
+
+# The paper's Table I success rates (%), LAX-RAY §VI-B (also drawn by scripts/figures.py)
+PAPER_SUCCESS = {
+    "scan": {2: 98, 4: 82, 6: 62, 8: 58}, "gupta": {2: 97, 4: 88, 6: 71, 8: 46},
+    "mdar": {2: 90, 4: 76, 6: 58, 8: 53}, "dar": {2: 98, 4: 96, 6: 87, 8: 66},
+    "der1": {2: 98, 4: 92, 6: 79, 8: 63}, "der2": {2: 97, 4: 92, 6: 89, 8: 71},
+    "der3": {2: 94, 4: 89, 6: 85, 8: 66},
+}
+
+
+def cell_change(base, variant, policy, occ, same_scenes):
+    """A variant's change of one (policy, occluders) success rate: paired on the scenes both
+    ran, else unpaired; None when the variant did not run that cell."""
+    if same_scenes:
+        a, b = pair_columns(base, policy, variant, policy, [occ])
+        if not a:
+            return None
+        return paired(a, b)
+    _, a = column(base, policy, [occ])
+    _, b = column(variant, policy, [occ])
+    if not a or not b:
+        return None
+    return unpaired(a, b)
