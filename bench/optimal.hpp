@@ -5,7 +5,8 @@
 // state; no policy may use it.
 //
 // Physics: the engine's (push.hpp): objects slide along x, carry what they meet, stop at walls,
-// and carry the target or stop at it (SceneModel::target_contact). Actions at a state, all executed by the engine:
+// and carry the target or stop at it (SceneModel::target_contact). Actions at a state, all executed
+// by the engine:
 //   - every candidate push (candidates.hpp) of that state's rendered, noise-free observation,
 //     from the object estimates as the built-in policies compute them (plain, and with Unveil's
 //     depth clipping, unveil.hpp): the pushes any built-in policy can choose there (a policy
@@ -24,10 +25,10 @@
 // deeper levels may still find a plan (status kBound: a plan, with every shorter than `depth` + 1
 // pushes excluded, but not proven shortest). Exact savings: a push that moves nothing is
 // skipped; the visibility of a child is tested only if its push moved an object seen in front
-// of the target or the target itself (otherwise nothing that covers the target moved, so it cannot be more visible:
-// an admissible bound that also spares the last level's children entirely); the visibility
-// test re-traces only the target's pixels, and an expansion's image only the rows objects can
-// reach (Renderer::render_region: the same pixels as a full render, tested).
+// of the target or the target itself (otherwise nothing that covers the target moved, so it cannot
+// be more visible: an admissible bound that also spares the last level's children entirely); the
+// visibility test re-traces only the target's pixels, and an expansion's image only the rows
+// objects can reach (Renderer::render_region: the same pixels as a full render, tested).
 #include <cstdint>
 #include <string>
 #include <vector>

@@ -93,8 +93,7 @@ RolloutResult run_rollout(const Scene& scene, Policy& policy, const RolloutConfi
         continue;
       }
       const uint8_t id = seg_id_of_object(i);
-      if (std::find(obs.labels.begin(), obs.labels.end(), id) == obs.labels.end())
-        ++s.chain_unseen;
+      if (std::find(obs.labels.begin(), obs.labels.end(), id) == obs.labels.end()) ++s.chain_unseen;
     }
   }
   if (config.keep_frames) r.frames.push_back(step_frame(env, nullptr));

@@ -28,9 +28,9 @@ struct EnvConfig {
 
 // what one push did in the simulator
 struct EnvStep {
-  int object = -1;              // simulator object pushed (-1: the label showed none, no push)
-  double actual_distance = 0;   // signed distance it actually moved (m)
-  int carried = 0;              // objects that moved, the pushed one included
+  int object = -1;             // simulator object pushed (-1: the label showed none, no push)
+  double actual_distance = 0;  // signed distance it actually moved (m)
+  int carried = 0;             // objects that moved, the pushed one included
   // the push's chain (the pushed object first, then those it met, in contact order; for a push
   // that moved nothing, the objects in contact up to what blocked it) and why it ended
   std::vector<int> chain;

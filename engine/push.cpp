@@ -27,7 +27,8 @@ PushResult push_object(const SceneModel& m, SceneState& s, int object, Vec2 dir,
   if (object < 0 || object >= n)
     throw Error("push: object id " + std::to_string(object) + " is not in the scene (0.." +
                 std::to_string(n - 1) + ")");
-  if (object == m.target) throw Error("push: the target is never pushed itself; choose another object");
+  if (object == m.target)
+    throw Error("push: the target is never pushed itself; choose another object");
   if (!std::isfinite(distance) || distance < 0)
     throw Error("push: distance must be finite and non-negative");
   const double len = std::sqrt(dir.x * dir.x + dir.z * dir.z);

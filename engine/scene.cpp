@@ -30,8 +30,7 @@ const char* target_contact_name(SceneModel::TargetContact contact) {
 SceneModel::TargetContact parse_target_contact(const std::string& name, const std::string& path) {
   if (name == "carried") return SceneModel::TargetContact::kCarried;
   if (name == "stops") return SceneModel::TargetContact::kStops;
-  throw Error(path + " must be \"carried\" (the paper's FOSS) or \"stops\" (got \"" + name +
-              "\")");
+  throw Error(path + " must be \"carried\" (the paper's FOSS) or \"stops\" (got \"" + name + "\")");
 }
 
 std::array<double, 9> camera_rotation(const Camera& c) {

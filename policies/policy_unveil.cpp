@@ -12,9 +12,9 @@
 // Without the sweep rule, the best gain of all pushes. Ties (within 1e-9) go to DAR's area
 // reduction on P'_t, then to the first in candidate order. Like DAR, it never covers a partly
 // seen target more, and it drops futile pushes (its own memory, whatever
-// candidates.futile_memory says: that option is about the paper's policies). With a perception that has no poses (the FCN's
-// distribution is an image), or with `unveil.pose_gain` false, the gain is DAR's area reduction
-// on P'_t.
+// candidates.futile_memory says: that option is about the paper's policies). With a perception that
+// has no poses (the FCN's distribution is an image), or with `unveil.pose_gain` false, the gain is
+// DAR's area reduction on P'_t.
 #include <cmath>
 
 #include "policies/distribution.hpp"

@@ -189,7 +189,7 @@ def evaluate_claims(table):
         all_fall = all_fall and z < 0 and p < ALPHA
     claims.append({"id": "occluders", "claim": "Success falls as the number of occluders grows "
                    "(every policy)", "tests": tests, "n": tests[0]["n"] if tests else 0,
-                   "effect": min(t["z"] for t in tests) if tests else 0.0, "p": worst_p,
+                   "effect": max(t["z"] for t in tests) if tests else 0.0, "p": worst_p,
                    "verdict": "reproduced" if all_fall else "not reproduced"})
     # 4. DER-2 beats DAR and DER-3 at many occluders (6 and 8)
     t1, t2 = cmp("dar", "der2", many), cmp("der3", "der2", many)

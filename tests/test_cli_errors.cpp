@@ -405,8 +405,7 @@ TEST_CASE("cli: rollout --config replays the bench's rollout", "[cli]") {
     const std::string out = dir.file("replay");
     const Result r = run(dir, "rollout --config '" + scenario + "' --policy " +
                                   rec["policy"].get<std::string>() + " --occluders 4 --scene " +
-                                  std::to_string(rec["scene"].get<int>()) + " --out '" + out +
-                                  "'");
+                                  std::to_string(rec["scene"].get<int>()) + " --out '" + out + "'");
     INFO(r.err);
     REQUIRE(r.code == 0);
     const Json trace = Json::parse(slurp(out + "/trace.json"));
@@ -421,7 +420,8 @@ TEST_CASE("cli: rollout --config replays the bench's rollout", "[cli]") {
   }
   // bad combinations: one line each, nothing written
   const std::string out = dir.file("bad");
-  check_failure(dir, run(dir, "rollout --config '" + scenario + "' --policy dar --out '" + out + "'"),
+  check_failure(dir,
+                run(dir, "rollout --config '" + scenario + "' --policy dar --out '" + out + "'"),
                 {"--occluders", "--scene"}, out);
   check_failure(dir,
                 run(dir, "rollout --config '" + scenario +

@@ -165,7 +165,7 @@ TEST_CASE("optimal: true-state pushes on a hand scene", "[optimal]") {
       const std::vector<double>& d = by_edge[{object, side}];
       REQUIRE(d.size() == 2);
       const double dir = side < 0 ? 1.0 : -1.0;
-      CHECK(d[0] == Approx(dir * (contact - stop)).margin(1e-8));        // to contact (less a blade)
+      CHECK(d[0] == Approx(dir * (contact - stop)).margin(1e-8));  // to contact (less a blade)
       CHECK(d[1] == Approx(dir * 0.5 * (contact - stop)).margin(1e-8));  // and half of it
     };
     check(a, -1, 0.05);  // a to the right: meets c after 5 cm

@@ -558,7 +558,8 @@ TEST_CASE("push: random pushes on generated scenes keep the scene valid", "[push
       CHECK(r.moved <= distance + 1e-15);
       check_displacement(before, s, i, dir, r);
       const int t = scene.model.target;
-      const bool carried_target = std::find(r.carried.begin(), r.carried.end(), t) != r.carried.end();
+      const bool carried_target =
+          std::find(r.carried.begin(), r.carried.end(), t) != r.carried.end();
       if (stops) CHECK_FALSE(carried_target);
       if (!carried_target) {
         CHECK(s.x[t] == before.x[t]);

@@ -1,5 +1,6 @@
 // Rollouts: each termination rule, every policy on an easy scene and on a packed one, and the
 // trace hash's determinism.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <memory>
 #include <string>
@@ -146,4 +147,35 @@ TEST_CASE("rollout: the same rollout twice gives the same trace hash", "[rollout
     CHECK(trace_hash(rollout(b.scene, name, 1)) != trace_hash(r1));
   }
   CHECK(trace_hash(rollout(b.scene, "dar")) != trace_hash(rollout(b.scene, "mdar")));
+}
+
+// the push diagnostics (bench/rollout.hpp) of a trace: each push's stop, its chain (the pushed
+// object first) and its unseen members; written with timing only, never part of the hash
+TEST_CASE("rollout: push diagnostics describe each push and stay out of the hash", "[rollout]") {
+  // a box pushed to the right runs into a second box hidden behind it, then the target
+  Builder b;
+  const int target = b.target(0.12, 0.30);
+  b.box(-0.06, 0.06, 0.10);
+  b.box(0.07, 0.10, 0.12, 0.03);  // right beside the front box, partly hidden by it
+  validate_scene(b.scene);
+  for (const char* name : kPolicies) {
+    INFO(name);
+    const RolloutResult r = rollout(b.scene, name);
+    const Json with = rollout_to_json(r, true), without = rollout_to_json(r, false);
+    REQUIRE(with["actions"].size() == r.steps.size());
+    for (size_t i = 0; i < r.steps.size(); ++i) {
+      const StepRecord& s = r.steps[i];
+      CHECK((s.stop == "completed" || s.stop == "wall" || s.stop == "target"));
+      REQUIRE_FALSE(s.chain.empty());
+      CHECK(s.chain.front() == s.object);
+      CHECK(static_cast<int>(s.chain.size()) >= s.carried);
+      CHECK(s.chain_unseen <= static_cast<int>(s.chain.size()));
+      // the paper's rule: the target can be carried; then it is in the chain
+      const bool in_chain = std::find(s.chain.begin(), s.chain.end(), target) != s.chain.end();
+      CHECK(s.target_carried == in_chain);
+      CHECK(with["actions"][i]["chain"] == Json(s.chain));
+      CHECK_FALSE(without["actions"][i].contains("chain"));
+      CHECK_FALSE(without["actions"][i].contains("stop"));
+    }
+  }
 }

@@ -75,19 +75,19 @@ void replay_bench_rollout(const std::string& config_path, const std::string& pol
   std::shared_ptr<const FcnModel> fcn_model;
   if (cfg.perception == "fcn") fcn_model = std::make_shared<const FcnModel>(cfg.fcn_model);
   ensure_output_dir(out);
-  const RolloutResult r =
-      run_bench_rollout(cfg, policy, scene, seed, caches[c], fcn_model, true);
+  const RolloutResult r = run_bench_rollout(cfg, policy, scene, seed, caches[c], fcn_model, true);
   write_file_atomic(out + "/scene.json", scene_to_json(scene).dump(2) + "\n");
   write_trace_and_filmstrip(scene, r, out + "/scene.json", out,
                             Json{{"config", config_path},
-                           {"occluders", occluders},
-                           {"scene", scene_index},
-                           {"scene_seed", seed}});
-  std::printf("%s, %d occluders, scene %d (seed %llu): %s after %zu actions (%s), visible "
-              "%.3f, trace %s -> %s\n",
-              r.policy.c_str(), occluders, scene_index, static_cast<unsigned long long>(seed),
-              r.success ? "success" : "failure", r.steps.size(), r.termination.c_str(),
-              r.final_visible_fraction, trace_hash(r).c_str(), out.c_str());
+                                 {"occluders", occluders},
+                                 {"scene", scene_index},
+                                 {"scene_seed", seed}});
+  std::printf(
+      "%s, %d occluders, scene %d (seed %llu): %s after %zu actions (%s), visible "
+      "%.3f, trace %s -> %s\n",
+      r.policy.c_str(), occluders, scene_index, static_cast<unsigned long long>(seed),
+      r.success ? "success" : "failure", r.steps.size(), r.termination.c_str(),
+      r.final_visible_fraction, trace_hash(r).c_str(), out.c_str());
 }
 
 }  // namespace
