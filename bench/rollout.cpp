@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 
 #include "base/error.hpp"
 #include "base/hash.hpp"
@@ -92,8 +93,9 @@ RolloutResult run_rollout(const Scene& scene, Policy& policy, const RolloutConfi
         s.target_carried = true;
         continue;
       }
-      const uint8_t id = seg_id_of_object(i);
-      if (std::find(obs.labels.begin(), obs.labels.end(), id) == obs.labels.end()) ++s.chain_unseen;
+      // memchr: a vectorised scan of the label image, this runs on every step of every rollout
+      if (std::memchr(obs.labels.data(), seg_id_of_object(i), obs.labels.size()) == nullptr)
+        ++s.chain_unseen;
     }
   }
   if (config.keep_frames) r.frames.push_back(step_frame(env, nullptr));
