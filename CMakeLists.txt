@@ -27,9 +27,10 @@ if(LAXRAY_FUZZ)
 endif()
 
 # the Python module (python/, pybind11): every layer is then position-independent code so the
-# module can link the static libraries; off in the sanitizer and fuzzing builds
+# module can link the static libraries; off in the fuzzing build (in the sanitizer build only
+# the misuse tests run, python/CMakeLists.txt)
 option(LAXRAY_PYTHON "Build the Python module laxray (python/, pybind11 + NumPy)" ON)
-if(LAXRAY_SANITIZE OR LAXRAY_FUZZ)
+if(LAXRAY_FUZZ)
   set(LAXRAY_PYTHON OFF)
 endif()
 if(LAXRAY_PYTHON)
@@ -66,9 +67,13 @@ include(cmake/laxray_layers.cmake)
 laxray_layer(laxray_base base)
 laxray_layer(laxray_engine engine)
 target_link_libraries(laxray_engine PUBLIC laxray_base PRIVATE embree OpenMP::OpenMP_CXX)
+# one imported target for the three libraries: an installed laxray::policies then names it, and
+# laxrayConfig.cmake defines it again on the user's machine (no absolute paths exported)
+add_library(LaxrayOpenCV::opencv INTERFACE IMPORTED)
+set_target_properties(LaxrayOpenCV::opencv PROPERTIES INTERFACE_LINK_LIBRARIES
+  "${OPENCV_DNN_LIBRARY};${OPENCV_IMGPROC_LIBRARY};${OPENCV_CORE_LIBRARY}")
 laxray_layer(laxray_policies policies)
-target_link_libraries(laxray_policies PUBLIC laxray_base
-                      PRIVATE ${OPENCV_DNN_LIBRARY} ${OPENCV_IMGPROC_LIBRARY} ${OPENCV_CORE_LIBRARY})
+target_link_libraries(laxray_policies PUBLIC laxray_base PRIVATE LaxrayOpenCV::opencv)
 target_include_directories(laxray_policies SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
 laxray_layer(laxray_io io)
 target_link_libraries(laxray_io PUBLIC laxray_engine laxray_policies nlohmann_json::nlohmann_json

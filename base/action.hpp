@@ -3,7 +3,7 @@
 // simulator (or a robot) executes. Shared by policies/ and engine/.
 #include <cstdint>
 
-#include "base/observation.hpp"
+#include "laxray/base/observation.hpp"
 
 namespace laxray {
 

@@ -1,4 +1,4 @@
-#include "base/camera.hpp"
+#include "laxray/base/camera.hpp"
 
 #include <algorithm>
 #include <cmath>

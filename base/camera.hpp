@@ -5,8 +5,8 @@
 #include <array>
 #include <vector>
 
-#include "base/geometry.hpp"
-#include "base/shelf.hpp"
+#include "laxray/base/geometry.hpp"
+#include "laxray/base/shelf.hpp"
 
 namespace laxray {
 

@@ -1,4 +1,4 @@
-#include "base/geometry.hpp"
+#include "laxray/base/geometry.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "base/hash.hpp"
+#include "laxray/base/hash.hpp"
 
 #include <cstdio>
 

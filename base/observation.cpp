@@ -1,10 +1,10 @@
-#include "base/observation.hpp"
+#include "laxray/base/observation.hpp"
 
 #include <cmath>
 #include <string>
 
-#include "base/camera.hpp"
-#include "base/error.hpp"
+#include "laxray/base/camera.hpp"
+#include "laxray/base/error.hpp"
 
 namespace laxray {
 

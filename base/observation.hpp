@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "base/shelf.hpp"
+#include "laxray/base/shelf.hpp"
 
 namespace laxray {
 
@@ -24,6 +24,12 @@ struct Observation {
   std::vector<uint8_t> labels;       // (height x width) object label, kNoObject elsewhere;
                                      // the target's pixels carry kNoObject here
   std::vector<uint8_t> target_mask;  // (height x width) 1 where the target is seen
+
+  // where the images come from, for misuse checks only (a policy fed a new episode without a
+  // reset): the simulator's episode id and step index; 0 / -1 when unknown (a real camera).
+  // Never an input of a decision.
+  uint64_t episode = 0;
+  int step = -1;
 
   int width() const { return camera.width; }
   int height() const { return camera.height; }

@@ -1,4 +1,4 @@
-#include "bench/bench.hpp"
+#include "laxray/bench/bench.hpp"
 
 #include <omp.h>
 #include <unistd.h>
@@ -15,15 +15,15 @@
 #include <sstream>
 #include <tuple>
 
-#include "base/error.hpp"
-#include "base/rng.hpp"
-#include "bench/rollout.hpp"
-#include "engine/observe.hpp"
-#include "io/atomic_file.hpp"
-#include "io/config_json.hpp"
-#include "policies/fcn_perception.hpp"
-#include "policies/perception.hpp"
-#include "policies/policy.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/base/rng.hpp"
+#include "laxray/bench/rollout.hpp"
+#include "laxray/engine/observe.hpp"
+#include "laxray/io/atomic_file.hpp"
+#include "laxray/io/config_json.hpp"
+#include "laxray/policies/fcn_perception.hpp"
+#include "laxray/policies/perception.hpp"
+#include "laxray/policies/policy.hpp"
 
 namespace laxray {
 

@@ -13,49 +13,17 @@
 #include <tuple>
 #include <vector>
 
-#include "bench/bench_stats.hpp"
-#include "bench/optimal.hpp"
-#include "bench/rollout.hpp"
-#include "engine/generator.hpp"
-#include "engine/noise.hpp"
-#include "io/json_util.hpp"
-#include "policies/candidates.hpp"
-#include "policies/lookahead.hpp"
-#include "policies/occupancy.hpp"
+#include "laxray/bench/bench_config.hpp"
+#include "laxray/bench/bench_stats.hpp"
+#include "laxray/bench/optimal.hpp"
+#include "laxray/bench/rollout.hpp"
+#include "laxray/io/json_util.hpp"
 
 namespace laxray {
 
 class FcnModel;  // policies/fcn_perception.hpp
 
-constexpr const char* kBenchFormat = "laxray.bench/1";
-
-struct BenchConfig {
-  std::vector<std::string> policies = {"scan", "gupta", "mdar", "dar", "der1", "der2", "der3"};
-  std::vector<int> occluders = {2, 4, 6, 8};
-  int scenes = 50;  // per occluder count
-  uint64_t seed = 0;
-  int max_actions = 10;
-  double reveal = 0.9;
-  std::vector<int> horizons;          // DER sweep: adds der<h>; folded into policies by finalize
-  std::string perception = "oracle";  // oracle | fcn
-  std::string fcn_model = "models/fcn.onnx";  // with perception fcn (its card beside it)
-  GeneratorConfig generator;                  // its `occluders` is set per scene
-  PoseGrid pose_grid;
-  OccupancyOptions occupancy;
-  CandidateOptions candidates;
-  DerOptions der;        // DER-n's variant (policies/lookahead.hpp)
-  UnveilOptions unveil;  // our policy's options (policies/unveil.hpp)
-  // DER-n's next observation: "image" (the paper's prediction from the image) or "simulator"
-  // (the true next observation, rendered from the hidden state: an ablation that separates
-  // prediction error from the objective; bench/true_prediction.hpp)
-  std::string der_prediction = "image";
-  // the `optimal` column's search (bench/optimal.hpp): its candidates are `candidates` above
-  bool optimal_half_steps = true;
-  long optimal_max_states = 400000;
-  int optimal_beam_width = 2000;
-  int shard_index = 0, shard_count = 1;
-  NoiseModel noise;  // sensor noise (engine/noise.hpp); rollout key = the scene's seed
-};
+// (BenchConfig, bench_scene_seed, parse_shard, finalize_bench_config: bench/bench_config.hpp)
 
 // Apply the keys of a scenario file (or of a result's "config"): policies (array or comma
 // string), occluders, scenes, seed, max_actions, reveal, horizons, perception, shard ("i/n" or
@@ -67,13 +35,8 @@ struct BenchConfig {
 // "description" and "comment" are ignored. Unknown keys and bad values are errors naming them,
 // prefixed by `source`.
 void apply_bench_config_json(BenchConfig& config, const Json& json, const std::string& source);
-// Validate and canonicalise: folds horizons into policies ("der" -> "der1"), rejects unknown or
-// repeated policies and occluder counts, bad ranges, and perceptions that are not available.
-void finalize_bench_config(BenchConfig& config);
 // everything needed to rerun (with the program version); no horizons (already folded in)
 Json bench_config_to_json(const BenchConfig& config);
-// "i/n" with 0 <= i < n; throws a clear error otherwise
-void parse_shard(const std::string& text, int& index, int& count);
 
 // the rollouts a configuration asks for (its shard only), in output order: policies, then
 // occluder counts (config order), then scene index
@@ -84,7 +47,6 @@ struct BenchTask {
   uint64_t scene_seed = 0;
 };
 std::vector<BenchTask> bench_tasks(const BenchConfig& config);
-uint64_t bench_scene_seed(uint64_t seed, int occluders, int scene);
 // a rollout's key (policy, occluders, scene), the task index of each key, and its description
 // for errors: "rollout (dar, 4 occluders, scene 7)"
 using BenchTaskKey = std::tuple<std::string, int, int>;

@@ -1,4 +1,4 @@
-#include "bench/bench_result.hpp"
+#include "laxray/bench/bench_result.hpp"
 
 #include <unistd.h>
 
@@ -6,8 +6,8 @@
 #include <map>
 #include <set>
 
-#include "base/error.hpp"
-#include "io/atomic_file.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/io/atomic_file.hpp"
 
 namespace laxray {
 

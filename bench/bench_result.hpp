@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "bench/bench.hpp"
+#include "laxray/bench/bench.hpp"
 
 namespace laxray {
 

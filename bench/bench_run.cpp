@@ -8,11 +8,11 @@
 #include <cstdio>
 #include <mutex>
 
-#include "base/error.hpp"
-#include "bench/bench.hpp"
-#include "bench/bench_result.hpp"
-#include "io/atomic_file.hpp"
-#include "policies/fcn_perception.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/bench/bench.hpp"
+#include "laxray/bench/bench_result.hpp"
+#include "laxray/io/atomic_file.hpp"
+#include "laxray/policies/fcn_perception.hpp"
 
 namespace laxray {
 

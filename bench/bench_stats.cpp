@@ -1,13 +1,13 @@
 // Statistics of bench runs and the Markdown report (bench_stats.hpp).
-#include "bench/bench_stats.hpp"
+#include "laxray/bench/bench_stats.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
 
-#include "base/error.hpp"
-#include "bench/bench.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/bench/bench.hpp"
 
 namespace laxray {
 

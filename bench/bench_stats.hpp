@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "io/json_util.hpp"
+#include "laxray/io/json_util.hpp"
 
 namespace laxray {
 

@@ -1,5 +1,5 @@
 // The optimum (optimal.hpp): breadth-first search over true scene states.
-#include "bench/optimal.hpp"
+#include "laxray/bench/optimal.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -8,13 +8,13 @@
 #include <limits>
 #include <unordered_set>
 
-#include "base/camera.hpp"
-#include "base/error.hpp"
-#include "engine/observe.hpp"
-#include "engine/push.hpp"
-#include "engine/renderer.hpp"
-#include "policies/objects.hpp"
-#include "policies/unveil.hpp"
+#include "laxray/base/camera.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/engine/observe.hpp"
+#include "laxray/engine/push.hpp"
+#include "laxray/engine/renderer.hpp"
+#include "laxray/policies/objects.hpp"
+#include "laxray/policies/unveil.hpp"
 
 namespace laxray {
 

@@ -33,11 +33,11 @@
 #include <string>
 #include <vector>
 
-#include "base/action.hpp"
-#include "base/camera.hpp"
-#include "bench/rollout.hpp"
-#include "engine/scene.hpp"
-#include "policies/candidates.hpp"
+#include "laxray/base/action.hpp"
+#include "laxray/base/camera.hpp"
+#include "laxray/bench/rollout.hpp"
+#include "laxray/engine/scene.hpp"
+#include "laxray/policies/candidates.hpp"
 
 namespace laxray {
 

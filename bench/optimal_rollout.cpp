@@ -1,7 +1,7 @@
 // The optimum as a rollout: a privileged replay of the planner's pushes through run_rollout.
 #include <chrono>
 
-#include "bench/optimal.hpp"
+#include "laxray/bench/optimal.hpp"
 
 namespace laxray {
 

@@ -1,8 +1,8 @@
-#include "bench/reference_oracle.hpp"
+#include "laxray/bench/reference_oracle.hpp"
 
 #include <cmath>
 
-#include "engine/renderer.hpp"
+#include "laxray/engine/renderer.hpp"
 
 namespace laxray {
 

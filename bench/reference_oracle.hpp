@@ -4,8 +4,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/scene.hpp"
-#include "policies/occupancy.hpp"
+#include "laxray/engine/scene.hpp"
+#include "laxray/policies/occupancy.hpp"
 
 namespace laxray {
 

@@ -1,13 +1,13 @@
-#include "bench/rollout.hpp"
+#include "laxray/bench/rollout.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
 
-#include "base/error.hpp"
-#include "base/hash.hpp"
-#include "engine/renderer.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/base/hash.hpp"
+#include "laxray/engine/renderer.hpp"
 
 namespace laxray {
 

@@ -8,12 +8,12 @@
 #include <string>
 #include <vector>
 
-#include "bench/true_prediction.hpp"
-#include "engine/env.hpp"
-#include "engine/noise.hpp"
-#include "engine/scene.hpp"
-#include "io/json_util.hpp"
-#include "policies/policy.hpp"
+#include "laxray/bench/true_prediction.hpp"
+#include "laxray/engine/env.hpp"
+#include "laxray/engine/noise.hpp"
+#include "laxray/engine/scene.hpp"
+#include "laxray/io/json_util.hpp"
+#include "laxray/policies/policy.hpp"
 
 namespace laxray {
 

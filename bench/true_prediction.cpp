@@ -1,8 +1,8 @@
-#include "bench/true_prediction.hpp"
+#include "laxray/bench/true_prediction.hpp"
 
-#include "base/error.hpp"
-#include "engine/observe.hpp"
-#include "engine/push.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/engine/observe.hpp"
+#include "laxray/engine/push.hpp"
 
 namespace laxray {
 

@@ -5,9 +5,9 @@
 // state): the bench's ablation only, never a policy's default.
 #include <unordered_map>
 
-#include "engine/renderer.hpp"
-#include "engine/scene.hpp"
-#include "policies/lookahead.hpp"
+#include "laxray/engine/renderer.hpp"
+#include "laxray/engine/scene.hpp"
+#include "laxray/policies/lookahead.hpp"
 
 namespace laxray {
 

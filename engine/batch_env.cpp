@@ -1,4 +1,4 @@
-#include "engine/batch_env.hpp"
+#include "laxray/engine/batch_env.hpp"
 
 #include <omp.h>
 
@@ -6,7 +6,7 @@
 #include <exception>
 #include <string>
 
-#include "base/error.hpp"
+#include "laxray/base/error.hpp"
 
 namespace laxray {
 
@@ -38,9 +38,30 @@ BatchEnv::BatchEnv(int n, const EnvConfig& config, int threads) {
   for (int i = 0; i < n; ++i) envs_.push_back(std::make_unique<Env>(config));
 }
 
-void BatchEnv::reset(const uint64_t* seeds, const int* occluders,
-                     const GeneratorConfig& generator) {
-  parallel_for(size(), threads_, [&](int i) { env(i).reset(seeds[i], occluders[i], generator); });
+Env& BatchEnv::env(int i) {
+  return const_cast<Env&>(static_cast<const BatchEnv*>(this)->env(i));
+}
+
+const Env& BatchEnv::env(int i) const {
+  if (i < 0 || i >= size())
+    throw Error("BatchEnv: env index " + std::to_string(i) + " is out of [0, " +
+                std::to_string(size()) + ")");
+  return *envs_[static_cast<size_t>(i)];
+}
+
+void BatchEnv::reset(const uint64_t* seeds, const int* occluders, const GeneratorConfig& generator,
+                     const uint8_t* active) {
+  // the scenes first: a failed generation must leave every env as it was
+  std::vector<Scene> scenes(envs_.size());
+  parallel_for(size(), threads_, [&](int i) {
+    if (active && !active[i]) return;
+    GeneratorConfig g = generator;
+    g.occluders = occluders[i];
+    scenes[static_cast<size_t>(i)] = generate_scene(g, seeds[i]);
+  });
+  parallel_for(size(), threads_, [&](int i) {
+    if (!active || active[i]) env(i).reset(scenes[static_cast<size_t>(i)], seeds[i]);
+  });
 }
 
 void BatchEnv::observe(std::vector<Observation>& out, const uint8_t* active) {
@@ -68,6 +89,17 @@ void BatchEnv::observe_into(float* depth, uint8_t* labels, uint8_t* target_mask)
 }
 
 void BatchEnv::step(const PushAction* pushes, const uint8_t* active, const BatchStepOut& out) {
+  // every push is checked before any env moves
+  for (int i = 0; i < size(); ++i) {
+    const Env& e = env(i);
+    if ((!active || active[i]) && !e.done()) {
+      try {
+        e.check_push(pushes[i]);
+      } catch (const std::exception& ex) {
+        throw Error("env " + std::to_string(i) + ": " + ex.what());
+      }
+    }
+  }
   parallel_for(size(), threads_, [&](int i) {
     Env& e = env(i);
     EnvStep s;

@@ -6,7 +6,7 @@
 #include <memory>
 #include <vector>
 
-#include "engine/env.hpp"
+#include "laxray/engine/env.hpp"
 
 namespace laxray {
 
@@ -25,11 +25,15 @@ class BatchEnv {
   BatchEnv(int n, const EnvConfig& config = {}, int threads = 0);
   int size() const { return static_cast<int>(envs_.size()); }
   int threads() const { return threads_; }
-  Env& env(int i) { return *envs_[static_cast<size_t>(i)]; }
-  const Env& env(int i) const { return *envs_[static_cast<size_t>(i)]; }
+  // env i, 0 <= i < size() (laxray::Error otherwise)
+  Env& env(int i);
+  const Env& env(int i) const;
 
-  // env i reset to generate_scene(generator with occluders[i], seeds[i]); seeds, occluders: (n)
-  void reset(const uint64_t* seeds, const int* occluders, const GeneratorConfig& generator = {});
+  // env i reset to generate_scene(generator with occluders[i], seeds[i]); seeds, occluders: (n),
+  // with `active` (n) only where active[i] != 0. All or nothing: every scene is generated before
+  // any env is reset, so an error (naming the env) leaves every env as it was.
+  void reset(const uint64_t* seeds, const int* occluders, const GeneratorConfig& generator = {},
+             const uint8_t* active = nullptr);
   // every env's observation, in parallel; `out` is resized to size(); with `active` (n), only
   // those where active[i] != 0 (the others are left empty)
   void observe(std::vector<Observation>& out, const uint8_t* active = nullptr);
@@ -37,7 +41,9 @@ class BatchEnv {
   // the camera size); null arrays are skipped
   void observe_into(float* depth, uint8_t* labels, uint8_t* target_mask);
   // push env i with pushes[i] where active[i] != 0 (active null: all), in parallel; inactive or
-  // done environments are left as they are (object -1, their current visible fraction)
+  // done environments are left as they are (object -1, their current visible fraction). All or
+  // nothing: every active push is checked (Env::check_push) before any env is stepped, so an
+  // error (naming the env) leaves every env and every output as it was.
   void step(const PushAction* pushes, const uint8_t* active, const BatchStepOut& out);
 
  private:

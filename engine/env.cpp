@@ -1,9 +1,14 @@
-#include "engine/env.hpp"
+#include "laxray/engine/env.hpp"
 
-#include "base/error.hpp"
-#include "engine/observe.hpp"
-#include "engine/push.hpp"
-#include "engine/renderer.hpp"
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include "laxray/base/error.hpp"
+#include "laxray/base/rng.hpp"
+#include "laxray/engine/observe.hpp"
+#include "laxray/engine/push.hpp"
+#include "laxray/engine/renderer.hpp"
 
 namespace laxray {
 
@@ -56,6 +61,9 @@ void Env::reset(const Scene& scene, uint64_t noise_key) {
   renderer_ = std::make_unique<Renderer>(view_model());
   steps_ = 0;
   last_labels_.clear();
+  observed_ = false;
+  // an id per reset of this env, from its key: deterministic, and 0 stays "unknown"
+  episode_ = stream_key(noise_key, {++resets_}) | 1;
   ready_ = true;
   look();
 }
@@ -82,13 +90,30 @@ Observation Env::observe() {
     obs.camera = scene_.model.camera;
     apply_observation_noise(obs, config_.noise, noise_key_, steps_);
   }
+  obs.episode = episode_;
+  obs.step = steps_;
   last_labels_ = obs.labels;
+  observed_ = true;
   return obs;
 }
 
-EnvStep Env::step(const PushAction& push) {
+void Env::check_push(const PushAction& push) const {
   if (!ready_) throw Error("env: step() before reset()");
   if (done()) throw Error("env: step() after done() (revealed or the action budget spent)");
+  if (!observed_) throw Error("env: step() without an observe() since the last reset or step");
+  if (!std::isfinite(push.distance))
+    throw Error("env: push.distance must be finite (got " + std::to_string(push.distance) + ")");
+  // a policy pushes what it saw: the label must be in the last observation's labels
+  if (push.label == kNoObject)
+    throw Error("env: push.label 0 names no object (labels are the observation's, >= 1)");
+  if (std::memchr(last_labels_.data(), push.label, last_labels_.size()) == nullptr)
+    throw Error("env: push.label " + std::to_string(push.label) +
+                " is not shown in the last observation");
+}
+
+EnvStep Env::step(const PushAction& push) {
+  check_push(push);
+  observed_ = false;
   EnvStep s;
   s.object = noisy_ ? object_behind_mask(view_model(), *frame_, last_labels_, push.label)
                     : object_of_label(push.label);

@@ -7,12 +7,12 @@
 #include <string>
 #include <vector>
 
-#include "base/action.hpp"
-#include "base/observation.hpp"
-#include "engine/generator.hpp"
-#include "engine/noise.hpp"
-#include "engine/push.hpp"
-#include "engine/scene.hpp"
+#include "laxray/base/action.hpp"
+#include "laxray/base/observation.hpp"
+#include "laxray/engine/generator.hpp"
+#include "laxray/engine/noise.hpp"
+#include "laxray/engine/push.hpp"
+#include "laxray/engine/scene.hpp"
 
 namespace laxray {
 
@@ -56,8 +56,14 @@ class Env {
   // map a noisy mask back to an object in step()
   Observation observe();
   // execute `push` (its label and signed distance) on the true geometry; the label is read in
-  // the last observe()'s labels. laxray::Error before reset or after done().
+  // the last observe()'s labels. laxray::Error (and nothing changes) when check_push refuses it.
   EnvStep step(const PushAction& push);
+  // Throws laxray::Error when step(push) would be refused: before reset, after done(), without
+  // an observe() since the last reset or step, a label the last observation does not show (0 is
+  // no object), or a distance that is not finite.
+  void check_push(const PushAction& push) const;
+
+  bool ready() const { return ready_; }  // reset at least once
 
   double visible_fraction() const { return visible_; }
   int steps() const { return steps_; }
@@ -83,6 +89,9 @@ class Env {
   std::unique_ptr<Renderer> renderer_;
   std::unique_ptr<Frame> frame_;
   std::vector<uint8_t> last_labels_;  // (height x width) labels of the last observation
+  bool observed_ = false;             // observe() since the last reset or step
+  uint64_t episode_ = 0;              // Observation::episode of this reset (never 0)
+  uint64_t resets_ = 0;
   double visible_ = 0;
   int steps_ = 0;
 };

@@ -1,10 +1,10 @@
-#include "engine/generator.hpp"
+#include "laxray/engine/generator.hpp"
 
 #include <cmath>
 
-#include "base/error.hpp"
-#include "base/rng.hpp"
-#include "engine/renderer.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/base/rng.hpp"
+#include "laxray/engine/renderer.hpp"
 
 namespace laxray {
 

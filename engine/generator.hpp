@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <string>
 
-#include "engine/scene.hpp"
+#include "laxray/engine/scene.hpp"
 
 namespace laxray {
 

@@ -1,12 +1,12 @@
-#include "engine/noise.hpp"
+#include "laxray/engine/noise.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <set>
 
-#include "base/error.hpp"
-#include "base/rng.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/base/rng.hpp"
 
 namespace laxray {
 

@@ -25,7 +25,7 @@
 #include <string>
 #include <vector>
 
-#include "base/observation.hpp"
+#include "laxray/base/observation.hpp"
 
 namespace laxray {
 

@@ -1,8 +1,8 @@
-#include "engine/observe.hpp"
+#include "laxray/engine/observe.hpp"
 
 #include <cmath>
 
-#include "base/error.hpp"
+#include "laxray/base/error.hpp"
 
 namespace laxray {
 

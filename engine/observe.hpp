@@ -1,9 +1,9 @@
 #pragma once
 // The simulator's side of the observation boundary: turn a rendered frame into what a robot
 // sees (base/observation.hpp).
-#include "base/observation.hpp"
-#include "engine/renderer.hpp"
-#include "engine/scene.hpp"
+#include "laxray/base/observation.hpp"
+#include "laxray/engine/renderer.hpp"
+#include "laxray/engine/scene.hpp"
 
 namespace laxray {
 

@@ -1,9 +1,9 @@
-#include "engine/push.hpp"
+#include "laxray/engine/push.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "base/error.hpp"
+#include "laxray/base/error.hpp"
 
 namespace laxray {
 

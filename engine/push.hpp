@@ -6,7 +6,7 @@
 // target_contact. Objects do not rotate.
 #include <vector>
 
-#include "engine/scene.hpp"
+#include "laxray/engine/scene.hpp"
 
 namespace laxray {
 

@@ -1,4 +1,4 @@
-#include "engine/renderer.hpp"
+#include "laxray/engine/renderer.hpp"
 
 #include <embree3/rtcore.h>
 #include <emmintrin.h>
@@ -12,7 +12,7 @@
 #include <mutex>
 #include <string>
 
-#include "base/error.hpp"
+#include "laxray/base/error.hpp"
 
 namespace laxray {
 

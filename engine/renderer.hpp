@@ -7,8 +7,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "base/camera.hpp"
-#include "engine/scene.hpp"
+#include "laxray/base/camera.hpp"
+#include "laxray/engine/scene.hpp"
 
 namespace laxray {
 

@@ -1,9 +1,9 @@
-#include "engine/scene.hpp"
+#include "laxray/engine/scene.hpp"
 
 #include <cmath>
 #include <sstream>
 
-#include "base/error.hpp"
+#include "laxray/base/error.hpp"
 
 namespace laxray {
 

@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "base/geometry.hpp"
-#include "base/shelf.hpp"
+#include "laxray/base/geometry.hpp"
+#include "laxray/base/shelf.hpp"
 
 namespace laxray {
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """A search policy written in Python, benchmarked against DAR on Table I's scenes.
 
-    PYTHONPATH=build /usr/bin/python3 examples/my_policy.py [scenes per count] [result.json]
+    PYTHONPATH=build/python /usr/bin/python3 examples/my_policy.py [scenes per count] [result.json]
 
 The policy pushes the candidate that moves its object farthest, trying each (object, side)
 once before it repeats any. laxray.bench runs it beside DAR on the same scenes, with the same

@@ -1,9 +1,9 @@
-#include "io/config_json.hpp"
+#include "laxray/io/config_json.hpp"
 
 #include <set>
 
-#include "base/error.hpp"
-#include "io/scene_io.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/io/scene_io.hpp"
 
 namespace laxray {
 

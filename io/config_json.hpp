@@ -3,9 +3,9 @@
 // model's. The simulator itself (engine/) reads no files and knows no JSON.
 #include <string>
 
-#include "engine/generator.hpp"
-#include "engine/noise.hpp"
-#include "io/json_util.hpp"
+#include "laxray/engine/generator.hpp"
+#include "laxray/engine/noise.hpp"
+#include "laxray/io/json_util.hpp"
 
 namespace laxray {
 

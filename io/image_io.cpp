@@ -1,4 +1,4 @@
-#include "io/image_io.hpp"
+#include "laxray/io/image_io.hpp"
 
 #include <zlib.h>
 
@@ -7,8 +7,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "base/error.hpp"
-#include "io/atomic_file.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/io/atomic_file.hpp"
 
 #define STB_IMAGE_IMPLEMENTATION
 #define STBI_ONLY_PNG

@@ -1,10 +1,10 @@
-#include "io/json_util.hpp"
+#include "laxray/io/json_util.hpp"
 
 #include <cmath>
 #include <fstream>
 #include <sstream>
 
-#include "base/error.hpp"
+#include "laxray/base/error.hpp"
 
 namespace laxray {
 

@@ -1,4 +1,4 @@
-#include "io/npy.hpp"
+#include "laxray/io/npy.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -8,8 +8,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "base/error.hpp"
-#include "io/atomic_file.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/io/atomic_file.hpp"
 
 namespace laxray {
 

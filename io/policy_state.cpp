@@ -1,8 +1,8 @@
-#include "io/policy_state.hpp"
+#include "laxray/io/policy_state.hpp"
 
 #include <cmath>
 
-#include "base/error.hpp"
+#include "laxray/base/error.hpp"
 
 namespace laxray {
 

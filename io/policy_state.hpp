@@ -6,8 +6,8 @@
 // decisions bit for bit.
 #include <string>
 
-#include "io/json_util.hpp"
-#include "policies/policy.hpp"
+#include "laxray/io/json_util.hpp"
+#include "laxray/policies/policy.hpp"
 
 namespace laxray {
 

@@ -1,7 +1,7 @@
-#include "io/scene_io.hpp"
+#include "laxray/io/scene_io.hpp"
 
-#include "base/error.hpp"
-#include "io/atomic_file.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/io/atomic_file.hpp"
 
 namespace laxray {
 

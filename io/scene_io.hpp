@@ -3,8 +3,8 @@
 // Writing then reading gives the same scene exactly (doubles are printed round-trip).
 #include <string>
 
-#include "engine/scene.hpp"
-#include "io/json_util.hpp"
+#include "laxray/engine/scene.hpp"
+#include "laxray/io/json_util.hpp"
 
 namespace laxray {
 

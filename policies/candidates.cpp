@@ -1,9 +1,9 @@
-#include "policies/candidates.hpp"
+#include "laxray/policies/candidates.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "base/camera.hpp"
+#include "laxray/base/camera.hpp"
 
 namespace laxray {
 

@@ -8,9 +8,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "base/action.hpp"
-#include "base/observation.hpp"
-#include "policies/objects.hpp"
+#include "laxray/base/action.hpp"
+#include "laxray/base/observation.hpp"
+#include "laxray/policies/objects.hpp"
 
 namespace laxray {
 

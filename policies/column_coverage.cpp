@@ -2,7 +2,7 @@
 // image, and its update when a few poses' flags change (DER-n's lookahead).
 #include <utility>
 
-#include "policies/occupancy.hpp"
+#include "laxray/policies/occupancy.hpp"
 
 namespace laxray {
 

@@ -1,4 +1,4 @@
-#include "policies/distribution.hpp"
+#include "laxray/policies/distribution.hpp"
 
 #include <algorithm>
 #include <cmath>

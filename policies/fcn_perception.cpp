@@ -1,4 +1,4 @@
-#include "policies/fcn_perception.hpp"
+#include "laxray/policies/fcn_perception.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -10,9 +10,9 @@
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/dnn.hpp>
 
-#include "base/error.hpp"
-#include "policies/distribution.hpp"
-#include "policies/net_input.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/policies/distribution.hpp"
+#include "laxray/policies/net_input.hpp"
 
 namespace laxray {
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "policies/perception.hpp"
+#include "laxray/policies/perception.hpp"
 
 namespace laxray {
 

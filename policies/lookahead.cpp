@@ -1,14 +1,14 @@
-#include "policies/lookahead.hpp"
+#include "laxray/policies/lookahead.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 
-#include "base/error.hpp"
-#include "policies/distribution.hpp"
-#include "policies/objects.hpp"
-#include "policies/policy_common.hpp"
-#include "policies/predict.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/policies/distribution.hpp"
+#include "laxray/policies/objects.hpp"
+#include "laxray/policies/policy_common.hpp"
+#include "laxray/policies/predict.hpp"
 
 namespace laxray {
 

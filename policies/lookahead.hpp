@@ -23,8 +23,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "policies/candidates.hpp"
-#include "policies/perception.hpp"
+#include "laxray/policies/candidates.hpp"
+#include "laxray/policies/perception.hpp"
 
 namespace laxray {
 

@@ -1,9 +1,9 @@
-#include "policies/net_input.hpp"
+#include "laxray/policies/net_input.hpp"
 
 #include <algorithm>
 #include <string>
 
-#include "base/error.hpp"
+#include "laxray/base/error.hpp"
 
 namespace laxray {
 

@@ -10,7 +10,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "base/observation.hpp"
+#include "laxray/base/observation.hpp"
 
 namespace laxray {
 

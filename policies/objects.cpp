@@ -1,9 +1,9 @@
-#include "policies/objects.hpp"
+#include "laxray/policies/objects.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "base/camera.hpp"
+#include "laxray/base/camera.hpp"
 
 namespace laxray {
 

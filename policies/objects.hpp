@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "base/observation.hpp"
+#include "laxray/base/observation.hpp"
 
 namespace laxray {
 

@@ -1,4 +1,4 @@
-#include "policies/occupancy.hpp"
+#include "laxray/policies/occupancy.hpp"
 
 #include <algorithm>
 #include <cfloat>
@@ -10,8 +10,8 @@
 #include <emmintrin.h>
 #endif
 
-#include "base/error.hpp"
-#include "policies/distribution.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/policies/distribution.hpp"
 
 namespace laxray {
 

@@ -27,9 +27,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "base/camera.hpp"
-#include "base/observation.hpp"
-#include "base/shelf.hpp"
+#include "laxray/base/camera.hpp"
+#include "laxray/base/observation.hpp"
+#include "laxray/base/shelf.hpp"
 
 namespace laxray {
 

@@ -1,8 +1,8 @@
-#include "policies/perception.hpp"
+#include "laxray/policies/perception.hpp"
 
 #include <algorithm>
 
-#include "policies/pose_fit.hpp"
+#include "laxray/policies/pose_fit.hpp"
 
 namespace laxray {
 

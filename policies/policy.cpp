@@ -1,10 +1,10 @@
-#include "policies/policy.hpp"
+#include "laxray/policies/policy.hpp"
 
 #include <cctype>
 
-#include "base/error.hpp"
-#include "policies/distribution.hpp"
-#include "policies/policy_common.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/policies/distribution.hpp"
+#include "laxray/policies/policy_common.hpp"
 
 namespace laxray {
 

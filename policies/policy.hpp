@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "policies/candidates.hpp"
-#include "policies/lookahead.hpp"
-#include "policies/perception.hpp"
-#include "policies/unveil.hpp"
+#include "laxray/policies/candidates.hpp"
+#include "laxray/policies/lookahead.hpp"
+#include "laxray/policies/perception.hpp"
+#include "laxray/policies/unveil.hpp"
 
 namespace laxray {
 

@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "policies/objects.hpp"
-#include "policies/policy.hpp"
+#include "laxray/policies/objects.hpp"
+#include "laxray/policies/policy.hpp"
 
 namespace laxray {
 

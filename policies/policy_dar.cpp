@@ -1,8 +1,8 @@
 // DAR, M-DAR and Gupta-2013: push the object whose move uncovers the most distribution mass.
 #include <cmath>
 
-#include "policies/distribution.hpp"
-#include "policies/policy_common.hpp"
+#include "laxray/policies/distribution.hpp"
+#include "laxray/policies/policy_common.hpp"
 
 namespace laxray {
 

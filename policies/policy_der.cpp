@@ -6,9 +6,9 @@
 // DAR, DER-n never covers a partly seen target more (our choice, `der.cover_rule`).
 #include <cmath>
 
-#include "policies/distribution.hpp"
-#include "policies/lookahead.hpp"
-#include "policies/policy_common.hpp"
+#include "laxray/policies/distribution.hpp"
+#include "laxray/policies/lookahead.hpp"
+#include "laxray/policies/policy_common.hpp"
 
 namespace laxray {
 

@@ -4,7 +4,7 @@
 // record only.
 #include <cmath>
 
-#include "policies/policy_common.hpp"
+#include "laxray/policies/policy_common.hpp"
 
 namespace laxray {
 

@@ -17,9 +17,9 @@
 // DAR's area reduction on P'_t.
 #include <cmath>
 
-#include "policies/distribution.hpp"
-#include "policies/policy_common.hpp"
-#include "policies/unveil.hpp"
+#include "laxray/policies/distribution.hpp"
+#include "laxray/policies/policy_common.hpp"
+#include "laxray/policies/unveil.hpp"
 
 namespace laxray {
 

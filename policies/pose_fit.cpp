@@ -1,4 +1,4 @@
-#include "policies/pose_fit.hpp"
+#include "laxray/policies/pose_fit.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -6,7 +6,7 @@
 // would be seen but is not).
 #include <vector>
 
-#include "policies/occupancy.hpp"
+#include "laxray/policies/occupancy.hpp"
 
 namespace laxray {
 

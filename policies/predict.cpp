@@ -1,4 +1,4 @@
-#include "policies/predict.hpp"
+#include "laxray/policies/predict.hpp"
 
 #include <algorithm>
 

@@ -5,8 +5,8 @@
 // is extended into them from the side it was seen on (its own depth and label).
 #include <vector>
 
-#include "base/camera.hpp"
-#include "policies/candidates.hpp"
+#include "laxray/base/camera.hpp"
+#include "laxray/policies/candidates.hpp"
 
 namespace laxray {
 

@@ -3,8 +3,8 @@
 #include <map>
 #include <mutex>
 
-#include "base/error.hpp"
-#include "policies/policy.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/policies/policy.hpp"
 
 namespace laxray {
 

@@ -1,11 +1,11 @@
-#include "policies/segmentation.hpp"
+#include "laxray/policies/segmentation.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <queue>
 #include <tuple>
 
-#include "base/error.hpp"
+#include "laxray/base/error.hpp"
 
 namespace laxray {
 

@@ -1,13 +1,13 @@
-#include "policies/unveil.hpp"
+#include "laxray/policies/unveil.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <functional>
 
-#include "base/error.hpp"
-#include "policies/objects.hpp"
-#include "policies/policy_common.hpp"
-#include "policies/predict.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/policies/objects.hpp"
+#include "laxray/policies/policy_common.hpp"
+#include "laxray/policies/predict.hpp"
 
 namespace laxray {
 

@@ -23,9 +23,9 @@
 #include <string>
 #include <vector>
 
-#include "policies/candidates.hpp"
-#include "policies/objects.hpp"
-#include "policies/occupancy.hpp"
+#include "laxray/policies/candidates.hpp"
+#include "laxray/policies/objects.hpp"
+#include "laxray/policies/occupancy.hpp"
 
 namespace laxray {
 

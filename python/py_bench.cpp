@@ -5,12 +5,13 @@
 
 #include <optional>
 
-#include "base/error.hpp"
-#include "bench/bench.hpp"
-#include "bench/bench_result.hpp"
 #include "bindings.hpp"
-#include "io/config_json.hpp"
-#include "policies/policy.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/bench/bench.hpp"
+#include "laxray/bench/bench_result.hpp"
+#include "laxray/io/config_json.hpp"
+#include "laxray/policies/policy.hpp"
+#include "py_args.hpp"
 
 namespace py = pybind11;
 
@@ -74,7 +75,12 @@ struct Registered {
   }
 };
 
-std::vector<std::string> policy_names(const py::list& policies, Registered& reg) {
+std::vector<std::string> policy_names(py::handle policies, Registered& reg) {
+  if (py::isinstance<py::str>(policies) || !py::isinstance<py::sequence>(policies))
+    throw py::type_error(
+        "bench: policies must be a list of names and policy objects (e.g. "
+        "[\"dar\"]), not " +
+        py::str(py::type::handle_of(policies).attr("__name__")).cast<std::string>());
   std::vector<std::string> names;
   for (py::handle p : policies) {
     if (py::isinstance<py::str>(p)) {
@@ -83,7 +89,7 @@ std::vector<std::string> policy_names(const py::list& policies, Registered& reg)
     }
     if (!py::hasattr(p, "name") || !py::hasattr(p, "decide"))
       throw Error("bench: a policy must be a name or an object with `name` and decide()");
-    const std::string name = p.attr("name").cast<std::string>();
+    const std::string name = str_arg(p.attr("name"), "bench: a policy's name");
     PyHandle impl = hold(py::reinterpret_borrow<py::object>(p));
     register_policy(name, [impl, name](Perception&, const PolicyOptions&) {
       return std::make_unique<PythonPolicy>(impl, name);
@@ -94,34 +100,50 @@ std::vector<std::string> policy_names(const py::list& policies, Registered& reg)
   return names;
 }
 
+// a list of integers (not a str), each in [lo, hi]
+std::vector<int> int_list(py::handle v, const std::string& name, int lo, int hi) {
+  if (py::isinstance<py::str>(v) || !py::isinstance<py::sequence>(v))
+    throw py::type_error(name + " must be a list of integers");
+  std::vector<int> out;
+  size_t k = 0;
+  for (py::handle x : v) out.push_back(int_arg(x, name + "[" + std::to_string(k++) + "]", lo, hi));
+  return out;
+}
+
 // the configuration as `laxray bench` builds it: scenario file, then the given overrides
 BenchConfig bench_config(const py::kwargs& kw, const std::vector<std::string>& policies) {
   BenchConfig c;
+  // the package's bundled model (laxray/__init__.py), before a config file may name another
+  if (kw.contains("_default_fcn_model"))
+    c.fcn_model = str_arg(kw["_default_fcn_model"], "bench: _default_fcn_model");
   auto given = [&](const char* k) { return kw.contains(k) && !kw[k].is_none(); };
+  auto text = [&](const char* k) { return str_arg(kw[k], std::string("bench: ") + k); };
   if (given("config")) {
-    const std::string path = kw["config"].cast<std::string>();
+    const std::string path = text("config");
     apply_bench_config_json(c, read_json_file(path), path);
   }
   if (!policies.empty()) c.policies = policies;
-  if (given("occluders")) c.occluders = kw["occluders"].cast<std::vector<int>>();
-  if (given("scenes")) c.scenes = kw["scenes"].cast<int>();
-  if (given("seed")) c.seed = kw["seed"].cast<uint64_t>();
-  if (given("max_actions")) c.max_actions = kw["max_actions"].cast<int>();
-  if (given("reveal")) c.reveal = kw["reveal"].cast<double>();
-  if (given("horizons")) c.horizons = kw["horizons"].cast<std::vector<int>>();
-  if (given("perception")) c.perception = kw["perception"].cast<std::string>();
-  if (given("fcn_model")) c.fcn_model = kw["fcn_model"].cast<std::string>();
+  if (given("occluders")) c.occluders = int_list(kw["occluders"], "bench: occluders", 0, 1000);
+  if (given("scenes")) c.scenes = int_arg(kw["scenes"], "bench: scenes", 1, INT32_MAX);
+  if (given("seed")) c.seed = seed_arg(kw["seed"], "bench: seed");
+  if (given("max_actions"))
+    c.max_actions = int_arg(kw["max_actions"], "bench: max_actions", 0, 1000000);
+  if (given("reveal")) c.reveal = real_arg(kw["reveal"], "bench: reveal");
+  if (given("horizons")) c.horizons = int_list(kw["horizons"], "bench: horizons", 1, 100);
+  if (given("perception")) c.perception = text("perception");
+  if (given("fcn_model")) c.fcn_model = text("fcn_model");
   if (given("noise")) {
-    const std::string path = kw["noise"].cast<std::string>();
+    const std::string path = text("noise");
     c.noise = noise_model_from_json(read_json_file(path), path);
   }
-  if (given("shard")) parse_shard(kw["shard"].cast<std::string>(), c.shard_index, c.shard_count);
+  if (given("shard")) parse_shard(text("shard"), c.shard_index, c.shard_count);
   return c;
 }
 
 const std::vector<std::string> kBenchKeys = {
-    "config",     "occluders", "scenes", "seed",  "max_actions", "reveal", "horizons",
-    "perception", "fcn_model", "noise",  "shard", "threads",     "out",    "markdown"};
+    "config", "occluders", "scenes",     "seed",      "max_actions",
+    "reveal", "horizons",  "perception", "fcn_model", "noise",
+    "shard",  "threads",   "out",        "markdown",  "_default_fcn_model"};
 
 py::object bench(py::object policies, const py::kwargs& kw) {
   for (auto item : kw) {
@@ -135,14 +157,17 @@ py::object bench(py::object policies, const py::kwargs& kw) {
   BenchConfig config = bench_config(kw, names);
   finalize_bench_config(config);
   auto text = [&](const char* k) {
-    return kw.contains(k) && !kw[k].is_none() ? kw[k].cast<std::string>() : std::string();
+    return kw.contains(k) && !kw[k].is_none() ? str_arg(kw[k], std::string("bench: ") + k)
+                                              : std::string();
   };
   const std::string out = text("out"), markdown = text("markdown");
   if (!out.empty()) check_output_path(out, "out");
   if (!markdown.empty()) check_output_path(markdown, "markdown");
   BenchRunOptions run;
-  run.threads = kw.contains("threads") && !kw["threads"].is_none() ? kw["threads"].cast<int>() : 0;
-  if (run.threads < 0) throw Error("bench: threads must be >= 1");
+  // 0 (the default): every core
+  run.threads = kw.contains("threads") && !kw["threads"].is_none()
+                    ? int_arg(kw["threads"], "bench: threads", 0, 1 << 12)
+                    : 0;
   std::string json;
   {
     py::gil_scoped_release release;
@@ -162,7 +187,9 @@ void py_bind_bench(py::module_& m) {
         "PushAction | None); keywords as the command's flags: config, occluders, scenes, seed, "
         "max_actions, reveal, horizons, perception, fcn_model, noise, shard, threads, out, "
         "markdown");
-  py::register_exception<Error>(m, "Error", PyExc_ValueError);
+  py::register_exception<Error>(m, "Error", PyExc_ValueError).attr("__doc__") =
+      "laxray's error (a ValueError): a bad argument value, file or configuration, named in "
+      "the message; the call changed nothing";
 }
 
 }  // namespace laxray

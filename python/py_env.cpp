@@ -4,11 +4,12 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include "base/error.hpp"
 #include "bindings.hpp"
-#include "engine/batch_env.hpp"
-#include "engine/env.hpp"
-#include "io/config_json.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/engine/batch_env.hpp"
+#include "laxray/engine/env.hpp"
+#include "laxray/io/config_json.hpp"
+#include "py_args.hpp"
 
 namespace py = pybind11;
 
@@ -16,10 +17,13 @@ namespace laxray {
 
 namespace {
 
-EnvConfig env_config(int max_actions, double reveal, const std::string& noise_json) {
+EnvConfig env_config(const std::string& who, py::handle max_actions, py::handle reveal,
+                     py::handle noise) {
   EnvConfig c;
-  c.max_actions = max_actions;
-  c.reveal = reveal;
+  c.max_actions = int_arg(max_actions, who + ": max_actions", 0, 1000000);
+  c.reveal = real_arg(reveal, who + ": reveal");
+  if (!(c.reveal > 0 && c.reveal <= 1)) throw Error(who + ": reveal must be in (0, 1]");
+  const std::string noise_json = str_arg(noise, who + ": noise");
   if (!noise_json.empty()) c.noise = noise_model_from_json(read_json_file(noise_json), noise_json);
   return c;
 }
@@ -37,6 +41,10 @@ py::dict step_dict(const EnvStep& s) {
   d["object"] = s.object;
   d["actual_distance"] = s.actual_distance;
   d["carried"] = s.carried;
+  d["chain"] = s.chain;
+  d["stop"] = s.stop == PushResult::Stop::kWall     ? "wall"
+              : s.stop == PushResult::Stop::kTarget ? "target"
+                                                    : "completed";
   d["visible_fraction"] = s.visible_fraction;
   d["done"] = s.done;
   return d;
@@ -44,6 +52,7 @@ py::dict step_dict(const EnvStep& s) {
 
 // the hidden state, for privileged tools: per object x, z, yaw
 py::dict state_dict(const Env& env) {
+  if (!env.ready()) throw Error("Env.state: before reset()");
   py::dict d;
   d["x"] = env.state().x;
   d["z"] = env.state().z;
@@ -52,40 +61,104 @@ py::dict state_dict(const Env& env) {
   return d;
 }
 
+// an output array: the caller's (1-D, n entries, contiguous, writeable, exactly dtype T) or a
+// fresh one
 template <class T>
 T* out_array(py::object given, py::array_t<T>& fresh, int n, const char* name) {
+  const std::string what = std::string("BatchEnv.step: ") + name;
   if (given.is_none()) {
     fresh = py::array_t<T>(n);
-  } else {
-    fresh = given.cast<py::array_t<T>>();
-    if (fresh.ndim() != 1 || fresh.shape(0) != n || !(fresh.flags() & py::array::c_style))
-      throw Error(std::string("BatchEnv.step: ") + name + " must be a contiguous array of " +
-                  std::to_string(n));
-    if (!given.is(fresh)) throw Error(std::string("BatchEnv.step: ") + name + " has another dtype");
+    return fresh.mutable_data();
   }
+  if (!py::isinstance<py::array>(given)) throw py::type_error(what + " must be a NumPy array");
+  const py::array a = given.cast<py::array>();
+  const py::dtype want = py::dtype::of<T>();
+  if (a.dtype().kind() != want.kind() || a.dtype().itemsize() != want.itemsize())
+    throw py::type_error(what + " must have dtype " +
+                         py::str(want.attr("name")).cast<std::string>() + " (got " +
+                         py::str(a.dtype().attr("name")).cast<std::string>() + ")");
+  if (a.ndim() != 1 || a.shape(0) != n || !(a.flags() & py::array::c_style) || !a.writeable())
+    throw Error(what + " must be a contiguous writeable array of " + std::to_string(n));
+  fresh = given.cast<py::array_t<T>>();
   return fresh.mutable_data();
 }
 
+// every env of the batch, for the thread guard
+std::vector<const void*> batch_objects(const BatchEnv& b) {
+  std::vector<const void*> o = {&b};
+  for (int i = 0; i < b.size(); ++i) o.push_back(&b.env(i));
+  return o;
+}
+
+// the pushes of a batched step: n PushActions (None allowed where the env is inactive)
+std::vector<PushAction> batch_pushes(py::handle pushes, const std::vector<uint8_t>& active,
+                                     size_t n) {
+  if (!py::isinstance<py::sequence>(pushes) || py::isinstance<py::str>(pushes))
+    throw py::type_error("BatchEnv.step: pushes must be a list of " + std::to_string(n) +
+                         " laxray.PushAction");
+  const py::sequence seq = py::reinterpret_borrow<py::sequence>(pushes);
+  if (seq.size() != n)
+    throw Error("BatchEnv.step: pushes must have " + std::to_string(n) + " entries (got " +
+                std::to_string(seq.size()) + ")");
+  std::vector<PushAction> out(n);
+  for (size_t i = 0; i < n; ++i) {
+    const py::object p = seq[i];
+    if (p.is_none() && !active[i]) continue;
+    if (!py::isinstance<PushAction>(p))
+      throw py::type_error("BatchEnv.step: pushes[" + std::to_string(i) +
+                           "] must be a laxray.PushAction");
+    out[i] = p.cast<PushAction>();
+  }
+  return out;
+}
+
+std::vector<uint8_t> active_arg(py::handle active, int n, const std::string& who) {
+  if (active.is_none()) return std::vector<uint8_t>(static_cast<size_t>(n), 1);
+  return mask_array(active, static_cast<size_t>(n), who + ": active");
+}
+
 void bind_env(py::module_& m) {
-  py::class_<Env>(m, "Env", "one simulated shelf the caller steps: reset, observe, step")
-      .def(py::init([](int max_actions, double reveal, const std::string& noise) {
-             return std::make_unique<Env>(env_config(max_actions, reveal, noise));
+  py::class_<Env>(m, "Env",
+                  "one simulated shelf the caller steps: reset(seed, occluders), observe(), "
+                  "step(push). One thread at a time (another thread gets laxray.Error).")
+      .def(py::init([](py::object max_actions, py::object reveal, py::object noise) {
+             return std::make_unique<Env>(env_config("Env", max_actions, reveal, noise));
            }),
-           py::arg("max_actions") = 10, py::arg("reveal") = 0.9, py::arg("noise") = "")
+           py::arg("max_actions") = 10, py::arg("reveal") = 0.9, py::arg("noise") = "",
+           "max_actions: the push budget (Table I: 10); reveal: the visible fraction that counts "
+           "as revealed, in (0, 1]; noise: a noise model JSON file ('' = none)")
       .def(
           "reset",
-          [](Env& e, uint64_t seed, int occluders, const std::string& scenario) {
-            const GeneratorConfig g = generator_of(scenario);
+          [](Env& e, py::object seed, py::object occluders, py::object scenario) {
+            const uint64_t s = seed_arg(seed, "Env.reset: seed");
+            const int occ = int_arg(occluders, "Env.reset: occluders", 0, 1000);
+            const GeneratorConfig g = generator_of(str_arg(scenario, "Env.reset: scenario"));
+            InUse use({&e}, "this Env");
             py::gil_scoped_release release;
-            e.reset(seed, occluders, g);
+            e.reset(s, occ, g);
           },
           py::arg("seed"), py::arg("occluders"), py::arg("scenario") = "",
-          "generate_scene(generator with `occluders`, seed); `scenario`: a scenario file whose "
-          "\"generator\" object to use. With scene_seed(...) this is that Table I scene.")
-      .def("observe", &Env::observe, py::call_guard<py::gil_scoped_release>())
+          "a new episode on generate_scene(generator with `occluders`, seed); seed in "
+          "[0, 2**64). `scenario`: a scenario file whose \"generator\" object to use. With "
+          "scene_seed(...) this is that Table I scene.")
+      .def(
+          "observe",
+          [](Env& e) {
+            InUse use({&e}, "this Env");
+            py::gil_scoped_release release;
+            return e.observe();
+          },
+          "what the robot sees now (an Observation; noise applied when configured). step() "
+          "reads the pushed label in the last one.")
       .def(
           "step",
-          [](Env& e, const PushAction& a) {
+          [](Env& e, py::object push) {
+            if (!py::isinstance<PushAction>(push))
+              throw py::type_error(
+                  "Env.step: push must be a laxray.PushAction, not " +
+                  py::str(py::type::handle_of(push).attr("__name__")).cast<std::string>());
+            const PushAction a = push.cast<PushAction>();
+            InUse use({&e}, "this Env");
             EnvStep s;
             {
               py::gil_scoped_release release;
@@ -93,87 +166,112 @@ void bind_env(py::module_& m) {
             }
             return step_dict(s);
           },
-          py::arg("push"))
-      .def("state", &state_dict, "the hidden state (privileged: tools only, never a policy)")
-      .def_property_readonly("visible_fraction", &Env::visible_fraction)
-      .def_property_readonly("steps", &Env::steps)
-      .def_property_readonly("revealed", &Env::revealed)
-      .def_property_readonly("done", &Env::done);
+          py::arg("push"),
+          "execute `push` on the true geometry; returns {object, actual_distance, carried, "
+          "chain, stop, visible_fraction, done}. laxray.Error (nothing changes) before reset, "
+          "after done, without an observe() since the last step, or for a label the last "
+          "observation does not show.")
+      .def("state", &state_dict,
+           "the hidden state {x, z, yaw, target} (privileged: tools only, never a policy)")
+      .def_property_readonly("visible_fraction", &Env::visible_fraction,
+                             "the target's visible fraction now")
+      .def_property_readonly("steps", &Env::steps, "pushes executed in this episode")
+      .def_property_readonly("revealed", &Env::revealed, "visible fraction >= reveal")
+      .def_property_readonly("done", &Env::done, "revealed or the push budget spent")
+      .def_property_readonly("ready", &Env::ready, "reset at least once");
 }
 
 void bind_batch_env(py::module_& m) {
-  py::class_<BatchEnv>(m, "BatchEnv", "N environments stepped in parallel (OpenMP)")
-      .def(py::init([](int n, int threads, int max_actions, double reveal,
-                       const std::string& noise) {
-             return std::make_unique<BatchEnv>(n, env_config(max_actions, reveal, noise), threads);
+  py::class_<BatchEnv>(m, "BatchEnv",
+                       "N environments stepped in parallel (OpenMP, GIL released); results "
+                       "are the same for any thread count. One thread at a time.")
+      .def(py::init([](py::object n, py::object threads, py::object max_actions, py::object reveal,
+                       py::object noise) {
+             const int count = int_arg(n, "BatchEnv: n", 1, 1 << 20);
+             const int t = int_arg(threads, "BatchEnv: threads", 0, 1 << 12);
+             return std::make_unique<BatchEnv>(
+                 count, env_config("BatchEnv", max_actions, reveal, noise), t);
            }),
            py::arg("n"), py::arg("threads") = 0, py::arg("max_actions") = 10,
-           py::arg("reveal") = 0.9, py::arg("noise") = "")
-      .def_property_readonly("size", &BatchEnv::size)
-      .def_property_readonly("threads", &BatchEnv::threads)
+           py::arg("reveal") = 0.9, py::arg("noise") = "",
+           "n >= 1 environments; threads >= 0 (0: all cores); the rest as Env")
+      .def_property_readonly("size", &BatchEnv::size, "the number of environments")
+      .def_property_readonly("threads", &BatchEnv::threads, "the threads a batched call uses")
       .def(
-          "env", [](BatchEnv& b, int i) -> Env& { return b.env(i); }, py::arg("i"),
-          py::return_value_policy::reference_internal)
+          "env",
+          [](BatchEnv& b, py::object i) -> Env& { return b.env(int_arg(i, "BatchEnv.env: i")); },
+          py::arg("i"), py::return_value_policy::reference_internal,
+          "environment i, 0 <= i < size (laxray.Error otherwise); it keeps the batch alive")
       .def(
           "reset",
-          [](BatchEnv& b, py::array_t<uint64_t, py::array::c_style | py::array::forcecast> seeds,
-             py::array_t<int, py::array::c_style | py::array::forcecast> occluders,
-             const std::string& scenario) {
-            if (seeds.size() != b.size() || occluders.size() != b.size())
-              throw Error("BatchEnv.reset: seeds and occluders must have " +
-                          std::to_string(b.size()) + " entries");
-            const GeneratorConfig g = generator_of(scenario);
+          [](BatchEnv& b, py::object seeds, py::object occluders, py::object scenario,
+             py::object active) {
+            const size_t n = static_cast<size_t>(b.size());
+            const std::vector<uint64_t> s = seeds_array(seeds, n, "BatchEnv.reset: seeds");
+            const std::vector<int> occ =
+                int_array(occluders, n, "BatchEnv.reset: occluders", 0, 1000);
+            const GeneratorConfig g = generator_of(str_arg(scenario, "BatchEnv.reset: scenario"));
+            const std::vector<uint8_t> act = active_arg(active, b.size(), "BatchEnv.reset");
+            InUse use(batch_objects(b), "this BatchEnv");
             py::gil_scoped_release release;
-            b.reset(seeds.data(), occluders.data(), g);
+            b.reset(s.data(), occ.data(), g, act.data());
           },
-          py::arg("seeds"), py::arg("occluders"), py::arg("scenario") = "")
+          py::arg("seeds"), py::arg("occluders"), py::arg("scenario") = "",
+          py::arg("active") = py::none(),
+          "env i to generate_scene(occluders[i], seeds[i]) (with `active`, a bool/0-1 mask: "
+          "only those), in parallel; seeds: n integers in [0, 2**64), occluders: n integers "
+          ">= 0 (every entry is checked). All or nothing: an error leaves every env as it was.")
       .def(
           "observe",
           [](BatchEnv& b, py::object active) {
-            py::array_t<uint8_t, py::array::c_style | py::array::forcecast> act;
-            if (!active.is_none()) act = active.cast<decltype(act)>();
-            if (!active.is_none() && act.size() != b.size())
-              throw Error("BatchEnv.observe: active must have " + std::to_string(b.size()) +
-                          " entries");
+            const std::vector<uint8_t> act = active_arg(active, b.size(), "BatchEnv.observe");
+            for (int i = 0; i < b.size(); ++i)
+              if (act[static_cast<size_t>(i)] && !b.env(i).ready())
+                throw Error("BatchEnv.observe: env " + std::to_string(i) + " before reset()");
+            InUse use(batch_objects(b), "this BatchEnv");
             std::vector<Observation> obs;
             {
               py::gil_scoped_release release;
-              b.observe(obs, active.is_none() ? nullptr : act.data());
+              b.observe(obs, act.data());
             }
             // moved into the Python objects: no image is copied
             py::list out;
-            for (Observation& o : obs) out.append(py::cast(std::move(o)));
+            for (size_t i = 0; i < obs.size(); ++i)
+              out.append(act[i] ? py::cast(std::move(obs[i])) : py::none());
             return out;
           },
           py::arg("active") = py::none(),
-          "every env's Observation (with `active`: the others empty); images are views")
+          "every env's Observation (with `active`, a bool/0-1 mask of n: None for the others); "
+          "images are views")
       .def(
           "observe_arrays",
           [](BatchEnv& b) {
+            for (int i = 0; i < b.size(); ++i)
+              if (!b.env(i).ready())
+                throw Error("BatchEnv.observe_arrays: env " + std::to_string(i) +
+                            " before reset()");
             const Camera& c = b.env(0).scene().model.camera;
             const std::vector<py::ssize_t> shape = {b.size(), c.height, c.width};
             py::array_t<float> depth(shape);
             py::array_t<uint8_t> labels(shape), mask(shape);
             float* d = depth.mutable_data();
             uint8_t *l = labels.mutable_data(), *t = mask.mutable_data();
+            InUse use(batch_objects(b), "this BatchEnv");
             {
               py::gil_scoped_release release;
               b.observe_into(d, l, t);
             }
             return py::make_tuple(depth, labels, mask);
           },
-          "(depth, labels, target_mask), each (n x height x width), written by the C++ threads")
+          "(depth, labels, target_mask), each (n x height x width), written by the C++ threads; "
+          "counts as every env's observe()")
       .def(
           "step",
-          [](BatchEnv& b, const std::vector<PushAction>& pushes, py::object active,
-             py::object object, py::object visible, py::object done) {
+          [](BatchEnv& b, py::object pushes, py::object active, py::object object,
+             py::object visible, py::object done, py::object actual, py::object carried) {
             const int n = b.size();
-            if (static_cast<int>(pushes.size()) != n)
-              throw Error("BatchEnv.step: pushes must have " + std::to_string(n) + " entries");
-            py::array_t<uint8_t, py::array::c_style | py::array::forcecast> act;
-            if (!active.is_none()) act = active.cast<decltype(act)>();
-            if (!active.is_none() && act.size() != n)
-              throw Error("BatchEnv.step: active must have " + std::to_string(n) + " entries");
+            const std::vector<uint8_t> act = active_arg(active, n, "BatchEnv.step");
+            const std::vector<PushAction> p = batch_pushes(pushes, act, static_cast<size_t>(n));
             py::array_t<int> o;
             py::array_t<double> v;
             py::array_t<uint8_t> dn;
@@ -181,17 +279,26 @@ void bind_batch_env(py::module_& m) {
             out.object = out_array(object, o, n, "object");
             out.visible_fraction = out_array(visible, v, n, "visible_fraction");
             out.done = out_array(done, dn, n, "done");
-            const uint8_t* a = active.is_none() ? nullptr : act.data();
+            // optional outputs: only when the caller gives the arrays
+            py::array_t<double> ad;
+            py::array_t<int> cr;
+            if (!actual.is_none())
+              out.actual_distance = out_array(actual, ad, n, "actual_distance");
+            if (!carried.is_none()) out.carried = out_array(carried, cr, n, "carried");
+            InUse use(batch_objects(b), "this BatchEnv");
             {
               py::gil_scoped_release release;
-              b.step(pushes.data(), a, out);
+              b.step(p.data(), act.data(), out);
             }
             return py::make_tuple(o, v, dn);
           },
           py::arg("pushes"), py::arg("active") = py::none(), py::arg("object") = py::none(),
           py::arg("visible_fraction") = py::none(), py::arg("done") = py::none(),
-          "push env i with pushes[i] where active[i]; returns (object, visible_fraction, done) "
-          "arrays (the given ones, filled in place, or new ones)");
+          py::arg("actual_distance") = py::none(), py::arg("carried") = py::none(),
+          "push env i with pushes[i] where active[i] (a bool/0-1 mask; None: all); returns "
+          "(object int32, visible_fraction float64, done uint8) arrays (the given ones, filled "
+          "in place, or new ones); actual_distance (float64) and carried (int32) arrays, when "
+          "given, are filled too. All or nothing: every push is checked before any env moves.");
 }
 
 }  // namespace

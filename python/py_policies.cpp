@@ -7,16 +7,19 @@
 
 #include <memory>
 #include <mutex>
+#include <set>
 
-#include "base/error.hpp"
-#include "bench/bench.hpp"
 #include "bindings.hpp"
-#include "engine/env.hpp"
-#include "policies/candidates.hpp"
-#include "policies/fcn_perception.hpp"
-#include "policies/objects.hpp"
-#include "policies/perception.hpp"
-#include "policies/policy.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/bench/bench.hpp"
+#include "laxray/bench/rollout.hpp"
+#include "laxray/engine/env.hpp"
+#include "laxray/policies/candidates.hpp"
+#include "laxray/policies/fcn_perception.hpp"
+#include "laxray/policies/objects.hpp"
+#include "laxray/policies/perception.hpp"
+#include "laxray/policies/policy.hpp"
+#include "py_args.hpp"
 
 namespace py = pybind11;
 
@@ -24,12 +27,70 @@ namespace laxray {
 
 namespace {
 
-// a built-in policy with its perception and its memory (reset() starts a new search)
+// The perceptions that serve a policy: an oracle keeps per-search state (its last real
+// observation), so one perception serves one policy.
+std::mutex perceptions_mutex;
+std::set<const Perception*> perceptions_in_use;
+
+// a built-in policy with its perception and its memory (reset() starts a new search); the
+// episode and step of the last observation it decided on catch a new episode without reset()
 struct PyPolicy {
   std::shared_ptr<Perception> perception;
   std::unique_ptr<Policy> policy;
   PolicyMemory memory;
+  uint64_t episode = 0;
+  int last_step = -1;
+
+  ~PyPolicy() {
+    std::lock_guard<std::mutex> lock(perceptions_mutex);
+    if (perception) perceptions_in_use.erase(perception.get());
+  }
+  void reset() {
+    memory = PolicyMemory{};
+    episode = 0;
+    last_step = -1;
+  }
+  // refuses an observation of another episode, or of a step already decided
+  void check(const Observation& obs, const std::string& who) const {
+    if (obs.episode == 0) return;  // not from the simulator (a real camera): not checked
+    if (episode != 0 && obs.episode != episode)
+      throw Error(who + ": the observation is from a new episode; call reset() first (a " +
+                  "policy's memory is one search)");
+    if (episode == obs.episode && obs.step <= last_step)
+      throw Error(who + ": already decided at step " + std::to_string(last_step) +
+                  " of this episode (one decision per step; reset() starts over)");
+  }
+  void decided(const Observation& obs) {
+    if (obs.episode == 0) return;
+    episode = obs.episode;
+    last_step = obs.step;
+  }
 };
+
+std::unique_ptr<PyPolicy> new_policy(const std::string& name, std::shared_ptr<Perception> given) {
+  auto p = std::make_unique<PyPolicy>();
+  std::shared_ptr<Perception> perception = given ? given : std::make_shared<OraclePerception>();
+  p->policy = make_policy(canonical_policy_name(name, 1), *perception);
+  std::lock_guard<std::mutex> lock(perceptions_mutex);
+  if (!perceptions_in_use.insert(perception.get()).second)
+    throw Error(
+        "Policy: this perception already serves another policy; make one perception "
+        "per policy (it keeps per-search state)");
+  p->perception = std::move(perception);
+  return p;
+}
+
+const Observation& observation_arg(py::handle o, const std::string& who) {
+  if (!py::isinstance<Observation>(o))
+    throw py::type_error(who + ": observation must be a laxray.Observation");
+  const Observation& obs = o.cast<const Observation&>();
+  try {
+    validate_observation(obs);
+  } catch (const Error& e) {
+    throw Error(who + ": " + e.what());
+  }
+  return obs;
+}
 
 std::shared_ptr<Perception> make_perception(const std::string& kind, const std::string& model) {
   if (kind == "oracle") return std::make_shared<OraclePerception>();
@@ -62,74 +123,115 @@ py::dict decision_dict(const Decision& d) {
 }
 
 void bind_perception(py::module_& m) {
-  py::class_<Occupancy>(m, "Occupancy")
+  py::class_<Occupancy>(m, "Occupancy", "where the hidden target can be (paper P_t)")
       .def_readonly("p1d", &Occupancy::p1d, "the 1D distribution over image columns")
-      .def_readonly("consistent_poses", &Occupancy::consistent_poses);
-  py::class_<Perception, std::shared_ptr<Perception>>(m, "Perception")
-      .def_property_readonly("name", &Perception::name)
+      .def_readonly("consistent_poses", &Occupancy::consistent_poses,
+                    "target poses consistent with the observation (-1: not a pose model)");
+  py::class_<Perception, std::shared_ptr<Perception>>(
+      m, "Perception", "an occupancy distribution from observations (the oracle or the FCN)")
+      .def_property_readonly("name", &Perception::name, "\"oracle\" or \"fcn\"")
       .def(
-          "predict", [](Perception& p, const Observation& o) { return p.predict(o); },
-          py::call_guard<py::gil_scoped_release>(), py::arg("observation"));
+          "predict",
+          [](Perception& p, py::object o) {
+            const Observation& obs = observation_arg(o, "Perception.predict");
+            InUse use({&p}, "this perception");
+            py::gil_scoped_release release;
+            return p.predict(obs);
+          },
+          py::arg("observation"), "the occupancy distribution of one observation");
   m.def(
       "OraclePerception",
-      [](const Env* env) { return env ? oracle_for(*env) : make_perception("oracle", ""); },
+      [](const Env* env) {
+        if (env && !env->ready())
+          throw Error("OraclePerception: env has not been reset (call env.reset(...) first)");
+        return env ? oracle_for(*env) : make_perception("oracle", "");
+      },
       py::arg("env") = nullptr,
       "the exact occupancy oracle over the 17x22x8 pose grid; with `env` (reset), its silhouette "
       "cache is shared with every oracle made for the same set-up");
   m.def(
-      "FcnPerception", [](const std::string& model) { return make_perception("fcn", model); },
-      py::arg("model") = "models/fcn.onnx", "the learned perception (ONNX model, card beside it)");
+      "FcnPerception",
+      [](py::object model) {
+        return make_perception("fcn", str_arg(model, "FcnPerception: model"));
+      },
+      py::arg("model"), "the learned perception (an ONNX model file, its card beside it)");
 }
 
 void bind_policy(py::module_& m) {
-  py::class_<PyPolicy>(m, "Policy", "a built-in policy (scan, gupta, mdar, dar, derN)")
-      .def(py::init([](const std::string& name, std::shared_ptr<Perception> perception) {
-             auto p = std::make_unique<PyPolicy>();
-             p->perception = perception ? perception : make_perception("oracle", "");
-             p->policy = make_policy(canonical_policy_name(name, 1), *p->perception);
-             return p;
+  py::class_<PyPolicy>(m, "Policy",
+                       "a built-in policy (scan, gupta, mdar, dar, derN, unveil) with its "
+                       "perception and its memory of one search. Call reset() between "
+                       "episodes; one thread at a time; one perception per policy.")
+      .def(py::init([](py::object name, std::shared_ptr<Perception> perception) {
+             return new_policy(str_arg(name, "Policy: name"), std::move(perception));
            }),
-           py::arg("name"), py::arg("perception") = nullptr)
-      .def_property_readonly("name", [](const PyPolicy& p) { return p.policy->name(); })
-      .def(
-          "reset", [](PyPolicy& p) { p.memory = PolicyMemory{}; }, "forget the search so far")
+           py::arg("name"), py::arg("perception") = nullptr,
+           "name: a policy of laxray.policies(); perception: None (the exact oracle) or a "
+           "perception no other policy uses")
+      .def_property_readonly(
+          "name", [](const PyPolicy& p) { return p.policy->name(); }, "the canonical name")
+      .def("reset", &PyPolicy::reset, "forget the search so far (a new episode)")
       .def(
           "decide",
-          [](PyPolicy& p, const Observation& obs) {
+          [](PyPolicy& p, py::object o) {
+            const Observation& obs = observation_arg(o, "Policy.decide");
+            p.check(obs, "Policy.decide");
+            InUse use({&p, p.perception.get()}, "this policy");
             Decision d;
             {
               py::gil_scoped_release release;
               d = p.policy->decide(obs, p.memory);
             }
+            p.decided(obs);
             return decision_dict(d);
           },
-          py::arg("observation"));
+          py::arg("observation"),
+          "one push from one observation: {has_action, action (PushAction or None), "
+          "candidates, score, entropy, consistent_poses, p1d}; the memory is updated");
 
   m.def(
       "decide_batch",
-      [](std::vector<PyPolicy*> policies, std::vector<const Observation*> obs, py::object active,
-         int threads) {
+      [](std::vector<PyPolicy*> policies, py::list observations, py::object active,
+         py::object threads) {
         const size_t n = policies.size();
-        if (obs.size() != n) throw Error("decide_batch: one observation per policy");
-        std::vector<uint8_t> act(n, 1);
-        if (!active.is_none()) act = active.cast<std::vector<uint8_t>>();
-        if (act.size() != n) throw Error("decide_batch: active must have one entry per policy");
+        const int t = int_arg(threads, "decide_batch: threads", 0, 1 << 12);
+        if (observations.size() != n)
+          throw Error("decide_batch: one observation per policy (" + std::to_string(n) +
+                      " policies, " + std::to_string(observations.size()) + " observations)");
+        const std::vector<uint8_t> act = active.is_none()
+                                             ? std::vector<uint8_t>(n, 1)
+                                             : mask_array(active, n, "decide_batch: active");
+        // every input checked before any policy decides
+        std::vector<const Observation*> obs(n, nullptr);
+        std::vector<const void*> claimed;
+        for (size_t k = 0; k < n; ++k) {
+          if (!policies[k])
+            throw py::type_error("decide_batch: policies[" + std::to_string(k) + "] is None");
+          claimed.push_back(policies[k]);
+          claimed.push_back(policies[k]->perception.get());
+          if (!act[k]) continue;
+          const std::string who = "decide_batch: observations[" + std::to_string(k) + "]";
+          obs[k] = &observation_arg(observations[k], who);
+          policies[k]->check(*obs[k], who);
+        }
+        std::set<const void*> seen;
+        for (size_t k = 0; k < n; ++k)
+          if (!seen.insert(policies[k]).second)
+            throw Error("decide_batch: policies[" + std::to_string(k) +
+                        "] appears twice (a policy's memory is one search: one per env)");
+        InUse use(claimed, "a policy of this batch");
         std::vector<PushAction> pushes(n);
         py::array_t<uint8_t> has(static_cast<py::ssize_t>(n));
         uint8_t* h = has.mutable_data();
         std::vector<std::string> errors(n);
         {
           py::gil_scoped_release release;
-          const int t = threads > 0 ? threads : omp_get_max_threads();
-#pragma omp parallel for schedule(dynamic, 1) num_threads(t)
+          const int threads_used = t > 0 ? t : omp_get_max_threads();
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_used)
           for (long i = 0; i < static_cast<long>(n); ++i) {
             const size_t k = static_cast<size_t>(i);
             h[k] = 0;
             if (!act[k]) continue;
-            if (!obs[k]) {
-              errors[k] = "no observation";
-              continue;
-            }
             try {
               const Decision d = policies[k]->policy->decide(*obs[k], policies[k]->memory);
               h[k] = d.has_action;
@@ -140,13 +242,44 @@ void bind_policy(py::module_& m) {
           }
         }
         for (size_t k = 0; k < n; ++k)
+          if (act[k] && errors[k].empty()) policies[k]->decided(*obs[k]);
+        for (size_t k = 0; k < n; ++k)
           if (!errors[k].empty()) throw Error("policy " + std::to_string(k) + ": " + errors[k]);
         return py::make_tuple(pushes, has);
       },
       py::arg("policies"), py::arg("observations"), py::arg("active") = py::none(),
       py::arg("threads") = 0,
-      "every policy decides on its observation, in parallel without the GIL; returns (pushes, "
-      "has_action array)");
+      "every policy decides on its observation (None where inactive), in parallel without "
+      "the GIL; returns (pushes, has_action uint8 array). Each policy at most once.");
+}
+
+// the bench's trace hash of a rollout driven from Python (Env, ShelfEnv, VectorShelfEnv)
+std::string python_trace_hash(py::object policy, py::object initial, py::object final_visible,
+                              py::object termination, py::list steps) {
+  RolloutResult r;
+  r.policy = str_arg(policy, "trace_hash: policy");
+  r.initial_visible_fraction = real_arg(initial, "trace_hash: initial_visible_fraction");
+  r.final_visible_fraction = real_arg(final_visible, "trace_hash: final_visible_fraction");
+  r.termination = str_arg(termination, "trace_hash: termination");
+  if (r.termination != "revealed" && r.termination != "budget" && r.termination != "no_action")
+    throw Error("trace_hash: termination must be revealed, budget or no_action");
+  r.success = r.termination == "revealed";
+  for (size_t k = 0; k < steps.size(); ++k) {
+    const std::string at = "trace_hash: steps[" + std::to_string(k) + "]";
+    const py::tuple pair = steps[k].cast<py::tuple>();
+    if (pair.size() != 2) throw Error(at + " must be a (decision, step) pair");
+    const py::dict d = pair[0].cast<py::dict>(), e = pair[1].cast<py::dict>();
+    StepRecord s;
+    s.action = d["action"].cast<PushAction>();
+    s.entropy = real_arg(d["entropy"], at + ".entropy");
+    s.candidates = int_arg(d["candidates"], at + ".candidates");
+    s.object = int_arg(e["object"], at + ".object");
+    s.actual_distance = real_arg(e["actual_distance"], at + ".actual_distance");
+    s.carried = int_arg(e["carried"], at + ".carried");
+    s.visible_fraction = real_arg(e["visible_fraction"], at + ".visible_fraction");
+    r.steps.push_back(s);
+  }
+  return trace_hash(r);
 }
 
 }  // namespace
@@ -156,16 +289,36 @@ void py_bind_policies(py::module_& m) {
   bind_policy(m);
   m.def(
       "candidate_pushes",
-      [](const Observation& obs) { return candidate_pushes(obs, estimate_objects(obs)); },
-      py::arg("observation"), "the candidate pushes of an observation (blade slots, free run)");
-  m.def("scene_seed", &bench_scene_seed, py::arg("seed"), py::arg("occluders"), py::arg("scene"),
-        "the bench's seed of scene `scene` with `occluders` occluders for base seed `seed`");
-  m.def("policies", [] {
-    std::vector<std::string> names = {"scan", "gupta", "mdar", "dar",
-                                      "der1", "der2",  "der3", "unveil"};
-    for (const std::string& r : registered_policies()) names.push_back(r);
-    return names;
-  });
+      [](py::object o) {
+        const Observation& obs = observation_arg(o, "candidate_pushes");
+        return candidate_pushes(obs, estimate_objects(obs));
+      },
+      py::arg("observation"),
+      "the candidate pushes of an observation (blade slots, free run), ordered by label, then "
+      "left blade before right");
+  m.def(
+      "scene_seed",
+      [](py::object seed, py::object occluders, py::object scene) {
+        return bench_scene_seed(seed_arg(seed, "scene_seed: seed"),
+                                int_arg(occluders, "scene_seed: occluders", 0, 1000),
+                                int_arg(scene, "scene_seed: scene", 0, INT32_MAX));
+      },
+      py::arg("seed"), py::arg("occluders"), py::arg("scene"),
+      "the bench's seed of scene `scene` with `occluders` occluders for base seed `seed`");
+  m.def("trace_hash", &python_trace_hash, py::arg("policy"), py::arg("initial_visible_fraction"),
+        py::arg("final_visible_fraction"), py::arg("termination"), py::arg("steps"),
+        "the bench's trace hash (16 hex digits) of a rollout driven from Python: steps is a list "
+        "of (decision dict of Policy.decide, step dict of Env.step); termination revealed, "
+        "budget or no_action");
+  m.def(
+      "policies",
+      [] {
+        std::vector<std::string> names = {"scan", "gupta", "mdar", "dar",
+                                          "der1", "der2",  "der3", "unveil"};
+        for (const std::string& r : registered_policies()) names.push_back(r);
+        return names;
+      },
+      "the policy names Policy and bench accept (built-in, then registered)");
 }
 
 }  // namespace laxray

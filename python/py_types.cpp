@@ -3,9 +3,13 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include "base/action.hpp"
-#include "base/observation.hpp"
+#include <cmath>
+
 #include "bindings.hpp"
+#include "laxray/base/action.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/base/observation.hpp"
+#include "py_args.hpp"
 
 namespace py = pybind11;
 
@@ -16,6 +20,11 @@ namespace {
 // a (height x width) view of one of the observation's images; `self` owns the buffer
 template <class T>
 py::array image_view(const Observation& obs, const std::vector<T>& v, py::handle self) {
+  // an observation without images (e.g. made by hand) has no view to give
+  if (v.size() != obs.pixels())
+    throw Error("Observation: its images do not match its camera (" + std::to_string(v.size()) +
+                " pixels, camera " + std::to_string(obs.width()) + "x" +
+                std::to_string(obs.height()) + ")");
   const std::vector<py::ssize_t> shape = {obs.height(), obs.width()};
   py::array a = py::array_t<T>(shape, v.data(), self);
   // read-only: the observation is what was seen
@@ -27,13 +36,50 @@ std::array<double, 3> triple(const double* v) {
   return {v[0], v[1], v[2]};
 }
 
+uint8_t label_arg(py::handle v) {
+  return static_cast<uint8_t>(int_arg(v, "PushAction.label", 0, 255));
+}
+
+int side_arg(py::handle v) {
+  const int side = int_arg(v, "PushAction.side", -1, 1);
+  return side;
+}
+
+bool same(const PushAction& a, const PushAction& b) {
+  for (int k = 0; k < 3; ++k)
+    if (a.q_shelf[k] != b.q_shelf[k] || a.q_camera[k] != b.q_camera[k]) return false;
+  return a.label == b.label && a.side == b.side && a.distance == b.distance &&
+         a.pixel_shift == b.pixel_shift;
+}
+
+// pickling: every field, in declaration order
+py::tuple action_state(const PushAction& a) {
+  return py::make_tuple(a.label, a.side, a.distance, a.pixel_shift, triple(a.q_shelf),
+                        triple(a.q_camera));
+}
+
+PushAction action_from_state(const py::tuple& t) {
+  if (t.size() != 6) throw Error("PushAction: a pickled state has 6 fields");
+  PushAction a;
+  a.label = label_arg(t[0]);
+  a.side = side_arg(t[1]);
+  a.distance = real_arg(t[2], "PushAction.distance");
+  a.pixel_shift = int_arg(t[3], "PushAction.pixel_shift");
+  const auto qs = t[4].cast<std::array<double, 3>>(), qc = t[5].cast<std::array<double, 3>>();
+  for (int k = 0; k < 3; ++k) {
+    a.q_shelf[k] = qs[static_cast<size_t>(k)];
+    a.q_camera[k] = qc[static_cast<size_t>(k)];
+  }
+  return a;
+}
+
 }  // namespace
 
 void py_bind_types(py::module_& m) {
   py::class_<Observation>(m, "Observation",
                           "what the robot sees: depth (m), occluder labels, target mask")
-      .def_property_readonly("width", &Observation::width)
-      .def_property_readonly("height", &Observation::height)
+      .def_property_readonly("width", &Observation::width, "image width (pixels)")
+      .def_property_readonly("height", &Observation::height, "image height (pixels)")
       .def_property_readonly(
           "depth",
           [](py::object self) {
@@ -55,30 +101,76 @@ void py_bind_types(py::module_& m) {
             return image_view(o, o.target_mask, self);
           },
           "(height x width) uint8, 1 where the target is seen; a view, no copy")
-      .def_readonly("blade_thickness", &Observation::blade_thickness);
+      .def_readonly("blade_thickness", &Observation::blade_thickness,
+                    "the blade's thickness (m), which the robot knows without looking")
+      .def_readonly("episode", &Observation::episode,
+                    "the simulator's episode id (0: unknown, e.g. a real camera); for misuse "
+                    "checks only")
+      .def_readonly("step", &Observation::step, "the step index in its episode (-1: unknown)")
+      .def("__eq__",
+           [](const Observation& a, py::object other) {
+             // what was seen, not where it came from (episode and step are left out)
+             if (!py::isinstance<Observation>(other)) return false;
+             const Observation& b = other.cast<const Observation&>();
+             return a.width() == b.width() && a.height() == b.height() &&
+                    a.blade_thickness == b.blade_thickness && a.depth == b.depth &&
+                    a.labels == b.labels && a.target_mask == b.target_mask;
+           })
+      .def("__repr__", [](const Observation& o) {
+        return "Observation(" + std::to_string(o.width()) + "x" + std::to_string(o.height()) +
+               ", episode " + std::to_string(o.episode) + ", step " + std::to_string(o.step) + ")";
+      });
 
-  py::class_<PushAction>(m, "PushAction", "a lateral push of one observed object")
-      .def(py::init<>())
-      .def(py::init([](int label, double distance, int side) {
+  py::class_<PushAction>(m, "PushAction",
+                         "a lateral push of one observed object: the object's label in the "
+                         "observation, the blade's side and the signed push distance along the "
+                         "shelf's x axis (m)")
+      .def(py::init<>(), "an empty push (label 0: no object; Env.step refuses it)")
+      .def(py::init([](py::object label, py::object distance, py::object side) {
              PushAction a;
-             a.label = static_cast<uint8_t>(label);
-             a.distance = distance;
-             a.side = side;
+             a.label = label_arg(label);
+             a.distance = real_arg(distance, "PushAction.distance");
+             a.side = side_arg(side);
              return a;
            }),
-           py::arg("label"), py::arg("distance"), py::arg("side") = 0)
+           py::arg("label"), py::arg("distance"), py::arg("side") = 0,
+           "label: the object's label in the observation (1..255); distance: signed, finite "
+           "(m); side: -1 blade at the left edge (pushes +x), +1 right edge, 0 unspecified")
       .def_property(
           "label", [](const PushAction& a) { return static_cast<int>(a.label); },
-          [](PushAction& a, int v) { a.label = static_cast<uint8_t>(v); })
-      .def_readwrite("side", &PushAction::side)
-      .def_readwrite("distance", &PushAction::distance)
-      .def_readwrite("pixel_shift", &PushAction::pixel_shift)
-      .def_property_readonly("q_shelf", [](const PushAction& a) { return triple(a.q_shelf); })
-      .def_property_readonly("q_camera", [](const PushAction& a) { return triple(a.q_camera); })
+          [](PushAction& a, py::object v) { a.label = label_arg(v); },
+          "the pushed object's label in the observation (0..255; 0 = no object)")
+      .def_property(
+          "side", [](const PushAction& a) { return a.side; },
+          [](PushAction& a, py::object v) { a.side = side_arg(v); },
+          "-1: blade at the mask's left edge (pushes +x); +1: right edge (pushes -x)")
+      .def_property(
+          "distance", [](const PushAction& a) { return a.distance; },
+          [](PushAction& a, py::object v) { a.distance = real_arg(v, "PushAction.distance"); },
+          "signed push distance along the shelf's x axis (m), finite")
+      .def_property(
+          "pixel_shift", [](const PushAction& a) { return a.pixel_shift; },
+          [](PushAction& a, py::object v) { a.pixel_shift = int_arg(v, "PushAction.pixel_shift"); },
+          "predicted shift of the object's mask in the image (pixels)")
+      .def_property_readonly(
+          "q_shelf", [](const PushAction& a) { return triple(a.q_shelf); },
+          "blade start point in the shelf frame (m)")
+      .def_property_readonly(
+          "q_camera", [](const PushAction& a) { return triple(a.q_camera); },
+          "blade start point in the camera frame (m)")
+      .def("__eq__",
+           [](const PushAction& a, py::object b) {
+             return py::isinstance<PushAction>(b) && same(a, b.cast<const PushAction&>());
+           })
+      .def("__ne__",
+           [](const PushAction& a, py::object b) {
+             return !(py::isinstance<PushAction>(b) && same(a, b.cast<const PushAction&>()));
+           })
+      .def(py::pickle(&action_state, &action_from_state))
       .def("__repr__", [](const PushAction& a) {
         return "PushAction(label=" + std::to_string(a.label) +
-               ", distance=" + std::to_string(a.distance) + ", side=" + std::to_string(a.side) +
-               ")";
+               ", distance=" + py::repr(py::float_(a.distance)).cast<std::string>() +
+               ", side=" + std::to_string(a.side) + ")";
       });
 }
 

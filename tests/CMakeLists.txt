@@ -44,10 +44,14 @@ endif()
 # the outside C++ project (examples/cpp_policy) against the installed library (not in the
 # sanitizer or fuzzing builds: the example is built without their instrumentation)
 if(NOT LAXRAY_SANITIZE AND NOT LAXRAY_FUZZ)
+  set(python_args)
+  if(LAXRAY_PYTHON)
+    set(python_args -DPYTHON=${Python3_EXECUTABLE} -DPYTHON_DIR=${LAXRAY_PYTHON_INSTALL_DIR})
+  endif()
   add_test(NAME example_cpp_policy
            COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSOURCE=${PROJECT_SOURCE_DIR}
                    -DWORK=${PROJECT_BINARY_DIR}/example_cpp_policy -DCXX=${CMAKE_CXX_COMPILER}
-                   -P ${CMAKE_CURRENT_SOURCE_DIR}/example_cpp_policy.cmake)
+                   ${python_args} -P ${CMAKE_CURRENT_SOURCE_DIR}/example_cpp_policy.cmake)
   set_tests_properties(example_cpp_policy PROPERTIES TIMEOUT 300 RESOURCE_LOCK build_tree)
 endif()
 

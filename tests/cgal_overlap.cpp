@@ -12,8 +12,8 @@
 #include <iterator>
 #include <vector>
 
-#include "base/geometry.hpp"
-#include "base/rng.hpp"
+#include "laxray/base/geometry.hpp"
+#include "laxray/base/rng.hpp"
 
 using namespace laxray;
 

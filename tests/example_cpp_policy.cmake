@@ -1,12 +1,16 @@
-# The outside C++ project (examples/cpp_policy): install laxray into a scratch prefix, configure
-# and build the example against it with find_package(laxray), run Table I (2 scenes per count)
-# with its policy beside DAR, and check the result file. Run by CTest:
-#   cmake -DBUILD=<build> -DSOURCE=<source> -DWORK=<scratch> -DCXX=<compiler> -P this file
+# The installed package: install laxray into a scratch prefix; check that no installed header
+# reaches a third-party header (nlohmann, CLI11, Embree, OpenCV); configure and build the
+# outside project examples/cpp_policy against it with find_package(laxray) under strict
+# warnings; run its Table I (2 scenes per count) with its policy beside DAR and check the
+# result file; run its engine-only loop; import the installed Python package. Run by CTest:
+#   cmake -DBUILD=<build> -DSOURCE=<source> -DWORK=<scratch> -DCXX=<compiler> [-DPYTHON=<python3>
+#         -DPYTHON_DIR=<the package's install dir under the prefix>] -P this file
 foreach(v BUILD SOURCE WORK CXX)
   if(NOT DEFINED ${v})
     message(FATAL_ERROR "example_cpp_policy: -D${v}= is missing")
   endif()
 endforeach()
+
 file(REMOVE_RECURSE ${WORK})
 
 function(step what)
@@ -18,9 +22,28 @@ function(step what)
 endfunction()
 
 step("install" ${CMAKE_COMMAND} --install ${BUILD} --prefix ${WORK}/prefix)
+
+# every installed header, alone, with the installed include folder: its dependencies (-MM
+# would hide the system ones) must not include a third-party header
+file(GLOB_RECURSE headers RELATIVE ${WORK}/prefix/include ${WORK}/prefix/include/laxray/*.hpp)
+list(LENGTH headers header_count)
+if(header_count LESS 30)
+  message(FATAL_ERROR "example_cpp_policy: only ${header_count} headers installed")
+endif()
+foreach(h ${headers})
+  step("header ${h}" ${CXX} -std=c++17 -M -I${WORK}/prefix/include -x c++
+       ${WORK}/prefix/include/${h})
+  if(step_out MATCHES "(nlohmann|/CLI/|embree|opencv)[^ ]*")
+    message(FATAL_ERROR "example_cpp_policy: installed ${h} includes ${CMAKE_MATCH_0}")
+  endif()
+endforeach()
 step("configure" ${CMAKE_COMMAND} -S ${SOURCE}/examples/cpp_policy -B ${WORK}/build
      -DCMAKE_PREFIX_PATH=${WORK}/prefix -DCMAKE_CXX_COMPILER=${CXX})
 step("build" ${CMAKE_COMMAND} --build ${WORK}/build)
+step("env_loop" ${WORK}/build/env_loop 11)
+if(NOT step_out MATCHES "after [0-9]+ pushes")
+  message(FATAL_ERROR "example_cpp_policy: env_loop printed:\n${step_out}")
+endif()
 step("run" ${WORK}/build/table1_nearest_first 2 ${WORK}/result.json)
 message("${step_out}")
 
@@ -43,5 +66,23 @@ endforeach()
 string(FIND "${step_out}" "| nearest_first" at)
 if(at LESS 0)
   message(FATAL_ERROR "example_cpp_policy: the Markdown table has no nearest_first row")
+endif()
+
+# the installed Python package, from another folder, without the build tree
+if(DEFINED PYTHON)
+  set(ENV{PYTHONPATH} ${WORK}/prefix/${PYTHON_DIR})
+  file(WRITE ${WORK}/installed.py [=[
+import sys
+import laxray
+prefix = sys.argv[1]
+assert laxray.__file__.startswith(prefix), laxray.__file__
+env = laxray.ShelfEnv(occluders=2)
+obs, info = env.reset(seed=1)
+print(laxray.__version__, laxray.FcnPerception().name, obs["depth"].shape == (256, 256))
+]=])
+  step("python" ${PYTHON} ${WORK}/installed.py ${WORK}/prefix)
+  if(NOT step_out MATCHES "fcn True")
+    message(FATAL_ERROR "example_cpp_policy: the installed package printed: ${step_out}")
+  endif()
 endif()
 file(REMOVE_RECURSE ${WORK})

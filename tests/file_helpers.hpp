@@ -12,7 +12,7 @@
 #include <sstream>
 #include <string>
 
-#include "io/scene_io.hpp"
+#include "laxray/io/scene_io.hpp"
 
 namespace laxray::test {
 

@@ -6,13 +6,13 @@
 #include <string>
 #include <vector>
 
-#include "bench/rollout.hpp"
-#include "engine/observe.hpp"
-#include "engine/renderer.hpp"
-#include "engine/scene.hpp"
-#include "policies/occupancy.hpp"
-#include "policies/perception.hpp"
-#include "policies/policy.hpp"
+#include "laxray/bench/rollout.hpp"
+#include "laxray/engine/observe.hpp"
+#include "laxray/engine/renderer.hpp"
+#include "laxray/engine/scene.hpp"
+#include "laxray/policies/occupancy.hpp"
+#include "laxray/policies/perception.hpp"
+#include "laxray/policies/policy.hpp"
 
 namespace laxray::test {
 

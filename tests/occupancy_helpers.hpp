@@ -17,16 +17,16 @@
 #include <string>
 #include <vector>
 
-#include "base/camera.hpp"
-#include "base/error.hpp"
-#include "bench/reference_oracle.hpp"
-#include "engine/generator.hpp"
-#include "engine/observe.hpp"
-#include "engine/renderer.hpp"
-#include "engine/scene.hpp"
-#include "io/scene_io.hpp"
-#include "policies/distribution.hpp"
-#include "policies/occupancy.hpp"
+#include "laxray/base/camera.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/bench/reference_oracle.hpp"
+#include "laxray/engine/generator.hpp"
+#include "laxray/engine/observe.hpp"
+#include "laxray/engine/renderer.hpp"
+#include "laxray/engine/scene.hpp"
+#include "laxray/io/scene_io.hpp"
+#include "laxray/policies/distribution.hpp"
+#include "laxray/policies/occupancy.hpp"
 
 using namespace laxray;
 

@@ -14,11 +14,11 @@
 #include <thread>
 #include <vector>
 
-#include "base/error.hpp"
 #include "file_helpers.hpp"
-#include "io/atomic_file.hpp"
-#include "io/json_util.hpp"
-#include "io/npy.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/io/atomic_file.hpp"
+#include "laxray/io/json_util.hpp"
+#include "laxray/io/npy.hpp"
 
 using namespace laxray;
 namespace fs = std::filesystem;

@@ -14,11 +14,11 @@
 #include <string>
 #include <vector>
 
-#include "base/error.hpp"
-#include "io/image_io.hpp"
-#include "io/json_util.hpp"
-#include "io/npy.hpp"
-#include "io/scene_io.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/io/image_io.hpp"
+#include "laxray/io/json_util.hpp"
+#include "laxray/io/npy.hpp"
+#include "laxray/io/scene_io.hpp"
 #include "tests/file_helpers.hpp"
 
 using namespace laxray;

@@ -12,10 +12,10 @@
 #include <sstream>
 #include <string>
 
-#include "base/error.hpp"
-#include "bench/bench.hpp"
-#include "bench/bench_result.hpp"
 #include "file_helpers.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/bench/bench.hpp"
+#include "laxray/bench/bench_result.hpp"
 
 using namespace laxray;
 namespace fs = std::filesystem;

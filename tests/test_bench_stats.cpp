@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "base/error.hpp"
-#include "bench/bench_stats.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/bench/bench_stats.hpp"
 
 using namespace laxray;
 

@@ -11,10 +11,10 @@
 #include <sstream>
 #include <string>
 
-#include "engine/generator.hpp"
-#include "io/image_io.hpp"
-#include "io/json_util.hpp"
-#include "io/scene_io.hpp"
+#include "laxray/engine/generator.hpp"
+#include "laxray/io/image_io.hpp"
+#include "laxray/io/json_util.hpp"
+#include "laxray/io/scene_io.hpp"
 #include "tests/file_helpers.hpp"
 
 using namespace laxray;

@@ -5,17 +5,17 @@
 #include <fstream>
 #include <sstream>
 
-#include "engine/observe.hpp"
-#include "engine/renderer.hpp"
-#include "io/json_util.hpp"
-#include "io/npy.hpp"
-#include "policies/candidates.hpp"
-#include "policies/net_input.hpp"
-#include "policies/objects.hpp"
-#include "policies/perception.hpp"
-#include "policies/predict.hpp"
+#include "laxray/engine/observe.hpp"
+#include "laxray/engine/renderer.hpp"
+#include "laxray/io/json_util.hpp"
+#include "laxray/io/npy.hpp"
+#include "laxray/policies/candidates.hpp"
+#include "laxray/policies/net_input.hpp"
+#include "laxray/policies/objects.hpp"
+#include "laxray/policies/perception.hpp"
+#include "laxray/policies/predict.hpp"
+#include "laxray/tools/dataset.hpp"
 #include "tests/file_helpers.hpp"
-#include "tools/dataset.hpp"
 
 using namespace laxray;
 namespace fs = std::filesystem;

@@ -8,18 +8,18 @@
 #include <string>
 #include <vector>
 
-#include "base/rng.hpp"
-#include "bench/bench.hpp"
-#include "bench/rollout.hpp"
-#include "engine/generator.hpp"
-#include "engine/observe.hpp"
-#include "engine/push.hpp"
-#include "policies/distribution.hpp"
-#include "policies/lookahead.hpp"
-#include "policies/objects.hpp"
-#include "policies/perception.hpp"
-#include "policies/policy.hpp"
-#include "policies/predict.hpp"
+#include "laxray/base/rng.hpp"
+#include "laxray/bench/bench.hpp"
+#include "laxray/bench/rollout.hpp"
+#include "laxray/engine/generator.hpp"
+#include "laxray/engine/observe.hpp"
+#include "laxray/engine/push.hpp"
+#include "laxray/policies/distribution.hpp"
+#include "laxray/policies/lookahead.hpp"
+#include "laxray/policies/objects.hpp"
+#include "laxray/policies/perception.hpp"
+#include "laxray/policies/policy.hpp"
+#include "laxray/policies/predict.hpp"
 #include "tests/hand_scenes.hpp"
 
 using namespace laxray;

@@ -5,7 +5,7 @@
 #include <random>
 #include <vector>
 
-#include "policies/distribution.hpp"
+#include "laxray/policies/distribution.hpp"
 
 using namespace laxray;
 

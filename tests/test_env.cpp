@@ -2,16 +2,17 @@
 // hashes; BatchEnv gives the same results on 1 and 2 threads; an outside policy registered by
 // name runs in the bench beside the built-in ones.
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "base/error.hpp"
-#include "bench/bench.hpp"
-#include "bench/rollout.hpp"
-#include "engine/batch_env.hpp"
-#include "engine/env.hpp"
-#include "policies/policy.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/bench/bench.hpp"
+#include "laxray/bench/rollout.hpp"
+#include "laxray/engine/batch_env.hpp"
+#include "laxray/engine/env.hpp"
+#include "laxray/policies/policy.hpp"
 
 using namespace laxray;
 
@@ -164,4 +165,45 @@ TEST_CASE("a registered policy runs in the bench beside the built-in ones", "[en
   CHECK_THROWS_WITH(make_policy("nope", probe), Catch::Contains("first_push"));
   CHECK(unregister_policy("first_push"));
   CHECK_THROWS_WITH(make_policy("first_push", probe), Catch::Contains("unknown policy"));
+}
+
+TEST_CASE("Env and BatchEnv refuse bad pushes and change nothing", "[env]") {
+  const int n = 3;
+  const std::vector<uint64_t> seeds = {bench_scene_seed(0, 4, 0), bench_scene_seed(0, 4, 1),
+                                       bench_scene_seed(0, 4, 2)};
+  const std::vector<int> occluders = {4, 4, 4};
+  BatchEnv batch(n, EnvConfig{}, 2);
+  batch.reset(seeds.data(), occluders.data());
+  std::vector<Observation> obs;
+  batch.observe(obs);
+  std::vector<PushAction> pushes(n);
+  for (int i = 0; i < n; ++i) {
+    OraclePerception perception;
+    PolicyMemory memory;
+    pushes[static_cast<size_t>(i)] =
+        make_policy("dar", perception)->decide(obs[static_cast<size_t>(i)], memory).action;
+  }
+  // a NaN distance in env 0: nothing is stepped, not even the valid envs 1 and 2
+  std::vector<PushAction> bad = pushes;
+  bad[0].distance = std::nan("");
+  BatchStepOut out;
+  CHECK_THROWS_WITH(batch.step(bad.data(), nullptr, out),
+                    Catch::Contains("env 0") && Catch::Contains("finite"));
+  for (int i = 0; i < n; ++i) CHECK(batch.env(i).steps() == 0);
+  // a label the observation does not show, label 0, no observe() since the last step
+  Env& env = batch.env(1);
+  PushAction unseen = pushes[1];
+  unseen.label = 200;
+  CHECK_THROWS_WITH(env.step(unseen), Catch::Contains("not shown"));
+  unseen.label = kNoObject;
+  CHECK_THROWS_WITH(env.step(unseen), Catch::Contains("names no object"));
+  env.step(pushes[1]);
+  CHECK_THROWS_WITH(env.step(pushes[1]), Catch::Contains("without an observe"));
+  CHECK(env.steps() == 1);
+  CHECK_THROWS_WITH(batch.env(3), Catch::Contains("out of [0, 3)"));
+  CHECK_THROWS_WITH(batch.env(-1), Catch::Contains("out of [0, 3)"));
+  // a reset that fails for one env leaves them all as they were
+  const std::vector<int> negative = {4, -1, 4};
+  CHECK_THROWS(batch.reset(seeds.data(), negative.data()));
+  CHECK(batch.env(1).steps() == 1);
 }

@@ -12,16 +12,16 @@
 #include <numeric>
 #include <sstream>
 
-#include "base/error.hpp"
-#include "engine/generator.hpp"
-#include "engine/observe.hpp"
-#include "engine/renderer.hpp"
-#include "io/json_util.hpp"
-#include "io/npy.hpp"
-#include "io/scene_io.hpp"
-#include "policies/distribution.hpp"
-#include "policies/fcn_perception.hpp"
-#include "policies/net_input.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/engine/generator.hpp"
+#include "laxray/engine/observe.hpp"
+#include "laxray/engine/renderer.hpp"
+#include "laxray/io/json_util.hpp"
+#include "laxray/io/npy.hpp"
+#include "laxray/io/scene_io.hpp"
+#include "laxray/policies/distribution.hpp"
+#include "laxray/policies/fcn_perception.hpp"
+#include "laxray/policies/net_input.hpp"
 #include "tests/file_helpers.hpp"
 #include "tests/hand_scenes.hpp"
 

@@ -12,11 +12,11 @@
 #include <thread>
 #include <vector>
 
-#include "base/error.hpp"
-#include "engine/generator.hpp"
-#include "engine/renderer.hpp"
-#include "io/config_json.hpp"
-#include "io/scene_io.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/engine/generator.hpp"
+#include "laxray/engine/renderer.hpp"
+#include "laxray/io/config_json.hpp"
+#include "laxray/io/scene_io.hpp"
 
 using namespace laxray;
 

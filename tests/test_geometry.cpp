@@ -4,8 +4,8 @@
 #include <cmath>
 #include <vector>
 
-#include "base/geometry.hpp"
-#include "engine/scene.hpp"
+#include "laxray/base/geometry.hpp"
+#include "laxray/engine/scene.hpp"
 
 using namespace laxray;
 

@@ -2,8 +2,8 @@
 #include <catch2/catch.hpp>
 #include <numeric>
 
-#include "base/error.hpp"
-#include "policies/net_input.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/policies/net_input.hpp"
 
 using namespace laxray;
 

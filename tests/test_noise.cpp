@@ -5,15 +5,15 @@
 #include <memory>
 #include <set>
 
-#include "bench/bench.hpp"
-#include "bench/rollout.hpp"
-#include "engine/generator.hpp"
-#include "engine/noise.hpp"
-#include "engine/observe.hpp"
-#include "engine/renderer.hpp"
-#include "io/config_json.hpp"
-#include "policies/perception.hpp"
-#include "policies/policy.hpp"
+#include "laxray/bench/bench.hpp"
+#include "laxray/bench/rollout.hpp"
+#include "laxray/engine/generator.hpp"
+#include "laxray/engine/noise.hpp"
+#include "laxray/engine/observe.hpp"
+#include "laxray/engine/renderer.hpp"
+#include "laxray/io/config_json.hpp"
+#include "laxray/policies/perception.hpp"
+#include "laxray/policies/policy.hpp"
 #include "tests/hand_scenes.hpp"
 
 using namespace laxray;

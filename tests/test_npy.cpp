@@ -4,8 +4,8 @@
 #include <cstring>
 #include <fstream>
 
-#include "base/error.hpp"
-#include "io/npy.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/io/npy.hpp"
 
 using namespace laxray;
 

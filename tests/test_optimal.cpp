@@ -6,16 +6,16 @@
 #include <functional>
 #include <map>
 
-#include "bench/bench.hpp"
-#include "bench/bench_result.hpp"
-#include "bench/optimal.hpp"
-#include "engine/generator.hpp"
-#include "engine/push.hpp"
-#include "engine/renderer.hpp"
 #include "hand_scenes.hpp"
-#include "io/json_util.hpp"
-#include "policies/objects.hpp"
-#include "policies/unveil.hpp"
+#include "laxray/bench/bench.hpp"
+#include "laxray/bench/bench_result.hpp"
+#include "laxray/bench/optimal.hpp"
+#include "laxray/engine/generator.hpp"
+#include "laxray/engine/push.hpp"
+#include "laxray/engine/renderer.hpp"
+#include "laxray/io/json_util.hpp"
+#include "laxray/policies/objects.hpp"
+#include "laxray/policies/unveil.hpp"
 
 using namespace laxray;
 

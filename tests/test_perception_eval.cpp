@@ -2,10 +2,10 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 
-#include "io/npy.hpp"
-#include "policies/fcn_perception.hpp"
-#include "tools/dataset.hpp"
-#include "tools/perception_eval.hpp"
+#include "laxray/io/npy.hpp"
+#include "laxray/policies/fcn_perception.hpp"
+#include "laxray/tools/dataset.hpp"
+#include "laxray/tools/perception_eval.hpp"
 
 using namespace laxray;
 

@@ -13,19 +13,19 @@
 #include <string>
 #include <vector>
 
-#include "bench/rollout.hpp"
-#include "engine/generator.hpp"
-#include "engine/noise.hpp"
-#include "engine/observe.hpp"
-#include "engine/push.hpp"
-#include "engine/renderer.hpp"
-#include "io/image_io.hpp"
-#include "io/policy_state.hpp"
-#include "policies/perception.hpp"
-#include "policies/policy.hpp"
+#include "laxray/bench/rollout.hpp"
+#include "laxray/engine/generator.hpp"
+#include "laxray/engine/noise.hpp"
+#include "laxray/engine/observe.hpp"
+#include "laxray/engine/push.hpp"
+#include "laxray/engine/renderer.hpp"
+#include "laxray/io/image_io.hpp"
+#include "laxray/io/policy_state.hpp"
+#include "laxray/policies/perception.hpp"
+#include "laxray/policies/policy.hpp"
+#include "laxray/tools/plan.hpp"
 #include "tests/file_helpers.hpp"
 #include "tests/hand_scenes.hpp"
-#include "tools/plan.hpp"
 
 using namespace laxray;
 namespace fs = std::filesystem;

@@ -10,17 +10,17 @@
 #include <string>
 #include <vector>
 
-#include "base/error.hpp"
-#include "bench/rollout.hpp"
-#include "engine/observe.hpp"
-#include "engine/renderer.hpp"
-#include "engine/scene.hpp"
-#include "io/image_io.hpp"
-#include "policies/distribution.hpp"
-#include "policies/perception.hpp"
-#include "policies/policy.hpp"
-#include "policies/policy_common.hpp"
-#include "policies/predict.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/bench/rollout.hpp"
+#include "laxray/engine/observe.hpp"
+#include "laxray/engine/renderer.hpp"
+#include "laxray/engine/scene.hpp"
+#include "laxray/io/image_io.hpp"
+#include "laxray/policies/distribution.hpp"
+#include "laxray/policies/perception.hpp"
+#include "laxray/policies/policy.hpp"
+#include "laxray/policies/policy_common.hpp"
+#include "laxray/policies/predict.hpp"
 #include "tests/hand_scenes.hpp"
 
 using namespace laxray;

@@ -5,11 +5,11 @@
 #include <cmath>
 #include <vector>
 
-#include "base/error.hpp"
-#include "base/rng.hpp"
-#include "engine/generator.hpp"
-#include "engine/push.hpp"
-#include "engine/scene.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/base/rng.hpp"
+#include "laxray/engine/generator.hpp"
+#include "laxray/engine/push.hpp"
+#include "laxray/engine/scene.hpp"
 
 using namespace laxray;
 

@@ -8,12 +8,12 @@
 #include <string>
 #include <vector>
 
-#include "base/camera.hpp"
-#include "base/error.hpp"
-#include "engine/renderer.hpp"
-#include "engine/scene.hpp"
-#include "io/atomic_file.hpp"
-#include "io/image_io.hpp"
+#include "laxray/base/camera.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/engine/renderer.hpp"
+#include "laxray/engine/scene.hpp"
+#include "laxray/io/atomic_file.hpp"
+#include "laxray/io/image_io.hpp"
 
 using namespace laxray;
 

@@ -7,12 +7,12 @@
 #include <filesystem>
 #include <string>
 
-#include "base/error.hpp"
-#include "bench/bench.hpp"
-#include "bench/bench_result.hpp"
 #include "file_helpers.hpp"
-#include "io/image_io.hpp"
-#include "tools/report.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/bench/bench.hpp"
+#include "laxray/bench/bench_result.hpp"
+#include "laxray/io/image_io.hpp"
+#include "laxray/tools/report.hpp"
 
 using namespace laxray;
 namespace fs = std::filesystem;

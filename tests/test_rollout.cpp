@@ -6,12 +6,12 @@
 #include <string>
 #include <vector>
 
-#include "bench/rollout.hpp"
-#include "engine/observe.hpp"
-#include "engine/renderer.hpp"
-#include "engine/scene.hpp"
-#include "policies/perception.hpp"
-#include "policies/policy.hpp"
+#include "laxray/bench/rollout.hpp"
+#include "laxray/engine/observe.hpp"
+#include "laxray/engine/renderer.hpp"
+#include "laxray/engine/scene.hpp"
+#include "laxray/policies/perception.hpp"
+#include "laxray/policies/policy.hpp"
 #include "tests/hand_scenes.hpp"
 
 using namespace laxray;

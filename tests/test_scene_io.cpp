@@ -9,9 +9,9 @@
 #include <set>
 #include <string>
 
-#include "base/error.hpp"
-#include "engine/generator.hpp"
-#include "io/scene_io.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/engine/generator.hpp"
+#include "laxray/io/scene_io.hpp"
 
 using namespace laxray;
 

@@ -8,15 +8,15 @@
 #include <string>
 #include <vector>
 
-#include "base/error.hpp"
-#include "bench/bench.hpp"
-#include "bench/bench_result.hpp"
-#include "engine/observe.hpp"
-#include "policies/perception.hpp"
-#include "policies/policy.hpp"
-#include "policies/policy_common.hpp"
-#include "policies/predict.hpp"
-#include "policies/unveil.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/bench/bench.hpp"
+#include "laxray/bench/bench_result.hpp"
+#include "laxray/engine/observe.hpp"
+#include "laxray/policies/perception.hpp"
+#include "laxray/policies/policy.hpp"
+#include "laxray/policies/policy_common.hpp"
+#include "laxray/policies/predict.hpp"
+#include "laxray/policies/unveil.hpp"
 #include "tests/hand_scenes.hpp"
 
 using namespace laxray;

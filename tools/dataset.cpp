@@ -1,4 +1,4 @@
-#include "tools/dataset.hpp"
+#include "laxray/tools/dataset.hpp"
 
 #include <omp.h>
 
@@ -8,17 +8,17 @@
 #include <memory>
 #include <mutex>
 
-#include "base/error.hpp"
-#include "base/rng.hpp"
-#include "engine/observe.hpp"
-#include "engine/renderer.hpp"
-#include "io/atomic_file.hpp"
-#include "io/config_json.hpp"
-#include "io/npy.hpp"
-#include "policies/candidates.hpp"
-#include "policies/net_input.hpp"
-#include "policies/perception.hpp"
-#include "policies/predict.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/base/rng.hpp"
+#include "laxray/engine/observe.hpp"
+#include "laxray/engine/renderer.hpp"
+#include "laxray/io/atomic_file.hpp"
+#include "laxray/io/config_json.hpp"
+#include "laxray/io/npy.hpp"
+#include "laxray/policies/candidates.hpp"
+#include "laxray/policies/net_input.hpp"
+#include "laxray/policies/perception.hpp"
+#include "laxray/policies/predict.hpp"
 
 namespace laxray {
 

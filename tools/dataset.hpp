@@ -33,7 +33,7 @@
 #include <functional>
 #include <string>
 
-#include "engine/generator.hpp"
+#include "laxray/engine/generator.hpp"
 
 namespace laxray {
 

@@ -1,6 +1,6 @@
-#include "tools/filmstrip.hpp"
+#include "laxray/tools/filmstrip.hpp"
 
-#include "base/camera.hpp"
+#include "laxray/base/camera.hpp"
 
 namespace laxray {
 

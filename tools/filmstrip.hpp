@@ -2,8 +2,8 @@
 // One filmstrip column (paper Fig. 6): the colour image with the blade and push arrow over the
 // depth image with P_t (yellow), P'_{t-1} (blue) and P'_t (white) along its bottom. Used by
 // `laxray rollout` (filmstrip.png) and `laxray plan` (plan.png).
-#include "bench/rollout.hpp"
-#include "tools/plot.hpp"
+#include "laxray/bench/rollout.hpp"
+#include "laxray/tools/plot.hpp"
 
 namespace laxray {
 

@@ -1,4 +1,4 @@
-#include "tools/perception_eval.hpp"
+#include "laxray/tools/perception_eval.hpp"
 
 #include <omp.h>
 
@@ -7,12 +7,12 @@
 #include <cmath>
 #include <cstring>
 
-#include "base/error.hpp"
-#include "io/atomic_file.hpp"
-#include "io/npy.hpp"
-#include "policies/fcn_perception.hpp"
-#include "policies/net_input.hpp"
-#include "tools/dataset.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/io/atomic_file.hpp"
+#include "laxray/io/npy.hpp"
+#include "laxray/policies/fcn_perception.hpp"
+#include "laxray/policies/net_input.hpp"
+#include "laxray/tools/dataset.hpp"
 
 namespace laxray {
 

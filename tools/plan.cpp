@@ -1,4 +1,4 @@
-#include "tools/plan.hpp"
+#include "laxray/tools/plan.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,16 +7,16 @@
 #include <memory>
 #include <set>
 
-#include "base/camera.hpp"
-#include "base/error.hpp"
-#include "base/hash.hpp"
-#include "engine/observe.hpp"
-#include "io/image_io.hpp"
-#include "io/policy_state.hpp"
-#include "io/scene_io.hpp"
-#include "policies/perception.hpp"
-#include "policies/policy.hpp"
-#include "tools/filmstrip.hpp"
+#include "laxray/base/camera.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/base/hash.hpp"
+#include "laxray/engine/observe.hpp"
+#include "laxray/io/image_io.hpp"
+#include "laxray/io/policy_state.hpp"
+#include "laxray/io/scene_io.hpp"
+#include "laxray/policies/perception.hpp"
+#include "laxray/policies/policy.hpp"
+#include "laxray/tools/filmstrip.hpp"
 
 namespace laxray {
 

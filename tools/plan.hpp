@@ -9,12 +9,12 @@
 // oracle {nx, nz, nrot, depth_tolerance}, segmentation (policies/segmentation.hpp's options).
 #include <string>
 
-#include "engine/scene.hpp"
-#include "io/json_util.hpp"
-#include "policies/candidates.hpp"
-#include "policies/occupancy.hpp"
-#include "policies/segmentation.hpp"
-#include "tools/plot.hpp"
+#include "laxray/engine/scene.hpp"
+#include "laxray/io/json_util.hpp"
+#include "laxray/policies/candidates.hpp"
+#include "laxray/policies/occupancy.hpp"
+#include "laxray/policies/segmentation.hpp"
+#include "laxray/tools/plot.hpp"
 
 namespace laxray {
 

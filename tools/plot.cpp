@@ -1,4 +1,4 @@
-#include "tools/plot.hpp"
+#include "laxray/tools/plot.hpp"
 
 #include <algorithm>
 #include <cmath>

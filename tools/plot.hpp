@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "io/image_io.hpp"
+#include "laxray/io/image_io.hpp"
 
 namespace laxray {
 

@@ -1,4 +1,4 @@
-#include "tools/report.hpp"
+#include "laxray/tools/report.hpp"
 
 #include <omp.h>
 #include <unistd.h>
@@ -9,12 +9,12 @@
 #include <memory>
 #include <mutex>
 
-#include "base/error.hpp"
-#include "bench/bench_result.hpp"
-#include "io/atomic_file.hpp"
-#include "policies/fcn_perception.hpp"
-#include "tools/filmstrip.hpp"
-#include "tools/report_assets.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/bench/bench_result.hpp"
+#include "laxray/io/atomic_file.hpp"
+#include "laxray/policies/fcn_perception.hpp"
+#include "laxray/tools/filmstrip.hpp"
+#include "laxray/tools/report_assets.hpp"
 
 namespace laxray {
 

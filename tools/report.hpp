@@ -8,8 +8,8 @@
 #include <functional>
 #include <string>
 
-#include "bench/bench.hpp"
-#include "io/json_util.hpp"
+#include "laxray/bench/bench.hpp"
+#include "laxray/io/json_util.hpp"
 
 namespace laxray {
 

@@ -17,10 +17,10 @@
 #include <string>
 #include <vector>
 
-#include "engine/generator.hpp"
-#include "engine/push.hpp"
-#include "engine/renderer.hpp"
-#include "engine/scene.hpp"
+#include "laxray/engine/generator.hpp"
+#include "laxray/engine/push.hpp"
+#include "laxray/engine/renderer.hpp"
+#include "laxray/engine/scene.hpp"
 
 namespace {
 

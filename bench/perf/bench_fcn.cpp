@@ -10,11 +10,11 @@
 #include <string>
 #include <vector>
 
-#include "engine/generator.hpp"
-#include "engine/observe.hpp"
-#include "engine/renderer.hpp"
-#include "policies/fcn_perception.hpp"
-#include "policies/net_input.hpp"
+#include "laxray/engine/generator.hpp"
+#include "laxray/engine/observe.hpp"
+#include "laxray/engine/renderer.hpp"
+#include "laxray/policies/fcn_perception.hpp"
+#include "laxray/policies/net_input.hpp"
 
 namespace {
 

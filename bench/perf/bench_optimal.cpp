@@ -6,8 +6,8 @@
 
 #include <vector>
 
-#include "bench/bench.hpp"
-#include "bench/optimal.hpp"
+#include "laxray/bench/bench.hpp"
+#include "laxray/bench/optimal.hpp"
 
 namespace {
 

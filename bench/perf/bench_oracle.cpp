@@ -13,11 +13,11 @@
 #include <memory>
 #include <vector>
 
-#include "bench/reference_oracle.hpp"
-#include "engine/generator.hpp"
-#include "engine/observe.hpp"
-#include "engine/renderer.hpp"
-#include "policies/occupancy.hpp"
+#include "laxray/bench/reference_oracle.hpp"
+#include "laxray/engine/generator.hpp"
+#include "laxray/engine/observe.hpp"
+#include "laxray/engine/renderer.hpp"
+#include "laxray/policies/occupancy.hpp"
 
 namespace {
 

@@ -12,13 +12,13 @@
 #include <string>
 #include <vector>
 
-#include "bench/bench.hpp"
-#include "bench/rollout.hpp"
-#include "engine/generator.hpp"
-#include "engine/observe.hpp"
-#include "engine/renderer.hpp"
-#include "policies/perception.hpp"
-#include "policies/policy.hpp"
+#include "laxray/bench/bench.hpp"
+#include "laxray/bench/rollout.hpp"
+#include "laxray/engine/generator.hpp"
+#include "laxray/engine/observe.hpp"
+#include "laxray/engine/renderer.hpp"
+#include "laxray/policies/perception.hpp"
+#include "laxray/policies/policy.hpp"
 
 namespace {
 

@@ -2,7 +2,7 @@
 """Table I's DAR column driven from Python through BatchEnv, against `laxray bench --policies dar`
 on the same threads, in one run; writes the record (Markdown) to the given file.
 
-    PYTHONPATH=build /usr/bin/python3 bench/perf/python_batchenv.py build/laxray \
+    PYTHONPATH=build/python /usr/bin/python3 bench/perf/python_batchenv.py build/laxray \
         [--threads 2] [--scenes 50] [--out results/bench_python.md]
 
 Both sides run the 4 x 50 scenes of Table I (2, 4, 6, 8 occluders) with the oracle perception;

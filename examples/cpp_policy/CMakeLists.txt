@@ -1,5 +1,6 @@
 # An outside project: it links the installed laxray (cmake --install), defines its own search
-# policy and runs Table I with it beside DAR. Configure with
+# policy and runs Table I with it beside DAR (table1_nearest_first), and steps the simulator
+# alone (env_loop, laxray::engine only). Configure with
 #   cmake -S examples/cpp_policy -B /tmp/cpp_policy -DCMAKE_PREFIX_PATH=<laxray's install prefix>
 cmake_minimum_required(VERSION 3.18)
 project(nearest_first_policy LANGUAGES CXX)
@@ -10,5 +11,12 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 find_package(laxray 0.1 REQUIRED)
+# the strict warnings a user's project may use: laxray's headers must not trip them
+set(strict -Wall -Wextra -Wpedantic -Wshadow -Werror)
 add_executable(table1_nearest_first main.cpp)
 target_link_libraries(table1_nearest_first PRIVATE laxray::laxray)
+target_compile_options(table1_nearest_first PRIVATE ${strict})
+# the simulator alone: laxray::engine and its headers only
+add_executable(env_loop env_loop.cpp)
+target_link_libraries(env_loop PRIVATE laxray::engine)
+target_compile_options(env_loop PRIVATE ${strict})

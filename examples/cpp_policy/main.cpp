@@ -5,13 +5,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <laxray/bench/bench_api.hpp>
+#include <laxray/policies/policy.hpp>
+#include <laxray/policies/policy_common.hpp>
 #include <memory>
 #include <string>
-
-#include "bench/bench.hpp"
-#include "bench/bench_result.hpp"
-#include "policies/policy.hpp"
-#include "policies/policy_common.hpp"
 
 namespace {
 
@@ -61,11 +59,7 @@ int main(int argc, char** argv) {
     laxray::BenchConfig config;  // Table I: 2, 4, 6, 8 occluders, 10 actions, reveal 0.9
     config.policies = {"dar", "nearest_first"};
     config.scenes = argc > 1 ? std::atoi(argv[1]) : 50;
-    laxray::BenchRunOptions options;
-    options.threads = 2;
-    const laxray::BenchResult result = laxray::run_bench(config, options);
-    const std::string md =
-        laxray::write_bench_files(laxray::bench_result_json(result), argc > 2 ? argv[2] : "", "");
+    const std::string md = laxray::run_bench_to_files(config, 2, argc > 2 ? argv[2] : "");
     std::fputs(md.c_str(), stdout);
     return 0;
   } catch (const std::exception& e) {

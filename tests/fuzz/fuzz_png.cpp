@@ -6,8 +6,8 @@
 #include <cstdlib>
 #include <string>
 
-#include "base/error.hpp"
-#include "io/image_io.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/io/image_io.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // A valid image up to kMaxPngSide^2 (8192 x 8192, 16-bit RGBA: 512 MB) is a legitimate input

@@ -7,8 +7,8 @@
 #include <cstdlib>
 #include <string>
 
-#include "base/error.hpp"
-#include "io/scene_io.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/io/scene_io.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

@@ -5,12 +5,12 @@
 #include <filesystem>
 #include <memory>
 
-#include "base/error.hpp"
-#include "bench/bench.hpp"
-#include "bench/bench_result.hpp"
-#include "io/atomic_file.hpp"
-#include "io/config_json.hpp"
-#include "tools/cli/commands.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/bench/bench.hpp"
+#include "laxray/bench/bench_result.hpp"
+#include "laxray/io/atomic_file.hpp"
+#include "laxray/io/config_json.hpp"
+#include "laxray/tools/cli/commands.hpp"
 
 namespace laxray::cli {
 

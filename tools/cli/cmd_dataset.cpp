@@ -3,8 +3,8 @@
 #include <cstdio>
 #include <memory>
 
-#include "tools/cli/commands.hpp"
-#include "tools/dataset.hpp"
+#include "laxray/tools/cli/commands.hpp"
+#include "laxray/tools/dataset.hpp"
 
 namespace laxray::cli {
 

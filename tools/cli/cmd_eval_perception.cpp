@@ -2,12 +2,12 @@
 #include <cstdio>
 #include <memory>
 
-#include "base/error.hpp"
-#include "bench/bench.hpp"
-#include "bench/bench_result.hpp"
-#include "io/atomic_file.hpp"
-#include "tools/cli/commands.hpp"
-#include "tools/perception_eval.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/bench/bench.hpp"
+#include "laxray/bench/bench_result.hpp"
+#include "laxray/io/atomic_file.hpp"
+#include "laxray/tools/cli/commands.hpp"
+#include "laxray/tools/perception_eval.hpp"
 
 namespace laxray::cli {
 

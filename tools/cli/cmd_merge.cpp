@@ -2,9 +2,9 @@
 #include <cstdio>
 #include <memory>
 
-#include "bench/bench.hpp"
-#include "bench/bench_result.hpp"
-#include "tools/cli/commands.hpp"
+#include "laxray/bench/bench.hpp"
+#include "laxray/bench/bench_result.hpp"
+#include "laxray/tools/cli/commands.hpp"
 
 namespace laxray::cli {
 

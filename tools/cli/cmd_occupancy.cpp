@@ -4,14 +4,14 @@
 #include <cstdio>
 #include <memory>
 
-#include "base/error.hpp"
-#include "bench/reference_oracle.hpp"
-#include "engine/observe.hpp"
-#include "io/atomic_file.hpp"
-#include "io/scene_io.hpp"
-#include "policies/fcn_perception.hpp"
-#include "tools/cli/commands.hpp"
-#include "tools/plot.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/bench/reference_oracle.hpp"
+#include "laxray/engine/observe.hpp"
+#include "laxray/io/atomic_file.hpp"
+#include "laxray/io/scene_io.hpp"
+#include "laxray/policies/fcn_perception.hpp"
+#include "laxray/tools/cli/commands.hpp"
+#include "laxray/tools/plot.hpp"
 
 namespace laxray::cli {
 

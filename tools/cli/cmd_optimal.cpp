@@ -3,11 +3,11 @@
 #include <cstdio>
 #include <memory>
 
-#include "base/error.hpp"
-#include "bench/optimal.hpp"
-#include "io/atomic_file.hpp"
-#include "io/scene_io.hpp"
-#include "tools/cli/commands.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/bench/optimal.hpp"
+#include "laxray/io/atomic_file.hpp"
+#include "laxray/io/scene_io.hpp"
+#include "laxray/tools/cli/commands.hpp"
 
 namespace laxray::cli {
 

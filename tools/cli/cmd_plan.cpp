@@ -2,10 +2,10 @@
 #include <cstdio>
 #include <memory>
 
-#include "io/atomic_file.hpp"
-#include "io/image_io.hpp"
-#include "tools/cli/commands.hpp"
-#include "tools/plan.hpp"
+#include "laxray/io/atomic_file.hpp"
+#include "laxray/io/image_io.hpp"
+#include "laxray/tools/cli/commands.hpp"
+#include "laxray/tools/plan.hpp"
 
 namespace laxray::cli {
 

@@ -3,10 +3,10 @@
 #include <cstdio>
 #include <memory>
 
-#include "base/error.hpp"
-#include "engine/push.hpp"
-#include "io/scene_io.hpp"
-#include "tools/cli/commands.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/engine/push.hpp"
+#include "laxray/io/scene_io.hpp"
+#include "laxray/tools/cli/commands.hpp"
 
 namespace laxray::cli {
 

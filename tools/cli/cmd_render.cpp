@@ -2,11 +2,11 @@
 #include <cstdio>
 #include <memory>
 
-#include "engine/renderer.hpp"
-#include "io/atomic_file.hpp"
-#include "io/image_io.hpp"
-#include "io/scene_io.hpp"
-#include "tools/cli/commands.hpp"
+#include "laxray/engine/renderer.hpp"
+#include "laxray/io/atomic_file.hpp"
+#include "laxray/io/image_io.hpp"
+#include "laxray/io/scene_io.hpp"
+#include "laxray/tools/cli/commands.hpp"
 
 namespace laxray::cli {
 

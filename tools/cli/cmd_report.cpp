@@ -2,9 +2,9 @@
 #include <cstdio>
 #include <memory>
 
-#include "io/json_util.hpp"
-#include "tools/cli/commands.hpp"
-#include "tools/report.hpp"
+#include "laxray/io/json_util.hpp"
+#include "laxray/tools/cli/commands.hpp"
+#include "laxray/tools/report.hpp"
 
 namespace laxray::cli {
 

@@ -5,18 +5,18 @@
 #include <memory>
 #include <vector>
 
-#include "base/camera.hpp"
-#include "base/error.hpp"
-#include "bench/bench.hpp"
-#include "bench/optimal.hpp"
-#include "bench/rollout.hpp"
-#include "io/atomic_file.hpp"
-#include "io/config_json.hpp"
-#include "io/scene_io.hpp"
-#include "policies/fcn_perception.hpp"
-#include "tools/cli/commands.hpp"
-#include "tools/filmstrip.hpp"
-#include "tools/plot.hpp"
+#include "laxray/base/camera.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/bench/bench.hpp"
+#include "laxray/bench/optimal.hpp"
+#include "laxray/bench/rollout.hpp"
+#include "laxray/io/atomic_file.hpp"
+#include "laxray/io/config_json.hpp"
+#include "laxray/io/scene_io.hpp"
+#include "laxray/policies/fcn_perception.hpp"
+#include "laxray/tools/cli/commands.hpp"
+#include "laxray/tools/filmstrip.hpp"
+#include "laxray/tools/plot.hpp"
 
 namespace laxray::cli {
 

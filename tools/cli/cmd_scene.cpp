@@ -2,10 +2,10 @@
 #include <cstdio>
 #include <memory>
 
-#include "engine/generator.hpp"
-#include "io/config_json.hpp"
-#include "io/scene_io.hpp"
-#include "tools/cli/commands.hpp"
+#include "laxray/engine/generator.hpp"
+#include "laxray/io/config_json.hpp"
+#include "laxray/io/scene_io.hpp"
+#include "laxray/tools/cli/commands.hpp"
 
 namespace laxray::cli {
 

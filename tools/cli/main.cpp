@@ -2,8 +2,8 @@
 #include <cstdio>
 #include <vector>
 
-#include "base/error.hpp"
-#include "tools/cli/commands.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/tools/cli/commands.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"laxray: FOSS shelf simulator, occupancy oracle, search policies and bench"};

@@ -1,0 +1,524 @@
+"""laxray's engine in gymnasium's shape (`ShelfEnv`) and in EnvPool's (`VectorShelfEnv`).
+
+An action is an index into `candidate_pushes(observation)` of the current observation (the
+candidate pushes are ordered by object label, left blade before right blade, at most two per
+seen object), or a `laxray.PushAction` such as the built-in policies return. The observation is
+a dict of the camera's images: "depth" (float32, metres), "labels" (uint8 occluder label, 0 =
+none) and "target_mask" (uint8, 1 where the target is seen).
+
+With gymnasium importable, `ShelfEnv` is a `gymnasium.Env` registered as `ENV_ID`
+("laxray/Shelf-v0") and the spaces are gymnasium's; without it, a plain class with the same
+methods and attributes over `laxray.spaces`. `REWARDS` names the reward definitions.
+"""
+import operator
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _core, spaces
+from .spaces import gymnasium as _gymnasium
+
+ENV_ID = "laxray/Shelf-v0"
+REWARDS = ("visibility", "success")
+# scene seeds drawn for an episode lie in [0, 2**63)
+_SEED_RANGE = 2**63
+
+
+# --- argument checks shared by both environments
+
+def _integer(name, value, low, high=None):
+    # bool is an int to Python, never a count here
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name} must be an integer (got {value!r})")
+    if value < low or (high is not None and value > high):
+        bounds = f">= {low}" if high is None else f"in [{low}, {high}]"
+        raise ValueError(f"{name} must be {bounds} (got {value})")
+    return int(value)
+
+
+def _occluder_counts(occluders):
+    # one count, or a non-empty list of counts to draw from per episode
+    counts = occluders if isinstance(occluders, (list, tuple)) else [occluders]
+    if not counts:
+        raise ValueError("occluders must be an integer or a non-empty list of integers")
+    return tuple(_integer("occluders", c, 1) for c in counts)
+
+
+def _text(name, value):
+    if not isinstance(value, str):
+        raise TypeError(f"{name} must be a str (a file path, or \"\" for none; got {value!r})")
+    return value
+
+
+@dataclass(frozen=True)
+class _Settings:
+    """The episode settings both environments share, checked on construction."""
+
+    max_actions: int
+    reveal: float
+    noise: str
+    scenario: str
+    reward: str
+
+    def __post_init__(self):
+        _integer("max_actions", self.max_actions, 1)
+        if isinstance(self.reveal, bool) or not isinstance(self.reveal, (int, float, np.number)):
+            raise TypeError(f"reveal must be a number (got {self.reveal!r})")
+        if not 0 < self.reveal <= 1:
+            raise ValueError(f"reveal must be in (0, 1] (got {self.reveal})")
+        _text("noise", self.noise)
+        _text("scenario", self.scenario)
+        if self.reward not in REWARDS:
+            raise ValueError(f"reward must be one of {', '.join(REWARDS)} (got {self.reward!r})")
+
+    def reward_of(self, before, after, terminated):
+        """The step's reward: the visible fraction's change, or 1 on revealing (`success`)."""
+        if self.reward == "success":
+            return np.where(terminated, 1.0, 0.0)
+        return after - before
+
+
+def _camera_size(env, occluders, scenario):
+    # the images' (height, width): one probe scene (the most occluders: the fastest to hide
+    # the target behind)
+    env.reset(0, max(occluders), scenario)
+    obs = env.observe()
+    return obs.height, obs.width
+
+
+def _observation_space(height, width):
+    shape = (height, width)
+    return spaces.dict_space({
+        "depth": spaces.box(0.0, np.inf, shape, np.float32),
+        "labels": spaces.box(0, 255, shape, np.uint8),
+        "target_mask": spaces.box(0, 1, shape, np.uint8),
+    })
+
+
+def _action_mask(candidates, n):
+    mask = np.zeros(n, dtype=np.uint8)
+    mask[: len(candidates)] = 1
+    return mask
+
+
+def _index(action, n):
+    # a candidate index inside the action space (beyond the candidates is allowed: no push)
+    try:
+        index = operator.index(action)
+    except TypeError:
+        raise TypeError(f"action must be a candidate index or a laxray.PushAction "
+                        f"(got {action!r})") from None
+    if not 0 <= index < n:
+        raise ValueError(f"action {index} is outside the action space [0, {n})")
+    return index
+
+
+class _PlainEnv:
+    """What ShelfEnv has of gymnasium.Env when gymnasium is absent: metadata, render_mode, spec,
+    np_random (seeded by reset(seed=...) as gymnasium seeds it), close and unwrapped."""
+
+    metadata = {"render_modes": []}
+    render_mode = None
+    spec = None
+    _np_random = None
+
+    @property
+    def np_random(self):
+        """The environment's Generator (seeded from entropy on first use)."""
+        if self._np_random is None:
+            self._np_random = np.random.default_rng()
+        return self._np_random
+
+    def reset(self, *, seed=None, options=None):
+        """With `seed`, a new Generator: PCG64 over SeedSequence(seed), as gymnasium's."""
+        if seed is not None:
+            self._np_random = np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed)))
+
+    def close(self):
+        """Nothing to release."""
+
+    @property
+    def unwrapped(self):
+        """The environment itself (nothing wraps it)."""
+        return self
+
+
+class ShelfEnv(_gymnasium.Env if _gymnasium else _PlainEnv):
+    """One shelf: find the hidden target by pushing occluders sideways (gymnasium's Env API).
+
+    Arguments: `occluders` (an int, or a list to draw one from per episode with `np_random`),
+    `max_actions` (the action budget), `reveal` (the visible fraction that counts as revealed),
+    `noise` (a sensor noise JSON file, "" none), `scenario` (a scenario file whose "generator"
+    to use, "" the default), `reward`, `render_mode` (None only: nothing is rendered).
+
+    Observation: {"depth", "labels", "target_mask"}, each (height x width), read-only views of
+    the core's Observation. Action: `Discrete(2 * max occluders)`, an index into the current
+    candidate pushes (`info["candidates"]`, valid ones set in `info["action_mask"]`), or a
+    `laxray.PushAction`. An index with no candidate pushes nothing (reward 0,
+    `info["action_valid"]` False) but spends one action of the budget; the observation is
+    unchanged (the same `info["observation"]`, of the same step), so a built-in
+    `laxray.Policy` that decided on it refuses to decide on it again ("already decided at step
+    k"). Invalid indices are for learning agents: a built-in policy's action, a PushAction, is
+    always valid.
+
+    Reward, `reward="visibility"` (the default): the change of the target's visible fraction by
+    the step (negative when a push hides more of it). `reward="success"`: 1.0 on the step that
+    reveals the target, else 0.0.
+
+    Episode end: `terminated` when the target is revealed (visible fraction >= reveal);
+    `truncated` when not, but the budget is spent or no candidate push is left.
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, occluders=8, max_actions=10, reveal=0.9, noise="", scenario="",
+                 reward="visibility", render_mode=None):
+        if render_mode is not None:
+            raise ValueError(f"render_mode: ShelfEnv renders nothing (render_modes: []), "
+                             f"got {render_mode!r}")
+        self._occluders = _occluder_counts(occluders)
+        self._settings = _Settings(max_actions, reveal, noise, scenario, reward)
+        self._env = _core.Env(max_actions, reveal, noise)
+        self.observation_space = _observation_space(
+            *_camera_size(self._env, self._occluders, scenario))
+        self.action_space = spaces.discrete(2 * max(self._occluders))
+        # the episode: nothing until reset()
+        self._observation = None
+        self._candidates = []
+        self._scene_seed = self._scene_occluders = None
+        self._pushes = 0
+        self._ended = True
+
+    def reset(self, *, seed=None, options=None):
+        """Start an episode: seed `np_random` with `seed` (if given), then draw the scene.
+
+        `options` may name the scene: {"scene_seed": int in [0, 2**64), "occluders": int} (e.g.
+        a Table I scene: `laxray.scene_seed(seed, occluders, scene)`); what it leaves out is
+        drawn from `np_random` (occluders from the given list, scene seed in [0, 2**63)).
+        Returns (observation, info); info: visible_fraction, scene_seed, occluders,
+        observation (the laxray.Observation, for the built-in policies), action_mask,
+        candidates, pushes."""
+        super().reset(seed=seed)
+        occluders, scene_seed = self._scene(options or {})
+        self._env.reset(scene_seed, occluders, self._settings.scenario)
+        self._scene_occluders, self._scene_seed = occluders, scene_seed
+        self._pushes = 0
+        self._ended = False
+        self._look()
+        return self._obs(), self._info()
+
+    def _scene(self, options):
+        unknown = set(options) - {"scene_seed", "occluders"}
+        if unknown:
+            raise ValueError(f"options: unknown keys {sorted(unknown)} "
+                             f"(known: scene_seed, occluders)")
+        # the draws come first, so that a named scene leaves np_random as it would be
+        occluders = self._occluders[self.np_random.integers(len(self._occluders))]
+        scene_seed = int(self.np_random.integers(_SEED_RANGE))
+        if "occluders" in options:
+            occluders = _integer("options occluders", options["occluders"], 1,
+                                 max(self._occluders))
+        if "scene_seed" in options:
+            scene_seed = _integer("options scene_seed", options["scene_seed"], 0, 2**64 - 1)
+        return occluders, scene_seed
+
+    def step(self, action):
+        """Push: `action` a candidate index (see the class) or a laxray.PushAction (passed to
+        the core as is). Returns (observation, reward, terminated, truncated, info); info as
+        reset()'s, and "step" (the core's step dict, None when the index had no candidate),
+        "action_valid". laxray.Error after the episode ended (reset first)."""
+        if self._ended:
+            raise _core.Error("ShelfEnv.step: the episode has ended (or never began); "
+                              "call reset()")
+        push = self._push_of(action)
+        before = self._env.visible_fraction
+        result = None if push is None else self._env.step(push)
+        self._pushes += 1
+        if push is not None:
+            self._look()
+        terminated = bool(self._env.revealed)
+        truncated = not terminated and (self._pushes >= self._settings.max_actions
+                                        or not self._candidates)
+        self._ended = terminated or truncated
+        reward = float(self._settings.reward_of(before, self._env.visible_fraction, terminated))
+        info = self._info()
+        info.update(step=result, action_valid=push is not None)
+        return self._obs(), reward, terminated, truncated, info
+
+    def _push_of(self, action):
+        # the PushAction to execute, None for an index beyond the candidates
+        if isinstance(action, _core.PushAction):
+            return action
+        index = _index(action, self.action_space.n)
+        return self._candidates[index] if index < len(self._candidates) else None
+
+    def _look(self):
+        self._observation = self._env.observe()
+        self._candidates = _core.candidate_pushes(self._observation)
+
+    def _obs(self):
+        o = self._observation
+        return {"depth": o.depth, "labels": o.labels, "target_mask": o.target_mask}
+
+    def _info(self):
+        return {
+            "visible_fraction": self._env.visible_fraction,
+            "scene_seed": self._scene_seed,
+            "occluders": self._scene_occluders,
+            "observation": self._observation,
+            "action_mask": _action_mask(self._candidates, self.action_space.n),
+            "candidates": list(self._candidates),
+            "pushes": self._pushes,
+        }
+
+
+# gymnasium.make("laxray/Shelf-v0"); importing laxray twice (or reloading) must not fail
+if _gymnasium is not None and ENV_ID not in _gymnasium.registry:
+    _gymnasium.register(id=ENV_ID, entry_point="laxray.envs:ShelfEnv")
+
+
+class VectorShelfEnv:
+    """`num_envs` shelves stepped in parallel through one `laxray.BatchEnv` (EnvPool's API).
+
+    Arguments as ShelfEnv's, and `threads` (the BatchEnv's; 0: the OpenMP default; results do
+    not depend on it) and `seed` (the base seed of the scene seeds: episode k of env i plays
+    the scene drawn from SeedSequence(seed, spawn_key=(i, k)), its occluder count from the
+    list too). Rewards and episode ends as ShelfEnv's.
+
+    `reset(env_id=None)` and `step(actions, env_id=None)` act on the envs in `env_id` (default
+    all) and return their rows, in env_id's order: observation dict (images (n_sel, H, W),
+    written into buffers the env owns: the whole buffers when env_id is all envs in order,
+    overwritten by the next call; else copies of their rows), reward (float64), terminated,
+    truncated (bool) and info: env_id (int32), observations (laxray.Observation per row),
+    candidates, visible_fraction, scene_seed (uint64), occluders (int32), action_mask
+    (n_sel x A uint8), elapsed_step (actions spent this episode); step also gives
+    action_valid and the per-env step data of ShelfEnv's info["step"]: object (int32, the
+    simulator object pushed), actual_distance (float64, the signed distance it moved, m) and
+    carried (int32, the objects that moved), with visible_fraction (after the step) above; a
+    row that pushed nothing (an index with no candidate, or an auto-reset) has object -1,
+    actual_distance 0 and carried 0.
+
+    Auto-reset as EnvPool: an env whose episode ended is reset on its next step (its action
+    ignored), which returns its new first observation with reward 0, terminated and truncated
+    False.
+    """
+
+    def __init__(self, num_envs, occluders=8, threads=0, max_actions=10, reveal=0.9, noise="",
+                 scenario="", reward="visibility", seed=0):
+        self.num_envs = n = _integer("num_envs", num_envs, 1)
+        self._seed = _integer("seed", seed, 0)
+        self._occluders = _occluder_counts(occluders)
+        self._settings = _Settings(max_actions, reveal, noise, scenario, reward)
+        self._batch = _core.BatchEnv(n, _integer("threads", threads, 0), max_actions, reveal,
+                                     noise)
+        height, width = _camera_size(self._batch.env(0), self._occluders, scenario)
+        self.observation_space = _observation_space(height, width)
+        self.action_space = spaces.discrete(2 * max(self._occluders))
+        # the images every call writes, EnvPool's preallocated output
+        self._images = {"depth": np.zeros((n, height, width), np.float32),
+                        "labels": np.zeros((n, height, width), np.uint8),
+                        "target_mask": np.zeros((n, height, width), np.uint8)}
+        self._observations = [None] * n
+        self._candidates = [[] for _ in range(n)]
+        self._visible = np.zeros(n, np.float64)
+        self._scene_seeds = np.zeros(n, np.uint64)
+        self._scene_occluders = np.zeros(n, np.int32)
+        self._episodes = np.zeros(n, np.int64)  # episodes begun per env (for the seeds)
+        self._elapsed = np.zeros(n, np.int32)
+        self._ended = np.zeros(n, bool)
+        self._ready = np.zeros(n, bool)  # reset at least once
+        # BatchEnv.step's outputs, filled in place
+        self._object = np.zeros(n, np.int32)
+        self._actual = np.zeros(n, np.float64)
+        self._carried = np.zeros(n, np.int32)
+        self._stepped_visible = np.zeros(n, np.float64)
+        self._done = np.zeros(n, np.uint8)
+
+    def __len__(self):
+        """The number of environments."""
+        return self.num_envs
+
+    def reset(self, seed=None, env_id=None, options=None):
+        """Start a new episode in the envs of `env_id` (default all); returns (observation,
+        info) for them. `seed`: a new base seed (every env's episode count restarts).
+        `options` may name their scenes: {"scene_seeds": (n_sel) ints, "occluders": (n_sel)
+        ints}; what it leaves out is drawn from the seed sequence."""
+        # every argument checked before anything changes
+        ids = self._ids(env_id)
+        named = self._named(options or {}, len(ids))
+        if seed is not None:
+            self._seed = _integer("seed", seed, 0)
+            self._episodes[:] = 0
+        seeds, occluders = self._draw(ids)
+        self._restart(ids, named.get("scene_seeds", seeds), named.get("occluders", occluders))
+        self._observe(ids)
+        return self._obs(ids), self._info(ids)
+
+    def step(self, actions, env_id=None):
+        """One action per env of `env_id` (default all), in its order: candidate indices (an
+        int array) or a list of laxray.PushAction. The pushes run in parallel in one
+        BatchEnv.step; envs whose episode had ended are reset instead. Returns (observation,
+        reward, terminated, truncated, info) for those envs (see the class)."""
+        ids = self._ids(env_id)
+        if not self._ready[ids].all():
+            raise _core.Error("VectorShelfEnv.step: reset() these envs first")
+        pushes, valid = self._pushes_of(ids, actions)
+        restart = self._ended[ids]
+        valid &= ~restart
+        before = self._visible[ids]
+        self._push(ids[valid], pushes)
+        self._restart(ids[restart], *self._draw(ids[restart]))
+        self._elapsed[ids[~restart]] += 1
+        self._observe(ids[valid | restart])
+        return self._outcome(ids, restart, valid, before)
+
+    def _outcome(self, ids, restart, valid, before):
+        # rewards and episode ends of the stepped envs; the restarted ones begin anew
+        after = self._visible[ids]
+        terminated = ~restart & (after >= self._settings.reveal)
+        no_push_left = np.array([not self._candidates[i] for i in ids], bool)
+        truncated = ~restart & ~terminated & (
+            (self._elapsed[ids] >= self._settings.max_actions) | no_push_left)
+        self._ended[ids] = terminated | truncated
+        reward = np.where(restart, 0.0, self._settings.reward_of(before, after, terminated))
+        info = self._info(ids)
+        info.update(object=self._object[ids], actual_distance=self._actual[ids],
+                    carried=self._carried[ids], action_valid=valid)
+        return self._obs(ids), reward, terminated, truncated, info
+
+    def close(self):
+        """Nothing to release."""
+
+    def _ids(self, env_id):
+        if env_id is None:
+            return np.arange(self.num_envs, dtype=np.int32)
+        ids = np.asarray(env_id)
+        if ids.ndim != 1 or (ids.size and not np.issubdtype(ids.dtype, np.integer)):
+            raise TypeError(f"env_id must be a 1-D array of env indices (got {env_id!r})")
+        ids = ids.astype(np.int32)
+        if ids.size and (ids.min() < 0 or ids.max() >= self.num_envs):
+            raise ValueError(f"env_id must lie in [0, {self.num_envs}) (got {env_id!r})")
+        if len(np.unique(ids)) != len(ids):
+            raise ValueError(f"env_id must not repeat an env (got {env_id!r})")
+        return ids
+
+    def _draw(self, ids):
+        # the next episode's scene of each env, from (seed, env id, episode index)
+        seeds = np.zeros(len(ids), np.uint64)
+        occluders = np.zeros(len(ids), np.int32)
+        for row, i in enumerate(ids):
+            key = (int(i), int(self._episodes[i]))
+            rng = np.random.default_rng(np.random.SeedSequence(self._seed, spawn_key=key))
+            occluders[row] = self._occluders[rng.integers(len(self._occluders))]
+            seeds[row] = rng.integers(_SEED_RANGE)
+        return seeds, occluders
+
+    def _named(self, options, count):
+        # the scene seeds and occluder counts `options` names, to use instead of the drawn ones
+        bounds = {"scene_seeds": (0, 2**64 - 1, np.uint64),
+                  "occluders": (1, max(self._occluders), np.int32)}
+        unknown = set(options) - set(bounds)
+        if unknown:
+            raise ValueError(f"options: unknown keys {sorted(unknown)} "
+                             f"(known: scene_seeds, occluders)")
+        return {key: self._option_array(options, key, count, *bounds[key]) for key in options}
+
+    @staticmethod
+    def _option_array(options, key, count, low, high, dtype):
+        # element by element: NumPy would turn a list of seeds >= 2**63 and smaller ones to
+        # float64
+        given = options[key]
+        if not (isinstance(given, (list, tuple)) or getattr(given, "ndim", 0) == 1) \
+                or len(given) != count:
+            raise ValueError(f"options {key} must have one entry per env reset ({count})")
+        return np.array([_integer(f"options {key}", v, low, high) for v in given], dtype=dtype)
+
+    def _restart(self, ids, seeds, occluders):
+        # the envs of `ids` in parallel, in one BatchEnv.reset (all or nothing); the others'
+        # entries are ignored (but must be valid: 0)
+        if len(ids):
+            active = np.zeros(self.num_envs, np.uint8)
+            active[ids] = 1
+            all_seeds = np.zeros(self.num_envs, np.uint64)
+            all_occluders = np.zeros(self.num_envs, np.int32)
+            all_seeds[ids] = seeds
+            all_occluders[ids] = occluders
+            self._batch.reset(all_seeds, all_occluders, self._settings.scenario, active)
+        self._scene_seeds[ids] = seeds
+        self._scene_occluders[ids] = occluders
+        self._episodes[ids] += 1
+        self._elapsed[ids] = 0
+        self._ended[ids] = False
+        self._ready[ids] = True
+
+    def _pushes_of(self, ids, actions):
+        # the BatchEnv's push list (one per env) and which rows push anything
+        pushes = [_core.PushAction()] * self.num_envs
+        if isinstance(actions, (list, tuple)) and actions and all(
+                isinstance(a, _core.PushAction) for a in actions):
+            self._check_count(actions, ids)
+            for i, a in zip(ids, actions):
+                pushes[i] = a
+            return pushes, np.ones(len(ids), bool)
+        indices = np.asarray(actions)
+        if indices.ndim != 1 or (indices.size and not np.issubdtype(indices.dtype, np.integer)):
+            raise TypeError("actions must be a 1-D int array of candidate indices or a list "
+                            "of laxray.PushAction")
+        self._check_count(indices, ids)
+        valid = np.zeros(len(ids), bool)
+        for row, (i, a) in enumerate(zip(ids, indices)):
+            index = _index(a, self.action_space.n)
+            valid[row] = index < len(self._candidates[i])
+            if valid[row]:
+                pushes[i] = self._candidates[i][index]
+        return pushes, valid
+
+    @staticmethod
+    def _check_count(actions, ids):
+        if len(actions) != len(ids):
+            raise ValueError(f"actions must have one entry per env ({len(ids)}), "
+                             f"got {len(actions)}")
+
+    def _push(self, ids, pushes):
+        active = np.zeros(self.num_envs, np.uint8)
+        active[ids] = 1
+        # the envs not pushed report object -1, actual distance 0, carried 0
+        self._batch.step(pushes, active, self._object, self._stepped_visible, self._done,
+                         self._actual, self._carried)
+
+    def _observe(self, ids):
+        # the envs' observations in parallel, copied into the buffers, with their candidates
+        active = np.zeros(self.num_envs, np.uint8)
+        active[ids] = 1
+        observations = self._batch.observe(active)
+        for i in ids:
+            o = observations[i]
+            self._observations[i] = o
+            for key, image in (("depth", o.depth), ("labels", o.labels),
+                               ("target_mask", o.target_mask)):
+                self._images[key][i] = image
+            self._candidates[i] = _core.candidate_pushes(o)
+            self._visible[i] = self._batch.env(int(i)).visible_fraction
+
+    def _all(self, ids):
+        return len(ids) == self.num_envs and np.array_equal(ids, np.arange(self.num_envs))
+
+    def _obs(self, ids):
+        if self._all(ids):
+            return dict(self._images)
+        return {key: image[ids] for key, image in self._images.items()}
+
+    def _info(self, ids):
+        mask = np.zeros((len(ids), self.action_space.n), np.uint8)
+        for row, i in enumerate(ids):
+            mask[row, : len(self._candidates[i])] = 1
+        return {
+            "env_id": ids,
+            "observations": [self._observations[i] for i in ids],
+            "candidates": [list(self._candidates[i]) for i in ids],
+            "visible_fraction": self._visible[ids],
+            "scene_seed": self._scene_seeds[ids],
+            "occluders": self._scene_occluders[ids],
+            "action_mask": mask,
+            "elapsed_step": self._elapsed[ids],
+        }

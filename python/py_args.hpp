@@ -1,0 +1,45 @@
+#pragma once
+// Strict conversions of Python arguments: a wrong type is a TypeError and a bad value a
+// laxray.Error (ValueError), each naming the argument ("Env.reset: seed must be ..."), never a
+// silent wrap (-5 -> 2**64-5), truncation (1.99 -> 1) or parse ("7" -> 7). And a guard that
+// refuses two threads using one object at once.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace laxray {
+
+// a Python int (or NumPy integer; not bool, float or str) in [lo, hi]
+int64_t int_arg(pybind11::handle v, const std::string& name, int64_t lo, int64_t hi);
+int int_arg(pybind11::handle v, const std::string& name, int lo = INT32_MIN, int hi = INT32_MAX);
+// a Python int in [0, 2**64)
+uint64_t seed_arg(pybind11::handle v, const std::string& name);
+// a finite real (int or float; not bool or str)
+double real_arg(pybind11::handle v, const std::string& name);
+// a str
+std::string str_arg(pybind11::handle v, const std::string& name);
+
+// a 1-D integer array (list or NumPy; not bool, float or str) of exactly n entries
+std::vector<uint64_t> seeds_array(pybind11::handle v, size_t n, const std::string& name);
+std::vector<int> int_array(pybind11::handle v, size_t n, const std::string& name, int lo, int hi);
+// a 1-D mask of n entries: bool, or integers that are all 0 or 1
+std::vector<uint8_t> mask_array(pybind11::handle v, size_t n, const std::string& name);
+
+// Claims `objects` for the calling thread while it lives: a second thread calling into one of
+// them meanwhile gets a laxray.Error naming `what` (an Env, a BatchEnv and its envs, a policy
+// and its perception are one search each, never shared by threads).
+class InUse {
+ public:
+  InUse(std::vector<const void*> objects, const std::string& what);
+  ~InUse();
+  InUse(const InUse&) = delete;
+  InUse& operator=(const InUse&) = delete;
+
+ private:
+  std::vector<const void*> objects_;
+};
+
+}  // namespace laxray
