@@ -102,7 +102,8 @@ def main():
     state = os.path.splitext(args.model)[0] + ".pt"
     if os.path.exists(state):
         import json
-        from train_fcn import OccupancyFCN
+
+        from fcn_model import OccupancyFCN
         card = json.load(open(os.path.splitext(args.model)[0] + ".json"))
         module = OccupancyFCN(tuple(card["widths"]))
         module.load_state_dict(torch.load(state))

@@ -35,6 +35,11 @@ if(EXISTS /usr/bin/python3)
   set_tests_properties(report_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
                                                  LABELS browser)
 endif()
+# every relative link of README.md and docs/*.md resolves (files and heading anchors)
+if(EXISTS /usr/bin/python3)
+  add_test(NAME doc_links COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/doc_links_test.py
+                                  ${PROJECT_SOURCE_DIR})
+endif()
 if(EXISTS /usr/bin/python3)
   add_test(NAME figures COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/figures_test.py
                                 ${PROJECT_SOURCE_DIR})

@@ -32,7 +32,7 @@ def _integer(name, value, low, high=None):
         raise TypeError(f"{name} must be an integer (got {value!r})")
     if value < low or (high is not None and value > high):
         bounds = f">= {low}" if high is None else f"in [{low}, {high}]"
-        raise ValueError(f"{name} must be {bounds} (got {value})")
+        raise _core.Error(f"{name} must be {bounds} (got {value})")
     return int(value)
 
 
@@ -40,7 +40,7 @@ def _occluder_counts(occluders):
     # one count, or a non-empty list of counts to draw from per episode
     counts = occluders if isinstance(occluders, (list, tuple)) else [occluders]
     if not counts:
-        raise ValueError("occluders must be an integer or a non-empty list of integers")
+        raise _core.Error("occluders must be an integer or a non-empty list of integers")
     return tuple(_integer("occluders", c, 1) for c in counts)
 
 
@@ -65,11 +65,11 @@ class _Settings:
         if isinstance(self.reveal, bool) or not isinstance(self.reveal, (int, float, np.number)):
             raise TypeError(f"reveal must be a number (got {self.reveal!r})")
         if not 0 < self.reveal <= 1:
-            raise ValueError(f"reveal must be in (0, 1] (got {self.reveal})")
+            raise _core.Error(f"reveal must be in (0, 1] (got {self.reveal})")
         _text("noise", self.noise)
         _text("scenario", self.scenario)
         if self.reward not in REWARDS:
-            raise ValueError(f"reward must be one of {', '.join(REWARDS)} (got {self.reward!r})")
+            raise _core.Error(f"reward must be one of {', '.join(REWARDS)} (got {self.reward!r})")
 
     def reward_of(self, before, after, terminated):
         """The step's reward: the visible fraction's change, or 1 on revealing (`success`)."""
@@ -109,7 +109,7 @@ def _index(action, n):
         raise TypeError(f"action must be a candidate index or a laxray.PushAction "
                         f"(got {action!r})") from None
     if not 0 <= index < n:
-        raise ValueError(f"action {index} is outside the action space [0, {n})")
+        raise _core.Error(f"action {index} is outside the action space [0, {n})")
     return index
 
 
@@ -174,8 +174,8 @@ class ShelfEnv(_gymnasium.Env if _gymnasium else _PlainEnv):
     def __init__(self, occluders=8, max_actions=10, reveal=0.9, noise="", scenario="",
                  reward="visibility", render_mode=None):
         if render_mode is not None:
-            raise ValueError(f"render_mode: ShelfEnv renders nothing (render_modes: []), "
-                             f"got {render_mode!r}")
+            raise _core.Error(f"render_mode: ShelfEnv renders nothing (render_modes: []), "
+                              f"got {render_mode!r}")
         self._occluders = _occluder_counts(occluders)
         self._settings = _Settings(max_actions, reveal, noise, scenario, reward)
         self._env = _core.Env(max_actions, reveal, noise)
@@ -210,8 +210,8 @@ class ShelfEnv(_gymnasium.Env if _gymnasium else _PlainEnv):
     def _scene(self, options):
         unknown = set(options) - {"scene_seed", "occluders"}
         if unknown:
-            raise ValueError(f"options: unknown keys {sorted(unknown)} "
-                             f"(known: scene_seed, occluders)")
+            raise _core.Error(f"options: unknown keys {sorted(unknown)} "
+                              f"(known: scene_seed, occluders)")
         # the draws come first, so that a named scene leaves np_random as it would be
         occluders = self._occluders[self.np_random.integers(len(self._occluders))]
         scene_seed = int(self.np_random.integers(_SEED_RANGE))
@@ -397,9 +397,9 @@ class VectorShelfEnv:
             raise TypeError(f"env_id must be a 1-D array of env indices (got {env_id!r})")
         ids = ids.astype(np.int32)
         if ids.size and (ids.min() < 0 or ids.max() >= self.num_envs):
-            raise ValueError(f"env_id must lie in [0, {self.num_envs}) (got {env_id!r})")
+            raise _core.Error(f"env_id must lie in [0, {self.num_envs}) (got {env_id!r})")
         if len(np.unique(ids)) != len(ids):
-            raise ValueError(f"env_id must not repeat an env (got {env_id!r})")
+            raise _core.Error(f"env_id must not repeat an env (got {env_id!r})")
         return ids
 
     def _draw(self, ids):
@@ -419,8 +419,8 @@ class VectorShelfEnv:
                   "occluders": (1, max(self._occluders), np.int32)}
         unknown = set(options) - set(bounds)
         if unknown:
-            raise ValueError(f"options: unknown keys {sorted(unknown)} "
-                             f"(known: scene_seeds, occluders)")
+            raise _core.Error(f"options: unknown keys {sorted(unknown)} "
+                              f"(known: scene_seeds, occluders)")
         return {key: self._option_array(options, key, count, *bounds[key]) for key in options}
 
     @staticmethod
@@ -430,7 +430,7 @@ class VectorShelfEnv:
         given = options[key]
         if not (isinstance(given, (list, tuple)) or getattr(given, "ndim", 0) == 1) \
                 or len(given) != count:
-            raise ValueError(f"options {key} must have one entry per env reset ({count})")
+            raise _core.Error(f"options {key} must have one entry per env reset ({count})")
         return np.array([_integer(f"options {key}", v, low, high) for v in given], dtype=dtype)
 
     def _restart(self, ids, seeds, occluders):
@@ -476,8 +476,8 @@ class VectorShelfEnv:
     @staticmethod
     def _check_count(actions, ids):
         if len(actions) != len(ids):
-            raise ValueError(f"actions must have one entry per env ({len(ids)}), "
-                             f"got {len(actions)}")
+            raise _core.Error(f"actions must have one entry per env ({len(ids)}), "
+                              f"got {len(actions)}")
 
     def _push(self, ids, pushes):
         active = np.zeros(self.num_envs, np.uint8)

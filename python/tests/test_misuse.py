@@ -219,24 +219,31 @@ def test_decide_batch_refuses_a_shared_policy():
     assert laxray.Policy("mdar", shared).name == "mdar"
 
 
-def test_one_policy_from_two_threads():
-    env = fresh_env()
-    obs = env.observe()
-    policy = laxray.Policy("der1")
-    outcomes, start = [], threading.Barrier(2)
+def in_threads(count, repeats, call):
+    """call() from `count` threads at once, `repeats` times each: its results, or the
+    laxray.Error messages of the calls refused."""
+    outcomes, start = [], threading.Barrier(count)
 
-    def decide():
+    def run():
         start.wait()
-        try:
-            outcomes.append(policy.decide(obs)["action"])
-        except laxray.Error as e:
-            outcomes.append(str(e))
+        for _ in range(repeats):
+            try:
+                outcomes.append(call())
+            except laxray.Error as e:
+                outcomes.append(str(e))
 
-    threads = [threading.Thread(target=decide) for _ in range(2)]
+    threads = [threading.Thread(target=run) for _ in range(count)]
     for t in threads:
         t.start()
     for t in threads:
         t.join()
+    return outcomes
+
+
+def test_one_policy_from_two_threads():
+    obs = fresh_env().observe()
+    policy = laxray.Policy("der1")
+    outcomes = in_threads(2, 1, lambda: policy.decide(obs)["action"])
     actions = [o for o in outcomes if isinstance(o, laxray.PushAction)]
     errors = [o for o in outcomes if isinstance(o, str)]
     # one decision, the other refused (busy, or that step is decided): never two racing
@@ -248,22 +255,7 @@ def test_one_policy_from_two_threads():
 def test_one_env_from_two_threads():
     env = fresh_env()
     want = env.observe().depth.copy()
-    seen, start = [], threading.Barrier(4)
-
-    def look():
-        start.wait()
-        for _ in range(5):
-            try:
-                seen.append(env.observe().depth.copy())
-            except laxray.Error as e:
-                seen.append(str(e))
-
-    threads = [threading.Thread(target=look) for _ in range(4)]
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
-    for s in seen:
+    for s in in_threads(4, 5, lambda: env.observe().depth.copy()):
         assert (isinstance(s, str) and "in use by another thread" in s) or np.array_equal(s, want)
 
 
