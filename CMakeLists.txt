@@ -59,7 +59,9 @@ find_library(OPENCV_IMGPROC_LIBRARY opencv_imgproc REQUIRED)
 # link to the one folder), so an include the graph does not allow fails to build:
 #   laxray_base      base/      shared types: geometry, shelf, camera, observation, rng, error
 #   laxray_engine    engine/    the simulator (base; Embree private); no file I/O, no JSON
-#   laxray_policies  policies/  perception + decisions from observations (base; OpenCV private)
+#   laxray_perception perception/ P_t from observations: the oracle, the FCN, segmentation,
+#                    pose fitting, DER's predicted observation (base; OpenCV private)
+#   laxray_policies  policies/  decisions from observations and P_t, the registry (perception)
 #   laxray_io        io/        file formats and JSON (engine, policies; nlohmann::json)
 #   laxray_harness   bench/     rollout loop, Table I runner, statistics, merge (io)
 #   laxray_tools     tools/     dataset, plan, report, plots (harness); tools/cli = `laxray`
@@ -67,14 +69,16 @@ include(cmake/laxray_layers.cmake)
 laxray_layer(laxray_base base)
 laxray_layer(laxray_engine engine)
 target_link_libraries(laxray_engine PUBLIC laxray_base PRIVATE embree OpenMP::OpenMP_CXX)
-# one imported target for the three libraries: an installed laxray::policies then names it, and
+# one imported target for the three libraries: an installed laxray::perception then names it, and
 # laxrayConfig.cmake defines it again on the user's machine (no absolute paths exported)
 add_library(LaxrayOpenCV::opencv INTERFACE IMPORTED)
 set_target_properties(LaxrayOpenCV::opencv PROPERTIES INTERFACE_LINK_LIBRARIES
   "${OPENCV_DNN_LIBRARY};${OPENCV_IMGPROC_LIBRARY};${OPENCV_CORE_LIBRARY}")
+laxray_layer(laxray_perception perception)
+target_link_libraries(laxray_perception PUBLIC laxray_base PRIVATE LaxrayOpenCV::opencv)
 laxray_layer(laxray_policies policies)
-target_link_libraries(laxray_policies PUBLIC laxray_base PRIVATE LaxrayOpenCV::opencv)
-target_include_directories(laxray_policies SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
+target_link_libraries(laxray_policies PUBLIC laxray_perception laxray_base)
+target_include_directories(laxray_perception SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
 laxray_layer(laxray_io io)
 target_link_libraries(laxray_io PUBLIC laxray_engine laxray_policies nlohmann_json::nlohmann_json
                       PRIVATE ZLIB::ZLIB)
@@ -111,6 +115,7 @@ add_library(laxray_sdk INTERFACE)
 target_link_libraries(laxray_sdk INTERFACE laxray_tools)
 set_target_properties(laxray_base PROPERTIES EXPORT_NAME base)
 set_target_properties(laxray_engine PROPERTIES EXPORT_NAME engine)
+set_target_properties(laxray_perception PROPERTIES EXPORT_NAME perception)
 set_target_properties(laxray_policies PROPERTIES EXPORT_NAME policies)
 set_target_properties(laxray_io PROPERTIES EXPORT_NAME io)
 set_target_properties(laxray_harness PROPERTIES EXPORT_NAME harness)

@@ -21,8 +21,8 @@
 #include "laxray/engine/observe.hpp"
 #include "laxray/io/atomic_file.hpp"
 #include "laxray/io/config_json.hpp"
-#include "laxray/policies/fcn_perception.hpp"
-#include "laxray/policies/perception.hpp"
+#include "laxray/perception/fcn_perception.hpp"
+#include "laxray/perception/perception.hpp"
 #include "laxray/policies/policy.hpp"
 
 namespace laxray {

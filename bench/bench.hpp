@@ -21,7 +21,7 @@
 
 namespace laxray {
 
-class FcnModel;  // policies/fcn_perception.hpp
+class FcnModel;  // perception/fcn_perception.hpp
 
 // (BenchConfig, bench_scene_seed, parse_shard, finalize_bench_config: bench/bench_config.hpp)
 

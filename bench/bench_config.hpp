@@ -10,7 +10,7 @@
 #include "laxray/engine/noise.hpp"
 #include "laxray/policies/candidates.hpp"
 #include "laxray/policies/lookahead.hpp"
-#include "laxray/policies/occupancy.hpp"
+#include "laxray/perception/occupancy.hpp"
 #include "laxray/policies/unveil.hpp"
 
 namespace laxray {

@@ -12,7 +12,7 @@
 #include "laxray/bench/bench.hpp"
 #include "laxray/bench/bench_result.hpp"
 #include "laxray/io/atomic_file.hpp"
-#include "laxray/policies/fcn_perception.hpp"
+#include "laxray/perception/fcn_perception.hpp"
 
 namespace laxray {
 

@@ -13,7 +13,7 @@
 #include "laxray/engine/observe.hpp"
 #include "laxray/engine/push.hpp"
 #include "laxray/engine/renderer.hpp"
-#include "laxray/policies/objects.hpp"
+#include "laxray/perception/objects.hpp"
 #include "laxray/policies/unveil.hpp"
 
 namespace laxray {

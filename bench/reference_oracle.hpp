@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "laxray/engine/scene.hpp"
-#include "laxray/policies/occupancy.hpp"
+#include "laxray/perception/occupancy.hpp"
 
 namespace laxray {
 

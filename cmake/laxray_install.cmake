@@ -4,16 +4,16 @@
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 set(LAXRAY_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/laxray)
-install(TARGETS laxray_base laxray_engine laxray_policies laxray_io laxray_harness laxray_tools
+install(TARGETS laxray_base laxray_engine laxray_perception laxray_policies laxray_io laxray_harness laxray_tools
                 laxray_sdk
         EXPORT laxrayTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS laxray RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-# The public headers, under include/laxray/<layer>/: base, engine and policies whole, and the
+# The public headers, under include/laxray/<layer>/: base, engine, perception and policies whole, and the
 # bench's configuration and runner. None of them includes a third-party header (nlohmann,
 # CLI11, Embree, OpenCV; the install_headers test checks each one); the io, harness and tools
 # headers, whose interfaces are JSON, stay inside (their libraries are installed and linked).
-foreach(layer base engine policies)
+foreach(layer base engine perception policies)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${layer} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/laxray
           FILES_MATCHING PATTERN "*.hpp")
 endforeach()

@@ -59,6 +59,158 @@ void add_box(std::vector<float>& v, std::vector<unsigned>& t, const float lo[3],
   }
 }
 
+// the separable parts of the ray directions (Renderer::ray_col_ / ray_row_, one plane per
+// component c) and R[3c + 2], the part every pixel shares
+struct RayTables {
+  const double* col[3];  // col[c][u] = R[3c] (u + 0.5 - cx) / fx
+  const double* row[3];  // row[c][v] = R[3c + 1] (v + 0.5 - cy) / fy
+  double r2[3];          // R[3c + 2]
+};
+
+// a full tile: all 16 lanes in the image, traced
+inline void full_tile_directions(RTCRay16& ray, int* valid, const RayTables& t, int u0, int v0) {
+  const double* const* const col = t.col;
+  const double* const* const row = t.row;
+  const double* const r2 = t.r2;
+  // two lanes per SSE2 double op; addpd / cvtpd2ps round exactly as addsd / cvtsd2ss
+  float* const dir[3] = {ray.dir_x, ray.dir_y, ray.dir_z};
+  for (int c = 0; c < 3; ++c) {
+    const __m128d a01 = _mm_loadu_pd(col[c] + u0), a23 = _mm_loadu_pd(col[c] + u0 + 2);
+    const __m128d z = _mm_set1_pd(r2[c]);
+    for (int r = 0; r < 4; ++r) {
+      const __m128d b = _mm_set1_pd(row[c][v0 + r]);
+      const __m128 lo = _mm_cvtpd_ps(_mm_add_pd(_mm_add_pd(a01, b), z));
+      const __m128 hi = _mm_cvtpd_ps(_mm_add_pd(_mm_add_pd(a23, b), z));
+      _mm_store_ps(dir[c] + 4 * r, _mm_movelh_ps(lo, hi));
+    }
+  }
+  for (int l = 0; l < 16; ++l) valid[l] = -1;
+}
+
+// an edge tile: lanes outside the image get a clamped (never traced) ray
+inline void edge_tile_directions(RTCRay16& ray, int* valid, const RayTables& t, int u0, int v0,
+                                 int W, int H) {
+  const double* const* const col = t.col;
+  const double* const* const row = t.row;
+  const double* const r2 = t.r2;
+  for (int l = 0; l < 16; ++l) {
+    const int u = u0 + (l & 3), v = v0 + (l >> 2);
+    valid[l] = (u < W && v < H) ? -1 : 0;
+    const int uc = std::min(u, W - 1), vc = std::min(v, H - 1);
+    ray.dir_x[l] = static_cast<float>(col[0][uc] + row[0][vc] + r2[0]);
+    ray.dir_y[l] = static_cast<float>(col[1][uc] + row[1][vc] + r2[1]);
+    ray.dir_z[l] = static_cast<float>(col[2][uc] + row[2][vc] + r2[2]);
+  }
+}
+
+// the rest of each ray (from the camera origin, unbounded) and no hit yet
+inline void reset_packet(RTCRayHit16& rh, float ox, float oy, float oz) {
+  for (int l = 0; l < 16; ++l) {
+    rh.ray.org_x[l] = ox;
+    rh.ray.org_y[l] = oy;
+    rh.ray.org_z[l] = oz;
+    rh.ray.tnear[l] = 0.0f;
+    rh.ray.tfar[l] = INFINITY;
+    rh.ray.mask[l] = 0xFFFFFFFF;
+    rh.ray.time[l] = 0.0f;
+    rh.ray.flags[l] = 0;
+    rh.hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
+  }
+}
+
+// the packet's outputs, lane order (quad r = tile row r)
+struct PacketOutputs {
+  alignas(64) float d16[16];     // depth, 0 on a miss
+  alignas(64) uint32_t i16[16];  // seg_lut_ index per lane
+  alignas(64) float c16[16];     // shade, filled only when shading
+};
+
+// depth and seg_lut_ index ([0] background, [1] shelf, [2 + t] object mesh triangle t) per
+// lane; misses are depth 0, background
+inline void packet_depth_and_lut_index(const RTCRayHit16& rh, unsigned objects_id,
+                                       unsigned shelf_id, PacketOutputs& o) {
+  float* const d16 = o.d16;
+  uint32_t* const i16 = o.i16;
+  const __m128i miss = _mm_set1_epi32(-1), obj = _mm_set1_epi32(static_cast<int>(objects_id)),
+                shelf = _mm_set1_epi32(static_cast<int>(shelf_id)), two = _mm_set1_epi32(2),
+                one = _mm_set1_epi32(1);
+  for (int q = 0; q < 4; ++q) {
+    const __m128i g = _mm_load_si128(reinterpret_cast<const __m128i*>(rh.hit.geomID + 4 * q));
+    const __m128i prim = _mm_load_si128(reinterpret_cast<const __m128i*>(rh.hit.primID + 4 * q));
+    const __m128 hit = _mm_castsi128_ps(_mm_andnot_si128(_mm_cmpeq_epi32(g, miss), miss));
+    // +0.0f (all bits clear) on a miss, tfar on a hit
+    _mm_store_ps(d16 + 4 * q, _mm_and_ps(_mm_load_ps(rh.ray.tfar + 4 * q), hit));
+    const __m128i idx =
+        _mm_or_si128(_mm_and_si128(_mm_cmpeq_epi32(g, obj), _mm_add_epi32(prim, two)),
+                     _mm_and_si128(_mm_cmpeq_epi32(g, shelf), one));
+    _mm_store_si128(reinterpret_cast<__m128i*>(i16 + 4 * q), idx);
+  }
+}
+
+// the Lambert factor per lane (0 on a miss)
+inline void packet_shade(const RTCRayHit16& rh, PacketOutputs& o) {
+  float* const c16 = o.c16;
+  for (int l = 0; l < 16; ++l) {
+    // |cos| between the ray and the geometric normal, with some ambient light
+    const float nx = rh.hit.Ng_x[l], ny = rh.hit.Ng_y[l], nz = rh.hit.Ng_z[l];
+    const float dx = rh.ray.dir_x[l], dy = rh.ray.dir_y[l], dz = rh.ray.dir_z[l];
+    const float c = std::abs(nx * dx + ny * dy + nz * dz) /
+                    std::sqrt((nx * nx + ny * ny + nz * nz) * (dx * dx + dy * dy + dz * dz));
+    c16[l] = rh.hit.geomID[l] != RTC_INVALID_GEOMETRY_ID ? 0.35f + 0.65f * c : 0.0f;
+  }
+}
+
+// where trace_tiles writes a packet's pixels: the frame's images (shade null without shading),
+// its width and the segmentation-id lookup
+struct TileSink {
+  float* depth;
+  uint8_t* seg;
+  float* shade;
+  const uint8_t* seg_lut;
+  int W;
+  bool with_shade;
+};
+
+// a full tile: one 4-pixel row copy per tile row
+inline void write_full_tile(const TileSink& sink, int u0, int v0, const PacketOutputs& o) {
+  const float *const d16 = o.d16, *const c16 = o.c16;
+  const uint32_t* const i16 = o.i16;
+  float* const depth = sink.depth;
+  uint8_t* const seg = sink.seg;
+  float* const shade = sink.shade;
+  const uint8_t* const seg_lut = sink.seg_lut;
+  const int W = sink.W;
+  const bool with_shade = sink.with_shade;
+  for (int r = 0; r < 4; ++r) {
+    const size_t p = static_cast<size_t>(v0 + r) * W + u0;
+    std::memcpy(depth + p, d16 + 4 * r, 4 * sizeof(float));
+    const uint8_t s4[4] = {seg_lut[i16[4 * r]], seg_lut[i16[4 * r + 1]], seg_lut[i16[4 * r + 2]],
+                           seg_lut[i16[4 * r + 3]]};
+    std::memcpy(seg + p, s4, 4);
+    if (with_shade) std::memcpy(shade + p, c16 + 4 * r, 4 * sizeof(float));
+  }
+}
+
+// an edge tile: only the lanes inside the image
+inline void write_edge_tile(const TileSink& sink, int u0, int v0, const int* valid,
+                            const PacketOutputs& o) {
+  const float *const d16 = o.d16, *const c16 = o.c16;
+  const uint32_t* const i16 = o.i16;
+  float* const depth = sink.depth;
+  uint8_t* const seg = sink.seg;
+  float* const shade = sink.shade;
+  const uint8_t* const seg_lut = sink.seg_lut;
+  const int W = sink.W;
+  const bool with_shade = sink.with_shade;
+  for (int l = 0; l < 16; ++l) {
+    if (!valid[l]) continue;
+    const size_t p = static_cast<size_t>(v0 + (l >> 2)) * W + (u0 + (l & 3));
+    depth[p] = d16[l];
+    seg[p] = seg_lut[i16[l]];
+    if (with_shade) shade[p] = c16[l];
+  }
+}
+
 }  // namespace
 
 Renderer::Renderer(const SceneModel& model) : model_(model), camera_(model.camera) {
@@ -207,10 +359,9 @@ void Renderer::trace_tiles(Frame& out, bool with_shade, int tile_u0, int tile_v0
   set_ftz_daz();
   const Camera& k = camera_.intrinsics;
   const int W = k.width, H = k.height;
-  float* const depth = out.depth.data();
-  uint8_t* const seg = out.seg.data();
+  // where the packets' pixels go (no shade image without shading)
   float* const shade = with_shade ? out.shade.data() : nullptr;
-  const uint8_t* const seg_lut = seg_lut_.data();
+  const TileSink sink{out.depth.data(), out.seg.data(), shade, seg_lut_.data(), W, with_shade};
   const unsigned shelf_id = shelf_id_, objects_id = objects_id_;
 
   RTCScene scene = static_cast<RTCScene>(scene_);
@@ -220,9 +371,9 @@ void Renderer::trace_tiles(Frame& out, bool with_shade, int tile_u0, int tile_v0
   const float ox = static_cast<float>(camera_.origin[0]),
               oy = static_cast<float>(camera_.origin[1]),
               oz = static_cast<float>(camera_.origin[2]);
-  const double* const col[3] = {ray_col_.data(), ray_col_.data() + W, ray_col_.data() + 2 * W};
-  const double* const row[3] = {ray_row_.data(), ray_row_.data() + H, ray_row_.data() + 2 * H};
-  const double r2[3] = {camera_.R[2], camera_.R[5], camera_.R[8]};
+  const RayTables rays{{ray_col_.data(), ray_col_.data() + W, ray_col_.data() + 2 * W},
+                       {ray_row_.data(), ray_row_.data() + H, ray_row_.data() + 2 * H},
+                       {camera_.R[2], camera_.R[5], camera_.R[8]}};
 
   alignas(64) RTCRayHit16 rh;
   alignas(64) int valid[16];
@@ -233,92 +384,20 @@ void Renderer::trace_tiles(Frame& out, bool with_shade, int tile_u0, int tile_v0
     for (int u0 = tile_u0; u0 < u_end; u0 += 4) {
       const bool full = u0 + 4 <= W && v0 + 4 <= H;
       // directions: (R[3c] a + R[3c+1] b) + R[3c+2] in double, as ray_direction, then float
-      if (full) {
-        // two lanes per SSE2 double op; addpd / cvtpd2ps round exactly as addsd / cvtsd2ss
-        float* const dir[3] = {rh.ray.dir_x, rh.ray.dir_y, rh.ray.dir_z};
-        for (int c = 0; c < 3; ++c) {
-          const __m128d a01 = _mm_loadu_pd(col[c] + u0), a23 = _mm_loadu_pd(col[c] + u0 + 2);
-          const __m128d z = _mm_set1_pd(r2[c]);
-          for (int r = 0; r < 4; ++r) {
-            const __m128d b = _mm_set1_pd(row[c][v0 + r]);
-            const __m128 lo = _mm_cvtpd_ps(_mm_add_pd(_mm_add_pd(a01, b), z));
-            const __m128 hi = _mm_cvtpd_ps(_mm_add_pd(_mm_add_pd(a23, b), z));
-            _mm_store_ps(dir[c] + 4 * r, _mm_movelh_ps(lo, hi));
-          }
-        }
-        for (int l = 0; l < 16; ++l) valid[l] = -1;
-      } else {
-        // an edge tile: lanes outside the image get a clamped (never traced) ray
-        for (int l = 0; l < 16; ++l) {
-          const int u = u0 + (l & 3), v = v0 + (l >> 2);
-          valid[l] = (u < W && v < H) ? -1 : 0;
-          const int uc = std::min(u, W - 1), vc = std::min(v, H - 1);
-          rh.ray.dir_x[l] = static_cast<float>(col[0][uc] + row[0][vc] + r2[0]);
-          rh.ray.dir_y[l] = static_cast<float>(col[1][uc] + row[1][vc] + r2[1]);
-          rh.ray.dir_z[l] = static_cast<float>(col[2][uc] + row[2][vc] + r2[2]);
-        }
-      }
-      for (int l = 0; l < 16; ++l) {
-        rh.ray.org_x[l] = ox;
-        rh.ray.org_y[l] = oy;
-        rh.ray.org_z[l] = oz;
-        rh.ray.tnear[l] = 0.0f;
-        rh.ray.tfar[l] = INFINITY;
-        rh.ray.mask[l] = 0xFFFFFFFF;
-        rh.ray.time[l] = 0.0f;
-        rh.ray.flags[l] = 0;
-        rh.hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
-      }
+      if (full)
+        full_tile_directions(rh.ray, valid, rays, u0, v0);
+      else
+        edge_tile_directions(rh.ray, valid, rays, u0, v0, W, H);
+      reset_packet(rh, ox, oy, oz);
       rtcIntersect16(valid, scene, &context, &rh);
 
-      // the packet's outputs, lane order (quad r = tile row r); misses are depth 0, background
-      alignas(64) float d16[16];
-      alignas(64) uint32_t i16[16];  // seg_lut_ index per lane
-      {
-        const __m128i miss = _mm_set1_epi32(-1), obj = _mm_set1_epi32(static_cast<int>(objects_id)),
-                      shelf = _mm_set1_epi32(static_cast<int>(shelf_id)), two = _mm_set1_epi32(2),
-                      one = _mm_set1_epi32(1);
-        for (int q = 0; q < 4; ++q) {
-          const __m128i g = _mm_load_si128(reinterpret_cast<const __m128i*>(rh.hit.geomID + 4 * q));
-          const __m128i prim =
-              _mm_load_si128(reinterpret_cast<const __m128i*>(rh.hit.primID + 4 * q));
-          const __m128 hit = _mm_castsi128_ps(_mm_andnot_si128(_mm_cmpeq_epi32(g, miss), miss));
-          // +0.0f (all bits clear) on a miss, tfar on a hit
-          _mm_store_ps(d16 + 4 * q, _mm_and_ps(_mm_load_ps(rh.ray.tfar + 4 * q), hit));
-          const __m128i idx =
-              _mm_or_si128(_mm_and_si128(_mm_cmpeq_epi32(g, obj), _mm_add_epi32(prim, two)),
-                           _mm_and_si128(_mm_cmpeq_epi32(g, shelf), one));
-          _mm_store_si128(reinterpret_cast<__m128i*>(i16 + 4 * q), idx);
-        }
-      }
-      alignas(64) float c16[16];
-      if (with_shade)
-        for (int l = 0; l < 16; ++l) {
-          // |cos| between the ray and the geometric normal, with some ambient light
-          const float nx = rh.hit.Ng_x[l], ny = rh.hit.Ng_y[l], nz = rh.hit.Ng_z[l];
-          const float dx = rh.ray.dir_x[l], dy = rh.ray.dir_y[l], dz = rh.ray.dir_z[l];
-          const float c = std::abs(nx * dx + ny * dy + nz * dz) /
-                          std::sqrt((nx * nx + ny * ny + nz * nz) * (dx * dx + dy * dy + dz * dz));
-          c16[l] = rh.hit.geomID[l] != RTC_INVALID_GEOMETRY_ID ? 0.35f + 0.65f * c : 0.0f;
-        }
-      if (full) {
-        for (int r = 0; r < 4; ++r) {
-          const size_t p = static_cast<size_t>(v0 + r) * W + u0;
-          std::memcpy(depth + p, d16 + 4 * r, 4 * sizeof(float));
-          const uint8_t s4[4] = {seg_lut[i16[4 * r]], seg_lut[i16[4 * r + 1]],
-                                 seg_lut[i16[4 * r + 2]], seg_lut[i16[4 * r + 3]]};
-          std::memcpy(seg + p, s4, 4);
-          if (with_shade) std::memcpy(shade + p, c16 + 4 * r, 4 * sizeof(float));
-        }
-      } else {
-        for (int l = 0; l < 16; ++l) {
-          if (!valid[l]) continue;
-          const size_t p = static_cast<size_t>(v0 + (l >> 2)) * W + (u0 + (l & 3));
-          depth[p] = d16[l];
-          seg[p] = seg_lut[i16[l]];
-          if (with_shade) shade[p] = c16[l];
-        }
-      }
+      PacketOutputs o;
+      packet_depth_and_lut_index(rh, objects_id, shelf_id, o);
+      if (with_shade) packet_shade(rh, o);
+      if (full)
+        write_full_tile(sink, u0, v0, o);
+      else
+        write_edge_tile(sink, u0, v0, valid, o);
     }
 }
 

@@ -10,7 +10,7 @@
 
 #include "laxray/base/action.hpp"
 #include "laxray/base/observation.hpp"
-#include "laxray/policies/objects.hpp"
+#include "laxray/perception/objects.hpp"
 
 namespace laxray {
 

@@ -5,10 +5,10 @@
 #include <cstring>
 
 #include "laxray/base/error.hpp"
-#include "laxray/policies/distribution.hpp"
-#include "laxray/policies/objects.hpp"
+#include "laxray/perception/distribution.hpp"
+#include "laxray/perception/objects.hpp"
 #include "laxray/policies/policy_common.hpp"
-#include "laxray/policies/predict.hpp"
+#include "laxray/perception/predict.hpp"
 
 namespace laxray {
 

@@ -24,7 +24,7 @@
 #include <vector>
 
 #include "laxray/policies/candidates.hpp"
-#include "laxray/policies/perception.hpp"
+#include "laxray/perception/perception.hpp"
 
 namespace laxray {
 

@@ -3,7 +3,7 @@
 #include <cctype>
 
 #include "laxray/base/error.hpp"
-#include "laxray/policies/distribution.hpp"
+#include "laxray/perception/distribution.hpp"
 #include "laxray/policies/policy_common.hpp"
 
 namespace laxray {

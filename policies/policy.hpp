@@ -11,7 +11,7 @@
 
 #include "laxray/policies/candidates.hpp"
 #include "laxray/policies/lookahead.hpp"
-#include "laxray/policies/perception.hpp"
+#include "laxray/perception/perception.hpp"
 #include "laxray/policies/unveil.hpp"
 
 namespace laxray {

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "laxray/policies/objects.hpp"
+#include "laxray/perception/objects.hpp"
 #include "laxray/policies/policy.hpp"
 
 namespace laxray {

@@ -1,7 +1,7 @@
 // DAR, M-DAR and Gupta-2013: push the object whose move uncovers the most distribution mass.
 #include <cmath>
 
-#include "laxray/policies/distribution.hpp"
+#include "laxray/perception/distribution.hpp"
 #include "laxray/policies/policy_common.hpp"
 
 namespace laxray {

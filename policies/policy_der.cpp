@@ -6,7 +6,7 @@
 // DAR, DER-n never covers a partly seen target more (our choice, `der.cover_rule`).
 #include <cmath>
 
-#include "laxray/policies/distribution.hpp"
+#include "laxray/perception/distribution.hpp"
 #include "laxray/policies/lookahead.hpp"
 #include "laxray/policies/policy_common.hpp"
 

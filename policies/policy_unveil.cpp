@@ -17,7 +17,7 @@
 // DAR's area reduction on P'_t.
 #include <cmath>
 
-#include "laxray/policies/distribution.hpp"
+#include "laxray/perception/distribution.hpp"
 #include "laxray/policies/policy_common.hpp"
 #include "laxray/policies/unveil.hpp"
 

@@ -5,9 +5,9 @@
 #include <functional>
 
 #include "laxray/base/error.hpp"
-#include "laxray/policies/objects.hpp"
+#include "laxray/perception/objects.hpp"
 #include "laxray/policies/policy_common.hpp"
-#include "laxray/policies/predict.hpp"
+#include "laxray/perception/predict.hpp"
 
 namespace laxray {
 

@@ -24,8 +24,8 @@
 #include <vector>
 
 #include "laxray/policies/candidates.hpp"
-#include "laxray/policies/objects.hpp"
-#include "laxray/policies/occupancy.hpp"
+#include "laxray/perception/objects.hpp"
+#include "laxray/perception/occupancy.hpp"
 
 namespace laxray {
 

@@ -181,19 +181,95 @@ void bind_env(py::module_& m) {
       .def_property_readonly("ready", &Env::ready, "reset at least once");
 }
 
+// BatchEnv's methods, each a function: the class definition below stays a list of names and
+// their documentation
+
+void batch_reset(BatchEnv& b, py::object seeds, py::object occluders, py::object scenario,
+                 py::object active) {
+  const size_t n = static_cast<size_t>(b.size());
+  const std::vector<uint64_t> s = seeds_array(seeds, n, "BatchEnv.reset: seeds");
+  const std::vector<int> occ = int_array(occluders, n, "BatchEnv.reset: occluders", 0, 1000);
+  const GeneratorConfig g = generator_of(str_arg(scenario, "BatchEnv.reset: scenario"));
+  const std::vector<uint8_t> act = active_arg(active, b.size(), "BatchEnv.reset");
+  InUse use(batch_objects(b), "this BatchEnv");
+  py::gil_scoped_release release;
+  b.reset(s.data(), occ.data(), g, act.data());
+}
+
+void check_ready(const BatchEnv& b, const std::vector<uint8_t>& active, const std::string& who) {
+  for (int i = 0; i < b.size(); ++i)
+    if (active[static_cast<size_t>(i)] && !b.env(i).ready())
+      throw Error(who + ": env " + std::to_string(i) + " before reset()");
+}
+
+py::list batch_observe(BatchEnv& b, py::object active) {
+  const std::vector<uint8_t> act = active_arg(active, b.size(), "BatchEnv.observe");
+  check_ready(b, act, "BatchEnv.observe");
+  InUse use(batch_objects(b), "this BatchEnv");
+  std::vector<Observation> obs;
+  {
+    py::gil_scoped_release release;
+    b.observe(obs, act.data());
+  }
+  // moved into the Python objects: no image is copied
+  py::list out;
+  for (size_t i = 0; i < obs.size(); ++i)
+    out.append(act[i] ? py::cast(std::move(obs[i])) : py::none());
+  return out;
+}
+
+py::tuple batch_observe_arrays(BatchEnv& b) {
+  check_ready(b, std::vector<uint8_t>(static_cast<size_t>(b.size()), 1), "BatchEnv.observe_arrays");
+  const Camera& c = b.env(0).scene().model.camera;
+  const std::vector<py::ssize_t> shape = {b.size(), c.height, c.width};
+  py::array_t<float> depth(shape);
+  py::array_t<uint8_t> labels(shape), mask(shape);
+  float* d = depth.mutable_data();
+  uint8_t *l = labels.mutable_data(), *t = mask.mutable_data();
+  InUse use(batch_objects(b), "this BatchEnv");
+  {
+    py::gil_scoped_release release;
+    b.observe_into(d, l, t);
+  }
+  return py::make_tuple(depth, labels, mask);
+}
+
+py::tuple batch_step(BatchEnv& b, py::object pushes, py::object active, py::object object,
+                     py::object visible, py::object done, py::object actual, py::object carried) {
+  const int n = b.size();
+  const std::vector<uint8_t> act = active_arg(active, n, "BatchEnv.step");
+  const std::vector<PushAction> p = batch_pushes(pushes, act, static_cast<size_t>(n));
+  py::array_t<int> o, cr;
+  py::array_t<double> v, ad;
+  py::array_t<uint8_t> dn;
+  BatchStepOut out;
+  out.object = out_array(object, o, n, "object");
+  out.visible_fraction = out_array(visible, v, n, "visible_fraction");
+  out.done = out_array(done, dn, n, "done");
+  // optional outputs: only when the caller gives the arrays
+  if (!actual.is_none()) out.actual_distance = out_array(actual, ad, n, "actual_distance");
+  if (!carried.is_none()) out.carried = out_array(carried, cr, n, "carried");
+  InUse use(batch_objects(b), "this BatchEnv");
+  {
+    py::gil_scoped_release release;
+    b.step(p.data(), act.data(), out);
+  }
+  return py::make_tuple(o, v, dn);
+}
+
+std::unique_ptr<BatchEnv> new_batch_env(py::object n, py::object threads, py::object max_actions,
+                                        py::object reveal, py::object noise) {
+  const int count = int_arg(n, "BatchEnv: n", 1, 1 << 20);
+  const int t = int_arg(threads, "BatchEnv: threads", 0, 1 << 12);
+  return std::make_unique<BatchEnv>(count, env_config("BatchEnv", max_actions, reveal, noise), t);
+}
+
 void bind_batch_env(py::module_& m) {
   py::class_<BatchEnv>(m, "BatchEnv",
                        "N environments stepped in parallel (OpenMP, GIL released); results "
                        "are the same for any thread count. One thread at a time.")
-      .def(py::init([](py::object n, py::object threads, py::object max_actions, py::object reveal,
-                       py::object noise) {
-             const int count = int_arg(n, "BatchEnv: n", 1, 1 << 20);
-             const int t = int_arg(threads, "BatchEnv: threads", 0, 1 << 12);
-             return std::make_unique<BatchEnv>(
-                 count, env_config("BatchEnv", max_actions, reveal, noise), t);
-           }),
-           py::arg("n"), py::arg("threads") = 0, py::arg("max_actions") = 10,
-           py::arg("reveal") = 0.9, py::arg("noise") = "",
+      .def(py::init(&new_batch_env), py::arg("n"), py::arg("threads") = 0,
+           py::arg("max_actions") = 10, py::arg("reveal") = 0.9, py::arg("noise") = "",
            "n >= 1 environments; threads >= 0 (0: all cores); the rest as Env")
       .def_property_readonly("size", &BatchEnv::size, "the number of environments")
       .def_property_readonly("threads", &BatchEnv::threads, "the threads a batched call uses")
@@ -202,103 +278,25 @@ void bind_batch_env(py::module_& m) {
           [](BatchEnv& b, py::object i) -> Env& { return b.env(int_arg(i, "BatchEnv.env: i")); },
           py::arg("i"), py::return_value_policy::reference_internal,
           "environment i, 0 <= i < size (laxray.Error otherwise); it keeps the batch alive")
-      .def(
-          "reset",
-          [](BatchEnv& b, py::object seeds, py::object occluders, py::object scenario,
-             py::object active) {
-            const size_t n = static_cast<size_t>(b.size());
-            const std::vector<uint64_t> s = seeds_array(seeds, n, "BatchEnv.reset: seeds");
-            const std::vector<int> occ =
-                int_array(occluders, n, "BatchEnv.reset: occluders", 0, 1000);
-            const GeneratorConfig g = generator_of(str_arg(scenario, "BatchEnv.reset: scenario"));
-            const std::vector<uint8_t> act = active_arg(active, b.size(), "BatchEnv.reset");
-            InUse use(batch_objects(b), "this BatchEnv");
-            py::gil_scoped_release release;
-            b.reset(s.data(), occ.data(), g, act.data());
-          },
-          py::arg("seeds"), py::arg("occluders"), py::arg("scenario") = "",
-          py::arg("active") = py::none(),
-          "env i to generate_scene(occluders[i], seeds[i]) (with `active`, a bool/0-1 mask: "
-          "only those), in parallel; seeds: n integers in [0, 2**64), occluders: n integers "
-          ">= 0 (every entry is checked). All or nothing: an error leaves every env as it was.")
-      .def(
-          "observe",
-          [](BatchEnv& b, py::object active) {
-            const std::vector<uint8_t> act = active_arg(active, b.size(), "BatchEnv.observe");
-            for (int i = 0; i < b.size(); ++i)
-              if (act[static_cast<size_t>(i)] && !b.env(i).ready())
-                throw Error("BatchEnv.observe: env " + std::to_string(i) + " before reset()");
-            InUse use(batch_objects(b), "this BatchEnv");
-            std::vector<Observation> obs;
-            {
-              py::gil_scoped_release release;
-              b.observe(obs, act.data());
-            }
-            // moved into the Python objects: no image is copied
-            py::list out;
-            for (size_t i = 0; i < obs.size(); ++i)
-              out.append(act[i] ? py::cast(std::move(obs[i])) : py::none());
-            return out;
-          },
-          py::arg("active") = py::none(),
-          "every env's Observation (with `active`, a bool/0-1 mask of n: None for the others); "
-          "images are views")
-      .def(
-          "observe_arrays",
-          [](BatchEnv& b) {
-            for (int i = 0; i < b.size(); ++i)
-              if (!b.env(i).ready())
-                throw Error("BatchEnv.observe_arrays: env " + std::to_string(i) +
-                            " before reset()");
-            const Camera& c = b.env(0).scene().model.camera;
-            const std::vector<py::ssize_t> shape = {b.size(), c.height, c.width};
-            py::array_t<float> depth(shape);
-            py::array_t<uint8_t> labels(shape), mask(shape);
-            float* d = depth.mutable_data();
-            uint8_t *l = labels.mutable_data(), *t = mask.mutable_data();
-            InUse use(batch_objects(b), "this BatchEnv");
-            {
-              py::gil_scoped_release release;
-              b.observe_into(d, l, t);
-            }
-            return py::make_tuple(depth, labels, mask);
-          },
-          "(depth, labels, target_mask), each (n x height x width), written by the C++ threads; "
-          "counts as every env's observe()")
-      .def(
-          "step",
-          [](BatchEnv& b, py::object pushes, py::object active, py::object object,
-             py::object visible, py::object done, py::object actual, py::object carried) {
-            const int n = b.size();
-            const std::vector<uint8_t> act = active_arg(active, n, "BatchEnv.step");
-            const std::vector<PushAction> p = batch_pushes(pushes, act, static_cast<size_t>(n));
-            py::array_t<int> o;
-            py::array_t<double> v;
-            py::array_t<uint8_t> dn;
-            BatchStepOut out;
-            out.object = out_array(object, o, n, "object");
-            out.visible_fraction = out_array(visible, v, n, "visible_fraction");
-            out.done = out_array(done, dn, n, "done");
-            // optional outputs: only when the caller gives the arrays
-            py::array_t<double> ad;
-            py::array_t<int> cr;
-            if (!actual.is_none())
-              out.actual_distance = out_array(actual, ad, n, "actual_distance");
-            if (!carried.is_none()) out.carried = out_array(carried, cr, n, "carried");
-            InUse use(batch_objects(b), "this BatchEnv");
-            {
-              py::gil_scoped_release release;
-              b.step(p.data(), act.data(), out);
-            }
-            return py::make_tuple(o, v, dn);
-          },
-          py::arg("pushes"), py::arg("active") = py::none(), py::arg("object") = py::none(),
-          py::arg("visible_fraction") = py::none(), py::arg("done") = py::none(),
-          py::arg("actual_distance") = py::none(), py::arg("carried") = py::none(),
-          "push env i with pushes[i] where active[i] (a bool/0-1 mask; None: all); returns "
-          "(object int32, visible_fraction float64, done uint8) arrays (the given ones, filled "
-          "in place, or new ones); actual_distance (float64) and carried (int32) arrays, when "
-          "given, are filled too. All or nothing: every push is checked before any env moves.");
+      .def("reset", &batch_reset, py::arg("seeds"), py::arg("occluders"), py::arg("scenario") = "",
+           py::arg("active") = py::none(),
+           "env i to generate_scene(occluders[i], seeds[i]) (with `active`, a bool/0-1 mask: "
+           "only those), in parallel; seeds: n integers in [0, 2**64), occluders: n integers "
+           ">= 0 (every entry is checked). All or nothing: an error leaves every env as it was.")
+      .def("observe", &batch_observe, py::arg("active") = py::none(),
+           "every env's Observation (with `active`, a bool/0-1 mask of n: None for the others); "
+           "images are views")
+      .def("observe_arrays", &batch_observe_arrays,
+           "(depth, labels, target_mask), each (n x height x width), written by the C++ "
+           "threads; counts as every env's observe()")
+      .def("step", &batch_step, py::arg("pushes"), py::arg("active") = py::none(),
+           py::arg("object") = py::none(), py::arg("visible_fraction") = py::none(),
+           py::arg("done") = py::none(), py::arg("actual_distance") = py::none(),
+           py::arg("carried") = py::none(),
+           "push env i with pushes[i] where active[i] (a bool/0-1 mask; None: all); returns "
+           "(object int32, visible_fraction float64, done uint8) arrays (the given ones, filled "
+           "in place, or new ones); actual_distance (float64) and carried (int32) arrays, when "
+           "given, are filled too. All or nothing: every push is checked before any env moves.");
 }
 
 }  // namespace

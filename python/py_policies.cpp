@@ -14,10 +14,10 @@
 #include "laxray/bench/bench.hpp"
 #include "laxray/bench/rollout.hpp"
 #include "laxray/engine/env.hpp"
+#include "laxray/perception/fcn_perception.hpp"
+#include "laxray/perception/objects.hpp"
+#include "laxray/perception/perception.hpp"
 #include "laxray/policies/candidates.hpp"
-#include "laxray/policies/fcn_perception.hpp"
-#include "laxray/policies/objects.hpp"
-#include "laxray/policies/perception.hpp"
 #include "laxray/policies/policy.hpp"
 #include "py_args.hpp"
 
@@ -157,6 +157,64 @@ void bind_perception(py::module_& m) {
       py::arg("model"), "the learned perception (an ONNX model file, its card beside it)");
 }
 
+// every policy on its observation, in parallel without the GIL; every input is checked
+// before any policy decides, and a policy may appear once
+py::tuple decide_batch(std::vector<PyPolicy*> policies, py::list observations, py::object active,
+                       py::object threads) {
+  const size_t n = policies.size();
+  const int t = int_arg(threads, "decide_batch: threads", 0, 1 << 12);
+  if (observations.size() != n)
+    throw Error("decide_batch: one observation per policy (" + std::to_string(n) + " policies, " +
+                std::to_string(observations.size()) + " observations)");
+  const std::vector<uint8_t> act =
+      active.is_none() ? std::vector<uint8_t>(n, 1) : mask_array(active, n, "decide_batch: active");
+  // every input checked before any policy decides
+  std::vector<const Observation*> obs(n, nullptr);
+  std::vector<const void*> claimed;
+  for (size_t k = 0; k < n; ++k) {
+    if (!policies[k])
+      throw py::type_error("decide_batch: policies[" + std::to_string(k) + "] is None");
+    claimed.push_back(policies[k]);
+    claimed.push_back(policies[k]->perception.get());
+    if (!act[k]) continue;
+    const std::string who = "decide_batch: observations[" + std::to_string(k) + "]";
+    obs[k] = &observation_arg(observations[k], who);
+    policies[k]->check(*obs[k], who);
+  }
+  std::set<const void*> seen;
+  for (size_t k = 0; k < n; ++k)
+    if (!seen.insert(policies[k]).second)
+      throw Error("decide_batch: policies[" + std::to_string(k) +
+                  "] appears twice (a policy's memory is one search: one per env)");
+  InUse use(claimed, "a policy of this batch");
+  std::vector<PushAction> pushes(n);
+  py::array_t<uint8_t> has(static_cast<py::ssize_t>(n));
+  uint8_t* h = has.mutable_data();
+  std::vector<std::string> errors(n);
+  {
+    py::gil_scoped_release release;
+    const int threads_used = t > 0 ? t : omp_get_max_threads();
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_used)
+    for (long i = 0; i < static_cast<long>(n); ++i) {
+      const size_t k = static_cast<size_t>(i);
+      h[k] = 0;
+      if (!act[k]) continue;
+      try {
+        const Decision d = policies[k]->policy->decide(*obs[k], policies[k]->memory);
+        h[k] = d.has_action;
+        pushes[k] = d.action;
+      } catch (const std::exception& e) {
+        errors[k] = e.what();
+      }
+    }
+  }
+  for (size_t k = 0; k < n; ++k)
+    if (act[k] && errors[k].empty()) policies[k]->decided(*obs[k]);
+  for (size_t k = 0; k < n; ++k)
+    if (!errors[k].empty()) throw Error("policy " + std::to_string(k) + ": " + errors[k]);
+  return py::make_tuple(pushes, has);
+}
+
 void bind_policy(py::module_& m) {
   py::class_<PyPolicy>(m, "Policy",
                        "a built-in policy (scan, gupta, mdar, dar, derN, unveil) with its "
@@ -189,68 +247,10 @@ void bind_policy(py::module_& m) {
           "one push from one observation: {has_action, action (PushAction or None), "
           "candidates, score, entropy, consistent_poses, p1d}; the memory is updated");
 
-  m.def(
-      "decide_batch",
-      [](std::vector<PyPolicy*> policies, py::list observations, py::object active,
-         py::object threads) {
-        const size_t n = policies.size();
-        const int t = int_arg(threads, "decide_batch: threads", 0, 1 << 12);
-        if (observations.size() != n)
-          throw Error("decide_batch: one observation per policy (" + std::to_string(n) +
-                      " policies, " + std::to_string(observations.size()) + " observations)");
-        const std::vector<uint8_t> act = active.is_none()
-                                             ? std::vector<uint8_t>(n, 1)
-                                             : mask_array(active, n, "decide_batch: active");
-        // every input checked before any policy decides
-        std::vector<const Observation*> obs(n, nullptr);
-        std::vector<const void*> claimed;
-        for (size_t k = 0; k < n; ++k) {
-          if (!policies[k])
-            throw py::type_error("decide_batch: policies[" + std::to_string(k) + "] is None");
-          claimed.push_back(policies[k]);
-          claimed.push_back(policies[k]->perception.get());
-          if (!act[k]) continue;
-          const std::string who = "decide_batch: observations[" + std::to_string(k) + "]";
-          obs[k] = &observation_arg(observations[k], who);
-          policies[k]->check(*obs[k], who);
-        }
-        std::set<const void*> seen;
-        for (size_t k = 0; k < n; ++k)
-          if (!seen.insert(policies[k]).second)
-            throw Error("decide_batch: policies[" + std::to_string(k) +
-                        "] appears twice (a policy's memory is one search: one per env)");
-        InUse use(claimed, "a policy of this batch");
-        std::vector<PushAction> pushes(n);
-        py::array_t<uint8_t> has(static_cast<py::ssize_t>(n));
-        uint8_t* h = has.mutable_data();
-        std::vector<std::string> errors(n);
-        {
-          py::gil_scoped_release release;
-          const int threads_used = t > 0 ? t : omp_get_max_threads();
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_used)
-          for (long i = 0; i < static_cast<long>(n); ++i) {
-            const size_t k = static_cast<size_t>(i);
-            h[k] = 0;
-            if (!act[k]) continue;
-            try {
-              const Decision d = policies[k]->policy->decide(*obs[k], policies[k]->memory);
-              h[k] = d.has_action;
-              pushes[k] = d.action;
-            } catch (const std::exception& e) {
-              errors[k] = e.what();
-            }
-          }
-        }
-        for (size_t k = 0; k < n; ++k)
-          if (act[k] && errors[k].empty()) policies[k]->decided(*obs[k]);
-        for (size_t k = 0; k < n; ++k)
-          if (!errors[k].empty()) throw Error("policy " + std::to_string(k) + ": " + errors[k]);
-        return py::make_tuple(pushes, has);
-      },
-      py::arg("policies"), py::arg("observations"), py::arg("active") = py::none(),
-      py::arg("threads") = 0,
-      "every policy decides on its observation (None where inactive), in parallel without "
-      "the GIL; returns (pushes, has_action uint8 array). Each policy at most once.");
+  m.def("decide_batch", &decide_batch, py::arg("policies"), py::arg("observations"),
+        py::arg("active") = py::none(), py::arg("threads") = 0,
+        "every policy decides on its observation (None where inactive), in parallel without "
+        "the GIL; returns (pushes, has_action uint8 array). Each policy at most once.");
 }
 
 // the bench's trace hash of a rollout driven from Python (Env, ShelfEnv, VectorShelfEnv)

@@ -73,9 +73,7 @@ PushAction action_from_state(const py::tuple& t) {
   return a;
 }
 
-}  // namespace
-
-void py_bind_types(py::module_& m) {
+void bind_observation(py::module_& m) {
   py::class_<Observation>(m, "Observation",
                           "what the robot sees: depth (m), occluder labels, target mask")
       .def_property_readonly("width", &Observation::width, "image width (pixels)")
@@ -120,7 +118,9 @@ void py_bind_types(py::module_& m) {
         return "Observation(" + std::to_string(o.width()) + "x" + std::to_string(o.height()) +
                ", episode " + std::to_string(o.episode) + ", step " + std::to_string(o.step) + ")";
       });
+}
 
+void bind_push_action(py::module_& m) {
   py::class_<PushAction>(m, "PushAction",
                          "a lateral push of one observed object: the object's label in the "
                          "observation, the blade's side and the signed push distance along the "
@@ -172,6 +172,13 @@ void py_bind_types(py::module_& m) {
                ", distance=" + py::repr(py::float_(a.distance)).cast<std::string>() +
                ", side=" + std::to_string(a.side) + ")";
       });
+}
+
+}  // namespace
+
+void py_bind_types(py::module_& m) {
+  bind_observation(m);
+  bind_push_action(m);
 }
 
 }  // namespace laxray

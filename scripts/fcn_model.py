@@ -2,7 +2,7 @@
 (which trains it) and scripts/fcn_vectors.py (which checks the exported graph against it).
 
 A fully convolutional network with a ResNet backbone (BasicBlock encoder, skip-connected
-decoder) maps the network input of policies/net_input.hpp -- channel 0 the nearest depth of
+decoder) maps the network input of perception/net_input.hpp -- channel 0 the nearest depth of
 each block in metres (0 = missing), channel 1 the target mask -- to one occupancy map per
 target aspect ratio in RATIOS, each in [0, 1] after a sigmoid.
 """
@@ -16,7 +16,7 @@ RATIOS = [0.5, 1.0, 2.0, 3.0, 4.0]
 
 
 def to_input(depth_mm, mask):
-    """the network input exactly as policies/net_input.hpp builds it"""
+    """the network input exactly as perception/net_input.hpp builds it"""
     depth = torch.from_numpy(np.asarray(depth_mm, dtype=np.float32) / 1000.0)
     mask = torch.from_numpy(np.asarray(mask, dtype=np.float32))
     return torch.stack([depth, mask], dim=1)

@@ -2,7 +2,7 @@
 """Train the learned occupancy perception (paper section IV-A) on a `laxray dataset` folder.
 
 A fully convolutional network with a ResNet backbone (BasicBlock encoder, skip-connected
-decoder) maps the network input of policies/net_input.hpp -- channel 0 the nearest depth of
+decoder) maps the network input of perception/net_input.hpp -- channel 0 the nearest depth of
 each block in metres (0 = missing), channel 1 the target mask -- to one occupancy map per
 target aspect ratio (0.5, 1, 2, 3, 4: X-RAY's one channel per ratio), each in [0, 1] after a
 sigmoid and compared with the oracle's distribution scaled to a maximum of 1.

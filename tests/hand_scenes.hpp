@@ -10,8 +10,8 @@
 #include "laxray/engine/observe.hpp"
 #include "laxray/engine/renderer.hpp"
 #include "laxray/engine/scene.hpp"
-#include "laxray/policies/occupancy.hpp"
-#include "laxray/policies/perception.hpp"
+#include "laxray/perception/occupancy.hpp"
+#include "laxray/perception/perception.hpp"
 #include "laxray/policies/policy.hpp"
 
 namespace laxray::test {

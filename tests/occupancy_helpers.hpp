@@ -25,8 +25,8 @@
 #include "laxray/engine/renderer.hpp"
 #include "laxray/engine/scene.hpp"
 #include "laxray/io/scene_io.hpp"
-#include "laxray/policies/distribution.hpp"
-#include "laxray/policies/occupancy.hpp"
+#include "laxray/perception/distribution.hpp"
+#include "laxray/perception/occupancy.hpp"
 
 using namespace laxray;
 

@@ -14,12 +14,12 @@
 #include "laxray/engine/generator.hpp"
 #include "laxray/engine/observe.hpp"
 #include "laxray/engine/push.hpp"
-#include "laxray/policies/distribution.hpp"
+#include "laxray/perception/distribution.hpp"
 #include "laxray/policies/lookahead.hpp"
-#include "laxray/policies/objects.hpp"
-#include "laxray/policies/perception.hpp"
+#include "laxray/perception/objects.hpp"
+#include "laxray/perception/perception.hpp"
 #include "laxray/policies/policy.hpp"
-#include "laxray/policies/predict.hpp"
+#include "laxray/perception/predict.hpp"
 #include "tests/hand_scenes.hpp"
 
 using namespace laxray;

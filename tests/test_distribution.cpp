@@ -5,7 +5,7 @@
 #include <random>
 #include <vector>
 
-#include "laxray/policies/distribution.hpp"
+#include "laxray/perception/distribution.hpp"
 
 using namespace laxray;
 

@@ -19,9 +19,9 @@
 #include "laxray/io/json_util.hpp"
 #include "laxray/io/npy.hpp"
 #include "laxray/io/scene_io.hpp"
-#include "laxray/policies/distribution.hpp"
-#include "laxray/policies/fcn_perception.hpp"
-#include "laxray/policies/net_input.hpp"
+#include "laxray/perception/distribution.hpp"
+#include "laxray/perception/fcn_perception.hpp"
+#include "laxray/perception/net_input.hpp"
 #include "tests/file_helpers.hpp"
 #include "tests/hand_scenes.hpp"
 

@@ -3,7 +3,7 @@
 #include <numeric>
 
 #include "laxray/base/error.hpp"
-#include "laxray/policies/net_input.hpp"
+#include "laxray/perception/net_input.hpp"
 
 using namespace laxray;
 

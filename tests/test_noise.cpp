@@ -12,7 +12,7 @@
 #include "laxray/engine/observe.hpp"
 #include "laxray/engine/renderer.hpp"
 #include "laxray/io/config_json.hpp"
-#include "laxray/policies/perception.hpp"
+#include "laxray/perception/perception.hpp"
 #include "laxray/policies/policy.hpp"
 #include "tests/hand_scenes.hpp"
 

@@ -14,7 +14,7 @@
 #include "laxray/engine/push.hpp"
 #include "laxray/engine/renderer.hpp"
 #include "laxray/io/json_util.hpp"
-#include "laxray/policies/objects.hpp"
+#include "laxray/perception/objects.hpp"
 #include "laxray/policies/unveil.hpp"
 
 using namespace laxray;

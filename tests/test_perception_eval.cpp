@@ -3,7 +3,7 @@
 #include <filesystem>
 
 #include "laxray/io/npy.hpp"
-#include "laxray/policies/fcn_perception.hpp"
+#include "laxray/perception/fcn_perception.hpp"
 #include "laxray/tools/dataset.hpp"
 #include "laxray/tools/perception_eval.hpp"
 

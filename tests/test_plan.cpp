@@ -21,7 +21,7 @@
 #include "laxray/engine/renderer.hpp"
 #include "laxray/io/image_io.hpp"
 #include "laxray/io/policy_state.hpp"
-#include "laxray/policies/perception.hpp"
+#include "laxray/perception/perception.hpp"
 #include "laxray/policies/policy.hpp"
 #include "laxray/tools/plan.hpp"
 #include "tests/file_helpers.hpp"

@@ -16,11 +16,11 @@
 #include "laxray/engine/renderer.hpp"
 #include "laxray/engine/scene.hpp"
 #include "laxray/io/image_io.hpp"
-#include "laxray/policies/distribution.hpp"
-#include "laxray/policies/perception.hpp"
+#include "laxray/perception/distribution.hpp"
+#include "laxray/perception/perception.hpp"
 #include "laxray/policies/policy.hpp"
 #include "laxray/policies/policy_common.hpp"
-#include "laxray/policies/predict.hpp"
+#include "laxray/perception/predict.hpp"
 #include "tests/hand_scenes.hpp"
 
 using namespace laxray;

@@ -12,10 +12,10 @@
 #include "laxray/bench/bench.hpp"
 #include "laxray/bench/bench_result.hpp"
 #include "laxray/engine/observe.hpp"
-#include "laxray/policies/perception.hpp"
+#include "laxray/perception/perception.hpp"
 #include "laxray/policies/policy.hpp"
 #include "laxray/policies/policy_common.hpp"
-#include "laxray/policies/predict.hpp"
+#include "laxray/perception/predict.hpp"
 #include "laxray/policies/unveil.hpp"
 #include "tests/hand_scenes.hpp"
 

@@ -15,10 +15,10 @@
 #include "laxray/io/atomic_file.hpp"
 #include "laxray/io/config_json.hpp"
 #include "laxray/io/npy.hpp"
+#include "laxray/perception/net_input.hpp"
+#include "laxray/perception/perception.hpp"
+#include "laxray/perception/predict.hpp"
 #include "laxray/policies/candidates.hpp"
-#include "laxray/policies/net_input.hpp"
-#include "laxray/policies/perception.hpp"
-#include "laxray/policies/predict.hpp"
 
 namespace laxray {
 
@@ -130,139 +130,198 @@ Json meta_json(const DatasetConfig& config, Split split, const std::vector<Tuple
               {"width", config.net_width}, {"height", config.net_height}, {"tuples", tuples}};
 }
 
-// the tuples of one scene, written into its split's files at the scene's fixed slots
-void write_scene(const DatasetConfig& config, Split split, int scene_index, int slot,
-                 CameraPool& pool, SplitWriter& out) {
-  const uint64_t sp = static_cast<uint64_t>(split == kVal ? kTrain : split);
-  const uint64_t k = static_cast<uint64_t>(scene_index);
-  Rng rng(stream_key(config.seed, {sp, k}));
-  GeneratorConfig gen = split == kTest ? config.test_generator : config.generator;
+// one scene's task: its split, the first of its fixed slots there, and the stream keys every
+// draw of it uses, stream_key(seed, {split stream, scene, ...}) (validation scenes draw from
+// the training stream)
+struct SceneTask {
+  const DatasetConfig& config;
+  Split split;
+  int scene_index, slot;
+  uint64_t sp, k;
+};
+
+// a generated scene with the generator settings it was made with and its seed
+struct DrawnScene {
+  GeneratorConfig gen;
+  uint64_t seed = 0;
+  Scene scene;
+};
+
+// the scene's target aspect ratio and occluder count, then the scene itself
+DrawnScene draw_scene(const SceneTask& task) {
+  const DatasetConfig& config = task.config;
+  Rng rng(stream_key(config.seed, {task.sp, task.k}));
+  DrawnScene d;
+  d.gen = task.split == kTest ? config.test_generator : config.generator;
+  GeneratorConfig& gen = d.gen;
   gen.target_aspect_ratio = kTargetAspectRatios[rng.uniform_int(0, kRatios - 1)];
   gen.occluders = static_cast<int>(rng.uniform_int(config.min_occluders, config.max_occluders));
   gen.max_visible_fraction = 1.0;  // partly seen targets are part of the task
-  const uint64_t scene_seed = stream_key(config.seed, {sp, k, 1});
+  d.seed = stream_key(config.seed, {task.sp, task.k, 1});
   // a crowded draw the shelf cannot hold loses occluders one at a time (same seed, so still
   // deterministic); the metadata records the count used
   gen.max_attempts = 40;
-  Scene scene;
   for (;;) {
     try {
-      scene = generate_scene(gen, scene_seed);
+      d.scene = generate_scene(gen, d.seed);
       break;
     } catch (const Error&) {
       if (gen.occluders <= config.min_occluders / 2) throw;
       --gen.occluders;
     }
   }
+  return d;
+}
 
+// one view of the scene: its pool camera, the model seen from it, the real observation and
+// the metadata its tuples share
+struct View {
+  int index = 0, camera = 0;
+  SceneModel model;
+  Observation obs;
+  TupleMeta meta;
+};
+
+// the view's camera drawn from the pool, the scene rendered from it
+View render_view(const SceneTask& task, const DrawnScene& drawn, int view, const CameraPool& pool) {
+  Rng view_rng(stream_key(task.config.seed, {task.sp, task.k, 2, static_cast<uint64_t>(view)}));
+  View v;
+  v.index = view;
+  v.camera =
+      static_cast<int>(view_rng.uniform_int(0, static_cast<int64_t>(pool.cameras.size()) - 1));
+  v.model = drawn.scene.model;
+  v.model.camera = pool.cameras[static_cast<size_t>(v.camera)];
+  Renderer renderer(v.model);
+  renderer.set_state(drawn.scene.state);
+  Frame frame;
+  renderer.render(frame);
+  v.obs = make_observation(v.model, frame);
+
+  TupleMeta& m = v.meta;
+  m.scene = task.scene_index;
+  m.view = view;
+  m.occluders = drawn.gen.occluders;
+  m.scene_seed = drawn.seed;
+  m.aspect_ratio = drawn.gen.target_aspect_ratio;
+  m.visible_fraction = target_visible_fraction(v.model, drawn.scene.state, frame);
+  m.camera_index = v.camera;
+  return v;
+}
+
+// the view's tuples before labelling: images[j] and metas[j], j = 0 the real view
+struct ViewTuples {
+  std::vector<Observation> images;  // (1 + predicted): the real view, then predictions
+  std::vector<TupleMeta> metas;     // (1 + predicted)
+};
+
+// the real view first, then `predicted` views after random pushes (predict_after_push)
+ViewTuples predict_views(const SceneTask& task, const View& v, CameraPool& pool) {
+  const int per_view = 1 + task.config.predicted;
+  ViewTuples t;
+  t.images.assign(1, v.obs);
+  t.metas.assign(static_cast<size_t>(per_view), v.meta);
+  Rng push_rng(stream_key(task.config.seed, {task.sp, task.k, 4, static_cast<uint64_t>(v.index)}));
+  for (int j = 1; j < per_view; ++j) {
+    Observation current = v.obs;
+    TupleMeta& pm = t.metas[static_cast<size_t>(j)];
+    pm.predicted = true;
+    const int chain = static_cast<int>(push_rng.uniform_int(1, 2));
+    for (int step = 0; step < chain; ++step) {
+      const std::vector<PushAction> cands =
+          candidate_pushes(current, estimate_objects(current), CandidateOptions{});
+      if (cands.empty()) break;
+      const int c =
+          static_cast<int>(push_rng.uniform_int(0, static_cast<int64_t>(cands.size()) - 1));
+      current = predict_after_push(current, pool.empty_shelf(v.camera, v.model.shelf),
+                                   cands[static_cast<size_t>(c)]);
+      pm.pushes.push_back(c);
+    }
+    t.images.push_back(std::move(current));
+  }
+  return t;
+}
+
+// the oracle's distribution for every aspect ratio: the real view as the oracle perception
+// gives it, the predicted ones as DER-n asks for them (kHypothetical, after the real one);
+// labels[j] is (5 x nh x nw), each channel scaled to max 255 (all zero without mass)
+std::vector<std::vector<uint8_t>> label_views(const DatasetConfig& config, const View& v,
+                                              CameraPool& pool, ViewTuples& t) {
   const int nw = config.net_width, nh = config.net_height;
   const size_t plane = static_cast<size_t>(nw) * nh;
-  std::vector<uint16_t> depth_mm(plane);
-  std::vector<uint8_t> mask(plane);
-  for (int view = 0; view < config.views; ++view) {
-    Rng view_rng(stream_key(config.seed, {sp, k, 2, static_cast<uint64_t>(view)}));
-    const int camera =
-        static_cast<int>(view_rng.uniform_int(0, static_cast<int64_t>(pool.cameras.size()) - 1));
-    SceneModel model = scene.model;
-    model.camera = pool.cameras[static_cast<size_t>(camera)];
-    Renderer renderer(model);
-    renderer.set_state(scene.state);
-    Frame frame;
-    renderer.render(frame);
-    Observation obs = make_observation(model, frame);
-
-    TupleMeta m;
-    m.scene = scene_index;
-    m.view = view;
-    m.occluders = gen.occluders;
-    m.scene_seed = scene_seed;
-    m.aspect_ratio = gen.target_aspect_ratio;
-    m.visible_fraction = target_visible_fraction(model, scene.state, frame);
-    m.camera_index = camera;
-
-    // the real view first, then `predicted` views after random pushes (predict_after_push)
-    const int per_view = 1 + config.predicted;
-    std::vector<Observation> images(1, obs);  // (1 + predicted): the real view, then predictions
-    std::vector<TupleMeta> metas(static_cast<size_t>(per_view), m);
-    Rng push_rng(stream_key(config.seed, {sp, k, 4, static_cast<uint64_t>(view)}));
-    for (int j = 1; j < per_view; ++j) {
-      Observation current = obs;
-      TupleMeta& pm = metas[static_cast<size_t>(j)];
-      pm.predicted = true;
-      const int chain = static_cast<int>(push_rng.uniform_int(1, 2));
-      for (int step = 0; step < chain; ++step) {
-        const std::vector<PushAction> cands =
-            candidate_pushes(current, estimate_objects(current), CandidateOptions{});
-        if (cands.empty()) break;
-        const int c =
-            static_cast<int>(push_rng.uniform_int(0, static_cast<int64_t>(cands.size()) - 1));
-        current = predict_after_push(current, pool.empty_shelf(camera, model.shelf),
-                                     cands[static_cast<size_t>(c)]);
-        pm.pushes.push_back(c);
-      }
-      images.push_back(std::move(current));
+  const size_t per_view = t.metas.size();
+  std::vector<std::vector<uint8_t>> labels(per_view, std::vector<uint8_t>(kRatios * plane));
+  for (int r = 0; r < kRatios; ++r) {
+    OraclePerception oracle(PoseGrid{}, OccupancyOptions{}, pool.cache(v.camera, r, v.model.shelf));
+    for (size_t j = 0; j < per_view; ++j) {
+      Observation& img = t.images[j];
+      img.target = target_for_aspect_ratio(kTargetAspectRatios[r]);
+      const Occupancy occ =
+          oracle.predict(img, j == 0 ? PredictMode::kObserved : PredictMode::kHypothetical);
+      TupleMeta& tm = t.metas[j];
+      tm.consistent[static_cast<size_t>(r)] = occ.consistent_poses;
+      const std::vector<double> reduced = reduce_sum(occ.p2d, occ.width, occ.height, nw, nh);
+      const double peak = *std::max_element(reduced.begin(), reduced.end());
+      tm.zero_label[static_cast<size_t>(r)] = !(peak > 0);
+      uint8_t* lab = labels[j].data() + r * plane;
+      for (size_t i = 0; i < plane; ++i)
+        lab[i] = peak > 0 ? static_cast<uint8_t>(std::lround(255.0 * reduced[i] / peak)) : 0;
     }
+  }
+  return labels;
+}
 
-    std::vector<std::vector<uint8_t>> labels(static_cast<size_t>(per_view),
-                                             std::vector<uint8_t>(kRatios * plane));
-    // the oracle's distribution for every aspect ratio: the real view as the oracle perception
-    // gives it, the predicted ones as DER-n asks for them (kHypothetical, after the real one)
-    for (int r = 0; r < kRatios; ++r) {
-      OraclePerception oracle(PoseGrid{}, OccupancyOptions{}, pool.cache(camera, r, model.shelf));
-      for (int j = 0; j < per_view; ++j) {
-        Observation& v = images[static_cast<size_t>(j)];
-        v.target = target_for_aspect_ratio(kTargetAspectRatios[r]);
-        const Occupancy occ =
-            oracle.predict(v, j == 0 ? PredictMode::kObserved : PredictMode::kHypothetical);
-        TupleMeta& tm = metas[static_cast<size_t>(j)];
-        tm.consistent[static_cast<size_t>(r)] = occ.consistent_poses;
-        const std::vector<double> reduced = reduce_sum(occ.p2d, occ.width, occ.height, nw, nh);
-        const double peak = *std::max_element(reduced.begin(), reduced.end());
-        tm.zero_label[static_cast<size_t>(r)] = !(peak > 0);
-        uint8_t* lab = labels[static_cast<size_t>(j)].data() + r * plane;
-        for (size_t i = 0; i < plane; ++i)
-          lab[i] = peak > 0 ? static_cast<uint8_t>(std::lround(255.0 * reduced[i] / peak)) : 0;
-      }
+// one tuple's network input planes, reused from tuple to tuple of a scene
+struct InputPlanes {
+  std::vector<uint16_t> depth_mm;
+  std::vector<uint8_t> mask;
+};
+
+// the view's tuples into their fixed records: slot, view, then the observed tuple followed by
+// its predicted ones
+void write_view_tuples(const SceneTask& task, const View& v, const ViewTuples& t,
+                       const std::vector<std::vector<uint8_t>>& labels, InputPlanes& planes,
+                       SplitWriter& out) {
+  const DatasetConfig& config = task.config;
+  const int nw = config.net_width, nh = config.net_height;
+  const size_t plane = static_cast<size_t>(nw) * nh;
+  const int per_view = 1 + config.predicted;
+  for (int j = 0; j < per_view; ++j) {
+    // the network input, depth in millimetres
+    const std::vector<float> input = net_input(t.images[static_cast<size_t>(j)], nw, nh);
+    for (size_t i = 0; i < plane; ++i) {
+      planes.depth_mm[i] = static_cast<uint16_t>(std::min(65535.0, std::round(input[i] * 1000.0)));
+      planes.mask[i] = input[plane + i] > 0 ? 1 : 0;
     }
-    for (int j = 0; j < per_view; ++j) {
-      // the network input, depth in millimetres
-      const std::vector<float> input = net_input(images[static_cast<size_t>(j)], nw, nh);
-      for (size_t i = 0; i < plane; ++i) {
-        depth_mm[i] = static_cast<uint16_t>(std::min(65535.0, std::round(input[i] * 1000.0)));
-        mask[i] = input[plane + i] > 0 ? 1 : 0;
-      }
-      const int64_t index = (static_cast<int64_t>(slot) * config.views + view) * per_view + j;
-      out.depth->write(index, depth_mm.data());
-      out.mask->write(index, mask.data());
-      out.label->write(index, labels[static_cast<size_t>(j)].data());
-      out.meta[static_cast<size_t>(index)] = metas[static_cast<size_t>(j)];
-    }
+    const int64_t index = (static_cast<int64_t>(task.slot) * config.views + v.index) * per_view + j;
+    out.depth->write(index, planes.depth_mm.data());
+    out.mask->write(index, planes.mask.data());
+    out.label->write(index, labels[static_cast<size_t>(j)].data());
+    out.meta[static_cast<size_t>(index)] = t.metas[static_cast<size_t>(j)];
   }
 }
 
-}  // namespace
-
-DatasetConfig default_dataset_config() {
-  DatasetConfig c;
-  c.test_generator = c.generator;
-  c.test_generator.cylinder_sides = 5;  // pentagonal prisms instead of 16-gon cylinders
-  c.test_generator.cylinder_radius_min = 0.02;
-  c.test_generator.cylinder_radius_max = 0.055;
-  c.test_generator.cylinder_height_min = 0.08;
-  c.test_generator.cylinder_height_max = 0.24;
-  c.test_generator.cuboid_side_min = 0.03;  // wider and taller boxes than in training
-  c.test_generator.cuboid_side_max = 0.11;
-  c.test_generator.cuboid_height = 0.16;
-  return c;
+// the tuples of one scene, written into its split's files at the scene's fixed slots
+void write_scene(const DatasetConfig& config, Split split, int scene_index, int slot,
+                 CameraPool& pool, SplitWriter& out) {
+  const uint64_t sp = static_cast<uint64_t>(split == kVal ? kTrain : split);
+  const SceneTask task{config, split, scene_index, slot, sp, static_cast<uint64_t>(scene_index)};
+  const DrawnScene drawn = draw_scene(task);
+  const size_t plane = static_cast<size_t>(config.net_width) * config.net_height;
+  InputPlanes planes{std::vector<uint16_t>(plane), std::vector<uint8_t>(plane)};
+  for (int view = 0; view < config.views; ++view) {
+    const View v = render_view(task, drawn, view, pool);
+    ViewTuples tuples = predict_views(task, v, pool);
+    const std::vector<std::vector<uint8_t>> labels = label_views(config, v, pool, tuples);
+    write_view_tuples(task, v, tuples, labels, planes, out);
+  }
 }
 
-void write_dataset(const DatasetConfig& config, const std::string& dir,
-                   const std::function<void(int, int)>& progress) {
-  check_config(config);
-  ensure_output_dir(dir);
-  const int val_scenes = config.scenes / 5;
-  const int counts[3] = {config.scenes - val_scenes, val_scenes, config.test_scenes};
-  SplitWriter writers[3];
+using SplitCounts = std::array<int, 3>;           // scenes per split (kSplitNames order)
+using SplitWriters = std::array<SplitWriter, 3>;  // (kSplitNames order)
+
+// every split's folder and its open record files, sized for its tuples
+void open_split_writers(const DatasetConfig& config, const std::string& dir,
+                        const SplitCounts& counts, SplitWriters& writers) {
   for (int s = 0; s < 3; ++s) {
     const std::string sub = dir + "/" + kSplitNames[s];
     ensure_output_dir(sub);
@@ -276,7 +335,10 @@ void write_dataset(const DatasetConfig& config, const std::string& dir,
                                                          std::vector<int64_t>{n, kRatios, h, w});
     writers[s].meta.resize(static_cast<size_t>(n));
   }
+}
 
+// the camera pool's poses, each from its own stream, with its (still empty) shared tables
+CameraPool make_camera_pool(const DatasetConfig& config) {
   CameraPool pool;
   for (int p = 0; p < config.camera_pool; ++p) {
     Rng rng(stream_key(config.seed, {3, static_cast<uint64_t>(p)}));
@@ -286,8 +348,25 @@ void write_dataset(const DatasetConfig& config, const std::string& dir,
   pool.built = std::make_unique<std::once_flag[]>(pool.caches.size());
   pool.empty_depth.resize(pool.cameras.size());
   pool.empty_built = std::make_unique<std::once_flag[]>(pool.cameras.size());
+  return pool;
+}
 
-  // one task per scene: train/val scenes 0 .. scenes-1, then the test scenes
+// scene task t: train/val scenes 0 .. scenes-1 (scene t is validation when t % 5 == 4), then
+// the test scenes
+void write_scene_task(const DatasetConfig& config, int t, CameraPool& pool, SplitWriters& writers) {
+  if (t < config.scenes) {
+    const bool val = t % 5 == 4;
+    const int slot = val ? t / 5 : (t / 5) * 4 + t % 5;
+    write_scene(config, val ? kVal : kTrain, t, slot, pool, writers[val ? kVal : kTrain]);
+  } else {
+    const int k = t - config.scenes;
+    write_scene(config, kTest, k, k, pool, writers[kTest]);
+  }
+}
+
+// one task per scene, in parallel; the first failed task (by index) is thrown once all are done
+void write_all_scenes(const DatasetConfig& config, CameraPool& pool, SplitWriters& writers,
+                      const std::function<void(int, int)>& progress) {
   const int total = config.scenes + config.test_scenes;
   std::vector<std::string> errors(static_cast<size_t>(total));
   std::mutex progress_mutex;
@@ -296,14 +375,7 @@ void write_dataset(const DatasetConfig& config, const std::string& dir,
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
   for (int t = 0; t < total; ++t) {
     try {
-      if (t < config.scenes) {
-        const bool val = t % 5 == 4;
-        const int slot = val ? t / 5 : (t / 5) * 4 + t % 5;
-        write_scene(config, val ? kVal : kTrain, t, slot, pool, writers[val ? kVal : kTrain]);
-      } else {
-        const int k = t - config.scenes;
-        write_scene(config, kTest, k, k, pool, writers[kTest]);
-      }
+      write_scene_task(config, t, pool, writers);
     } catch (const std::exception& e) {
       errors[static_cast<size_t>(t)] = e.what();
     }
@@ -315,8 +387,10 @@ void write_dataset(const DatasetConfig& config, const std::string& dir,
     if (!errors[static_cast<size_t>(t)].empty())
       throw Error("dataset: scene task " + std::to_string(t) + ": " +
                   errors[static_cast<size_t>(t)]);
+}
 
-  // everything succeeded: metadata, then move the arrays into place
+// every split's metadata, then its arrays moved into place
+void commit_splits(const DatasetConfig& config, const std::string& dir, SplitWriters& writers) {
   for (int s = 0; s < 3; ++s) {
     const std::string sub = dir + "/" + kSplitNames[s];
     write_file_atomic(sub + "/meta.json",
@@ -325,8 +399,12 @@ void write_dataset(const DatasetConfig& config, const std::string& dir,
     writers[s].mask->commit();
     writers[s].label->commit();
   }
+}
+
+// dataset.json: configuration, counts, camera pool and file list
+Json summary_json(const DatasetConfig& config, const SplitCounts& counts, const CameraPool& pool) {
   const CameraRange& r = config.cameras;
-  const Json summary{
+  return Json{
       {"format", kDatasetFormat},
       {"version", LAXRAY_VERSION},
       {"seed", config.seed},
@@ -357,7 +435,38 @@ void write_dataset(const DatasetConfig& config, const std::string& dir,
         {"label.npy",
          "(N, 5, H, W) uint8 oracle distribution per aspect ratio, max = 255 (0 = no mass)"},
         {"meta.json", "per-tuple metadata"}}}};
-  write_file_atomic(dir + "/dataset.json", summary.dump(2) + "\n");
+}
+
+}  // namespace
+
+DatasetConfig default_dataset_config() {
+  DatasetConfig c;
+  c.test_generator = c.generator;
+  c.test_generator.cylinder_sides = 5;  // pentagonal prisms instead of 16-gon cylinders
+  c.test_generator.cylinder_radius_min = 0.02;
+  c.test_generator.cylinder_radius_max = 0.055;
+  c.test_generator.cylinder_height_min = 0.08;
+  c.test_generator.cylinder_height_max = 0.24;
+  c.test_generator.cuboid_side_min = 0.03;  // wider and taller boxes than in training
+  c.test_generator.cuboid_side_max = 0.11;
+  c.test_generator.cuboid_height = 0.16;
+  return c;
+}
+
+void write_dataset(const DatasetConfig& config, const std::string& dir,
+                   const std::function<void(int, int)>& progress) {
+  check_config(config);
+  ensure_output_dir(dir);
+  const int val_scenes = config.scenes / 5;
+  const SplitCounts counts = {config.scenes - val_scenes, val_scenes, config.test_scenes};
+  SplitWriters writers;
+  open_split_writers(config, dir, counts, writers);
+  CameraPool pool = make_camera_pool(config);
+  write_all_scenes(config, pool, writers, progress);
+
+  // everything succeeded: metadata, then move the arrays into place
+  commit_splits(config, dir, writers);
+  write_file_atomic(dir + "/dataset.json", summary_json(config, counts, pool).dump(2) + "\n");
 }
 
 }  // namespace laxray

@@ -2,12 +2,12 @@
 // The learned perception's dataset (paper §IV-A): seeded scenes with the target placed first
 // and N ~ U(min, max) occluders, each seen from `views` cameras drawn from a box of camera
 // poses around the bench camera (a pool of poses sampled once, so that the oracle's tables are
-// built once per pose); per view the network input (engine/../policies/net_input.hpp)
+// built once per pose); per view the network input (perception/net_input.hpp)
 // and the exact oracle's distribution for each of the five target aspect ratios.
 //
 // Predicted tuples: after each real view, `predicted` more tuples show what DER-n feeds the
 // perception: the view after a chain of 1 or 2 random candidate pushes, predicted from the
-// image alone (policies/predict.hpp), labelled with the oracle's PredictMode::kHypothetical
+// image alone (perception/predict.hpp), labelled with the oracle's PredictMode::kHypothetical
 // distribution (all zero when the prediction leaves the target nowhere to hide). meta.json
 // records the kind and the chosen candidate indices, so a tuple can be rebuilt.
 //

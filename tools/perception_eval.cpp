@@ -10,8 +10,8 @@
 #include "laxray/base/error.hpp"
 #include "laxray/io/atomic_file.hpp"
 #include "laxray/io/npy.hpp"
-#include "laxray/policies/fcn_perception.hpp"
-#include "laxray/policies/net_input.hpp"
+#include "laxray/perception/fcn_perception.hpp"
+#include "laxray/perception/net_input.hpp"
 #include "laxray/tools/dataset.hpp"
 
 namespace laxray {
@@ -109,110 +109,161 @@ Json predicted_result(const std::vector<double>& iou, const std::vector<uint8_t>
       {"false_zero_rate", ratio(false_zero, with_mass)}};
 }
 
-}  // namespace
-
-Json evaluate_perception(const PerceptionEvalOptions& options) {
-  const Json summary = read_json_file(options.data + "/dataset.json");
+// dataset.json, which must name the dataset format
+Json read_dataset_summary(const std::string& data) {
+  Json summary = read_json_file(data + "/dataset.json");
   if (!summary.is_object() || summary.value("format", "") != kDatasetFormat)
-    throw Error(options.data + "/dataset.json: not a " + std::string(kDatasetFormat) + " dataset");
-  const auto model = std::make_shared<const FcnModel>(options.model);
-  const int w = model->width(), h = model->height();
+    throw Error(data + "/dataset.json: not a " + std::string(kDatasetFormat) + " dataset");
+  return summary;
+}
+
+// the dataset's aspect ratios, after checking that its images are the model's input size and
+// its ratios the model card's
+std::vector<double> check_dataset_fits_model(const std::string& data, const Json& summary,
+                                             const FcnModel& model) {
+  const int w = model.width(), h = model.height();
   if (summary.value("width", 0) != w || summary.value("height", 0) != h)
-    throw Error(options.data + ": dataset images are not the model's " + std::to_string(w) + "x" +
+    throw Error(data + ": dataset images are not the model's " + std::to_string(w) + "x" +
                 std::to_string(h) + " input");
   const std::vector<double> ratios = summary.at("aspect_ratios").get<std::vector<double>>();
-  if (ratios != model->aspect_ratios())
-    throw Error(options.data + ": dataset aspect ratios differ from the model card's");
-  const size_t k = ratios.size(), plane = static_cast<size_t>(w) * h;
-  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+  if (ratios != model.aspect_ratios())
+    throw Error(data + ": dataset aspect ratios differ from the model card's");
+  return ratios;
+}
 
-  Json splits = Json::object();
-  double run_seconds = 0;
-  long runs = 0;
-  for (const std::string& split : options.splits) {
-    const std::string dir = options.data + "/" + split;
-    const NpyArray depth = read_npy(dir + "/depth.npy");
-    if (depth.shape.size() != 3) throw Error(dir + "/depth.npy: expected (N, H, W)");
-    const int64_t total = depth.shape[0];
-    expect_shape(depth, "<u2", {total, h, w}, dir + "/depth.npy");
-    const NpyArray mask = read_npy(dir + "/mask.npy");
-    expect_shape(mask, "|u1", {total, h, w}, dir + "/mask.npy");
-    const NpyArray label = read_npy(dir + "/label.npy");
-    expect_shape(label, "|u1", {total, static_cast<int64_t>(k), h, w}, dir + "/label.npy");
-    const Json meta = read_json_file(dir + "/meta.json");
-    const Json& tuples = meta.at("tuples");
-    if (!tuples.is_array() || static_cast<int64_t>(tuples.size()) != total)
-      throw Error(dir + "/meta.json: tuple count differs from the arrays'");
-    const int64_t n = options.limit > 0 ? std::min<int64_t>(options.limit, total) : total;
+// one split's arrays and metadata
+struct SplitData {
+  NpyArray depth, mask, label;
+  Json meta;
+  int64_t total = 0;  // tuples in the split
+};
 
-    std::vector<double> iou(static_cast<size_t>(n) * k), own(static_cast<size_t>(n));
-    std::vector<uint8_t> seen(static_cast<size_t>(n)), predicted(static_cast<size_t>(n));
-    std::vector<uint8_t> truth_zero(static_cast<size_t>(n) * k);  // label channel all zero
-    std::vector<float> peak(static_cast<size_t>(n) * k);          // network channel maximum
-    std::vector<double> seconds(static_cast<size_t>(n));
-    std::vector<std::string> errors(static_cast<size_t>(n));
-    const uint16_t* d16 = reinterpret_cast<const uint16_t*>(depth.bytes.data());
-#pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
-    for (int64_t i = 0; i < n; ++i) {
-      try {
-        // the network input as the dataset stores it: depth mm -> m, mask 0/1
-        std::vector<float> input(2 * plane);
-        for (size_t p = 0; p < plane; ++p) {
-          input[p] = static_cast<float>(d16[static_cast<size_t>(i) * plane + p]) / 1000.0f;
-          input[plane + p] = mask.bytes[static_cast<size_t>(i) * plane + p] ? 1.0f : 0.0f;
-        }
-        const auto t0 = std::chrono::steady_clock::now();
-        const std::vector<float> out = model->run(input);
-        seconds[static_cast<size_t>(i)] =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        std::vector<float> truth(plane);
-        for (size_t r = 0; r < k; ++r) {
-          const uint8_t* lab = label.bytes.data() + (static_cast<size_t>(i) * k + r) * plane;
-          for (size_t p = 0; p < plane; ++p) truth[p] = lab[p] / 255.0f;
-          const size_t ir = static_cast<size_t>(i) * k + r;
-          iou[ir] = occupancy_iou(out.data() + r * plane, truth.data(), plane);
-          truth_zero[ir] = *std::max_element(lab, lab + plane) == 0;
-          peak[ir] = *std::max_element(out.data() + r * plane, out.data() + (r + 1) * plane);
-        }
-        const Json& t = tuples[static_cast<size_t>(i)];
-        const int own_channel = model->channel_for(t.at("target_aspect_ratio").get<double>());
-        own[static_cast<size_t>(i)] =
-            iou[static_cast<size_t>(i) * k + static_cast<size_t>(own_channel)];
-        seen[static_cast<size_t>(i)] = t.at("visible_fraction").get<double>() > 0;
-        predicted[static_cast<size_t>(i)] = t.value("kind", "observed") == "predicted";
-      } catch (const std::exception& e) {
-        errors[static_cast<size_t>(i)] = e.what();
-      }
-    }
-    for (int64_t i = 0; i < n; ++i)
-      if (!errors[static_cast<size_t>(i)].empty())
-        throw Error(dir + ": tuple " + std::to_string(i) + ": " + errors[static_cast<size_t>(i)]);
-    for (double s : seconds) run_seconds += s;
-    runs += n;
-    // observed tuples: the paper's metric; predicted ones reported apart
-    std::vector<double> o_iou, o_own, p_iou;
-    std::vector<uint8_t> o_seen, p_zero;
-    std::vector<float> p_peak;
-    size_t p_count = 0;
-    for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
-      if (predicted[i]) {
-        ++p_count;
-        p_iou.insert(p_iou.end(), iou.begin() + i * k, iou.begin() + (i + 1) * k);
-        p_zero.insert(p_zero.end(), truth_zero.begin() + i * k, truth_zero.begin() + (i + 1) * k);
-        p_peak.insert(p_peak.end(), peak.begin() + i * k, peak.begin() + (i + 1) * k);
-      } else {
-        o_iou.insert(o_iou.end(), iou.begin() + i * k, iou.begin() + (i + 1) * k);
-        o_own.push_back(own[i]);
-        o_seen.push_back(seen[i]);
-      }
-    }
-    Json result = split_result(o_iou, o_own, o_seen, ratios);
-    if (p_count > 0)
-      result["predicted"] =
-          predicted_result(p_iou, p_zero, p_peak, model->hypothetical_zero_below(), p_count);
-    splits[split] = result;
+// the split's files, each checked against the (w x h) input, k ratios and the tuple count
+SplitData read_split(const std::string& dir, int w, int h, size_t k) {
+  SplitData d;
+  d.depth = read_npy(dir + "/depth.npy");
+  if (d.depth.shape.size() != 3) throw Error(dir + "/depth.npy: expected (N, H, W)");
+  const int64_t total = d.total = d.depth.shape[0];
+  expect_shape(d.depth, "<u2", {total, h, w}, dir + "/depth.npy");
+  d.mask = read_npy(dir + "/mask.npy");
+  expect_shape(d.mask, "|u1", {total, h, w}, dir + "/mask.npy");
+  d.label = read_npy(dir + "/label.npy");
+  expect_shape(d.label, "|u1", {total, static_cast<int64_t>(k), h, w}, dir + "/label.npy");
+  d.meta = read_json_file(dir + "/meta.json");
+  const Json& tuples = d.meta.at("tuples");
+  if (!tuples.is_array() || static_cast<int64_t>(tuples.size()) != total)
+    throw Error(dir + "/meta.json: tuple count differs from the arrays'");
+  return d;
+}
+
+// the first n tuples' results, in tuple order
+struct TupleScores {
+  std::vector<double> iou, own;          // (n x k) per aspect ratio; (n) the tuple's own ratio
+  std::vector<uint8_t> seen, predicted;  // (n)
+  std::vector<uint8_t> truth_zero;       // (n x k) label channel all zero
+  std::vector<float> peak;               // (n x k) network channel maximum
+  std::vector<double> seconds;           // (n) network run time
+  std::vector<std::string> errors;       // (n) empty where the tuple succeeded
+  TupleScores(size_t n, size_t k)
+      : iou(n * k),
+        own(n),
+        seen(n),
+        predicted(n),
+        truth_zero(n * k),
+        peak(n * k),
+        seconds(n),
+        errors(n) {}
+};
+
+// what scoring a split's tuples reads: the model, the split, its meta.json tuples, the number
+// of aspect ratios and the pixels per image
+struct ScoreContext {
+  const FcnModel& model;
+  const SplitData& data;
+  const Json& tuples;
+  size_t k, plane;
+};
+
+// tuple i: the network run on its input, its IoU against the label per aspect ratio, and what
+// its metadata says (own ratio, target seen, kind)
+void score_tuple(const ScoreContext& c, int64_t i, TupleScores& s) {
+  const FcnModel& model = c.model;
+  const SplitData& d = c.data;
+  const size_t k = c.k, plane = c.plane;
+  // the network input as the dataset stores it: depth mm -> m, mask 0/1
+  const uint16_t* d16 = reinterpret_cast<const uint16_t*>(d.depth.bytes.data());
+  std::vector<float> input(2 * plane);
+  for (size_t p = 0; p < plane; ++p) {
+    input[p] = static_cast<float>(d16[static_cast<size_t>(i) * plane + p]) / 1000.0f;
+    input[plane + p] = d.mask.bytes[static_cast<size_t>(i) * plane + p] ? 1.0f : 0.0f;
   }
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<float> out = model.run(input);
+  s.seconds[static_cast<size_t>(i)] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::vector<float> truth(plane);
+  for (size_t r = 0; r < k; ++r) {
+    const uint8_t* lab = d.label.bytes.data() + (static_cast<size_t>(i) * k + r) * plane;
+    for (size_t p = 0; p < plane; ++p) truth[p] = lab[p] / 255.0f;
+    const size_t ir = static_cast<size_t>(i) * k + r;
+    s.iou[ir] = occupancy_iou(out.data() + r * plane, truth.data(), plane);
+    s.truth_zero[ir] = *std::max_element(lab, lab + plane) == 0;
+    s.peak[ir] = *std::max_element(out.data() + r * plane, out.data() + (r + 1) * plane);
+  }
+  const Json& t = c.tuples[static_cast<size_t>(i)];
+  const int own_channel = model.channel_for(t.at("target_aspect_ratio").get<double>());
+  s.own[static_cast<size_t>(i)] =
+      s.iou[static_cast<size_t>(i) * k + static_cast<size_t>(own_channel)];
+  s.seen[static_cast<size_t>(i)] = t.at("visible_fraction").get<double>() > 0;
+  s.predicted[static_cast<size_t>(i)] = t.value("kind", "observed") == "predicted";
+}
 
+// the split's first n tuples scored in parallel; the first failed tuple (by index) is thrown
+// once all are done
+TupleScores score_split(const ScoreContext& c, const std::string& dir, int64_t n, int threads) {
+  TupleScores s(static_cast<size_t>(n), c.k);
+#pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
+  for (int64_t i = 0; i < n; ++i) {
+    try {
+      score_tuple(c, i, s);
+    } catch (const std::exception& e) {
+      s.errors[static_cast<size_t>(i)] = e.what();
+    }
+  }
+  for (int64_t i = 0; i < n; ++i)
+    if (!s.errors[static_cast<size_t>(i)].empty())
+      throw Error(dir + ": tuple " + std::to_string(i) + ": " + s.errors[static_cast<size_t>(i)]);
+  return s;
+}
+
+// observed tuples: the paper's metric; predicted ones reported apart
+Json split_json(const TupleScores& s, size_t k, const std::vector<double>& ratios,
+                double zero_below) {
+  std::vector<double> o_iou, o_own, p_iou;
+  std::vector<uint8_t> o_seen, p_zero;
+  std::vector<float> p_peak;
+  size_t p_count = 0;
+  for (size_t i = 0; i < s.own.size(); ++i) {
+    if (s.predicted[i]) {
+      ++p_count;
+      p_iou.insert(p_iou.end(), s.iou.begin() + i * k, s.iou.begin() + (i + 1) * k);
+      p_zero.insert(p_zero.end(), s.truth_zero.begin() + i * k, s.truth_zero.begin() + (i + 1) * k);
+      p_peak.insert(p_peak.end(), s.peak.begin() + i * k, s.peak.begin() + (i + 1) * k);
+    } else {
+      o_iou.insert(o_iou.end(), s.iou.begin() + i * k, s.iou.begin() + (i + 1) * k);
+      o_own.push_back(s.own[i]);
+      o_seen.push_back(s.seen[i]);
+    }
+  }
+  Json result = split_result(o_iou, o_own, o_seen, ratios);
+  if (p_count > 0)
+    result["predicted"] = predicted_result(p_iou, p_zero, p_peak, zero_below, p_count);
+  return result;
+}
+
+// results/perception.json's content around the per-split figures
+Json perception_json(const PerceptionEvalOptions& options, const Json& summary, double run_seconds,
+                     long runs, int threads, const Json& splits) {
   Json card = read_json_file(options.model.substr(0, options.model.rfind('.')) + ".json");
   return Json{{"format", "laxray.perception/1"},
               {"version", LAXRAY_VERSION},
@@ -227,6 +278,33 @@ Json evaluate_perception(const PerceptionEvalOptions& options) {
               {"ms_per_observation_network", runs ? 1e3 * run_seconds / runs : 0.0},
               {"threads", threads},
               {"splits", splits}};
+}
+
+}  // namespace
+
+Json evaluate_perception(const PerceptionEvalOptions& options) {
+  const Json summary = read_dataset_summary(options.data);
+  const auto model = std::make_shared<const FcnModel>(options.model);
+  const std::vector<double> ratios = check_dataset_fits_model(options.data, summary, *model);
+  const int w = model->width(), h = model->height();
+  const size_t k = ratios.size(), plane = static_cast<size_t>(w) * h;
+  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+
+  Json splits = Json::object();
+  double run_seconds = 0;
+  long runs = 0;
+  for (const std::string& split : options.splits) {
+    const std::string dir = options.data + "/" + split;
+    const SplitData data = read_split(dir, w, h, k);
+    const int64_t total = data.total;
+    const int64_t n = options.limit > 0 ? std::min<int64_t>(options.limit, total) : total;
+    const ScoreContext context{*model, data, data.meta.at("tuples"), k, plane};
+    const TupleScores scores = score_split(context, dir, n, threads);
+    for (double s : scores.seconds) run_seconds += s;
+    runs += n;
+    splits[split] = split_json(scores, k, ratios, model->hypothetical_zero_below());
+  }
+  return perception_json(options, summary, run_seconds, runs, threads, splits);
 }
 
 }  // namespace laxray

@@ -14,7 +14,7 @@
 #include "laxray/io/image_io.hpp"
 #include "laxray/io/policy_state.hpp"
 #include "laxray/io/scene_io.hpp"
-#include "laxray/policies/perception.hpp"
+#include "laxray/perception/perception.hpp"
 #include "laxray/policies/policy.hpp"
 #include "laxray/tools/filmstrip.hpp"
 

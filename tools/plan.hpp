@@ -6,14 +6,14 @@
 //
 // Set-up file ("laxray.setup/1"): camera (as in scene files), shelf, target {width, depth,
 // height}, optional blade {thickness 0.01, height 0.02}, min_push_distance (0.01), reveal (0.9),
-// oracle {nx, nz, nrot, depth_tolerance}, segmentation (policies/segmentation.hpp's options).
+// oracle {nx, nz, nrot, depth_tolerance}, segmentation (perception/segmentation.hpp's options).
 #include <string>
 
 #include "laxray/engine/scene.hpp"
 #include "laxray/io/json_util.hpp"
 #include "laxray/policies/candidates.hpp"
-#include "laxray/policies/occupancy.hpp"
-#include "laxray/policies/segmentation.hpp"
+#include "laxray/perception/occupancy.hpp"
+#include "laxray/perception/segmentation.hpp"
 #include "laxray/tools/plot.hpp"
 
 namespace laxray {

@@ -13,8 +13,8 @@
 #include "laxray/engine/generator.hpp"
 #include "laxray/engine/observe.hpp"
 #include "laxray/engine/renderer.hpp"
-#include "laxray/policies/fcn_perception.hpp"
-#include "laxray/policies/net_input.hpp"
+#include "laxray/perception/fcn_perception.hpp"
+#include "laxray/perception/net_input.hpp"
 
 namespace {
 

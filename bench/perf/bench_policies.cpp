@@ -17,7 +17,7 @@
 #include "laxray/engine/generator.hpp"
 #include "laxray/engine/observe.hpp"
 #include "laxray/engine/renderer.hpp"
-#include "laxray/policies/perception.hpp"
+#include "laxray/perception/perception.hpp"
 #include "laxray/policies/policy.hpp"
 
 namespace {

@@ -9,19 +9,50 @@
 #include "laxray/engine/observe.hpp"
 #include "laxray/io/atomic_file.hpp"
 #include "laxray/io/scene_io.hpp"
-#include "laxray/policies/fcn_perception.hpp"
+#include "laxray/perception/fcn_perception.hpp"
 #include "laxray/tools/cli/commands.hpp"
 #include "laxray/tools/plot.hpp"
 
 namespace laxray::cli {
 
+namespace {
+
+struct Options {
+  std::string scene, out;
+  bool reference = false;
+  double tolerance = 0.005;
+  std::string perception = "oracle", fcn_model = "models/fcn.onnx";
+};
+
+// occupancy.json: the distribution (P(x) and the 2D map as rows) and how it was computed
+Json occupancy_json(const Options& opt, const SilhouetteCache& cache, const Occupancy& occ,
+                    double seconds) {
+  Json p2d = Json::array();
+  for (int v = 0; v < occ.height; ++v)
+    p2d.push_back(std::vector<double>(occ.p2d.begin() + static_cast<long>(v) * occ.width,
+                                      occ.p2d.begin() + static_cast<long>(v + 1) * occ.width));
+  const bool fcn = opt.perception == "fcn";
+  return Json{
+      {"scene", opt.scene},
+      {"perception", opt.perception},
+      {"oracle", fcn             ? "none"
+                 : opt.reference ? "reference"
+                                 : "fast"},
+      {"depth_tolerance", opt.tolerance},
+      {"grid", {{"nx", cache.grid().nx}, {"nz", cache.grid().nz}, {"nrot", cache.grid().nrot}}},
+      {"width", occ.width},
+      {"height", occ.height},
+      {"total_poses", occ.total_poses},
+      {"consistent_poses", occ.consistent_poses},
+      {"entropy", occ.entropy},
+      {"seconds", seconds},
+      {"p1d", occ.p1d},
+      {"p2d", p2d}};
+}
+
+}  // namespace
+
 Run add_occupancy_command(CLI::App& app) {
-  struct Options {
-    std::string scene, out;
-    bool reference = false;
-    double tolerance = 0.005;
-    std::string perception = "oracle", fcn_model = "models/fcn.onnx";
-  };
   auto opt = std::make_shared<Options>();
   CLI::App* sub =
       app.add_subcommand("occupancy", "target occupancy distribution: occupancy.json + .png");
@@ -60,26 +91,7 @@ Run add_occupancy_command(CLI::App& app) {
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-    Json p2d = Json::array();
-    for (int v = 0; v < occ.height; ++v)
-      p2d.push_back(std::vector<double>(occ.p2d.begin() + static_cast<long>(v) * occ.width,
-                                        occ.p2d.begin() + static_cast<long>(v + 1) * occ.width));
-    const Json out{
-        {"scene", opt->scene},
-        {"perception", opt->perception},
-        {"oracle", fcn              ? "none"
-                   : opt->reference ? "reference"
-                                    : "fast"},
-        {"depth_tolerance", opt->tolerance},
-        {"grid", {{"nx", cache.grid().nx}, {"nz", cache.grid().nz}, {"nrot", cache.grid().nrot}}},
-        {"width", occ.width},
-        {"height", occ.height},
-        {"total_poses", occ.total_poses},
-        {"consistent_poses", occ.consistent_poses},
-        {"entropy", occ.entropy},
-        {"seconds", seconds},
-        {"p1d", occ.p1d},
-        {"p2d", p2d}};
+    const Json out = occupancy_json(*opt, cache, occ, seconds);
     // the picture: depth with the 2D distribution overlaid, P(x) along the bottom
     Image8 picture = depth_to_image(frame.depth, frame.width, frame.height);
     overlay_heat(picture, occ.p2d);

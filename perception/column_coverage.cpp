@@ -1,8 +1,8 @@
-// Column coverage of a set of oracle poses (occupancy.hpp): P(x) of those poses without the
+// Column coverage of a set of oracle poses (column_coverage.hpp): P(x) of those poses without the
 // image, and its update when a few poses' flags change (DER-n's lookahead).
-#include <utility>
+#include "laxray/perception/column_coverage.hpp"
 
-#include "laxray/policies/occupancy.hpp"
+#include <utility>
 
 namespace laxray {
 

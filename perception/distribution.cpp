@@ -1,4 +1,4 @@
-#include "laxray/policies/distribution.hpp"
+#include "laxray/perception/distribution.hpp"
 
 #include <algorithm>
 #include <cmath>

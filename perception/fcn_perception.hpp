@@ -1,6 +1,6 @@
 #pragma once
 // The learned perception (paper §IV-A): the FCN trained by scripts/train_fcn.py, exported to
-// ONNX and run with OpenCV DNN. Input and output follow policies/net_input.hpp: the observation
+// ONNX and run with OpenCV DNN. Input and output follow perception/net_input.hpp: the observation
 // reduced to the network's size (nearest depth, target mask), one output map per target aspect
 // ratio; the channel of the ratio closest to the observed target's (in log ratio) is expanded
 // back to the camera's image and normalised into the distribution.
@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "laxray/policies/perception.hpp"
+#include "laxray/perception/perception.hpp"
 
 namespace laxray {
 

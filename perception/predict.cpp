@@ -1,4 +1,4 @@
-#include "laxray/policies/predict.hpp"
+#include "laxray/perception/predict.hpp"
 
 #include <algorithm>
 

@@ -1,4 +1,4 @@
-#include "laxray/policies/fcn_perception.hpp"
+#include "laxray/perception/fcn_perception.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -11,8 +11,8 @@
 #include <opencv2/dnn.hpp>
 
 #include "laxray/base/error.hpp"
-#include "laxray/policies/distribution.hpp"
-#include "laxray/policies/net_input.hpp"
+#include "laxray/perception/distribution.hpp"
+#include "laxray/perception/net_input.hpp"
 
 namespace laxray {
 

@@ -2,7 +2,7 @@
 // The learned perception's view of an observation: depth and target mask reduced to the
 // network's input size, and the network's output brought back to the camera's image. One
 // definition, used both when the dataset is written (tools/dataset.cpp) and when the model runs
-// (policies/fcn_perception.cpp), so training and inference see identical inputs.
+// (perception/fcn_perception.cpp), so training and inference see identical inputs.
 //
 // Output pixel (r, c) of an (H x W) reduction of an (h x w) image covers the source block of
 // rows [r h / H, (r + 1) h / H) and columns [c w / W, (c + 1) w / W) (integer division; 2 x 2

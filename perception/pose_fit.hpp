@@ -6,7 +6,7 @@
 // would be seen but is not).
 #include <vector>
 
-#include "laxray/policies/occupancy.hpp"
+#include "laxray/perception/occupancy.hpp"
 
 namespace laxray {
 

@@ -5,8 +5,9 @@
 // is extended into them from the side it was seen on (its own depth and label).
 #include <vector>
 
+#include "laxray/base/action.hpp"
 #include "laxray/base/camera.hpp"
-#include "laxray/policies/candidates.hpp"
+#include "laxray/base/observation.hpp"
 
 namespace laxray {
 

@@ -1,4 +1,4 @@
-#include "laxray/policies/net_input.hpp"
+#include "laxray/perception/net_input.hpp"
 
 #include <algorithm>
 #include <string>

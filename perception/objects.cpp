@@ -1,4 +1,4 @@
-#include "laxray/policies/objects.hpp"
+#include "laxray/perception/objects.hpp"
 
 #include <algorithm>
 #include <cmath>

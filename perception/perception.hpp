@@ -3,7 +3,7 @@
 // never know which implementation it is: the exact oracle here, the learned FCN later.
 #include <memory>
 
-#include "laxray/policies/occupancy.hpp"
+#include "laxray/perception/occupancy.hpp"
 
 namespace laxray {
 

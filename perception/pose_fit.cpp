@@ -1,4 +1,4 @@
-#include "laxray/policies/pose_fit.hpp"
+#include "laxray/perception/pose_fit.hpp"
 
 #include <algorithm>
 #include <cmath>

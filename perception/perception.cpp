@@ -1,8 +1,8 @@
-#include "laxray/policies/perception.hpp"
+#include "laxray/perception/perception.hpp"
 
 #include <algorithm>
 
-#include "laxray/policies/pose_fit.hpp"
+#include "laxray/perception/pose_fit.hpp"
 
 namespace laxray {
 
