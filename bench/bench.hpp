@@ -5,6 +5,7 @@
 // stream_key(seed, {n, k})). Results are stored by task index, so everything but the timing is
 // the same for any thread count, any shard split (after merge) and a resumed run.
 // Output schema: bench/BENCH_SCHEMA.md.
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -88,6 +89,10 @@ struct BenchRunOptions {
   // non-empty: each rollout run here also writes its trace (with the push diagnostics of
   // bench/rollout.hpp) to traces_dir/POLICY_OCCLUDERS_SCENE.json; the folder must exist
   std::string traces_dir;
+  // set from outside (a SIGTERM handler: Slurm pre-empting the task): no rollout starts after
+  // it; those running finish, the finished ones go to one last checkpoint, and run_bench throws
+  // laxray::Error saying so (a --resume keeps them). Not owned; null: never stopped.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct BenchResult {

@@ -196,6 +196,17 @@ void record_rollout(BenchRun& b, size_t i, RolloutRecord rec, const RolloutResul
   }
 }
 
+// stopped from outside before every rollout ran: the finished ones to one last checkpoint, then
+// an error (a non-zero exit: the task did not finish)
+[[noreturn]] void stop_with_checkpoint(const BenchRun& b, long pending) {
+  const bool saved = static_cast<bool>(b.options.checkpoint);
+  if (saved) b.options.checkpoint(partial_result(b));
+  throw Error("bench: stopped (SIGTERM) with " + std::to_string(b.finished) + " of " +
+              std::to_string(pending) + " rollouts of this run finished; " +
+              (saved ? "they are in the -o file: rerun with --resume to keep them"
+                     : "no -o file, so nothing was kept"));
+}
+
 // the pending rollouts in parallel; the first failure stops the rest and is thrown, naming it
 void run_rollouts(BenchRun& b) {
   std::mutex mutex;  // guards the run state's results
@@ -205,9 +216,10 @@ void run_rollouts(BenchRun& b) {
   b.t_run = Clock::now();
   auto last_progress = b.t_run, last_checkpoint = b.t_run;
   const long total = static_cast<long>(b.pending.size());
+  const std::atomic<bool>* stop = b.options.stop;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(b.threads)
   for (long j = 0; j < total; ++j) {
-    if (abort.load()) continue;
+    if (abort.load() || (stop && stop->load())) continue;
     const size_t i = b.pending[static_cast<size_t>(j)];
     const BenchTask& t = b.tasks[i];
     const std::string& policy = b.cfg.policies[t.policy];
@@ -240,6 +252,7 @@ void run_rollouts(BenchRun& b) {
     }
   }
   if (!error.empty()) throw Error("bench: " + error);
+  if (stop && stop->load() && b.finished < total) stop_with_checkpoint(b, total);
   b.run_seconds = seconds_since(b.t_run);
   if (b.options.progress) b.options.progress(progress_line(b, true));
 }

@@ -66,9 +66,10 @@ class Renderer {
   std::vector<uint8_t> seg_lut_;
   std::vector<char> hidden_;  // (n_objects)
   // separable parts of camera_.ray_direction, so render() needs no division per ray:
-  // direction component c of pixel (u, v) is ray_col_[3u + c] + ray_row_[3v + c] + R[3c + 2]
-  std::vector<double> ray_col_;  // (width x 3) R[3c] * (u + 0.5 - cx) / fx
-  std::vector<double> ray_row_;  // (height x 3) R[3c + 1] * (v + 0.5 - cy) / fy
+  // direction component c of pixel (u, v) is ray_col_[c * width + u] + ray_row_[c * height + v]
+  // + R[3c + 2] (one plane per component)
+  std::vector<double> ray_col_;  // (3 x width) R[3c] * (u + 0.5 - cx) / fx
+  std::vector<double> ray_row_;  // (3 x height) R[3c + 1] * (v + 0.5 - cy) / fy
 };
 
 // colour image (height x width x 3, sRGB) from a frame: per-object colours, shelf light grey

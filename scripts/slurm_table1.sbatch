@@ -21,11 +21,14 @@
 #   scripts/slurm_table1.sbatch init [SHARDS]    # only write the run record (for shard/merge)
 #   scripts/slurm_table1.sbatch shard I          # run shard I here (what array task I runs)
 # A run lives in one folder, RUN_DIR (default out/slurm-table1, ignored by git): run.env (the
-# run record: shard count, scenario, bench flags; every step reads the shard count from it, so
-# `sbatch --array=3 scripts/slurm_table1.sbatch` also reruns shard 3 of the recorded run),
-# jobs (the job ids submitted), shards/, logs/, and the merged <scenario>.{json,md}. Shards
-# checkpoint into their file and run with --resume, so a resubmitted shard keeps its finished
-# rollouts. The merge refuses an incomplete set and names the missing or unfinished shards.
+# run record: shard count, scenario, bench flags, sbatch options; every step reads it), jobs
+# (the job ids submitted), shards/, logs/, and the merged <scenario>.{json,md}. Rerun shards
+# with `resume` only: it submits them with the run's log folder and saved sbatch options (a
+# bare `sbatch --array=...` of this file would not). Shards checkpoint into their file and run
+# with --resume, so a resubmitted shard keeps its finished rollouts; a shard stopped by SIGTERM
+# (pre-empted, or out of time) writes its checkpoint before it exits. The merge refuses an
+# incomplete set and names the missing or unfinished shards. The record names the run folder
+# by nothing but RUN_DIR, so a copied run folder is a run of its own.
 #
 # env, read by submit / init and kept in the run record:
 #   RESULTS_DIR   where the merged files go (default: RUN_DIR; RESULTS_DIR=results to replace
@@ -78,7 +81,8 @@ init_run() {
     printf 'shards=%q\n' "$n"
     printf 'scenario=%q\n' "$scenario"
     printf 'build=%q\n' "$build"
-    printf 'results=%q\n' "${RESULTS_DIR:-$run}"
+    # empty: the run's own folder, whatever RUN_DIR it is found under later
+    printf 'results=%q\n' "${RESULTS_DIR:-}"
     printf 'bench_args=%q\n' "${LAXRAY_BENCH_ARGS:-}"
     printf 'checkpoint_seconds=%q\n' "${LAXRAY_CHECKPOINT_SECONDS:-30}"
     printf 'sbatch_args=%q\n' "${LAXRAY_SBATCH_ARGS:-}"
@@ -92,6 +96,7 @@ load_run() {
   shards="" scenario="" build="" results="" bench_args="" checkpoint_seconds="" sbatch_args=""
   # shellcheck disable=SC1090
   source "$record"
+  results="${results:-$run}"
   name="$(basename "$scenario" .json)"
   read -r -a sbatch_extra <<<"$sbatch_args"
 }

@@ -35,6 +35,14 @@ if(EXISTS /usr/bin/python3)
   set_tests_properties(report_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
                                                  LABELS browser)
 endif()
+# SIGTERM (Slurm's pre-emption) mid-run: a checkpoint, a non-zero exit, a --resume that keeps it
+if(EXISTS /usr/bin/python3)
+  add_test(NAME bench_sigterm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_sigterm.sh
+                                      $<TARGET_FILE:laxray> /usr/bin/python3)
+  set_tests_properties(bench_sigterm PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION
+                                                "bench_sigterm ok")
+endif()
+
 # every relative link of README.md and docs/*.md resolves (files and heading anchors)
 if(EXISTS /usr/bin/python3)
   add_test(NAME doc_links COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/doc_links_test.py

@@ -1,6 +1,8 @@
 // laxray bench: the paper's Table I protocol (or any sweep of it) in one command.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -15,6 +17,16 @@
 namespace laxray::cli {
 
 namespace {
+
+// set by SIGTERM (Slurm sends it before it kills a pre-empted or timed-out task): the bench
+// stops starting rollouts and checkpoints the finished ones (a lock-free atomic store is
+// async-signal-safe)
+std::atomic<bool> stop_requested{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "the signal handler needs a lock-free flag");
+
+extern "C" void request_stop(int) {
+  stop_requested.store(true);
+}
 
 struct Options {
   std::vector<std::string> policies;
@@ -126,6 +138,8 @@ void resume_from_out(const Options& opt, const BenchConfig& config, BenchRunOpti
 BenchRunOptions run_options_of(const Options& opt, const BenchConfig& config) {
   BenchRunOptions run;
   run.threads = opt.threads;
+  std::signal(SIGTERM, request_stop);
+  run.stop = &stop_requested;
   if (!opt.traces.empty()) {
     ensure_output_dir(opt.traces);
     run.traces_dir = opt.traces;
