@@ -8,14 +8,15 @@ set -euo pipefail
 laxray=$1 python=$2
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-# 400 DAR rollouts on 1 thread: several seconds, checkpoints every 30 s (none before the signal)
-args=(bench --policies dar --occluders 2,4,6,8 --scenes 100 --threads 1 --checkpoint-seconds 30)
+# 80 DER-1/DER-2 rollouts on 20 scenes, 1 thread: several seconds of rollouts after a short
+# scene generation; checkpoints every 30 s (none before the signal)
+args=(bench --policies der1,der2 --occluders 6,8 --scenes 20 --threads 1 --checkpoint-seconds 30)
 "$laxray" "${args[@]}" -q -o "$work/whole.json"
 
 "$laxray" "${args[@]}" -o "$work/stopped.json" >/dev/null 2>"$work/stderr" &
 pid=$!
 # signal once the rollout phase is under way (its first progress line, after 2 s)
-for _ in $(seq 1 200); do
+for _ in $(seq 1 600); do
   grep -q "rollouts (" "$work/stderr" 2>/dev/null && break
   sleep 0.1
 done
@@ -34,7 +35,7 @@ grep -q "stopped (SIGTERM)" "$work/stderr" || {
   exit 1
 }
 kept=$("$python" -c "import json, sys; r = json.load(open(sys.argv[1])); assert r['complete'] is False; print(len(r['rollouts']))" "$work/stopped.json")
-((kept > 0 && kept < 400)) || {
+((kept > 0 && kept < 80)) || {
   echo "bench_sigterm: $kept rollouts kept" >&2
   exit 1
 }
