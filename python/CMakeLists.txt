@@ -38,10 +38,15 @@ install(DIRECTORY ${LAXRAY_PACKAGE_DIR}/models DESTINATION ${LAXRAY_PYTHON_INSTA
         COMPONENT python)
 
 # Under AddressSanitizer (scripts/test-sanitize) the misuse cases only: the interpreter is not
-# instrumented, so the ASan runtime is preloaded, and Python's own allocations are not leaks
+# instrumented, so the ASan runtime is preloaded, with libstdc++ (ASan's __cxa_throw interceptor
+# needs it loaded first, or the first C++ exception aborts), and Python's own allocations are
+# not leaks
 if(LAXRAY_SANITIZE)
   execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
-                  OUTPUT_VARIABLE asan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
+                  OUTPUT_VARIABLE asan_lib OUTPUT_STRIP_TRAILING_WHITESPACE)
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so
+                  OUTPUT_VARIABLE stdcxx_lib OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(asan_runtime "${asan_lib}:${stdcxx_lib}")
   add_test(NAME python_misuse_asan
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_misuse.py)
