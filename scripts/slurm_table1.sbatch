@@ -223,7 +223,9 @@ case "$verb" in
     fi
     read -r -a extra <<<"$bench_args"
     mkdir -p "$run/shards"
-    "$build/laxray" bench --config "$scenario" --shard "$i/$shards" \
+    # exec: the bench is the task's process, so Slurm's SIGTERM (pre-emption, time limit)
+    # reaches it and it checkpoints before it exits
+    exec "$build/laxray" bench --config "$scenario" --shard "$i/$shards" \
       --threads "${SLURM_CPUS_PER_TASK:-1}" --checkpoint-seconds "$checkpoint_seconds" \
       --resume --quiet -o "$(shard_file "$i")" "${extra[@]}"
     ;;
