@@ -266,7 +266,8 @@ Json bench_timing(const BenchRun& b) {
     const PolicyTiming& t = b.per_policy[p];
     perception_s += t.perception_seconds;
     policy_s += t.decision_seconds - t.perception_seconds;
-    simulation_s += t.rollout_seconds - t.decision_seconds;
+    const double sim = t.rollout_seconds - t.decision_seconds;
+    simulation_s += sim;
     pp.push_back(
         Json{{"policy", b.cfg.policies[p]},
              {"rollouts", t.rollouts},
@@ -274,7 +275,12 @@ Json bench_timing(const BenchRun& b) {
              {"rollout_seconds_mean", t.rollouts > 0 ? t.rollout_seconds / t.rollouts : 0.0},
              {"decision_seconds_mean", t.decisions > 0 ? t.decision_seconds / t.decisions : 0.0},
              {"rollouts_per_thread_second",
-              t.rollout_seconds > 0 ? t.rollouts / t.rollout_seconds : 0.0}});
+              t.rollout_seconds > 0 ? t.rollouts / t.rollout_seconds : 0.0},
+             // the simulator's side alone: pushes per second of the rollouts' thread time
+             // outside the policy's decisions (resets, observations, pushes, renders)
+             {"env_steps_per_thread_second", sim > 0 ? t.decisions / sim : 0.0},
+             {"steps_per_thread_second",
+              t.rollout_seconds > 0 ? t.decisions / t.rollout_seconds : 0.0}});
   }
   return Json{{"threads", b.threads},
               {"wall_seconds", wall},

@@ -114,10 +114,7 @@ PixelRect widen(const PixelRect& r, const Camera& k) {
 }  // namespace
 
 PixelRect target_pixel_rect(const SceneModel& model, const SceneState& state) {
-  const std::vector<Vec2> fp = world_footprint(model, state, static_cast<size_t>(model.target));
-  return widen(prism_screen_rect(PinholeCamera(model.camera), {fp.data(), fp.size()},
-                                 model.height[static_cast<size_t>(model.target)]),
-               model.camera);
+  return object_pixel_rect(model, state, static_cast<size_t>(model.target));
 }
 
 PixelRect object_pixel_band(const SceneModel& model, const SceneState& state) {

@@ -79,7 +79,42 @@ const Frame& Env::frame() const {
 void Env::look() {
   renderer_->set_state(state_);
   renderer_->render(*frame_, config_.shade);
-  visible_ = target_visible_fraction(view_model(), state_, *frame_);
+  const Camera& k = view_model().camera;
+  traced_tiles_ = ((k.width + 3) / 4) * ((k.height + 3) / 4);
+  target_alone_ = target_alone_pixels(view_model(), state_);
+  update_visible();
+}
+
+// the target's visible fraction from the frame (target_visible_fraction's formula)
+void Env::update_visible() {
+  if (target_alone_ == 0) {
+    visible_ = 0.0;
+    return;
+  }
+  const uint8_t id = seg_id_of_object(view_model().target);
+  int visible = 0;
+  for (uint8_t s : frame_->seg) visible += s == id;
+  visible_ = static_cast<double>(visible) / target_alone_;
+}
+
+void Env::look_after_push(const SceneState& before) {
+  const SceneModel& m = view_model();
+  // a pixel's ray can change only where it meets a moved object before or after the push
+  std::vector<PixelRect> rects;
+  bool target_moved = false;
+  for (size_t i = 0; i < m.object_count(); ++i) {
+    if (before.x[i] == state_.x[i] && before.z[i] == state_.z[i] && before.yaw[i] == state_.yaw[i])
+      continue;
+    target_moved |= static_cast<int>(i) == m.target;
+    rects.push_back(object_pixel_rect(m, before, i));
+    rects.push_back(object_pixel_rect(m, state_, i));
+  }
+  traced_tiles_ = 0;
+  if (rects.empty()) return;  // nothing moved: the frame is this state's
+  renderer_->set_state(state_);
+  traced_tiles_ = renderer_->render_regions(*frame_, rects, config_.shade);
+  if (target_moved) target_alone_ = target_alone_pixels(m, state_);
+  update_visible();
 }
 
 Observation Env::observe() {
@@ -117,6 +152,7 @@ EnvStep Env::step(const PushAction& push) {
   EnvStep s;
   s.object = noisy_ ? object_behind_mask(view_model(), *frame_, last_labels_, push.label)
                     : object_of_label(push.label);
+  const SceneState before = state_;
   if (s.object >= 0) {
     const PushResult pushed = push_lateral(scene_.model, state_, s.object, push.distance);
     s.actual_distance = push.distance >= 0 ? pushed.moved : -pushed.moved;
@@ -125,7 +161,10 @@ EnvStep Env::step(const PushAction& push) {
     s.stop = pushed.stop;
   }
   ++steps_;
-  look();
+  if (config_.incremental_render)
+    look_after_push(before);
+  else
+    look();
   s.visible_fraction = visible_;
   s.done = done();
   return s;

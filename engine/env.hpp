@@ -24,6 +24,11 @@ struct EnvConfig {
   double reveal = 0.9;   // visible fraction that counts as revealed
   NoiseModel noise;      // sensor noise on observe() (all zero: none); key = the reset's key
   bool shade = false;    // shade the rendered frame (colour pictures; not needed to observe)
+  // after a push, re-trace only the pixels it can have changed (the moved objects' old and new
+  // screen rectangles, Renderer::render_regions); the frame, the visible fraction and the
+  // observation equal a full render's bit for bit (tests/test_incremental_render.cpp). false: a
+  // full render every step (the reference, and the benchmark's baseline)
+  bool incremental_render = true;
 };
 
 // what one push did in the simulator
@@ -76,9 +81,15 @@ class Env {
   const SceneState& state() const { return state_; }
   const SceneModel& view_model() const;  // the model the camera renders (jittered camera)
   const Frame& frame() const;            // the last rendered frame
+  // 4x4 tiles re-traced by the last step (the whole image's tile count after a full render)
+  int last_traced_tiles() const { return traced_tiles_; }
 
  private:
+  // render the whole frame at state_, and the target's pixels alone
   void look();
+  // after a push from `before` to state_: re-trace the moved objects' pixels only
+  void look_after_push(const SceneState& before);
+  void update_visible();
 
   EnvConfig config_;
   Scene scene_;
@@ -93,6 +104,8 @@ class Env {
   uint64_t episode_ = 0;              // Observation::episode of this reset (never 0)
   uint64_t resets_ = 0;
   double visible_ = 0;
+  int target_alone_ = 0;  // pixels of the target rendered alone at state_
+  int traced_tiles_ = 0;
   int steps_ = 0;
 };
 

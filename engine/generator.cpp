@@ -138,11 +138,18 @@ Scene generate_scene(const GeneratorConfig& config, uint64_t seed) {
     }
     if (!ok) continue;
     validate_scene(scene);
-    // occlusion requirement, with the exact definition the renderer reports
+    // occlusion requirement, with the exact definition the renderer reports: only the target's
+    // rectangle can hold its pixels, so only its tiles are traced (the same packets, so the
+    // same pixels, as a full render; the rest stays background)
     Renderer renderer(scene.model);
     renderer.set_state(scene.state);
     Frame frame;
-    renderer.render(frame);
+    frame.width = scene.model.camera.width;
+    frame.height = scene.model.camera.height;
+    frame.depth.assign(static_cast<size_t>(frame.width) * frame.height, 0.0f);
+    frame.seg.assign(frame.depth.size(), kSegBackground);
+    renderer.render_regions(frame, {object_pixel_rect(scene.model, scene.state,
+                                                      static_cast<size_t>(scene.model.target))});
     if (target_visible_fraction(scene.model, scene.state, frame) <= config.max_visible_fraction)
       return scene;
   }

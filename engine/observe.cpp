@@ -23,14 +23,19 @@ Observation make_observation(const SceneModel& m, const Frame& f) {
   obs.target = scene_target_shape(m);
   obs.blade_thickness = m.blade_thickness;
   obs.depth = f.depth;
-  obs.labels.assign(f.seg.size(), kNoObject);
-  obs.target_mask.assign(f.seg.size(), 0);
+  const size_t n = f.seg.size();
+  obs.labels.resize(n);
+  obs.target_mask.resize(n);
   const uint8_t target = seg_id_of_object(m.target);
-  for (size_t p = 0; p < f.seg.size(); ++p) {
-    if (f.seg[p] == target)
-      obs.target_mask[p] = 1;
-    else if (f.seg[p] >= kSegObjectBase)
-      obs.labels[p] = f.seg[p];
+  const uint8_t* seg = f.seg.data();
+  uint8_t* labels = obs.labels.data();
+  uint8_t* mask = obs.target_mask.data();
+  // branch-free, so the compiler vectorises it: this runs on every observation of every rollout
+  for (size_t p = 0; p < n; ++p) {
+    const uint8_t s = seg[p];
+    const bool is_target = s == target;
+    mask[p] = is_target;
+    labels[p] = (s >= kSegObjectBase && !is_target) ? s : kNoObject;
   }
   return obs;
 }

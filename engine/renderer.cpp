@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <mutex>
 #include <string>
 
@@ -211,6 +212,145 @@ inline void write_edge_tile(const TileSink& sink, int u0, int v0, const int* val
   }
 }
 
+// a packet's directions (full or edge tile) for the tile at (u0, v0)
+inline void tile_directions(RTCRay16& ray, int* valid, const RayTables& t, int u0, int v0, int W,
+                            int H) {
+  if (u0 + 4 <= W && v0 + 4 <= H)
+    full_tile_directions(ray, valid, t, u0, v0);
+  else
+    edge_tile_directions(ray, valid, t, u0, v0, W, H);
+}
+
+// the shelf boards: two sides, back, floor, top (they overlap at the edges, which is harmless),
+// as one triangle geometry
+RTCGeometry shelf_geometry(RTCDevice device, const Shelf& s) {
+  const float W = static_cast<float>(s.width / 2), D = static_cast<float>(s.depth),
+              H = static_cast<float>(s.height), T = static_cast<float>(s.wall_thickness);
+  std::vector<float> v;
+  std::vector<unsigned> t;
+  const float boards[5][6] = {{-W - T, -T, 0, -W, H + T, D + T},
+                              {W, -T, 0, W + T, H + T, D + T},
+                              {-W - T, -T, D, W + T, H + T, D + T},
+                              {-W - T, -T, 0, W + T, 0, D + T},
+                              {-W - T, H, 0, W + T, H + T, D + T}};
+  for (const auto& b : boards) add_box(v, t, b, b + 3);
+  RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  std::memcpy(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                      3 * sizeof(float), v.size() / 3),
+              v.data(), v.size() * sizeof(float));
+  std::memcpy(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                      3 * sizeof(unsigned), t.size() / 3),
+              t.data(), t.size() * sizeof(unsigned));
+  rtcCommitGeometry(g);
+  return g;
+}
+
+}  // namespace
+
+// every pixel's shelf hit for one (shelf, camera): the shelf is static, so its hits are traced
+// once, in a scene of its own, with render()'s packets. Tracing the objects from them gives a
+// ray that meets no moved object bit for bit the same hit after any push; in one BVH shared with
+// the objects, which of two shelf triangles meeting at an edge a ray reported, and so its
+// depth's last bit, changed with the objects' layout (Renderer::render_regions relies on this)
+struct ShelfHits {
+  std::vector<float> t;   // (H x W) hit distance, INFINITY on a miss
+  std::vector<float> ng;  // (H x W x 3) the hit triangle's geometric normal (shade)
+};
+
+void* new_embree_shelf_scene(const Shelf& shelf) {
+  RTCDevice device = embree_device();
+  RTCScene scene = rtcNewScene(device);
+  RTCGeometry g = shelf_geometry(device, shelf);
+  rtcAttachGeometry(scene, g);
+  rtcReleaseGeometry(g);
+  rtcCommitScene(scene);
+  return scene;
+}
+
+namespace {
+
+std::shared_ptr<const ShelfHits> trace_shelf_hits(const Shelf& shelf, const RayTables& rays,
+                                                  const PinholeCamera& camera) {
+  const unsigned csr = _mm_getcsr();
+  set_ftz_daz();
+  RTCScene scene = static_cast<RTCScene>(new_embree_shelf_scene(shelf));
+  const int W = camera.intrinsics.width, H = camera.intrinsics.height;
+  auto hits = std::make_shared<ShelfHits>();
+  hits->t.assign(static_cast<size_t>(W) * H, INFINITY);
+  hits->ng.assign(3 * static_cast<size_t>(W) * H, 0.0f);
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  alignas(64) RTCRayHit16 rh;
+  alignas(64) int valid[16];
+  std::memset(&rh, 0, sizeof rh);
+  for (int v0 = 0; v0 < H; v0 += 4)
+    for (int u0 = 0; u0 < W; u0 += 4) {
+      tile_directions(rh.ray, valid, rays, u0, v0, W, H);
+      reset_packet(rh, static_cast<float>(camera.origin[0]), static_cast<float>(camera.origin[1]),
+                   static_cast<float>(camera.origin[2]));
+      rtcIntersect16(valid, scene, &context, &rh);
+      for (int l = 0; l < 16; ++l) {
+        if (!valid[l] || rh.hit.geomID[l] == RTC_INVALID_GEOMETRY_ID) continue;
+        const size_t p = static_cast<size_t>(v0 + (l >> 2)) * W + (u0 + (l & 3));
+        hits->t[p] = rh.ray.tfar[l];
+        hits->ng[3 * p] = rh.hit.Ng_x[l];
+        hits->ng[3 * p + 1] = rh.hit.Ng_y[l];
+        hits->ng[3 * p + 2] = rh.hit.Ng_z[l];
+      }
+    }
+  rtcReleaseScene(scene);
+  _mm_setcsr(csr);
+  return hits;
+}
+
+// the shelf hits of recent (shelf, camera) pairs, shared by the Renderers of all threads; a few
+// entries, since a jittered camera (sensor noise) is new on every reset. The hits are a pure
+// function of the key, so sharing never changes a pixel.
+std::shared_ptr<const ShelfHits> cached_shelf_hits(const Shelf& shelf, const Camera& camera,
+                                                   const RayTables& rays,
+                                                   const PinholeCamera& pinhole) {
+  struct Entry {
+    Shelf shelf;
+    Camera camera;
+    std::shared_ptr<const ShelfHits> hits;
+  };
+  static std::mutex mutex;
+  static std::vector<Entry> recent;  // most recently used last
+  constexpr size_t kEntries = 8;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    for (size_t i = 0; i < recent.size(); ++i)
+      if (recent[i].shelf == shelf && recent[i].camera == camera) {
+        std::rotate(recent.begin() + static_cast<long>(i),
+                    recent.begin() + static_cast<long>(i) + 1, recent.end());
+        return recent.back().hits;
+      }
+  }
+  std::shared_ptr<const ShelfHits> hits = trace_shelf_hits(shelf, rays, pinhole);
+  std::lock_guard<std::mutex> lock(mutex);
+  if (recent.size() == kEntries) recent.erase(recent.begin());
+  recent.push_back({shelf, camera, hits});
+  return hits;
+}
+
+// a packet that starts at the shelf's hits: the objects' traversal is bounded by them (tfar)
+// and a nearer object hit replaces them, as if the shelf had been traced first
+inline void start_at_shelf(RTCRayHit16& rh, const ShelfHits& shelf, unsigned shelf_id,
+                           const int* valid, int u0, int v0, int W) {
+  for (int l = 0; l < 16; ++l) {
+    if (!valid[l]) continue;
+    const size_t p = static_cast<size_t>(v0 + (l >> 2)) * W + (u0 + (l & 3));
+    const float t = shelf.t[p];
+    if (!(t < INFINITY)) continue;
+    rh.ray.tfar[l] = t;
+    rh.hit.geomID[l] = shelf_id;
+    rh.hit.Ng_x[l] = shelf.ng[3 * p];
+    rh.hit.Ng_y[l] = shelf.ng[3 * p + 1];
+    rh.hit.Ng_z[l] = shelf.ng[3 * p + 2];
+  }
+}
+
 }  // namespace
 
 Renderer::Renderer(const SceneModel& model) : model_(model), camera_(model.camera) {
@@ -219,31 +359,6 @@ Renderer::Renderer(const SceneModel& model) : model_(model), camera_(model.camer
   rtcSetSceneFlags(scene, RTC_SCENE_FLAG_DYNAMIC);
   rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_LOW);
   scene_ = scene;
-
-  // shelf boards: two sides, back, floor, top (they overlap at the edges, which is harmless)
-  {
-    const Shelf& s = model.shelf;
-    const float W = static_cast<float>(s.width / 2), D = static_cast<float>(s.depth),
-                H = static_cast<float>(s.height), T = static_cast<float>(s.wall_thickness);
-    std::vector<float> v;
-    std::vector<unsigned> t;
-    const float boards[5][6] = {{-W - T, -T, 0, -W, H + T, D + T},
-                                {W, -T, 0, W + T, H + T, D + T},
-                                {-W - T, -T, D, W + T, H + T, D + T},
-                                {-W - T, -T, 0, W + T, 0, D + T},
-                                {-W - T, H, 0, W + T, H + T, D + T}};
-    for (const auto& b : boards) add_box(v, t, b, b + 3);
-    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    std::memcpy(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                        3 * sizeof(float), v.size() / 3),
-                v.data(), v.size() * sizeof(float));
-    std::memcpy(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                        3 * sizeof(unsigned), t.size() / 3),
-                t.data(), t.size() * sizeof(unsigned));
-    rtcCommitGeometry(g);
-    shelf_id_ = rtcAttachGeometry(scene, g);
-    rtcReleaseGeometry(g);
-  }
 
   // object prisms: 2n vertices (bottom ring, top ring), n-2 triangles per cap, 2n per side
   std::vector<unsigned> tris;
@@ -273,7 +388,7 @@ Renderer::Renderer(const SceneModel& model) : model_(model), camera_(model.camer
                                       3 * sizeof(unsigned), tris.size() / 3),
               tris.data(), tris.size() * sizeof(unsigned));
   objects_ = g;
-  objects_id_ = rtcAttachGeometry(scene, g);
+  rtcAttachGeometryByID(scene, g, objects_id_);
 
   // the per-column and per-row products of ray_direction (same operations, same rounding,
   // under the FTZ/DAZ mode that render() uses; the caller's mode is restored)
@@ -292,6 +407,11 @@ Renderer::Renderer(const SceneModel& model) : model_(model), camera_(model.camer
     for (int c = 0; c < 3; ++c) ray_row_[static_cast<size_t>(c) * k.height + v] = R[3 * c + 1] * b;
   }
   _mm_setcsr(csr);
+  const int W = k.width, H = k.height;
+  const RayTables rays{{ray_col_.data(), ray_col_.data() + W, ray_col_.data() + 2 * W},
+                       {ray_row_.data(), ray_row_.data() + H, ray_row_.data() + 2 * H},
+                       {R[2], R[5], R[8]}};
+  shelf_hits_ = cached_shelf_hits(model.shelf, model.camera, rays, camera_);
 }
 
 Renderer::~Renderer() {
@@ -354,6 +474,44 @@ void Renderer::render_region(Frame& out, const PixelRect& rect) const {
   if (u0 < u1 && v0 < v1) trace_tiles(out, false, u0, v0, u1, v1);
 }
 
+int Renderer::render_regions(Frame& out, const std::vector<PixelRect>& rects,
+                             bool with_shade) const {
+  const Camera& k = camera_.intrinsics;
+  const int W = k.width, H = k.height;
+  const size_t pixels = static_cast<size_t>(W) * H;
+  if (out.width != W || out.height != H || out.depth.size() != pixels || out.seg.size() != pixels ||
+      (with_shade && out.shade.size() != pixels))
+    throw Error("render_regions: the frame must be a full render of this camera's size");
+  // (tile rows x tile columns) the tiles that meet a rectangle, on render()'s tile grid
+  const int tiles_u = (W + 3) / 4, tiles_v = (H + 3) / 4;
+  std::vector<uint8_t> marked(static_cast<size_t>(tiles_u) * tiles_v, 0);
+  for (const PixelRect& r : rects) {
+    const int u0 = std::max(0, r.u0), v0 = std::max(0, r.v0);
+    const int u1 = std::min(W, r.u1), v1 = std::min(H, r.v1);
+    if (u0 >= u1 || v0 >= v1) continue;
+    for (int tv = v0 / 4; tv <= (v1 - 1) / 4; ++tv)
+      std::memset(&marked[static_cast<size_t>(tv) * tiles_u + u0 / 4], 1,
+                  static_cast<size_t>((u1 - 1) / 4 - u0 / 4 + 1));
+  }
+  // each run of marked tiles in a tile row is one trace_tiles call
+  int traced = 0;
+  for (int tv = 0; tv < tiles_v; ++tv) {
+    const uint8_t* row = &marked[static_cast<size_t>(tv) * tiles_u];
+    for (int tu = 0; tu < tiles_u;) {
+      if (!row[tu]) {
+        ++tu;
+        continue;
+      }
+      int end = tu;
+      while (end < tiles_u && row[end]) ++end;
+      trace_tiles(out, with_shade, 4 * tu, 4 * tv, std::min(W, 4 * end), std::min(H, 4 * tv + 4));
+      traced += end - tu;
+      tu = end;
+    }
+  }
+  return traced;
+}
+
 void Renderer::trace_tiles(Frame& out, bool with_shade, int tile_u0, int tile_v0, int u_end,
                            int v_end) const {
   set_ftz_daz();
@@ -365,6 +523,7 @@ void Renderer::trace_tiles(Frame& out, bool with_shade, int tile_u0, int tile_v0
   const unsigned shelf_id = shelf_id_, objects_id = objects_id_;
 
   RTCScene scene = static_cast<RTCScene>(scene_);
+  const ShelfHits& shelf = *shelf_hits_;
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
@@ -384,11 +543,11 @@ void Renderer::trace_tiles(Frame& out, bool with_shade, int tile_u0, int tile_v0
     for (int u0 = tile_u0; u0 < u_end; u0 += 4) {
       const bool full = u0 + 4 <= W && v0 + 4 <= H;
       // directions: (R[3c] a + R[3c+1] b) + R[3c+2] in double, as ray_direction, then float
-      if (full)
-        full_tile_directions(rh.ray, valid, rays, u0, v0);
-      else
-        edge_tile_directions(rh.ray, valid, rays, u0, v0, W, H);
+      tile_directions(rh.ray, valid, rays, u0, v0, W, H);
       reset_packet(rh, ox, oy, oz);
+      // the shelf's hit (cached per pixel) bounds the objects' traversal, and a nearer object
+      // hit replaces it
+      start_at_shelf(rh, shelf, shelf_id, valid, u0, v0, W);
       rtcIntersect16(valid, scene, &context, &rh);
 
       PacketOutputs o;
@@ -411,6 +570,15 @@ void colorize(const SceneModel& model, const Frame& f, std::vector<uint8_t>& rgb
     const float s = f.shade.empty() || f.seg[p] == kSegBackground ? 1.0f : f.shade[p];
     for (int c = 0; c < 3; ++c) rgb[3 * p + c] = static_cast<uint8_t>(std::lround(base[c] * s));
   }
+}
+
+PixelRect object_pixel_rect(const SceneModel& model, const SceneState& state, size_t i) {
+  const std::vector<Vec2> fp = world_footprint(model, state, i);
+  const PixelRect r =
+      prism_screen_rect(PinholeCamera(model.camera), {fp.data(), fp.size()}, model.height[i]);
+  const Camera& k = model.camera;
+  return {std::max(0, r.u0 - 4), std::max(0, r.v0 - 4), std::min(k.width, r.u1 + 4),
+          std::min(k.height, r.v1 + 4)};
 }
 
 int target_alone_pixels(const SceneModel& model, const SceneState& state) {

@@ -106,8 +106,15 @@ struct PrimaryRays {
   }
 };
 
-// (a) raw coherent 4x4 packets: fill, rtcIntersect16, fold hits into a checksum; nothing else
-uint64_t trace_packets(RTCScene scene, const PrimaryRays& r) {
+// the two Embree scenes a pixel's ray meets, as the renderer traces them: the shelf's first,
+// then the objects' from its hit
+struct RawScenes {
+  RTCScene shelf, objects;
+};
+
+// (a) raw coherent 4x4 packets: fill, rtcIntersect16 on the shelf then the objects, fold hits
+// into a checksum; nothing else
+uint64_t trace_packets(RawScenes scenes, const PrimaryRays& r) {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
@@ -128,14 +135,15 @@ uint64_t trace_packets(RTCScene scene, const PrimaryRays& r) {
       rh.ray.flags[l] = 0;
       rh.hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
     }
-    rtcIntersect16(t.valid, scene, &context, &rh);
+    rtcIntersect16(t.valid, scenes.shelf, &context, &rh);
+    rtcIntersect16(t.valid, scenes.objects, &context, &rh);
     for (int l = 0; l < 16; ++l) checksum += rh.hit.geomID[l] + rh.hit.primID[l];
   }
   return checksum;
 }
 
 // (b) the same rays one at a time with rtcIntersect1
-uint64_t trace_single(RTCScene scene, const PrimaryRays& r) {
+uint64_t trace_single(RawScenes scenes, const PrimaryRays& r) {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   uint64_t checksum = 0;
@@ -155,7 +163,8 @@ uint64_t trace_single(RTCScene scene, const PrimaryRays& r) {
       rh.ray.time = 0.0f;
       rh.ray.flags = 0;
       rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-      rtcIntersect1(scene, &context, &rh);
+      rtcIntersect1(scenes.shelf, &context, &rh);
+      rtcIntersect1(scenes.objects, &context, &rh);
       checksum += rh.hit.geomID + rh.hit.primID;
     }
   }
@@ -169,8 +178,8 @@ void report_rays(benchmark::State& state, int rays) {
       benchmark::Counter(rays * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
 }
 
-// rays of r that hit anything in the scene, traced as in trace_packets (untimed check)
-int count_hits(RTCScene scene, const PrimaryRays& r) {
+// rays of r that hit anything in the scenes, traced as in trace_packets (untimed check)
+int count_hits(RawScenes scenes, const PrimaryRays& r) {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   int hits = 0;
@@ -190,7 +199,8 @@ int count_hits(RTCScene scene, const PrimaryRays& r) {
       rh.ray.time = 0.0f;
       rh.ray.flags = 0;
       rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-      rtcIntersect1(scene, &context, &rh);
+      rtcIntersect1(scenes.shelf, &context, &rh);
+      rtcIntersect1(scenes.objects, &context, &rh);
       hits += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
     }
   return hits;
@@ -202,19 +212,25 @@ struct RenderFixture {
   const Scene& scene;
   Renderer renderer;
   PrimaryRays rays;
+  RawScenes raw_scenes;
   explicit RenderFixture(int occluders)
       : scene(scene_for(occluders)), renderer(scene.model), rays(renderer.camera()) {
     renderer.set_state(scene.state);
+    raw_scenes = {static_cast<RTCScene>(laxray::new_embree_shelf_scene(scene.model.shelf)),
+                  static_cast<RTCScene>(renderer.embree_scene())};
     Frame frame;
     renderer.render(frame);
     int rendered = 0;
     for (float d : frame.depth) rendered += d > 0;
-    const int raw = count_hits(static_cast<RTCScene>(renderer.embree_scene()), rays);
+    const int raw = count_hits(raw_scenes, rays);
     if (rendered != raw) {
       std::fprintf(stderr, "bench_engine: render hits %d pixels, raw rays hit %d\n", rendered, raw);
       std::abort();
     }
   }
+  ~RenderFixture() { rtcReleaseScene(raw_scenes.shelf); }
+  RenderFixture(const RenderFixture&) = delete;
+  RenderFixture& operator=(const RenderFixture&) = delete;
 };
 
 // Renderer::render: depth + segmentation of the whole 256x256 image
@@ -246,7 +262,7 @@ BENCHMARK(BM_RenderShade)->ArgName("occluders")->Arg(8)->Unit(benchmark::kMicros
 // (a) raw rtcIntersect16 coherent 4x4 packets on the renderer's own Embree scene
 void BM_RawPackets16(benchmark::State& state) {
   RenderFixture f(static_cast<int>(state.range(0)));
-  const RTCScene scene = static_cast<RTCScene>(f.renderer.embree_scene());
+  const RawScenes scene = f.raw_scenes;
   set_ftz_daz();
   for (auto _ : state) benchmark::DoNotOptimize(trace_packets(scene, f.rays));
   report_rays(state, f.rays.rays);
@@ -261,7 +277,7 @@ BENCHMARK(BM_RawPackets16)
 // (b) raw rtcIntersect1, one ray at a time, same scene and rays
 void BM_RawSingle1(benchmark::State& state) {
   RenderFixture f(static_cast<int>(state.range(0)));
-  const RTCScene scene = static_cast<RTCScene>(f.renderer.embree_scene());
+  const RawScenes scene = f.raw_scenes;
   set_ftz_daz();
   for (auto _ : state) benchmark::DoNotOptimize(trace_single(scene, f.rays));
   report_rays(state, f.rays.rays);
@@ -285,7 +301,7 @@ double thread_cpu_seconds() {
 // (= render throughput / raw packet throughput), and both throughputs in Mray/s
 void BM_RenderVsRawPackets(benchmark::State& state) {
   RenderFixture f(static_cast<int>(state.range(0)));
-  const RTCScene scene = static_cast<RTCScene>(f.renderer.embree_scene());
+  const RawScenes scene = f.raw_scenes;
   Frame frame;
   double t_render = 0, t_raw = 0;
   for (auto _ : state) {
