@@ -75,6 +75,14 @@ class TimedPerception : public Perception {
     seconds += seconds_since(t0);
     return o;
   }
+  std::vector<Occupancy> predict_batch(const std::vector<const Observation*>& obs,
+                                       PredictMode mode) override {
+    const auto t0 = Clock::now();
+    std::vector<Occupancy> o = inner_.predict_batch(obs, mode);
+    seconds += seconds_since(t0);
+    return o;
+  }
+  bool batches() const override { return inner_.batches(); }
   std::shared_ptr<const SilhouetteCache> silhouettes() const override {
     return inner_.silhouettes();
   }

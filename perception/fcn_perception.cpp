@@ -50,19 +50,21 @@ cv::dnn::Net build_net(const std::vector<unsigned char>& onnx) {
   return net;
 }
 
-std::vector<float> forward(cv::dnn::Net& net, const std::vector<float>& input, int width,
-                           int height, int channels, const std::string& path) {
-  const int in_shape[4] = {1, kNetInputChannels, height, width};
-  const cv::Mat blob(4, in_shape, CV_32F, const_cast<float*>(input.data()));
+// (n x channels x H x W) outputs for (n x 2 x H x W) inputs, one forward pass
+std::vector<float> forward(cv::dnn::Net& net, const float* input, int n, int width, int height,
+                           int channels, const std::string& path) {
+  const int in_shape[4] = {n, kNetInputChannels, height, width};
+  const cv::Mat blob(4, in_shape, CV_32F, const_cast<float*>(input));
   net.setInput(blob);
   const cv::Mat out = net.forward();
-  if (out.dims != 4 || out.size[0] != 1 || out.size[1] != channels || out.size[2] != height ||
+  if (out.dims != 4 || out.size[0] != n || out.size[1] != channels || out.size[2] != height ||
       out.size[3] != width || out.type() != CV_32F)
-    throw Error(path + ": the network's output is not 1x" + std::to_string(channels) + "x" +
-                std::to_string(height) + "x" + std::to_string(width) + " float");
+    throw Error(path + ": the network's output is not " + std::to_string(n) + "x" +
+                std::to_string(channels) + "x" + std::to_string(height) + "x" +
+                std::to_string(width) + " float");
   const cv::Mat flat = out.isContinuous() ? out : out.clone();
   const float* p = flat.ptr<float>();
-  return std::vector<float>(p, p + static_cast<size_t>(channels) * width * height);
+  return std::vector<float>(p, p + static_cast<size_t>(n) * channels * width * height);
 }
 
 }  // namespace
@@ -111,9 +113,9 @@ FcnModel::FcnModel(const std::string& onnx_path) : path_(onnx_path) {
   try {
     cv::dnn::Net net = build_net(onnx_);
     if (net.empty()) throw Error(onnx_path + ": OpenCV read no network from the file");
-    (void)forward(net,
-                  std::vector<float>(static_cast<size_t>(kNetInputChannels) * width_ * height_),
-                  width_, height_, static_cast<int>(ratios_.size()), onnx_path);
+    const std::vector<float> zeros(static_cast<size_t>(kNetInputChannels) * width_ * height_);
+    (void)forward(net, zeros.data(), 1, width_, height_, static_cast<int>(ratios_.size()),
+                  onnx_path);
   } catch (const cv::Exception& e) {
     throw Error(onnx_path + ": not a usable ONNX model for a 1x2x" + std::to_string(height_) + "x" +
                 std::to_string(width_) + " input (OpenCV: " + one_line(e) + ")");
@@ -133,14 +135,20 @@ int FcnModel::channel_for(double aspect_ratio) const {
 }
 
 std::vector<float> FcnModel::run(const std::vector<float>& input) const {
-  if (input.size() != static_cast<size_t>(kNetInputChannels) * width_ * height_)
+  return run_batch(input, 1);
+}
+
+std::vector<float> FcnModel::run_batch(const std::vector<float>& inputs, int n) const {
+  const size_t one = static_cast<size_t>(kNetInputChannels) * width_ * height_;
+  if (n < 1 || inputs.size() != one * static_cast<size_t>(n))
     throw Error(path_ + ": input of the wrong size for the network");
   if (thread_net.serial != serial_) {
     thread_net.net = build_net(onnx_);
     thread_net.serial = serial_;
   }
   try {
-    return forward(thread_net.net, input, width_, height_, static_cast<int>(ratios_.size()), path_);
+    return forward(thread_net.net, inputs.data(), n, width_, height_,
+                   static_cast<int>(ratios_.size()), path_);
   } catch (const cv::Exception& e) {
     throw Error(path_ + ": OpenCV failed to run the network (" + one_line(e) + ")");
   }
@@ -148,13 +156,41 @@ std::vector<float> FcnModel::run(const std::vector<float>& input) const {
 
 Occupancy FcnPerception::predict(const Observation& obs, PredictMode mode) {
   validate_observation(obs);
+  const std::vector<float> out = model_->run(net_input(obs, model_->width(), model_->height()));
+  return from_output(obs, out.data(), mode);
+}
+
+std::vector<Occupancy> FcnPerception::predict_batch(const std::vector<const Observation*>& obs,
+                                                    PredictMode mode) {
   const int nw = model_->width(), nh = model_->height();
-  const std::vector<float> out = model_->run(net_input(obs, nw, nh));
+  const size_t input = static_cast<size_t>(kNetInputChannels) * nw * nh;
+  const size_t output = model_->aspect_ratios().size() * static_cast<size_t>(nw) * nh;
+  std::vector<Occupancy> result;
+  result.reserve(obs.size());
+  std::vector<float> inputs;
+  for (size_t first = 0; first < obs.size(); first += kMaxBatch) {
+    const size_t n = std::min(obs.size() - first, static_cast<size_t>(kMaxBatch));
+    inputs.clear();
+    inputs.reserve(n * input);
+    for (size_t i = first; i < first + n; ++i) {
+      validate_observation(*obs[i]);
+      const std::vector<float> one = net_input(*obs[i], nw, nh);
+      inputs.insert(inputs.end(), one.begin(), one.end());
+    }
+    const std::vector<float> out = model_->run_batch(inputs, static_cast<int>(n));
+    for (size_t i = 0; i < n; ++i)
+      result.push_back(from_output(*obs[first + i], out.data() + i * output, mode));
+  }
+  return result;
+}
+
+Occupancy FcnPerception::from_output(const Observation& obs, const float* out,
+                                     PredictMode mode) const {
+  const int nw = model_->width(), nh = model_->height();
   // the channel of the nearest aspect ratio, back at the camera's resolution
   const int ch = model_->channel_for(obs.target.height / obs.target.width);
   const size_t plane = static_cast<size_t>(nw) * nh;
-  std::vector<float> map(out.begin() + static_cast<long>(ch * plane),
-                         out.begin() + static_cast<long>((ch + 1) * plane));
+  std::vector<float> map(out + ch * plane, out + (ch + 1) * plane);
   float peak = 0;
   for (float& v : map) {
     v = std::isfinite(v) && v > 0 ? v : 0.0f;

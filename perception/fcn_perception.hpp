@@ -36,6 +36,9 @@ class FcnModel {
   // (K x H x W) network output for a (2 x H x W) input; each thread runs its own copy of the
   // network (OpenCV nets are not re-entrant), built on the thread's first call
   std::vector<float> run(const std::vector<float>& input) const;
+  // (n x K x H x W) outputs for n inputs (n x 2 x H x W) in one forward pass (OpenCV DNN takes
+  // a batch); n >= 1
+  std::vector<float> run_batch(const std::vector<float>& inputs, int n) const;
 
  private:
   std::string path_;
@@ -58,8 +61,16 @@ class FcnPerception : public Perception {
   // on predicted tuples (tools/dataset.hpp) learn the oracle's "nowhere left to hide"
   // (their raw outputs are maps scaled to a maximum of 1, or all zero).
   Occupancy predict(const Observation& obs, PredictMode mode = PredictMode::kObserved) override;
+  // one network pass per kMaxBatch observations; the outputs equal predict's, image by image
+  // (bench/perf/bench_fcn.cpp's BM_FcnForwardBatch measures both and their difference)
+  std::vector<Occupancy> predict_batch(const std::vector<const Observation*>& obs,
+                                       PredictMode mode) override;
+  bool batches() const override { return true; }
+  static constexpr int kMaxBatch = 32;
 
  private:
+  // the distribution from the network's (K x H x W) output for `obs`
+  Occupancy from_output(const Observation& obs, const float* out, PredictMode mode) const;
   std::shared_ptr<const FcnModel> model_;
 };
 

@@ -2,6 +2,7 @@
 // Perception: an occupancy distribution from an observation. Policies hold a Perception and
 // never know which implementation it is: the exact oracle here, the learned FCN later.
 #include <memory>
+#include <vector>
 
 #include "laxray/perception/occupancy.hpp"
 
@@ -31,6 +32,18 @@ class Perception {
     (void)changed;
     return predict(obs, mode);
   }
+  // The distributions of several observations, in order: the same results as predict on each
+  // (which the default calls). A perception for which one call on many observations costs less
+  // than many calls (the FCN: one network pass over a batch) overrides it and says so in
+  // batches(); DER-n then predicts a node's children together.
+  virtual std::vector<Occupancy> predict_batch(const std::vector<const Observation*>& obs,
+                                               PredictMode mode) {
+    std::vector<Occupancy> out;
+    out.reserve(obs.size());
+    for (const Observation* o : obs) out.push_back(predict(*o, mode));
+    return out;
+  }
+  virtual bool batches() const { return false; }
   // The silhouettes of the pose grid behind `Occupancy::consistent` (the poses the last
   // predict described), when this perception reasons over target poses; null otherwise (the
   // FCN's distribution has no poses). Shared, read-only.

@@ -2,13 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 
 #include "laxray/base/error.hpp"
 #include "laxray/perception/distribution.hpp"
 #include "laxray/perception/objects.hpp"
-#include "laxray/policies/policy_common.hpp"
 #include "laxray/perception/predict.hpp"
+#include "laxray/policies/policy_common.hpp"
 
 namespace laxray {
 
@@ -170,20 +171,76 @@ int Lookahead::child(int node, size_t k, bool keep_observation) {
     ++stats_.shared;
     c = it->second;
   } else {
-    Node n;
-    n.key = key;
-    n.occ = perception_.predict_update(*next, *parent_obs, parent.occ, changed,
-                                       PredictMode::kHypothetical);
-    n.occ.p2d.clear();  // P(x) is all the lookahead reads
-    nodes_.push_back(std::move(n));
-    ++stats_.nodes;
-    c = static_cast<int>(nodes_.size()) - 1;
-    index_.emplace(key, c);
+    c = add_node(key, perception_.predict_update(*next, *parent_obs, parent.occ, changed,
+                                                 PredictMode::kHypothetical));
   }
   nodes_[static_cast<size_t>(node)].children[k] = c;
   Node& n = nodes_[static_cast<size_t>(c)];
   if (keep_observation && !n.obs) n.obs = std::move(next);
   return c;
+}
+
+int Lookahead::add_node(const ObservationKey& key, Occupancy occ) {
+  Node n;
+  n.key = key;
+  n.occ = std::move(occ);
+  n.occ.p2d.clear();  // P(x) is all the lookahead reads
+  nodes_.push_back(std::move(n));
+  ++stats_.nodes;
+  const int c = static_cast<int>(nodes_.size()) - 1;
+  index_.emplace(key, c);
+  return c;
+}
+
+void Lookahead::predict_children(int node, bool keep_observation) {
+  const size_t count = candidates_of(node).size();
+  // the predictions still to make, and the observations that are new (one batch)
+  std::vector<std::shared_ptr<const Observation>> next(count);
+  std::vector<ObservationKey> keys(count);
+  std::vector<const Observation*> batch;
+  std::vector<size_t> batch_of(count, SIZE_MAX);  // index into batch, for new observations
+  std::unordered_map<ObservationKey, size_t, KeyHash> in_batch;
+  for (size_t k = 0; k < count; ++k) {
+    const Node& parent = nodes_[static_cast<size_t>(node)];
+    const int c = parent.children[k];
+    if (c >= 0 && (!keep_observation || nodes_[static_cast<size_t>(c)].obs)) continue;
+    PixelRect changed{0, 0, parent.obs->width(), parent.obs->height()};
+    next[k] = std::make_shared<const Observation>(
+        model_.next(*parent.obs, parent.candidates[k], changed));
+    ++stats_.predictions;
+    keys[k] = observation_key_update(parent.key, *parent.obs, *next[k], changed);
+    if (index_.count(keys[k]) > 0) {
+      ++stats_.shared;
+      continue;
+    }
+    auto seen = in_batch.find(keys[k]);
+    if (seen != in_batch.end()) {
+      ++stats_.shared;
+      batch_of[k] = seen->second;
+      continue;
+    }
+    batch_of[k] = batch.size();
+    in_batch.emplace(keys[k], batch.size());
+    batch.push_back(next[k].get());
+  }
+  std::vector<Occupancy> occs;
+  if (!batch.empty()) occs = perception_.predict_batch(batch, PredictMode::kHypothetical);
+  std::vector<int> node_of(batch.size(), -1);
+  for (size_t k = 0; k < count; ++k) {
+    if (!next[k]) continue;
+    int c;
+    if (batch_of[k] == SIZE_MAX) {
+      c = index_.at(keys[k]);
+    } else if (node_of[batch_of[k]] >= 0) {
+      c = node_of[batch_of[k]];
+    } else {
+      c = add_node(keys[k], std::move(occs[batch_of[k]]));
+      node_of[batch_of[k]] = c;
+    }
+    nodes_[static_cast<size_t>(node)].children[k] = c;
+    Node& n = nodes_[static_cast<size_t>(c)];
+    if (keep_observation && !n.obs) n.obs = std::move(next[k]);
+  }
 }
 
 double Lookahead::best_after(int node, const std::vector<double>& history, int levels) {
@@ -193,6 +250,7 @@ double Lookahead::best_after(int node, const std::vector<double>& history, int l
   if (options_.entropy == DerOptions::Entropy::kPaper && no_mass(history)) return here;
   const size_t count = candidates_of(node).size();
   if (count == 0) return here;  // no push left: the branch keeps the entropy it reached
+  if (perception_.batches()) predict_children(node, levels > 1);
   if (options_.lookahead == DerOptions::Lookahead::kGreedy) {
     // the lowest one-step entropy (first of equals), then on from there
     double best = INFINITY;
@@ -235,6 +293,7 @@ std::vector<double> Lookahead::scores(const Observation& root, const Occupancy& 
   r.candidates = first;
   r.children.assign(first.size(), -1);
   nodes_.push_back(std::move(r));
+  if (perception_.batches()) predict_children(0, n > 1);
   std::vector<double> out;
   out.reserve(first.size());
   for (size_t k = 0; k < first.size(); ++k) {

@@ -16,15 +16,17 @@
 //   - a subtree stops as soon as one sequence reaches entropy 0 (no value is lower);
 //   - the distribution of a predicted observation is recomputed only for the poses whose
 //     silhouettes meet the pixels the push changed (consistent_poses_update, occupancy.hpp),
-//     when the perception is the exact oracle.
+//     when the perception is the exact oracle;
+//   - with a perception that batches() (the FCN), a node's children go through it together,
+//     one network pass for all of them (the same values as one by one).
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <unordered_map>
 #include <vector>
 
-#include "laxray/policies/candidates.hpp"
 #include "laxray/perception/perception.hpp"
+#include "laxray/policies/candidates.hpp"
 
 namespace laxray {
 
@@ -129,6 +131,10 @@ class Lookahead {
   };
 
   int child(int node, size_t candidate, bool keep_observation);
+  // every child of `node` predicted at once, their distributions in one predict_batch (for a
+  // perception that batches(): the same nodes and values as child() one by one)
+  void predict_children(int node, bool keep_observation);
+  int add_node(const ObservationKey& key, Occupancy occ);
   const std::vector<PushAction>& candidates_of(int node);
   double best_after(int node, const std::vector<double>& history, int levels);
 

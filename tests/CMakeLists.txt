@@ -12,7 +12,9 @@ target_include_directories(laxray_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(laxray_tests PRIVATE LAXRAY_CLI="$<TARGET_FILE:laxray>"
                                                 LAXRAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(laxray_tests laxray)
-catch_discover_tests(laxray_tests)
+# --warn NoTests: a CTest entry whose name matches no test case fails instead of passing empty
+# (CTest splits a name at ';', so such a test never ran and still "passed")
+catch_discover_tests(laxray_tests EXTRA_ARGS --warn NoTests)
 
 # CGAL stays in its own test binary: its headers cost ~30 s and >1 GB to compile
 find_package(CGAL QUIET)
@@ -23,7 +25,7 @@ if(CGAL_FOUND AND LAXRAY_CGAL_TESTS AND NOT LAXRAY_SANITIZE)
   add_executable(laxray_cgal_tests ${LAXRAY_CGAL_TESTS})
   target_link_libraries(laxray_cgal_tests PRIVATE laxray_tools laxray_catch_main CGAL::CGAL)
   target_include_directories(laxray_cgal_tests PRIVATE ${PROJECT_SOURCE_DIR})
-  catch_discover_tests(laxray_cgal_tests)
+  catch_discover_tests(laxray_cgal_tests EXTRA_ARGS --warn NoTests)
 endif()
 
 # the rollout browser in a real headless browser (Debian's chromium; the test exits 77 = skipped

@@ -172,7 +172,7 @@ TEST_CASE("loaders: read_scene_text is read_scene_file on the file's bytes", "[b
   CHECK_THROWS_WITH(read_scene_text("[]"), Catch::StartsWith("scene: "));
 }
 
-TEST_CASE("loaders: PNGs from memory; refused above kMaxPngSide before decoding", "[bad_input]") {
+TEST_CASE("loaders: PNGs from memory, and refused above kMaxPngSide before decoding", "[bad_input]") {
   Dir dir;
   const std::vector<float> depth{0.0f, 0.5f, 1.25f, 65.535f, 0.001f, 2.0f};
   write_depth_png(dir("d.png"), depth, 3, 2);

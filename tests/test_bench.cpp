@@ -249,7 +249,7 @@ TEST_CASE("bench library: results do not depend on the thread count", "[bench]")
   CHECK(a.rollouts[0].scene_seed == a.rollouts[6].scene_seed);
 }
 
-TEST_CASE("bench library: checkpoints resume to the same result; progress lines", "[bench]") {
+TEST_CASE("bench library: checkpoints resume to the same result, with progress lines", "[bench]") {
   BenchConfig c;
   c.policies = {"scan", "dar"};
   c.occluders = {2, 4};

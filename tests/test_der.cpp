@@ -15,11 +15,11 @@
 #include "laxray/engine/observe.hpp"
 #include "laxray/engine/push.hpp"
 #include "laxray/perception/distribution.hpp"
-#include "laxray/policies/lookahead.hpp"
 #include "laxray/perception/objects.hpp"
 #include "laxray/perception/perception.hpp"
-#include "laxray/policies/policy.hpp"
 #include "laxray/perception/predict.hpp"
+#include "laxray/policies/lookahead.hpp"
+#include "laxray/policies/policy.hpp"
 #include "tests/hand_scenes.hpp"
 
 using namespace laxray;
@@ -303,9 +303,18 @@ TEST_CASE("der2: the tree search equals brute force over every two-push sequence
 // worse than a push that changes nothing). The paper's DER-n reveals the target as DAR does;
 // this project's earlier variant (normalised entropy with restart, greedy continuation) is
 // still available and still fails.
-TEST_CASE("der-n: the back-and-forth scene is solved; the earlier variant still fails", "[der]") {
+//
+// The report's scene was drawn under this project's earlier protocol (occluders in the target's
+// view cone, a 1 cm gap, chains stopping at the target) and the variant ran with its earlier
+// candidates (blade margin, futile memory); under the paper's defaults the seed draws another
+// scene. (Its name held a ';', which CTest split: it had not run since the defaults changed.)
+TEST_CASE("der-n: the back-and-forth scene is solved but the earlier variant still fails",
+          "[der]") {
   GeneratorConfig g;
   g.occluders = 2;
+  g.view_cone_probability = 0.5;
+  g.min_gap = 0.01;
+  g.target_contact = SceneModel::TargetContact::kStops;
   const Scene scene = generate_scene(g, 9076500833614487082ull);
   for (const char* name : {"dar", "der1", "der2", "der3"}) {
     INFO(name);
@@ -317,6 +326,8 @@ TEST_CASE("der-n: the back-and-forth scene is solved; the earlier variant still 
   PolicyOptions old;
   old.der.entropy = DerOptions::Entropy::kNormalised;
   old.der.lookahead = DerOptions::Lookahead::kGreedy;
+  old.candidates.blade_margin = true;
+  old.candidates.futile_memory = true;
   const std::unique_ptr<Policy> p = make_policy("der1", perception, old);
   const RolloutResult r = run_rollout(scene, *p, RolloutConfig{});
   CHECK_FALSE(r.success);
@@ -372,4 +383,76 @@ TEST_CASE("der options: the tree is never above the greedy continuation", "[der]
                       Catch::Contains("x.der.entropy must be \"paper\" or \"normalised\""));
   CHECK_THROWS_WITH(parse_der_lookahead("deep", "f"), Catch::Contains("\"tree\" or \"greedy\""));
   CHECK_THROWS_WITH(parse_der_tie_break("x", "f"), Catch::Contains("\"area\" or \"first\""));
+}
+
+namespace {
+
+// the oracle behind predict_batch, as a perception that batches (each call counted): DER-n's
+// lookahead then predicts a node's children together instead of one by one
+class BatchingOracle : public Perception {
+ public:
+  explicit BatchingOracle(OraclePerception& inner) : inner_(inner) {}
+  const char* name() const override { return "batching_oracle"; }
+  Occupancy predict(const Observation& obs, PredictMode mode) override {
+    ++singles;
+    return inner_.predict(obs, mode);
+  }
+  std::vector<Occupancy> predict_batch(const std::vector<const Observation*>& obs,
+                                       PredictMode mode) override {
+    ++batches_run;
+    images += static_cast<long>(obs.size());
+    std::vector<Occupancy> out;
+    for (const Observation* o : obs) out.push_back(inner_.predict(*o, mode));
+    return out;
+  }
+  bool batches() const override { return true; }
+  long singles = 0, batches_run = 0, images = 0;
+
+ private:
+  OraclePerception& inner_;
+};
+
+// the oracle through predict alone (no incremental update, no batches)
+class PredictOnly : public Perception {
+ public:
+  explicit PredictOnly(OraclePerception& inner) : inner_(inner) {}
+  const char* name() const override { return "predict_only"; }
+  Occupancy predict(const Observation& obs, PredictMode mode) override {
+    return inner_.predict(obs, mode);
+  }
+
+ private:
+  OraclePerception& inner_;
+};
+
+}  // namespace
+
+// batching is an exact saving: the same scores for every first push, every level's new
+// observations in one call per node, and no observation perceived twice
+TEST_CASE("der-n: a batching perception gives the tree the same scores", "[der]") {
+  for (int k = 0; k < 3; ++k)
+    for (int n : {1, 2, 3}) {
+      const Scene scene = generated(6, 40 + k);
+      const Observation obs = observe(scene);
+      OraclePerception oracle(PoseGrid{}, OccupancyOptions{}, shared_cache());
+      const Occupancy occ = oracle.predict(obs);
+      const std::vector<PushAction> first = candidate_pushes(obs, estimate_objects(obs));
+      REQUIRE_FALSE(first.empty());
+      ImagePrediction model;
+      // the same per-observation function both ways: predict (as the FCN, which has no
+      // incremental update), one call per child or one batch per node
+      BatchingOracle batching(oracle);
+      PredictOnly single(oracle);
+      Lookahead one_by_one(single, model, {}, DerOptions{}),
+          batched(batching, model, {}, DerOptions{});
+      const std::vector<double> a = one_by_one.scores(obs, occ, first, occ.p1d, n);
+      const std::vector<double> b = batched.scores(obs, occ, first, occ.p1d, n);
+      INFO("scene " << k << ", horizon " << n);
+      CHECK(a == b);
+      CHECK(batching.singles == 0);
+      CHECK(batching.batches_run >= 1);
+      // each distinct predicted observation once (early stops may skip some one by one)
+      CHECK(batching.images == batched.stats().nodes);
+      CHECK(batched.stats().nodes >= one_by_one.stats().nodes);
+    }
 }

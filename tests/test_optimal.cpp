@@ -220,7 +220,7 @@ TEST_CASE("optimal: equals brute force over every sequence of up to 3 pushes", "
   CHECK(multi_push >= 2);  // the cases are not all one push
 }
 
-TEST_CASE("optimal: a rollout replays the plan; budget 0 and unsolvable scenes", "[optimal]") {
+TEST_CASE("optimal: a rollout replays the plan, budget 0 and unsolvable scenes", "[optimal]") {
   const Scene scene = bench_scene(4, 2);
   RolloutConfig c;
   OptimalResult plan;

@@ -298,7 +298,7 @@ TEST_CASE("policies decide the same after a depth PNG round trip", "[policies]")
 // §IV-B: a candidate's distance is "the distance the object can be pushed until it collides
 // either with another object or the shelf" (the default); our earlier rule stops one blade
 // thickness short. The two differ by exactly the blade thickness, push for push.
-TEST_CASE("candidates: pushes run to contact; blade_margin stops one blade short", "[policies]") {
+TEST_CASE("candidates: pushes run to contact, blade_margin stops one blade short", "[policies]") {
   Builder b;
   b.target(0.0, 0.45);
   b.box(-0.06, 0.02, 0.15);

@@ -5,6 +5,8 @@
 // ms per observation on one core. Results: results/bench_fcn.md.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <memory>
 #include <string>
@@ -64,6 +66,32 @@ void BM_FcnForwardOnly(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(m->run(input));
 }
 BENCHMARK(BM_FcnForwardOnly)->Unit(benchmark::kMillisecond);
+
+// the network forward alone on a batch of `range(0)` inputs (the eight observations, repeated):
+// per_image_ms is the time per image; max_abs_diff compares every batched output with the same
+// input run alone (OpenCV may block a batch's convolutions differently)
+void BM_FcnForwardBatch(benchmark::State& state) {
+  const auto m = model();
+  const int n = static_cast<int>(state.range(0));
+  std::vector<float> inputs, singles;
+  for (int k = 0; k < n; ++k) {
+    const std::vector<float> one = laxray::net_input(
+        observations()[static_cast<size_t>(k) % observations().size()], m->width(), m->height());
+    inputs.insert(inputs.end(), one.begin(), one.end());
+    const std::vector<float> out = m->run(one);
+    singles.insert(singles.end(), out.begin(), out.end());
+  }
+  std::vector<float> out = m->run_batch(inputs, n);
+  double diff = 0;
+  for (size_t i = 0; i < out.size(); ++i)
+    diff = std::max(diff, static_cast<double>(std::abs(out[i] - singles[i])));
+  for (auto _ : state) benchmark::DoNotOptimize(m->run_batch(inputs, n));
+  state.SetItemsProcessed(state.iterations() * n);
+  state.counters["per_image_ms"] = benchmark::Counter(
+      1e3 / n, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["max_abs_diff"] = diff;
+}
+BENCHMARK(BM_FcnForwardBatch)->Arg(1)->Arg(8)->Arg(32)->Unit(benchmark::kMillisecond);
 
 void BM_OraclePerceptionSameObservations(benchmark::State& state) {
   laxray::OraclePerception oracle;
