@@ -1,28 +1,45 @@
 #include "laxray/perception/predict.hpp"
 
+#include <string.h>  // memrchr (GNU)
+
 #include <algorithm>
+#include <cstring>
 
 namespace laxray {
 
-Observation predict_after_push(const Observation& obs, const std::vector<float>& empty_depth,
-                               const PushAction& a, PixelRect* changed) {
+PixelRect label_box(const Observation& obs, uint8_t label) {
   const int W = obs.width(), H = obs.height();
-  Observation next = obs;
-  // the object's bounding box: nothing outside it and its shifted copy changes
   int u0 = W, v0 = H, u1 = 0, v1 = 0;
   for (int v = 0; v < H; ++v) {
+    // memchr / memrchr: vectorised scans (this runs for every label DER-n pushes in a tree)
     const uint8_t* row = obs.labels.data() + static_cast<size_t>(v) * W;
-    const uint8_t* first = std::find(row, row + W, a.label);
-    if (first == row + W) continue;
-    int last = W - 1;
-    while (row[last] != a.label) --last;
-    u0 = std::min(u0, static_cast<int>(first - row));
-    u1 = std::max(u1, last + 1);
+    const void* first = std::memchr(row, label, static_cast<size_t>(W));
+    if (!first) continue;
+    const void* last = memrchr(row, label, static_cast<size_t>(W));
+    u0 = std::min(u0, static_cast<int>(static_cast<const uint8_t*>(first) - row));
+    u1 = std::max(u1, static_cast<int>(static_cast<const uint8_t*>(last) - row) + 1);
     v0 = std::min(v0, v);
     v1 = v + 1;
   }
+  return u0 < u1 ? PixelRect{u0, v0, u1, v1} : PixelRect{};
+}
+
+Observation predict_after_push(const Observation& obs, const std::vector<float>& empty_depth,
+                               const PushAction& a, PixelRect* changed) {
+  Observation next = obs;
+  predict_after_push_into(obs, empty_depth, a, nullptr, next, changed);
+  return next;
+}
+
+void predict_after_push_into(const Observation& obs, const std::vector<float>& empty_depth,
+                             const PushAction& a, const PixelRect* box, Observation& next,
+                             PixelRect* changed) {
+  const int W = obs.width(), H = obs.height();
+  // the object's bounding box: nothing outside it and its shifted copy changes
+  const PixelRect b = box ? *box : label_box(obs, a.label);
+  const int u0 = b.u0, v0 = b.v0, u1 = b.u1, v1 = b.v1;
   if (changed) *changed = {0, 0, 0, 0};
-  if (u0 >= u1) return next;  // no such object in the image: nothing moves
+  if (u0 >= u1) return;  // no such object in the image: nothing moves
   auto vacated = [&](size_t p) { return obs.labels[p] == a.label; };
   // fill what it uncovers, row by row: from a neighbouring object that is behind it, else
   // with the empty shelf
@@ -81,7 +98,6 @@ Observation predict_after_push(const Observation& obs, const std::vector<float>&
   if (changed)
     *changed = {std::max(0, std::min(u0, u0 + a.pixel_shift)), v0,
                 std::min(W, std::max(u1, u1 + a.pixel_shift)), v1};
-  return next;
 }
 
 }  // namespace laxray

@@ -17,4 +17,16 @@ namespace laxray {
 Observation predict_after_push(const Observation& obs, const std::vector<float>& empty_depth,
                                const PushAction& action, PixelRect* changed = nullptr);
 
+// The same prediction written into `next`, which must equal `obs` on entry (a scratch copy
+// reused across the pushes from one observation: restoring `changed` from `obs` makes it equal
+// `obs` again). `box`, when given, is label_box(obs, action.label) (saves a pass over the image
+// when several pushes of one label are predicted).
+void predict_after_push_into(const Observation& obs, const std::vector<float>& empty_depth,
+                             const PushAction& action, const PixelRect* box, Observation& next,
+                             PixelRect* changed = nullptr);
+
+// the pixel rectangle of `label` in `obs` (empty when absent): the part of the image a push of
+// that label starts from
+PixelRect label_box(const Observation& obs, uint8_t label);
+
 }  // namespace laxray

@@ -56,15 +56,24 @@ DerOptions::CoverRule parse_der_cover_rule(const std::string& text, const std::s
                       DerOptions::CoverRule::kNone);
 }
 
-Observation ImagePrediction::next(const Observation& obs, const PushAction& push,
-                                  PixelRect& changed) {
+const std::vector<float>& ImagePrediction::empty_depth_for(const Observation& obs) {
   // the empty shelf's depth depends only on the set-up: computed once per set-up
   if (empty_depth_.empty() || !(obs.camera == camera_) || !(obs.shelf == shelf_)) {
     empty_depth_ = empty_shelf_depth(obs.camera, obs.shelf);
     camera_ = obs.camera;
     shelf_ = obs.shelf;
   }
-  return predict_after_push(obs, empty_depth_, push, &changed);
+  return empty_depth_;
+}
+
+Observation ImagePrediction::next(const Observation& obs, const PushAction& push,
+                                  PixelRect& changed) {
+  return predict_after_push(obs, empty_depth_for(obs), push, &changed);
+}
+
+void ImagePrediction::next_into(const Observation& obs, const PushAction& push,
+                                const PixelRect& box, Observation& scratch, PixelRect& changed) {
+  predict_after_push_into(obs, empty_depth_for(obs), push, &box, scratch, &changed);
 }
 
 namespace {
@@ -155,9 +164,62 @@ const std::vector<PushAction>& Lookahead::candidates_of(int node) {
   return n.candidates;
 }
 
+namespace {
+
+// copy the rectangle `r` of `from`'s images into `to` (same size)
+void restore_rect(const Observation& from, Observation& to, const PixelRect& r) {
+  const int W = from.width();
+  const int u0 = std::max(0, r.u0), u1 = std::min(W, r.u1);
+  if (u0 >= u1) return;
+  for (int v = std::max(0, r.v0); v < std::min(from.height(), r.v1); ++v) {
+    const size_t p = static_cast<size_t>(v) * W + u0, n = static_cast<size_t>(u1 - u0);
+    std::memcpy(&to.depth[p], &from.depth[p], n * sizeof(float));
+    std::memcpy(&to.labels[p], &from.labels[p], n);
+    std::memcpy(&to.target_mask[p], &from.target_mask[p], n);
+  }
+}
+
+}  // namespace
+
+int Lookahead::leaf_child(int node, size_t k) {
+  Node& parent = nodes_[static_cast<size_t>(node)];
+  // one search per label of the parent, not per push
+  if (parent.boxes.empty()) {
+    parent.boxes.resize(256);
+    parent.box_known.assign(256, 0);
+  }
+  if (scratch_of_ != node) {
+    scratch_ = *parent.obs;
+    scratch_of_ = node;
+  }
+  const std::shared_ptr<const Observation> parent_obs = parent.obs;
+  const PushAction& push = parent.candidates[k];
+  if (!parent.box_known[push.label]) {
+    parent.boxes[push.label] = label_box(*parent_obs, push.label);
+    parent.box_known[push.label] = 1;
+  }
+  PixelRect changed{0, 0, parent_obs->width(), parent_obs->height()};
+  model_.next_into(*parent_obs, push, parent.boxes[push.label], scratch_, changed);
+  ++stats_.predictions;
+  const ObservationKey key = observation_key_update(parent.key, *parent_obs, scratch_, changed);
+  int c;
+  auto it = index_.find(key);
+  if (it != index_.end()) {
+    ++stats_.shared;
+    c = it->second;
+  } else {
+    c = add_node(key, perception_.predict_update(scratch_, *parent_obs, parent.occ, changed,
+                                                 PredictMode::kHypothetical));
+  }
+  nodes_[static_cast<size_t>(node)].children[k] = c;
+  restore_rect(*parent_obs, scratch_, changed);
+  return c;
+}
+
 int Lookahead::child(int node, size_t k, bool keep_observation) {
   int c = nodes_[static_cast<size_t>(node)].children[k];
   if (c >= 0 && (!keep_observation || nodes_[static_cast<size_t>(c)].obs)) return c;
+  if (!keep_observation) return leaf_child(node, k);
   // predict (again, when a leaf's observation was dropped and is now needed deeper)
   const Node& parent = nodes_[static_cast<size_t>(node)];
   const std::shared_ptr<const Observation> parent_obs = parent.obs;
@@ -284,6 +346,7 @@ std::vector<double> Lookahead::scores(const Observation& root, const Occupancy& 
   nodes_.clear();
   index_.clear();
   stats_ = {};
+  scratch_of_ = -1;
   // the root's candidates are the policy's (futile pushes already dropped)
   Node r;
   r.obs = std::make_shared<const Observation>(root);

@@ -17,6 +17,8 @@
 //   - the distribution of a predicted observation is recomputed only for the poses whose
 //     silhouettes meet the pixels the push changed (consistent_poses_update, occupancy.hpp),
 //     when the perception is the exact oracle;
+//   - a leaf's predicted observation (needed only for its distribution) is written into one
+//     scratch image and undone, not copied;
 //   - with a perception that batches() (the FCN), a node's children go through it together,
 //     one network pass for all of them (the same values as one by one).
 #include <cstdint>
@@ -68,14 +70,26 @@ class NextObservationModel {
  public:
   virtual ~NextObservationModel() = default;
   virtual Observation next(const Observation& obs, const PushAction& push, PixelRect& changed) = 0;
+  // The same prediction written into `scratch`, which equals `obs` on entry; restoring `changed`
+  // from `obs` makes it equal `obs` again (DER-n's leaves: no copy of the image per push). `box`
+  // is the pushed label's pixel rectangle in `obs` (predict.hpp's label_box), a hint. By
+  // default a copy of next().
+  virtual void next_into(const Observation& obs, const PushAction& push, const PixelRect& box,
+                         Observation& scratch, PixelRect& changed) {
+    (void)box;
+    scratch = next(obs, push, changed);
+  }
 };
 
 // The paper's model (predict.hpp): translate the pushed object's pixels across the image.
 class ImagePrediction : public NextObservationModel {
  public:
   Observation next(const Observation& obs, const PushAction& push, PixelRect& changed) override;
+  void next_into(const Observation& obs, const PushAction& push, const PixelRect& box,
+                 Observation& scratch, PixelRect& changed) override;
 
  private:
+  const std::vector<float>& empty_depth_for(const Observation& obs);
   std::vector<float> empty_depth_;  // (height x width) empty-shelf depth of the set-up
   Camera camera_;                   // the set-up empty_depth_ was computed for
   Shelf shelf_;
@@ -124,13 +138,17 @@ class Lookahead {
     Occupancy occ;  // P̂ (p1d) of this observation, and the oracle's flags for updates
     bool has_candidates = false;
     std::vector<PushAction> candidates;
-    std::vector<int> children;  // node of each candidate, -1 until predicted
+    std::vector<int> children;     // node of each candidate, -1 until predicted
+    std::vector<PixelRect> boxes;  // (256) label_box(*obs, label), found on first use
+    std::vector<char> box_known;   // (256)
   };
   struct KeyHash {
     size_t operator()(const ObservationKey& k) const { return static_cast<size_t>(k.a ^ k.b); }
   };
 
   int child(int node, size_t candidate, bool keep_observation);
+  // a child whose observation is not kept (a leaf), predicted in scratch_
+  int leaf_child(int node, size_t candidate);
   // every child of `node` predicted at once, their distributions in one predict_batch (for a
   // perception that batches(): the same nodes and values as child() one by one)
   void predict_children(int node, bool keep_observation);
@@ -145,6 +163,10 @@ class Lookahead {
   std::vector<Node> nodes_;
   std::unordered_map<ObservationKey, int, KeyHash> index_;
   Stats stats_;
+  // a leaf's predicted observation is written here (equal to node scratch_of_'s observation
+  // between predictions) instead of into a new copy
+  Observation scratch_;
+  int scratch_of_ = -1;
 };
 
 }  // namespace laxray

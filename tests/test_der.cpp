@@ -456,3 +456,51 @@ TEST_CASE("der-n: a batching perception gives the tree the same scores", "[der]"
       CHECK(batched.stats().nodes >= one_by_one.stats().nodes);
     }
 }
+
+// the leaves' prediction in a scratch image: the same observation as a fresh prediction, and
+// undone by restoring the changed rectangle, for every candidate push of real observations
+TEST_CASE("predict: into a scratch copy equals a fresh prediction and undoes exactly", "[der]") {
+  int pushes = 0;
+  for (int k = 0; k < 4; ++k) {
+    const Observation obs = observe(generated(4 + k, 60 + k));
+    const std::vector<float> empty = empty_shelf_depth(obs.camera, obs.shelf);
+    Observation scratch = obs;
+    for (const PushAction& a : candidate_pushes(obs, estimate_objects(obs))) {
+      PixelRect fresh_changed, into_changed;
+      const Observation fresh = predict_after_push(obs, empty, a, &fresh_changed);
+      const PixelRect box = label_box(obs, a.label);
+      predict_after_push_into(obs, empty, a, &box, scratch, &into_changed);
+      CHECK(scratch.depth == fresh.depth);
+      CHECK(scratch.labels == fresh.labels);
+      CHECK(scratch.target_mask == fresh.target_mask);
+      CHECK(into_changed.u0 == fresh_changed.u0);
+      CHECK(into_changed.v1 == fresh_changed.v1);
+      // outside the rectangle nothing changed: restoring it gives the observation back
+      const int W = obs.width();
+      for (int v = into_changed.v0; v < into_changed.v1; ++v)
+        for (int u = into_changed.u0; u < into_changed.u1; ++u) {
+          const size_t p = static_cast<size_t>(v) * W + u;
+          scratch.depth[p] = obs.depth[p];
+          scratch.labels[p] = obs.labels[p];
+          scratch.target_mask[p] = obs.target_mask[p];
+        }
+      CHECK(scratch.depth == obs.depth);
+      CHECK(scratch.labels == obs.labels);
+      CHECK(scratch.target_mask == obs.target_mask);
+      ++pushes;
+    }
+  }
+  CHECK(pushes > 10);
+  // an absent label: nothing moves
+  const Observation obs = observe(generated(2, 70));
+  Observation scratch = obs;
+  PixelRect changed{1, 1, 2, 2};
+  PushAction none;
+  none.label = 250;
+  const PixelRect box = label_box(obs, 250);
+  CHECK(box.empty());
+  predict_after_push_into(obs, empty_shelf_depth(obs.camera, obs.shelf), none, &box, scratch,
+                          &changed);
+  CHECK(changed.empty());
+  CHECK(scratch.labels == obs.labels);
+}
