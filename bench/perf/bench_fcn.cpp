@@ -6,6 +6,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <memory>
@@ -85,10 +86,12 @@ void BM_FcnForwardBatch(benchmark::State& state) {
   double diff = 0;
   for (size_t i = 0; i < out.size(); ++i)
     diff = std::max(diff, static_cast<double>(std::abs(out[i] - singles[i])));
+  const auto t0 = std::chrono::steady_clock::now();
   for (auto _ : state) benchmark::DoNotOptimize(m->run_batch(inputs, n));
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   state.SetItemsProcessed(state.iterations() * n);
-  state.counters["per_image_ms"] = benchmark::Counter(
-      1e3 / n, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["per_image_ms"] = 1e3 * seconds / (static_cast<double>(state.iterations()) * n);
   state.counters["max_abs_diff"] = diff;
 }
 BENCHMARK(BM_FcnForwardBatch)->Arg(1)->Arg(8)->Arg(32)->Unit(benchmark::kMillisecond);
