@@ -412,6 +412,8 @@ Renderer::Renderer(const SceneModel& model) : model_(model), camera_(model.camer
                        {ray_row_.data(), ray_row_.data() + H, ray_row_.data() + 2 * H},
                        {R[2], R[5], R[8]}};
   shelf_hits_ = cached_shelf_hits(model.shelf, model.camera, rays, camera_);
+  // before the first set_state every tile is traced
+  object_tiles_.assign(static_cast<size_t>((W + 3) / 4) * ((H + 3) / 4), 1);
 }
 
 Renderer::~Renderer() {
@@ -447,6 +449,23 @@ void Renderer::set_state(const SceneState& state) {
   rtcUpdateGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0);
   rtcCommitGeometry(g);
   rtcCommitScene(static_cast<RTCScene>(scene_));
+  mark_object_tiles(state);
+}
+
+void Renderer::mark_object_tiles(const SceneState& state) {
+  // a ray outside every object's rectangle meets no object: its tile keeps the shelf's hits
+  // (exactly what tracing it would give), so only the marked tiles are traced
+  const Camera& k = camera_.intrinsics;
+  const int tiles_u = (k.width + 3) / 4, tiles_v = (k.height + 3) / 4;
+  object_tiles_.assign(static_cast<size_t>(tiles_u) * tiles_v, skip_object_free_tiles_ ? 0 : 1);
+  for (size_t i = 0; i < model_.object_count() && skip_object_free_tiles_; ++i) {
+    if (hidden_[i]) continue;
+    const PixelRect r = object_pixel_rect(model_, state, i);
+    if (r.empty()) continue;
+    for (int tv = r.v0 / 4; tv <= (r.v1 - 1) / 4; ++tv)
+      std::memset(&object_tiles_[static_cast<size_t>(tv) * tiles_u + r.u0 / 4], 1,
+                  static_cast<size_t>((r.u1 - 1) / 4 - r.u0 / 4 + 1));
+  }
 }
 
 void Renderer::render(Frame& out, bool with_shade) const {
@@ -524,6 +543,7 @@ void Renderer::trace_tiles(Frame& out, bool with_shade, int tile_u0, int tile_v0
 
   RTCScene scene = static_cast<RTCScene>(scene_);
   const ShelfHits& shelf = *shelf_hits_;
+  const int tiles_u = (W + 3) / 4;
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
@@ -548,7 +568,8 @@ void Renderer::trace_tiles(Frame& out, bool with_shade, int tile_u0, int tile_v0
       // the shelf's hit (cached per pixel) bounds the objects' traversal, and a nearer object
       // hit replaces it
       start_at_shelf(rh, shelf, shelf_id, valid, u0, v0, W);
-      rtcIntersect16(valid, scene, &context, &rh);
+      if (object_tiles_[static_cast<size_t>(v0 / 4) * tiles_u + u0 / 4])
+        rtcIntersect16(valid, scene, &context, &rh);
 
       PacketOutputs o;
       packet_depth_and_lut_index(rh, objects_id, shelf_id, o);

@@ -41,6 +41,9 @@ class Renderer {
 
   // move the objects to a state (vertex update + scene commit)
   void set_state(const SceneState& state);
+  // trace only the tiles an object's rectangle meets (default), or every tile: the reference
+  // the default must equal bit for bit (tests); applies at the next set_state
+  void set_skip_object_free_tiles(bool skip) { skip_object_free_tiles_ = skip; }
   // hide objects (e.g. the target, for the reference oracle); applies at the next set_state
   void set_hidden(int object, bool hidden);
   // trace every pixel with 4x4 ray packets
@@ -76,6 +79,10 @@ class Renderer {
   // (2 + n_triangles) segmentation ids: [0] background, [1] shelf, [2 + t] object mesh triangle t
   std::vector<uint8_t> seg_lut_;
   std::vector<char> hidden_;  // (n_objects)
+  // (tile rows x tile columns) 1 where a 4x4 tile may meet an object at the last set_state
+  std::vector<uint8_t> object_tiles_;
+  bool skip_object_free_tiles_ = true;
+  void mark_object_tiles(const SceneState& state);
   // separable parts of camera_.ray_direction, so render() needs no division per ray:
   // direction component c of pixel (u, v) is ray_col_[c * width + u] + ray_row_[c * height + v]
   // + R[3c + 2] (one plane per component)

@@ -1,7 +1,8 @@
 // Incremental rendering (EnvConfig::incremental_render): after a push only the moved objects'
 // pixels are re-traced, and everything a rollout reads must equal a full render's bit for bit:
 // the frame (depth, segmentation, shade), the visible fraction and the observation, along whole
-// rollouts of every policy on Table I's scenes, with and without sensor noise.
+// rollouts of every policy on Table I's scenes, with and without sensor noise. And a full render
+// that traces only the tiles an object can meet equals one that traces every tile.
 #include <catch2/catch.hpp>
 #include <cstring>
 #include <memory>
@@ -11,6 +12,8 @@
 #include "laxray/base/error.hpp"
 #include "laxray/bench/bench.hpp"
 #include "laxray/engine/env.hpp"
+#include "laxray/engine/generator.hpp"
+#include "laxray/engine/push.hpp"
 #include "laxray/engine/renderer.hpp"
 #include "laxray/io/config_json.hpp"
 #include "laxray/io/json_util.hpp"
@@ -169,4 +172,41 @@ TEST_CASE("render_regions re-traces each tile once and only the tiles asked for"
   Frame small;
   CHECK_THROWS_AS(r.render_regions(small, {PixelRect{0, 0, 4, 4}}), Error);
   CHECK_THROWS_AS(r.render_regions(f, {PixelRect{0, 0, 4, 4}}, true), Error);  // no shade image
+}
+
+TEST_CASE("render: skipping object-free tiles equals tracing every tile", "[render][incremental]") {
+  GeneratorConfig g;
+  int frames = 0;
+  for (int occ : {0, 2, 6, 12}) {
+    g.occluders = occ;
+    // no occluder cannot hide the target, and 12 do not fit with a hidden one
+    g.max_visible_fraction = occ == 0 || occ > 8 ? 1.0 : 0.0;
+    for (int k = 0; k < 6; ++k) {
+      Scene scene = generate_scene(g, 7100 + 31 * k + occ);
+      Renderer marked(scene.model), every(scene.model);
+      every.set_skip_object_free_tiles(false);
+      uint64_t rng = 99 + k;
+      for (int step = 0; step < 6; ++step) {
+        marked.set_state(scene.state);
+        every.set_state(scene.state);
+        Frame a, b;
+        marked.render(a, step % 2 == 1);
+        every.render(b, step % 2 == 1);
+        INFO(occ << " occluders, scene " << k << ", step " << step);
+        CHECK(same_bits(a.depth, b.depth));
+        CHECK(a.seg == b.seg);
+        CHECK(same_bits(a.shade, b.shade));
+        ++frames;
+        if (scene.model.object_count() < 2) break;
+        // a random occluder pushed a random distance (chains may carry the target)
+        rng = rng * 6364136223846793005ull + 1442695040888963407ull;
+        int obj = static_cast<int>((rng >> 33) % scene.model.object_count());
+        if (obj == scene.model.target)
+          obj = (obj + 1) % static_cast<int>(scene.model.object_count());
+        push_lateral(scene.model, scene.state, obj,
+                     (static_cast<double>((rng >> 11) % 2001) / 1000.0 - 1.0) * 0.2);
+      }
+    }
+  }
+  CHECK(frames > 100);
 }
