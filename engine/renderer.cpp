@@ -1,10 +1,5 @@
 #include "laxray/engine/renderer.hpp"
 
-#include <embree3/rtcore.h>
-#include <emmintrin.h>
-#include <pmmintrin.h>
-#include <xmmintrin.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -14,110 +9,11 @@
 #include <string>
 
 #include "laxray/base/error.hpp"
+#include "laxray/engine/embree_detail.hpp"
 
 namespace laxray {
 
 namespace {
-
-// one device per process, created on first use; errors arrive through the callback
-void embree_error(void*, RTCError code, const char* str) {
-  (void)code;
-  (void)str;
-}
-
-RTCDevice embree_device() {
-  static std::once_flag once;
-  static RTCDevice device = nullptr;
-  std::call_once(once, [] {
-    // Embree's own build threads stay few so they do not fight OpenMP rollout threads
-    device = rtcNewDevice("threads=1,set_affinity=0");
-    if (!device) throw Error("Embree: cannot create a device");
-    rtcSetDeviceErrorFunction(device, embree_error, nullptr);
-  });
-  return device;
-}
-
-// flush denormals on the calling thread, as Embree recommends for speed
-void set_ftz_daz() {
-  _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
-  _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-}
-
-// append an axis-aligned box as 12 triangles
-void add_box(std::vector<float>& v, std::vector<unsigned>& t, const float lo[3],
-             const float hi[3]) {
-  const unsigned base = static_cast<unsigned>(v.size() / 3);
-  for (int k = 0; k < 8; ++k) {
-    v.push_back(k & 1 ? hi[0] : lo[0]);
-    v.push_back(k & 2 ? hi[1] : lo[1]);
-    v.push_back(k & 4 ? hi[2] : lo[2]);
-  }
-  const unsigned quads[6][4] = {{0, 2, 6, 4}, {1, 5, 7, 3}, {0, 4, 5, 1},
-                                {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 6, 7, 5}};
-  for (const auto& q : quads) {
-    t.insert(t.end(), {base + q[0], base + q[1], base + q[2]});
-    t.insert(t.end(), {base + q[0], base + q[2], base + q[3]});
-  }
-}
-
-// the separable parts of the ray directions (Renderer::ray_col_ / ray_row_, one plane per
-// component c) and R[3c + 2], the part every pixel shares
-struct RayTables {
-  const double* col[3];  // col[c][u] = R[3c] (u + 0.5 - cx) / fx
-  const double* row[3];  // row[c][v] = R[3c + 1] (v + 0.5 - cy) / fy
-  double r2[3];          // R[3c + 2]
-};
-
-// a full tile: all 16 lanes in the image, traced
-inline void full_tile_directions(RTCRay16& ray, int* valid, const RayTables& t, int u0, int v0) {
-  const double* const* const col = t.col;
-  const double* const* const row = t.row;
-  const double* const r2 = t.r2;
-  // two lanes per SSE2 double op; addpd / cvtpd2ps round exactly as addsd / cvtsd2ss
-  float* const dir[3] = {ray.dir_x, ray.dir_y, ray.dir_z};
-  for (int c = 0; c < 3; ++c) {
-    const __m128d a01 = _mm_loadu_pd(col[c] + u0), a23 = _mm_loadu_pd(col[c] + u0 + 2);
-    const __m128d z = _mm_set1_pd(r2[c]);
-    for (int r = 0; r < 4; ++r) {
-      const __m128d b = _mm_set1_pd(row[c][v0 + r]);
-      const __m128 lo = _mm_cvtpd_ps(_mm_add_pd(_mm_add_pd(a01, b), z));
-      const __m128 hi = _mm_cvtpd_ps(_mm_add_pd(_mm_add_pd(a23, b), z));
-      _mm_store_ps(dir[c] + 4 * r, _mm_movelh_ps(lo, hi));
-    }
-  }
-  for (int l = 0; l < 16; ++l) valid[l] = -1;
-}
-
-// an edge tile: lanes outside the image get a clamped (never traced) ray
-inline void edge_tile_directions(RTCRay16& ray, int* valid, const RayTables& t, int u0, int v0,
-                                 int W, int H) {
-  const double* const* const col = t.col;
-  const double* const* const row = t.row;
-  const double* const r2 = t.r2;
-  for (int l = 0; l < 16; ++l) {
-    const int u = u0 + (l & 3), v = v0 + (l >> 2);
-    valid[l] = (u < W && v < H) ? -1 : 0;
-    const int uc = std::min(u, W - 1), vc = std::min(v, H - 1);
-    ray.dir_x[l] = static_cast<float>(col[0][uc] + row[0][vc] + r2[0]);
-    ray.dir_y[l] = static_cast<float>(col[1][uc] + row[1][vc] + r2[1]);
-    ray.dir_z[l] = static_cast<float>(col[2][uc] + row[2][vc] + r2[2]);
-  }
-}
-
-// the rest of each ray (from the camera origin, unbounded) and no hit yet
-inline void reset_packet(RTCRayHit16& rh, float ox, float oy, float oz) {
-  for (int l = 0; l < 16; ++l) {
-    rh.ray.org_x[l] = ox;
-    rh.ray.org_y[l] = oy;
-    rh.ray.org_z[l] = oz;
-    rh.ray.tnear[l] = 0.0f;
-    rh.ray.tfar[l] = INFINITY;
-    rh.ray.mask[l] = 0xFFFFFFFF;
-    rh.ray.time[l] = 0.0f;
-    rh.ray.flags[l] = 0;
-    rh.hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
-  }
-}
 
 // the packet's outputs, lane order (quad r = tile row r)
 struct PacketOutputs {
@@ -209,145 +105,6 @@ inline void write_edge_tile(const TileSink& sink, int u0, int v0, const int* val
     depth[p] = d16[l];
     seg[p] = seg_lut[i16[l]];
     if (with_shade) shade[p] = c16[l];
-  }
-}
-
-// a packet's directions (full or edge tile) for the tile at (u0, v0)
-inline void tile_directions(RTCRay16& ray, int* valid, const RayTables& t, int u0, int v0, int W,
-                            int H) {
-  if (u0 + 4 <= W && v0 + 4 <= H)
-    full_tile_directions(ray, valid, t, u0, v0);
-  else
-    edge_tile_directions(ray, valid, t, u0, v0, W, H);
-}
-
-// the shelf boards: two sides, back, floor, top (they overlap at the edges, which is harmless),
-// as one triangle geometry
-RTCGeometry shelf_geometry(RTCDevice device, const Shelf& s) {
-  const float W = static_cast<float>(s.width / 2), D = static_cast<float>(s.depth),
-              H = static_cast<float>(s.height), T = static_cast<float>(s.wall_thickness);
-  std::vector<float> v;
-  std::vector<unsigned> t;
-  const float boards[5][6] = {{-W - T, -T, 0, -W, H + T, D + T},
-                              {W, -T, 0, W + T, H + T, D + T},
-                              {-W - T, -T, D, W + T, H + T, D + T},
-                              {-W - T, -T, 0, W + T, 0, D + T},
-                              {-W - T, H, 0, W + T, H + T, D + T}};
-  for (const auto& b : boards) add_box(v, t, b, b + 3);
-  RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  std::memcpy(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                      3 * sizeof(float), v.size() / 3),
-              v.data(), v.size() * sizeof(float));
-  std::memcpy(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                      3 * sizeof(unsigned), t.size() / 3),
-              t.data(), t.size() * sizeof(unsigned));
-  rtcCommitGeometry(g);
-  return g;
-}
-
-}  // namespace
-
-// every pixel's shelf hit for one (shelf, camera): the shelf is static, so its hits are traced
-// once, in a scene of its own, with render()'s packets. Tracing the objects from them gives a
-// ray that meets no moved object bit for bit the same hit after any push; in one BVH shared with
-// the objects, which of two shelf triangles meeting at an edge a ray reported, and so its
-// depth's last bit, changed with the objects' layout (Renderer::render_regions relies on this)
-struct ShelfHits {
-  std::vector<float> t;   // (H x W) hit distance, INFINITY on a miss
-  std::vector<float> ng;  // (H x W x 3) the hit triangle's geometric normal (shade)
-};
-
-void* new_embree_shelf_scene(const Shelf& shelf) {
-  RTCDevice device = embree_device();
-  RTCScene scene = rtcNewScene(device);
-  RTCGeometry g = shelf_geometry(device, shelf);
-  rtcAttachGeometry(scene, g);
-  rtcReleaseGeometry(g);
-  rtcCommitScene(scene);
-  return scene;
-}
-
-namespace {
-
-std::shared_ptr<const ShelfHits> trace_shelf_hits(const Shelf& shelf, const RayTables& rays,
-                                                  const PinholeCamera& camera) {
-  const unsigned csr = _mm_getcsr();
-  set_ftz_daz();
-  RTCScene scene = static_cast<RTCScene>(new_embree_shelf_scene(shelf));
-  const int W = camera.intrinsics.width, H = camera.intrinsics.height;
-  auto hits = std::make_shared<ShelfHits>();
-  hits->t.assign(static_cast<size_t>(W) * H, INFINITY);
-  hits->ng.assign(3 * static_cast<size_t>(W) * H, 0.0f);
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  alignas(64) RTCRayHit16 rh;
-  alignas(64) int valid[16];
-  std::memset(&rh, 0, sizeof rh);
-  for (int v0 = 0; v0 < H; v0 += 4)
-    for (int u0 = 0; u0 < W; u0 += 4) {
-      tile_directions(rh.ray, valid, rays, u0, v0, W, H);
-      reset_packet(rh, static_cast<float>(camera.origin[0]), static_cast<float>(camera.origin[1]),
-                   static_cast<float>(camera.origin[2]));
-      rtcIntersect16(valid, scene, &context, &rh);
-      for (int l = 0; l < 16; ++l) {
-        if (!valid[l] || rh.hit.geomID[l] == RTC_INVALID_GEOMETRY_ID) continue;
-        const size_t p = static_cast<size_t>(v0 + (l >> 2)) * W + (u0 + (l & 3));
-        hits->t[p] = rh.ray.tfar[l];
-        hits->ng[3 * p] = rh.hit.Ng_x[l];
-        hits->ng[3 * p + 1] = rh.hit.Ng_y[l];
-        hits->ng[3 * p + 2] = rh.hit.Ng_z[l];
-      }
-    }
-  rtcReleaseScene(scene);
-  _mm_setcsr(csr);
-  return hits;
-}
-
-// the shelf hits of recent (shelf, camera) pairs, shared by the Renderers of all threads; a few
-// entries, since a jittered camera (sensor noise) is new on every reset. The hits are a pure
-// function of the key, so sharing never changes a pixel.
-std::shared_ptr<const ShelfHits> cached_shelf_hits(const Shelf& shelf, const Camera& camera,
-                                                   const RayTables& rays,
-                                                   const PinholeCamera& pinhole) {
-  struct Entry {
-    Shelf shelf;
-    Camera camera;
-    std::shared_ptr<const ShelfHits> hits;
-  };
-  static std::mutex mutex;
-  static std::vector<Entry> recent;  // most recently used last
-  constexpr size_t kEntries = 8;
-  {
-    std::lock_guard<std::mutex> lock(mutex);
-    for (size_t i = 0; i < recent.size(); ++i)
-      if (recent[i].shelf == shelf && recent[i].camera == camera) {
-        std::rotate(recent.begin() + static_cast<long>(i),
-                    recent.begin() + static_cast<long>(i) + 1, recent.end());
-        return recent.back().hits;
-      }
-  }
-  std::shared_ptr<const ShelfHits> hits = trace_shelf_hits(shelf, rays, pinhole);
-  std::lock_guard<std::mutex> lock(mutex);
-  if (recent.size() == kEntries) recent.erase(recent.begin());
-  recent.push_back({shelf, camera, hits});
-  return hits;
-}
-
-// a packet that starts at the shelf's hits: the objects' traversal is bounded by them (tfar)
-// and a nearer object hit replaces them, as if the shelf had been traced first
-inline void start_at_shelf(RTCRayHit16& rh, const ShelfHits& shelf, unsigned shelf_id,
-                           const int* valid, int u0, int v0, int W) {
-  for (int l = 0; l < 16; ++l) {
-    if (!valid[l]) continue;
-    const size_t p = static_cast<size_t>(v0 + (l >> 2)) * W + (u0 + (l & 3));
-    const float t = shelf.t[p];
-    if (!(t < INFINITY)) continue;
-    rh.ray.tfar[l] = t;
-    rh.hit.geomID[l] = shelf_id;
-    rh.hit.Ng_x[l] = shelf.ng[3 * p];
-    rh.hit.Ng_y[l] = shelf.ng[3 * p + 1];
-    rh.hit.Ng_z[l] = shelf.ng[3 * p + 2];
   }
 }
 
@@ -614,13 +371,20 @@ int target_alone_pixels(const SceneModel& model, const SceneState& state) {
   return count;
 }
 
-double target_visible_fraction(const SceneModel& model, const SceneState& state, const Frame& f) {
-  const int alone = target_alone_pixels(model, state);
-  if (alone == 0) return 0.0;
+int target_frame_pixels(const SceneModel& model, const Frame& f) {
   const uint8_t id = seg_id_of_object(model.target);
   int visible = 0;
   for (uint8_t s : f.seg) visible += s == id;
-  return static_cast<double>(visible) / alone;
+  return visible;
+}
+
+double visible_fraction_of(int visible, int alone) {
+  return alone == 0 ? 0.0 : static_cast<double>(visible) / alone;
+}
+
+double target_visible_fraction(const SceneModel& model, const SceneState& state, const Frame& f) {
+  const int alone = target_alone_pixels(model, state);
+  return alone == 0 ? 0.0 : visible_fraction_of(target_frame_pixels(model, f), alone);
 }
 
 }  // namespace laxray
