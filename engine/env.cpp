@@ -87,14 +87,9 @@ void Env::look() {
 
 // the target's visible fraction from the frame (target_visible_fraction's formula)
 void Env::update_visible() {
-  if (target_alone_ == 0) {
-    visible_ = 0.0;
-    return;
-  }
-  const uint8_t id = seg_id_of_object(view_model().target);
-  int visible = 0;
-  for (uint8_t s : frame_->seg) visible += s == id;
-  visible_ = static_cast<double>(visible) / target_alone_;
+  visible_ = target_alone_ == 0
+                 ? 0.0
+                 : visible_fraction_of(target_frame_pixels(view_model(), *frame_), target_alone_);
 }
 
 void Env::look_after_push(const SceneState& before) {

@@ -109,5 +109,9 @@ double target_visible_fraction(const SceneModel& model, const SceneState& state,
                                const Frame& frame);
 // pixels of the target rendered alone
 int target_alone_pixels(const SceneModel& model, const SceneState& state);
+// the frame's pixels of the target, and the fraction target_visible_fraction reports from them
+// (0 when `alone` is 0): for callers that keep `alone` between frames (Env)
+int target_frame_pixels(const SceneModel& model, const Frame& frame);
+double visible_fraction_of(int visible, int alone);
 
 }  // namespace laxray

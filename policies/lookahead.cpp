@@ -183,21 +183,16 @@ void restore_rect(const Observation& from, Observation& to, const PixelRect& r) 
 
 int Lookahead::leaf_child(int node, size_t k) {
   Node& parent = nodes_[static_cast<size_t>(node)];
-  // one search per label of the parent, not per push
-  if (parent.boxes.empty()) {
-    parent.boxes.resize(256);
-    parent.box_known.assign(256, 0);
-  }
+  // one search per label of the parent, not per push (u0 < 0: not searched yet)
+  if (parent.boxes.empty()) parent.boxes.assign(256, PixelRect{-1, -1, -1, -1});
   if (scratch_of_ != node) {
     scratch_ = *parent.obs;
     scratch_of_ = node;
   }
   const std::shared_ptr<const Observation> parent_obs = parent.obs;
   const PushAction& push = parent.candidates[k];
-  if (!parent.box_known[push.label]) {
+  if (parent.boxes[push.label].u0 < 0)
     parent.boxes[push.label] = label_box(*parent_obs, push.label);
-    parent.box_known[push.label] = 1;
-  }
   PixelRect changed{0, 0, parent_obs->width(), parent_obs->height()};
   model_.next_into(*parent_obs, push, parent.boxes[push.label], scratch_, changed);
   ++stats_.predictions;

@@ -140,7 +140,6 @@ class Lookahead {
     std::vector<PushAction> candidates;
     std::vector<int> children;     // node of each candidate, -1 until predicted
     std::vector<PixelRect> boxes;  // (256) label_box(*obs, label), found on first use
-    std::vector<char> box_known;   // (256)
   };
   struct KeyHash {
     size_t operator()(const ObservationKey& k) const { return static_cast<size_t>(k.a ^ k.b); }
