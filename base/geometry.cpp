@@ -187,4 +187,17 @@ double ray_prism_entry(const Prism& p, const double o[3], const double d[3]) {
   return t_near;
 }
 
+std::vector<Vec2> box_footprint(double sx, double sz) {
+  return {{-sx / 2, -sz / 2}, {sx / 2, -sz / 2}, {sx / 2, sz / 2}, {-sx / 2, sz / 2}};
+}
+
+std::vector<Vec2> regular_polygon_footprint(double radius, int sides) {
+  std::vector<Vec2> out;
+  for (int k = 0; k < sides; ++k) {
+    const double a = 2 * M_PI * (k + 0.5) / sides;
+    out.push_back({radius * std::cos(a), radius * std::sin(a)});
+  }
+  return out;
+}
+
 }  // namespace laxray

@@ -53,6 +53,11 @@ double polygons_separation(PolygonView a, PolygonView b);
 double sweep_time_of_impact(PolygonView a, PolygonView b, Vec2 dir, double t_max,
                             double tolerance = 1e-9);
 
+// Shapes of the paper's object families (CCW, centred on the origin): a size_x x size_z box, and
+// a regular n-gon (a cylinder's cross-section) with its vertices on the circle of `radius`.
+std::vector<Vec2> box_footprint(double size_x, double size_z);
+std::vector<Vec2> regular_polygon_footprint(double radius, int sides);
+
 // a footprint placed at (x, z) and turned by yaw (rad, positive turns +x towards +z)
 inline Vec2 place_point(Vec2 p, double x, double z, double cos_yaw, double sin_yaw) {
   return {x + cos_yaw * p.x - sin_yaw * p.z, z + sin_yaw * p.x + cos_yaw * p.z};

@@ -174,6 +174,29 @@ void apply_component_options(BenchConfig& c, const Json& j, const std::string& s
     c.unveil.pose_gain = get_bool_or(o, "pose_gain", p, c.unveil.pose_gain);
     validate_unveil_options(c.unveil, p);
   }
+  if (j.contains("belief")) {
+    const Json& o = j["belief"];
+    const std::string p = src + ".belief";
+    check_keys(o,
+               {"samples", "horizon", "hidden_max", "ray_stride", "half_steps", "seed",
+                "depth_tolerance", "placement_tries"},
+               p, "belief");
+    BeliefOptions& b = c.belief;
+    b.samples = get_int_or(o, "samples", p, b.samples);
+    b.horizon = get_int_or(o, "horizon", p, b.horizon);
+    b.hidden_max = get_int_or(o, "hidden_max", p, b.hidden_max);
+    b.ray_stride = get_int_or(o, "ray_stride", p, b.ray_stride);
+    b.half_steps = get_bool_or(o, "half_steps", p, b.half_steps);
+    if (o.contains("seed")) {
+      const Json& v = o["seed"];
+      if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<int64_t>() >= 0))
+        throw Error(p + ".seed must be a non-negative integer");
+      b.seed = v.get<uint64_t>();
+    }
+    b.depth_tolerance = get_number_or(o, "depth_tolerance", p, b.depth_tolerance);
+    b.placement_tries = get_int_or(o, "placement_tries", p, b.placement_tries);
+    validate_belief_options(b, p);
+  }
 }
 
 }  // namespace
@@ -182,7 +205,7 @@ void apply_bench_config_json(BenchConfig& c, const Json& j, const std::string& s
   check_keys(j, {"format",    "version", "description", "comment", "policies",   "occluders",
                  "scenes",    "seed",    "max_actions", "reveal",  "horizons",   "perception",
                  "fcn_model", "shard",   "generator",   "oracle",  "candidates", "der",
-                 "optimal",   "unveil",  "noise"},
+                 "optimal",   "unveil",  "belief",      "noise"},
              src, "bench");
   if (j.contains("noise")) c.noise = noise_model_from_json(j["noise"], src + ".noise");
   if (j.contains("policies")) {
@@ -316,12 +339,38 @@ Json bench_config_to_json(const BenchConfig& c) {
              {"pose_gain", c.unveil.pose_gain}}}};
   if (c.perception == "fcn") out["fcn_model"] = c.fcn_model;
   if (c.noise.enabled()) out["noise"] = noise_model_to_json(c.noise);
+  // written only when the planner runs, so other results keep their earlier form
+  if (std::find(c.policies.begin(), c.policies.end(), "belief") != c.policies.end())
+    out["belief"] = {{"samples", c.belief.samples},
+                     {"horizon", c.belief.horizon},
+                     {"hidden_max", c.belief.hidden_max},
+                     {"ray_stride", c.belief.ray_stride},
+                     {"half_steps", c.belief.half_steps},
+                     {"seed", c.belief.seed},
+                     {"depth_tolerance", c.belief.depth_tolerance},
+                     {"placement_tries", c.belief.placement_tries}};
   // written only when the optimum runs, so other results keep their earlier form
   if (std::find(c.policies.begin(), c.policies.end(), kOptimalName) != c.policies.end())
     out["optimal"] = {{"half_steps", c.optimal_half_steps},
                       {"max_states", c.optimal_max_states},
                       {"beam_width", c.optimal_beam_width}};
   return out;
+}
+
+BeliefOptions belief_options(const BenchConfig& c) {
+  BeliefOptions b = c.belief;
+  b.reveal = c.reveal;
+  const GeneratorConfig& g = c.generator;
+  b.cylinder_probability = g.cylinder_probability;
+  b.cuboid_side_min = g.cuboid_side_min;
+  b.cuboid_side_max = g.cuboid_side_max;
+  b.cuboid_height = g.cuboid_height;
+  b.cylinder_radius_min = g.cylinder_radius_min;
+  b.cylinder_radius_max = g.cylinder_radius_max;
+  b.cylinder_height_min = g.cylinder_height_min;
+  b.cylinder_height_max = g.cylinder_height_max;
+  b.cylinder_sides = std::min(g.cylinder_sides, 32);
+  return b;
 }
 
 uint64_t bench_scene_seed(uint64_t seed, int occluders, int scene) {
@@ -413,6 +462,7 @@ RolloutResult run_bench_rollout(const BenchConfig& cfg, const std::string& polic
   po.candidates = cfg.candidates;
   po.der = cfg.der;
   po.unveil = cfg.unveil;
+  po.belief = belief_options(cfg);
   // the `der.prediction = simulator` ablation: DER-n is told the true next observation
   std::unique_ptr<SimulatorPrediction> true_next;
   if (cfg.der_prediction == "simulator") {

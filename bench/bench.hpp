@@ -31,7 +31,8 @@ class FcnModel;  // perception/fcn_perception.hpp
 // {index, count}), generator, oracle {nx, nz, nrot, depth_tolerance}, candidates {blade_height,
 // min_push_distance, blade_margin, futile_memory}, der {entropy, lookahead, tie_break,
 // cover_rule, prediction}, unveil {horizon, visible, object_weight, discount, depth_tolerance,
-// clip_depths, movable_only, sweep, pose_gain}, optimal {half_steps, max_states, beam_width}, noise
+// clip_depths, movable_only, sweep, pose_gain}, belief {samples, horizon, hidden_max,
+// ray_stride, half_steps, seed, depth_tolerance, placement_tries}, optimal {half_steps, max_states, beam_width}, noise
 // (engine/noise.hpp; written back only when it is not all zero); "format", "version",
 // "description" and "comment" are ignored. Unknown keys and bad values are errors naming them,
 // prefixed by `source`.
@@ -61,6 +62,9 @@ std::string describe_rollout(const BenchTaskKey& key);
 Scene generate_bench_scene(const BenchConfig& config, int occluders, uint64_t scene_seed);
 // the optimum's search options of a protocol (its candidates are the policies')
 OptimalOptions optimal_options(const BenchConfig& config);
+// the belief planner's options of a run: config.belief with the run's reveal and, as the hidden
+// occluders' prior, the generator's object families
+BeliefOptions belief_options(const BenchConfig& config);
 // the index in `caches` of the silhouette cache for the scene's camera / shelf / target set-up,
 // built and appended when none matches (not thread-safe: call before the parallel part)
 size_t bench_silhouette_cache(std::vector<std::shared_ptr<const SilhouetteCache>>& caches,

@@ -11,6 +11,7 @@
 #include "laxray/policies/candidates.hpp"
 #include "laxray/policies/lookahead.hpp"
 #include "laxray/perception/occupancy.hpp"
+#include "laxray/policies/belief.hpp"
 #include "laxray/policies/unveil.hpp"
 
 namespace laxray {
@@ -33,6 +34,9 @@ struct BenchConfig {
   CandidateOptions candidates;
   DerOptions der;        // DER-n's variant (policies/lookahead.hpp)
   UnveilOptions unveil;  // our policy's options (policies/unveil.hpp)
+  // the belief planner's options (policies/belief.hpp); its reveal is `reveal` above and its
+  // hidden occluders' prior the generator's families (belief_options, bench.hpp)
+  BeliefOptions belief;
   // DER-n's next observation: "image" (the paper's prediction from the image) or "simulator"
   // (the true next observation, rendered from the hidden state: an ablation that separates
   // prediction error from the objective; bench/true_prediction.hpp)

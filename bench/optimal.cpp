@@ -10,6 +10,7 @@
 
 #include "laxray/base/camera.hpp"
 #include "laxray/base/error.hpp"
+#include "laxray/base/push_chain.hpp"
 #include "laxray/engine/observe.hpp"
 #include "laxray/engine/push.hpp"
 #include "laxray/engine/renderer.hpp"
@@ -61,44 +62,19 @@ std::vector<OptimalPush> true_state_pushes(const SceneModel& model, const SceneS
                                            const OptimalOptions& options) {
   std::vector<Vec2> world;
   world_footprints(model, state, world);
-  const int n = static_cast<int>(model.object_count());
-  auto poly = [&](int i) {
-    return PolygonView{world.data() + model.footprint_offset[i], model.footprint_count[i]};
-  };
-  const Box2 inside = shelf_interior(model.shelf);
-  const double blade = model.blade_thickness;
+  const ChainPolygons polygons{&world, model.footprint_offset.data(), model.footprint_count.data(),
+                               static_cast<int>(model.object_count())};
   std::vector<OptimalPush> out;
-  for (int i = 0; i < n; ++i) {
-    if (i == model.target) continue;
-    const Box2 b = polygon_bounds(poly(i));
-    const double q_z = 0.5 * (b.min_z + b.max_z);
-    for (int side : {-1, +1}) {
-      // the blade's slot beside the object, from the opening to its mid-depth
-      const double x0 = side < 0 ? b.min_x - blade : b.max_x;
-      const double x1 = side < 0 ? b.min_x : b.max_x + blade;
-      if (x0 < inside.min_x || x1 > inside.max_x) continue;
-      const Vec2 slot[4] = {{x0, 0.0}, {x1, 0.0}, {x1, q_z}, {x0, q_z}};
-      bool blocked = false;
-      for (int j = 0; j < n && !blocked; ++j)
-        blocked = j != i && polygons_overlap({slot, 4}, poly(j));
-      if (blocked) continue;
-      // free run to the first contact: a wall, another object or the target
-      const Vec2 dir{side < 0 ? 1.0 : -1.0, 0.0};
-      double room = side < 0 ? inside.max_x - b.max_x : b.min_x - inside.min_x;
-      for (int j = 0; j < n; ++j)
-        if (j != i) room = std::min(room, sweep_time_of_impact(poly(i), poly(j), dir, room));
-      if (options.candidates.blade_margin) room -= blade;
-      const double steps[2] = {room, 0.5 * room};
-      for (int k = 0; k < (options.half_steps ? 2 : 1); ++k) {
-        if (!(steps[k] >= options.candidates.min_push_distance)) continue;
-        OptimalPush p;
-        p.object = i;
-        p.action = make_push_action(model, i, side, x0, x1, q_z, dir.x * steps[k], model.height[i],
-                                    options.candidates);
-        p.source = k == 0 ? "contact" : "half";
-        out.push_back(std::move(p));
-      }
-    }
+  for (const EdgePush& e :
+       edge_pushes(polygons, shelf_interior(model.shelf), model.target, model.blade_thickness,
+                   options.candidates.blade_margin, options.half_steps,
+                   options.candidates.min_push_distance)) {
+    OptimalPush p;
+    p.object = e.object;
+    p.action = make_push_action(model, e.object, e.side, e.slot_x0, e.slot_x1, e.q_z, e.distance,
+                                model.height[static_cast<size_t>(e.object)], options.candidates);
+    p.source = e.half ? "half" : "contact";
+    out.push_back(std::move(p));
   }
   return out;
 }

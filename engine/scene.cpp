@@ -85,19 +85,6 @@ Box2 shelf_interior(const Shelf& shelf) {
   return {-shelf.width / 2, 0.0, shelf.width / 2, shelf.depth};
 }
 
-std::vector<Vec2> box_footprint(double sx, double sz) {
-  return {{-sx / 2, -sz / 2}, {sx / 2, -sz / 2}, {sx / 2, sz / 2}, {-sx / 2, sz / 2}};
-}
-
-std::vector<Vec2> regular_polygon_footprint(double radius, int sides) {
-  std::vector<Vec2> out;
-  for (int k = 0; k < sides; ++k) {
-    const double a = 2 * M_PI * (k + 0.5) / sides;
-    out.push_back({radius * std::cos(a), radius * std::sin(a)});
-  }
-  return out;
-}
-
 TargetShape target_for_aspect_ratio(double r) {
   if (!(r > 0) || !std::isfinite(r)) throw Error("target aspect ratio must be positive and finite");
   const double w = 0.07 / std::sqrt(r);

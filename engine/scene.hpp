@@ -83,8 +83,7 @@ Box2 shelf_interior(const Shelf& shelf);
 // overlapping each other.
 void validate_scene(const Scene& scene);
 
-// Shapes of the paper's object families.
-std::vector<Vec2> box_footprint(double size_x, double size_z);
-std::vector<Vec2> regular_polygon_footprint(double radius, int sides);
+// The paper's object families' shapes (box_footprint, regular_polygon_footprint) are in
+// base/geometry.hpp.
 
 }  // namespace laxray

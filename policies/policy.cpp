@@ -80,6 +80,21 @@ void remember_push(PolicyMemory& memory, const Decision& d, const SceneEstimate&
   if (o) memory.last = {d.action.label, d.action.side, o->u_min, o->u_max};
 }
 
+std::vector<int> possible_poses(const std::vector<uint8_t>& consistent, PolicyMemory& memory) {
+  std::vector<uint8_t> flags = consistent;
+  if (memory.poses.size() == flags.size()) {
+    bool any = false;
+    for (size_t i = 0; i < flags.size(); ++i) any |= flags[i] && memory.poses[i];
+    if (any)
+      for (size_t i = 0; i < flags.size(); ++i) flags[i] = flags[i] && memory.poses[i];
+  }
+  memory.poses = flags;
+  std::vector<int> poses;
+  for (size_t i = 0; i < flags.size(); ++i)
+    if (flags[i]) poses.push_back(static_cast<int>(i));
+  return poses;
+}
+
 Decision perceive(Perception& perception, const Observation& obs, PolicyMemory& memory,
                   bool use_history, Occupancy* occupancy) {
   Decision d;
@@ -127,6 +142,7 @@ std::unique_ptr<Policy> make_policy(const std::string& name, Perception& percept
                                     PolicyOptions options) {
   if (name == "scan") return make_scan_policy(perception, options);
   if (name == "unveil") return make_unveil_policy(perception, options);
+  if (name == "belief") return make_belief_policy(perception, options);
   if (name == "dar" || name == "mdar" || name == "gupta")
     return make_area_reduction_policy(name, perception, options);
   if (name == "der" || der_horizon(name) > 0) {
@@ -140,7 +156,7 @@ std::unique_ptr<Policy> make_policy(const std::string& name, Perception& percept
   std::string others;
   for (const std::string& r : registered_policies()) others += ", " + r;
   throw Error("unknown policy \"" + name +
-              "\" (scan, gupta, mdar, dar, der, der1, der2, der3, ..., unveil" + others + ")");
+              "\" (scan, gupta, mdar, dar, der, der1, der2, der3, ..., unveil, belief" + others + ")");
 }
 
 }  // namespace laxray

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "laxray/policies/belief.hpp"
 #include "laxray/policies/candidates.hpp"
 #include "laxray/policies/lookahead.hpp"
 #include "laxray/perception/perception.hpp"
@@ -63,13 +64,14 @@ struct PolicyOptions {
   int horizon = 1;       // DER-n's n
   DerOptions der;        // DER-n's objective, lookahead and tie-break (lookahead.hpp)
   UnveilOptions unveil;  // Unveil's horizon and pose values (unveil.hpp)
+  BeliefOptions belief;  // Belief's samples and search (belief.hpp)
   // DER-n's model of the next observation; null: predicted from the image (predict.hpp).
   // Not owned. The bench's `der.prediction = simulator` ablation plugs in the simulator.
   NextObservationModel* next_observation = nullptr;
 };
 
 // "scan", "gupta", "mdar", "dar", "der" (with options.horizon), "derN" for N >= 1, or
-// "unveil" (our policy, unveil.hpp).
+// "unveil" (our policy, unveil.hpp) or "belief" (our belief-space planner, belief.hpp).
 // Throws laxray::Error naming the policy when unknown.
 std::unique_ptr<Policy> make_policy(const std::string& name, Perception& perception,
                                     PolicyOptions options = {});

@@ -36,6 +36,11 @@ bool covers_seen_target_more(const SceneEstimate& est, const ObjectEstimate& obj
 // remember the chosen push so the next decision can tell whether it moved anything
 void remember_push(PolicyMemory& memory, const Decision& d, const SceneEstimate& estimate);
 
+// the grid poses consistent with this and every earlier real observation (the target never
+// moves, so a pose ruled out once stays ruled out; restarting from this one when none is), as
+// ascending indices; remembered in memory.poses for the next decision (Unveil, Belief)
+std::vector<int> possible_poses(const std::vector<uint8_t>& consistent, PolicyMemory& memory);
+
 // Gupta-2013's occupancy: no target-shape prior, the target may be behind any seen occluder
 // pixel: P(x) proportional to the occluder pixels in column x
 std::vector<double> occluder_occupancy(const Observation& obs);
@@ -45,5 +50,6 @@ std::unique_ptr<Policy> make_area_reduction_policy(const std::string& which, Per
 std::unique_ptr<Policy> make_scan_policy(Perception& perception, PolicyOptions options);
 std::unique_ptr<Policy> make_der_policy(Perception& perception, PolicyOptions options);
 std::unique_ptr<Policy> make_unveil_policy(Perception& perception, PolicyOptions options);
+std::unique_ptr<Policy> make_belief_policy(Perception& perception, PolicyOptions options);
 
 }  // namespace laxray

@@ -134,24 +134,6 @@ class UnveilPolicy : public Policy {
     return best;
   }
 
-  // the poses consistent with this and every earlier real observation (restarting from this
-  // one when none is), remembered for the next decision
-  static std::vector<int> possible_poses(const std::vector<uint8_t>& consistent,
-                                         PolicyMemory& memory) {
-    std::vector<uint8_t> flags = consistent;
-    if (memory.poses.size() == flags.size()) {
-      bool any = false;
-      for (size_t i = 0; i < flags.size(); ++i) any |= flags[i] && memory.poses[i];
-      if (any)
-        for (size_t i = 0; i < flags.size(); ++i) flags[i] = flags[i] && memory.poses[i];
-    }
-    memory.poses = flags;
-    std::vector<int> poses;
-    for (size_t i = 0; i < flags.size(); ++i)
-      if (flags[i]) poses.push_back(static_cast<int>(i));
-    return poses;
-  }
-
   Perception& perception_;
   PolicyOptions options_;
   std::vector<float> empty_depth_;  // (height x width) of camera_ and shelf_

@@ -23,7 +23,7 @@ Registry& registry() {
 // the built-in names and "der" + digits are make_policy's own
 bool built_in_name(const std::string& name) {
   if (name == "scan" || name == "gupta" || name == "mdar" || name == "dar" || name == "der" ||
-      name == "unveil" || name == "optimal")
+      name == "unveil" || name == "belief" || name == "optimal")
     return true;
   if (name.size() > 3 && name.compare(0, 3, "der") == 0) {
     for (size_t i = 3; i < name.size(); ++i)

@@ -1,0 +1,56 @@
+#pragma once
+// The push physics on flat world footprints: one convex polygon translates along a direction in
+// the floor plane with exact continuous collision; the polygons it meets are carried along for
+// the rest of the push (chains of any length); the push stops when the chain meets a wall of the
+// interior. The target polygon is carried like any other or stops the push. The engine's push
+// (engine/push.hpp) runs on this, and so do planners that simulate a shelf they only
+// hypothesise (policies/belief.hpp): one physics for both.
+#include <cstdint>
+#include <vector>
+
+#include "laxray/base/geometry.hpp"
+
+namespace laxray {
+
+struct ChainPolygons {
+  std::vector<Vec2>* world = nullptr;  // (total vertices) polygon i is [offset[i], +count[i])
+  const uint32_t* offset = nullptr;    // (n)
+  const uint32_t* count = nullptr;     // (n)
+  int n = 0;
+  PolygonView polygon(int i) const {
+    return {world->data() + offset[i], count[i]};
+  }
+};
+
+struct ChainPush {
+  double moved = 0;          // distance travelled by the pushed polygon
+  std::vector<int> carried;  // polygons that moved, the pushed one first, in contact order
+  enum class Stop { kCompleted, kWall, kTarget } stop = Stop::kCompleted;
+};
+
+// Push polygon `object` by `distance` >= 0 along the unit vector `dir`, inside `inside`. The
+// polygons (and, per polygon, x[i] and z[i]: their positions, advanced with them) are updated in
+// place. `target` (or -1) stops the push when `target_stops`, and is carried otherwise. No
+// argument checks: the callers validate.
+ChainPush push_chain(const ChainPolygons& polygons, const Box2& inside, int target,
+                     bool target_stops, int object, Vec2 dir, double distance, double* x,
+                     double* z);
+
+// A blade's lateral push beside a polygon: the blade enters from the shelf opening (z = 0) in a
+// slot one blade thick beside the polygon's bounds up to its mid-depth, clear of every other
+// polygon and inside the walls, and pushes it towards the other side up to contact with the
+// nearest polygon or wall (less one blade thickness with `blade_margin`), or half of that.
+struct EdgePush {
+  int object = -1;
+  int side = 0;             // -1: blade at the left edge (pushes +x); +1: at the right edge
+  double slot_x0 = 0, slot_x1 = 0, q_z = 0;  // the blade's slot and depth
+  double distance = 0;      // signed along x
+  bool half = false;        // half the way to contact
+};
+// every such push of every polygon but `target` (sides -1 then +1, full then half), skipping
+// those shorter than `min_distance`
+std::vector<EdgePush> edge_pushes(const ChainPolygons& polygons, const Box2& inside, int target,
+                                  double blade, bool blade_margin, bool half_steps,
+                                  double min_distance);
+
+}  // namespace laxray

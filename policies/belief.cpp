@@ -1,0 +1,533 @@
+// Belief's samples and planner (belief.hpp).
+#include "laxray/policies/belief.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "laxray/base/camera.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/base/push_chain.hpp"
+#include "laxray/base/rng.hpp"
+#include "laxray/policies/lookahead.hpp"
+
+namespace laxray {
+
+void validate_belief_options(const BeliefOptions& o, const std::string& source) {
+  auto fail = [&](const std::string& what) { throw Error(source + ": belief." + what); };
+  if (o.samples < 1 || o.samples > 256) fail("samples must be in [1, 256]");
+  if (o.horizon < 1 || o.horizon > 4) fail("horizon must be in [1, 4]");
+  if (o.hidden_max < 0 || o.hidden_max > 8) fail("hidden_max must be in [0, 8]");
+  if (o.ray_stride < 1 || o.ray_stride > 8) fail("ray_stride must be in [1, 8]");
+  if (!(o.reveal > 0 && o.reveal <= 1)) fail("reveal must be in (0, 1]");
+  if (!(o.depth_tolerance >= 0) || !std::isfinite(o.depth_tolerance))
+    fail("depth_tolerance must be finite and >= 0");
+  if (!(o.cylinder_probability >= 0 && o.cylinder_probability <= 1))
+    fail("cylinder_probability must be in [0, 1]");
+  auto range = [&](double lo, double hi, const char* name) {
+    if (!(lo > 0) || !(hi >= lo) || !std::isfinite(hi))
+      fail(std::string(name) + " must be finite, positive, min <= max");
+  };
+  range(o.cuboid_side_min, o.cuboid_side_max, "cuboid_side");
+  range(o.cuboid_height, o.cuboid_height, "cuboid_height");
+  range(o.cylinder_radius_min, o.cylinder_radius_max, "cylinder_radius");
+  range(o.cylinder_height_min, o.cylinder_height_max, "cylinder_height");
+  if (o.cylinder_sides < 3 || o.cylinder_sides > 32) fail("cylinder_sides must be in [3, 32]");
+  if (o.placement_tries < 1 || o.placement_tries > 10000)
+    fail("placement_tries must be in [1, 10000]");
+}
+
+int BeliefSample::object_of_label(uint8_t l) const {
+  if (l == kNoObject) return -1;
+  for (size_t i = 0; i < label.size(); ++i)
+    if (label[i] == l) return static_cast<int>(i);
+  return -1;
+}
+
+bool prism_hidden(const Observation& obs, PolygonView fp, double height, double tolerance) {
+  const PinholeCamera cam(obs.camera);
+  const Prism prism = make_prism(fp, height);
+  const PixelRect r = prism_screen_rect(cam, fp, height);
+  const double o[3] = {cam.origin[0], cam.origin[1], cam.origin[2]};
+  const int W = obs.width();
+  // a coarse pass first: a prism in view fails on one of its pixels, usually found early
+  for (int stride : {4, 1})
+    for (int v = r.v0; v < r.v1; v += stride)
+      for (int u = r.u0; u < r.u1; u += stride) {
+        if (stride == 1 && u % 4 == r.u0 % 4 && (v - r.v0) % 4 == 0) continue;  // done
+        double d[3];
+        cam.ray_direction(u, v, d);
+        const double t = ray_prism_entry(prism, o, d);
+        if (!(t < kInf)) continue;
+        const float seen = obs.depth[static_cast<size_t>(v) * W + u];
+        if (seen > 0 && t < static_cast<double>(seen) - tolerance) return false;
+      }
+  return true;
+}
+
+namespace {
+
+// a convex hull, counter-clockwise, without collinear points (Andrew's monotone chain)
+std::vector<Vec2> convex_hull(std::vector<Vec2> p) {
+  std::sort(p.begin(), p.end(),
+            [](Vec2 a, Vec2 b) { return a.x < b.x || (a.x == b.x && a.z < b.z); });
+  if (p.size() < 3) return p;
+  std::vector<Vec2> h(2 * p.size());
+  size_t k = 0;
+  auto turn = [](Vec2 o, Vec2 a, Vec2 b) { return cross(a - o, b - o); };
+  for (size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && turn(h[k - 2], h[k - 1], p[i]) <= 1e-12) --k;
+    h[k++] = p[i];
+  }
+  for (size_t i = p.size() - 1, lower = k + 1; i-- > 0;) {
+    while (k >= lower && turn(h[k - 2], h[k - 1], p[i]) <= 1e-12) --k;
+    h[k++] = p[i];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+// squash a footprint towards its front (smallest z) by `factor` in (0, 1]: an affine map, so it
+// stays convex and counter-clockwise
+void squash_back(Vec2* v, size_t n, double factor) {
+  double front = kInf;
+  for (size_t k = 0; k < n; ++k) front = std::min(front, v[k].z);
+  for (size_t k = 0; k < n; ++k) v[k].z = front + factor * (v[k].z - front);
+}
+
+double min_z(PolygonView p) {
+  double z = kInf;
+  for (size_t k = 0; k < p.n; ++k) z = std::min(z, p.v[k].z);
+  return z;
+}
+
+// A seen object's footprint: the convex hull of its seen front outline (per column of its mask,
+// the nearest back-projected point; at most `points` columns, evenly spread) and of that outline
+// mirrored about the mid-depth z_front + width / 2: a flat front gives a box as deep as wide, a
+// round front a circle. Then clipped back to est.z_back (clip_depths) by squashing.
+struct SeenShape {
+  std::vector<Vec2> footprint;
+  double height = 0;
+  uint8_t label = kNoObject;
+};
+
+std::vector<SeenShape> seen_shapes(const Observation& obs, const SceneEstimate& est) {
+  const int W = obs.width(), H = obs.height();
+  const PinholeCamera cam(obs.camera);
+  // per object, per column: the nearest seen point (x, z)
+  std::vector<int> index_of(256, -1);
+  for (size_t k = 0; k < est.objects.size(); ++k) index_of[est.objects[k].label] = static_cast<int>(k);
+  std::vector<Vec2> nearest(est.objects.size() * static_cast<size_t>(W), Vec2{0, kInf});
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const size_t p = static_cast<size_t>(v) * W + u;
+      const int k = index_of[obs.labels[p]];
+      if (k < 0 || !(obs.depth[p] > 0)) continue;
+      double w[3];
+      cam.back_project(u, v, obs.depth[p], w);
+      Vec2& best = nearest[static_cast<size_t>(k) * W + u];
+      if (w[2] < best.z) best = {w[0], w[2]};
+    }
+  std::vector<SeenShape> out;
+  constexpr int kPoints = 9;
+  for (size_t k = 0; k < est.objects.size(); ++k) {
+    const ObjectEstimate& o = est.objects[k];
+    std::vector<Vec2> front;
+    const Vec2* col = &nearest[k * static_cast<size_t>(W)];
+    std::vector<int> cols;
+    for (int u = o.u_min; u <= o.u_max; ++u)
+      if (col[u].z < kInf) cols.push_back(u);
+    if (cols.empty()) continue;
+    for (int j = 0; j < kPoints; ++j) {
+      const size_t at = cols.size() == 1 ? 0 : (cols.size() - 1) * j / (kPoints - 1);
+      front.push_back(col[cols[at]]);
+    }
+    double x0 = kInf, x1 = -kInf, z0 = kInf;
+    for (const Vec2& p : front) {
+      x0 = std::min(x0, p.x);
+      x1 = std::max(x1, p.x);
+      z0 = std::min(z0, p.z);
+    }
+    const double width = std::max(x1 - x0, 0.005);
+    const double mid = z0 + 0.5 * width;
+    std::vector<Vec2> pts = front;
+    for (const Vec2& p : front) pts.push_back({p.x, 2 * mid - p.z});
+    // a thin sliver (one column, or a flat front seen edge-on) gets the estimate's box
+    std::vector<Vec2> hull = convex_hull(pts);
+    if (hull.size() < 3 || polygon_area({hull.data(), hull.size()}) < 1e-6)
+      hull = {{x0, z0}, {x0 + width, z0}, {x0 + width, z0 + width}, {x0, z0 + width}};
+    // clip_depths' back: squash so that the farthest point is there
+    double zmax = -kInf;
+    for (const Vec2& p : hull) zmax = std::max(zmax, p.z);
+    const double back = std::min(zmax, std::max(o.z_back, z0 + 0.005));
+    if (zmax > back) squash_back(hull.data(), hull.size(), (back - z0) / (zmax - z0));
+    SeenShape s;
+    s.footprint = std::move(hull);
+    s.height = std::max(o.y_max, 0.01);
+    s.label = o.label;
+    out.push_back(std::move(s));
+  }
+  // seen objects whose estimates overlap: the one with the nearer front is squashed back
+  for (int pass = 0; pass < 8; ++pass) {
+    bool any = false;
+    for (size_t a = 0; a < out.size(); ++a)
+      for (size_t b = 0; b < out.size(); ++b) {
+        if (a == b) continue;
+        PolygonView pa{out[a].footprint.data(), out[a].footprint.size()};
+        PolygonView pb{out[b].footprint.data(), out[b].footprint.size()};
+        if (min_z(pa) > min_z(pb) || !polygons_overlap(pa, pb)) continue;
+        squash_back(out[a].footprint.data(), out[a].footprint.size(), 0.7);
+        any = true;
+      }
+    if (!any) break;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<BeliefSample> sample_shelves(const Observation& obs, const SceneEstimate& est,
+                                         const SilhouetteCache& cache,
+                                         const std::vector<double>& pose_weights,
+                                         const BeliefOptions& options) {
+  const std::vector<SeenShape> seen = seen_shapes(obs, est);
+  // the poses' cumulative weights
+  std::vector<double> cumulative(pose_weights.size());
+  double total = 0;
+  for (size_t i = 0; i < pose_weights.size(); ++i) cumulative[i] = total += pose_weights[i];
+  std::vector<BeliefSample> out;
+  if (!(total > 0)) return out;
+  const Box2 inside{-0.5 * obs.shelf.width, 0.0, 0.5 * obs.shelf.width, obs.shelf.depth};
+  const std::vector<Vec2> target_local = box_footprint(obs.target.width, obs.target.depth);
+  const ObservationKey images = observation_key(obs);
+  const uint64_t key = images.a ^ mix64(images.b);
+  for (int k = 0; k < options.samples; ++k) {
+    Rng rng(stream_key(options.seed, {key, static_cast<uint64_t>(k)}));
+    std::vector<std::vector<Vec2>> polys;
+    std::vector<double> heights;
+    std::vector<uint8_t> labels;
+    int pose = -1;
+    // a pose, and the seen objects squashed off the target there (a few poses tried)
+    for (int attempt = 0; attempt < 8 && pose < 0; ++attempt) {
+      const double r = rng.uniform() * total;
+      const int candidate = static_cast<int>(
+          std::min<size_t>(std::upper_bound(cumulative.begin(), cumulative.end(), r) -
+                               cumulative.begin(),
+                           cumulative.size() - 1));
+      const TargetPose tp = grid_pose(cache.grid(), obs.shelf, obs.target, candidate);
+      std::vector<Vec2> target = place_footprint({target_local.data(), target_local.size()},
+                                                 tp.x, tp.z, tp.yaw);
+      const PolygonView pt{target.data(), target.size()};
+      polys.clear();
+      heights.clear();
+      labels.clear();
+      bool ok = true;
+      for (const SeenShape& s : seen) {
+        std::vector<Vec2> f = s.footprint;
+        for (int squash = 0; squash < 6 && polygons_overlap({f.data(), f.size()}, pt); ++squash)
+          squash_back(f.data(), f.size(), 0.6);
+        if (polygons_overlap({f.data(), f.size()}, pt)) {
+          ok = false;
+          break;
+        }
+        polys.push_back(std::move(f));
+        heights.push_back(s.height);
+        labels.push_back(s.label);
+      }
+      if (!ok) continue;
+      polys.push_back(std::move(target));
+      heights.push_back(obs.target.height);
+      labels.push_back(kNoObject);
+      pose = candidate;
+    }
+    if (pose < 0) continue;
+    BeliefSample sample;
+    sample.pose = pose;
+    sample.target = static_cast<int>(polys.size()) - 1;
+    // hidden occluders: the generator's prior, where nothing of them would be seen
+    const int hidden = static_cast<int>(rng.uniform_int(0, options.hidden_max));
+    for (int h = 0; h < hidden; ++h) {
+      const bool cylinder = rng.uniform() < options.cylinder_probability;
+      std::vector<Vec2> local;
+      double height;
+      if (cylinder) {
+        const double r = rng.uniform(options.cylinder_radius_min, options.cylinder_radius_max);
+        height = rng.uniform(options.cylinder_height_min, options.cylinder_height_max);
+        local = regular_polygon_footprint(r, options.cylinder_sides);
+      } else {
+        const double a = rng.uniform(options.cuboid_side_min, options.cuboid_side_max);
+        height = options.cuboid_height;
+        local = box_footprint(a, a);
+      }
+      const Box2 lb = polygon_bounds({local.data(), local.size()});
+      const double x_lo = inside.min_x + obs.blade_thickness - lb.min_x;
+      const double x_hi = inside.max_x - obs.blade_thickness - lb.max_x;
+      const double z_lo = inside.min_z - lb.min_z, z_hi = inside.max_z - lb.max_z;
+      if (!(x_hi > x_lo) || !(z_hi > z_lo)) continue;
+      for (int t = 0; t < options.placement_tries; ++t) {
+        const double x = rng.uniform(x_lo, x_hi), z = rng.uniform(z_lo, z_hi);
+        std::vector<Vec2> f = place_footprint({local.data(), local.size()}, x, z, 0.0);
+        const PolygonView pf{f.data(), f.size()};
+        bool free = true;
+        for (const std::vector<Vec2>& q : polys)
+          free = free && !polygons_overlap(pf, {q.data(), q.size()});
+        if (!free || !prism_hidden(obs, pf, height, options.depth_tolerance)) continue;
+        polys.push_back(std::move(f));
+        heights.push_back(height);
+        labels.push_back(kNoObject);
+        ++sample.hidden;
+        break;
+      }
+    }
+    for (size_t i = 0; i < polys.size(); ++i) {
+      sample.offset.push_back(static_cast<uint32_t>(sample.world.size()));
+      sample.count.push_back(static_cast<uint32_t>(polys[i].size()));
+      sample.world.insert(sample.world.end(), polys[i].begin(), polys[i].end());
+    }
+    sample.height = std::move(heights);
+    sample.label = std::move(labels);
+    out.push_back(std::move(sample));
+  }
+  return out;
+}
+
+namespace {
+
+// The target's rays in a sample: through every stride-th pixel of its screen rectangle, those
+// that meet its prism, with the depth they meet it at.
+struct TargetRays {
+  std::vector<double> dir;  // (rays x 3) world directions (camera z = 1)
+  std::vector<double> t;    // (rays) depth of the target along each
+  double slope_lo = 0, slope_hi = 0, z_max = 0;  // its lateral view cone and far side
+};
+
+// lateral slopes (x - cx) / (z - cz) of a footprint from the camera, for a cheap cull
+void slopes(PolygonView p, const double* origin, double& lo, double& hi) {
+  lo = kInf;
+  hi = -kInf;
+  for (size_t k = 0; k < p.n; ++k) {
+    const double s = (p.v[k].x - origin[0]) / std::max(p.v[k].z - origin[2], 1e-9);
+    lo = std::min(lo, s);
+    hi = std::max(hi, s);
+  }
+}
+
+TargetRays target_rays(const PinholeCamera& cam, const BeliefSample& s,
+                       const std::vector<Vec2>& world, int stride) {
+  TargetRays r;
+  const size_t t = static_cast<size_t>(s.target);
+  const PolygonView fp{world.data() + s.offset[t], s.count[t]};
+  const Prism prism = make_prism(fp, s.height[t]);
+  const PixelRect rect = prism_screen_rect(cam, fp, s.height[t]);
+  const double o[3] = {cam.origin[0], cam.origin[1], cam.origin[2]};
+  for (int v = rect.v0; v < rect.v1; v += stride)
+    for (int u = rect.u0; u < rect.u1; u += stride) {
+      double d[3];
+      cam.ray_direction(u, v, d);
+      const double hit = ray_prism_entry(prism, o, d);
+      if (!(hit < kInf)) continue;
+      r.dir.insert(r.dir.end(), d, d + 3);
+      r.t.push_back(hit);
+    }
+  const double origin[3] = {o[0], o[1], o[2]};
+  slopes(fp, origin, r.slope_lo, r.slope_hi);
+  r.z_max = -kInf;
+  for (size_t k = 0; k < fp.n; ++k) r.z_max = std::max(r.z_max, fp.v[k].z);
+  return r;
+}
+
+// which objects block each ray, as a visible fraction, the objects blocking any ray, and the
+// fewest objects to remove (greedily) for `reveal` of the rays to be free
+struct Visibility {
+  double visible = 0;
+  int to_remove = 0;
+  std::vector<char> blockers;  // (objects)
+};
+
+Visibility visibility(const PinholeCamera& cam, const BeliefSample& s,
+                      const std::vector<Vec2>& world, const TargetRays& rays, double reveal) {
+  Visibility out;
+  const size_t n = s.object_count();
+  out.blockers.assign(n, 0);
+  const size_t R = rays.t.size();
+  if (R == 0) {
+    out.to_remove = 1 << 10;
+    return out;
+  }
+  const double o[3] = {cam.origin[0], cam.origin[1], cam.origin[2]};
+  // the objects that can be in front: in the target's lateral view cone and nearer somewhere
+  std::vector<int> near;
+  std::vector<Prism> prisms;
+  for (size_t i = 0; i < n; ++i) {
+    if (static_cast<int>(i) == s.target) continue;
+    const PolygonView p{world.data() + s.offset[i], s.count[i]};
+    double lo, hi;
+    slopes(p, o, lo, hi);
+    if (hi < rays.slope_lo || lo > rays.slope_hi || min_z(p) >= rays.z_max) continue;
+    near.push_back(static_cast<int>(i));
+    prisms.push_back(make_prism(p, s.height[i]));
+  }
+  // per ray, a bit per near object that meets it before the target (at most 32 considered)
+  std::vector<uint32_t> mask(R, 0);
+  const size_t m = std::min<size_t>(near.size(), 32);
+  int free_rays = 0;
+  for (size_t r = 0; r < R; ++r) {
+    const double* d = &rays.dir[3 * r];
+    uint32_t bits = 0;
+    for (size_t j = 0; j < m; ++j)
+      if (ray_prism_entry(prisms[j], o, d) < rays.t[r] - 1e-9) bits |= 1u << j;
+    mask[r] = bits;
+    free_rays += bits == 0;
+  }
+  out.visible = static_cast<double>(free_rays) / static_cast<double>(R);
+  uint32_t any = 0;
+  for (uint32_t b : mask) any |= b;
+  for (size_t j = 0; j < m; ++j)
+    if (any & (1u << j)) out.blockers[static_cast<size_t>(near[j])] = 1;
+  // greedy cover: remove the object whose removal frees the most rays (else blocks the most)
+  const size_t need = static_cast<size_t>(std::ceil(reveal * static_cast<double>(R) - 1e-9));
+  uint32_t removed = 0;
+  size_t freed = static_cast<size_t>(free_rays);
+  while (freed < need && removed != any) {
+    size_t best = m, best_free = 0, best_block = 0;
+    for (size_t j = 0; j < m; ++j) {
+      const uint32_t bit = 1u << j;
+      if ((removed & bit) || !(any & bit)) continue;
+      size_t f = 0, b = 0;
+      for (uint32_t x : mask) {
+        const uint32_t left = x & ~removed;
+        f += left == bit;
+        b += (left & bit) != 0;
+      }
+      if (best == m || f > best_free || (f == best_free && b > best_block)) {
+        best = j;
+        best_free = f;
+        best_block = b;
+      }
+    }
+    removed |= 1u << best;
+    freed += best_free;
+    ++out.to_remove;
+    if (best_free == 0) {  // recount: rays freed only by several removals together
+      freed = 0;
+      for (uint32_t x : mask) freed += (x & ~removed) == 0;
+    }
+  }
+  if (freed < need) out.to_remove += 1 << 10;  // more than 32 objects in the way
+  return out;
+}
+
+}  // namespace
+
+double sample_visible_fraction(const Observation& obs, const BeliefSample& sample, int stride) {
+  const PinholeCamera cam(obs.camera);
+  const TargetRays rays = target_rays(cam, sample, sample.world, stride);
+  return visibility(cam, sample, sample.world, rays, 1.0).visible;
+}
+
+// ---- the planner ----
+
+BeliefPlanner::BeliefPlanner(const Observation& obs, const BeliefOptions& options,
+                             double blade_thickness, double min_push_distance, bool blade_margin)
+    : obs_(obs),
+      options_(options),
+      blade_(blade_thickness),
+      min_push_(min_push_distance),
+      blade_margin_(blade_margin) {}
+
+namespace {
+
+// one sample's search: the value (estimated pushes to reveal) of a state reached after `depth`
+// pushes
+struct SampleSearch {
+  const BeliefSample& s;
+  const PinholeCamera& cam;
+  const BeliefOptions& options;
+  Box2 inside;
+  double blade, min_push;
+  bool blade_margin;
+  TargetRays rays;
+  Vec2 rays_target_at;
+  long& evaluations;
+
+  Visibility look(const std::vector<Vec2>& world) {
+    ++evaluations;
+    const Vec2 at = world[s.offset[static_cast<size_t>(s.target)]];
+    if (at.x != rays_target_at.x || at.z != rays_target_at.z) {
+      rays = target_rays(cam, s, world, options.ray_stride);
+      rays_target_at = at;
+    }
+    return visibility(cam, s, world, rays, options.reveal);
+  }
+
+  // the pushes to reveal from this state, `depth` pushes in; `vis` is its visibility
+  double value(std::vector<Vec2>& world, int depth, const Visibility& vis) {
+    if (vis.visible >= options.reveal) return depth;
+    const double estimate = depth + std::max(1, vis.to_remove);
+    if (depth >= options.horizon) return estimate;
+    std::vector<double> x(s.object_count(), 0.0), z(s.object_count(), 0.0);
+    const ChainPolygons polys{&world, s.offset.data(), s.count.data(),
+                              static_cast<int>(s.object_count())};
+    const std::vector<EdgePush> pushes = edge_pushes(polys, inside, s.target, blade,
+                                                     blade_margin, options.half_steps, min_push);
+    double best = kInf;
+    for (const EdgePush& e : pushes) {
+      std::vector<Vec2> child = world;
+      const ChainPolygons cp{&child, s.offset.data(), s.count.data(), polys.n};
+      const ChainPush pushed = push_chain(cp, inside, s.target, false, e.object,
+                                          {e.distance > 0 ? 1.0 : -1.0, 0.0},
+                                          std::abs(e.distance), x.data(), z.data());
+      if (pushed.moved <= 0) continue;
+      // on the last level only a push that moves something in front of the target (or the
+      // target) can reveal more: the others are not searched (the optimum's bound)
+      if (depth + 1 >= options.horizon) {
+        bool may_reveal = false;
+        for (int i : pushed.carried)
+          may_reveal = may_reveal || vis.blockers[static_cast<size_t>(i)] || i == s.target;
+        if (!may_reveal) continue;
+      }
+      best = std::min(best, value(child, depth + 1, look(child)));
+      if (best <= depth + 1) break;  // nothing beats revealing with the next push
+    }
+    // no push helps within the horizon: the estimate one push on
+    return std::min(best, estimate + 1.0);
+  }
+};
+
+}  // namespace
+
+BeliefPlanner::Scores BeliefPlanner::score(const std::vector<BeliefSample>& samples,
+                                           const std::vector<PushAction>& first) {
+  Scores out;
+  out.pushes.assign(first.size(), 0.0);
+  out.visible.assign(first.size(), 0.0);
+  if (samples.empty()) return out;
+  const PinholeCamera cam(obs_.camera);
+  const Box2 inside{-0.5 * obs_.shelf.width, 0.0, 0.5 * obs_.shelf.width, obs_.shelf.depth};
+  for (const BeliefSample& s : samples) {
+    SampleSearch search{s,     cam,      options_, inside, blade_, min_push_, blade_margin_,
+                        {},    {kInf, kInf}, evaluations_};
+    std::vector<double> x(s.object_count(), 0.0), z(s.object_count(), 0.0);
+    for (size_t a = 0; a < first.size(); ++a) {
+      std::vector<Vec2> world = s.world;
+      const int object = s.object_of_label(first[a].label);
+      if (object >= 0) {
+        const ChainPolygons cp{&world, s.offset.data(), s.count.data(),
+                               static_cast<int>(s.object_count())};
+        push_chain(cp, inside, s.target, false, object,
+                   {first[a].distance > 0 ? 1.0 : -1.0, 0.0}, std::abs(first[a].distance),
+                   x.data(), z.data());
+      }
+      const Visibility vis = search.look(world);
+      out.pushes[a] += search.value(world, 1, vis);
+      out.visible[a] += vis.visible;
+    }
+  }
+  for (size_t a = 0; a < first.size(); ++a) {
+    out.pushes[a] /= static_cast<double>(samples.size());
+    out.visible[a] /= static_cast<double>(samples.size());
+  }
+  return out;
+}
+
+}  // namespace laxray

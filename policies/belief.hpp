@@ -1,0 +1,117 @@
+#pragma once
+// Belief (our policy, beyond the paper): plan in belief space by determinised search. Each
+// decision samples K whole shelves consistent with the observation and plans on each with the
+// engine's own push physics (base/push_chain.hpp), then takes the push that is expected to
+// reveal the target in the fewest pushes over the samples.
+//
+// A sample (BeliefSample), from observations only:
+//   - the target at one of the poses it can be at: the oracle's consistent grid poses,
+//     intersected with those of every earlier real observation (as Unveil), drawn uniformly
+//     (the oracle's distribution weighs each consistent pose equally); with a perception that
+//     has no poses (the FCN), every grid pose weighted by the mean of P_t over its silhouette;
+//   - each seen object as a prism whose front is the seen surface: a cuboid when the seen front
+//     is flat, else a cylinder (a regular n-gon) whose radius is half the seen width; a cuboid
+//     extends back as far as it is wide (the paper's assumption), clipped at a seen surface behind
+//     it (Unveil's clip_depths); where it would overlap the sampled target or another object
+//     its back is squashed towards its front;
+//   - 0 .. hidden_max hidden occluders drawn from the generator's size prior at uniform positions
+//     where they would be unseen: every pixel of the prism alone lies behind the observed depth
+//     less the oracle's tolerance (so the sample renders to the observed depth and labels), not
+//     overlapping anything.
+// Draws are keyed by (seed, the observation's key (lookahead.hpp), sample index): the same
+// observation gives the same samples on any thread.
+//
+// Planning on a sample: the push's value is the fewest pushes, itself included, after which at
+// least `reveal` of the target's silhouette is seen (its rays sampled every ray_stride pixels,
+// cast against the sample's prisms), searched over the sample's blade pushes (the optimum's
+// edge pushes, base/push_chain.hpp) up to `horizon` pushes in all. A sequence that has not
+// revealed the target by then counts its length plus the fewest objects still in front that
+// must move away (greedily, the object blocking the most rays first): each needs at least one
+// push. A push's score is the mean over the samples (lower is better); ties go to the larger mean
+// visible fraction after it, then to candidate order.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "laxray/base/action.hpp"
+#include "laxray/base/geometry.hpp"
+#include "laxray/base/observation.hpp"
+#include "laxray/perception/objects.hpp"
+#include "laxray/perception/pose_grid.hpp"
+
+namespace laxray {
+
+struct BeliefOptions {
+  int samples = 8;         // K shelves sampled per decision, [1, 256]
+  int horizon = 2;         // pushes planned on each sample, the first included, [1, 4]
+  int hidden_max = 1;      // hidden occluders per sample, drawn uniformly from [0, hidden_max]
+  int ray_stride = 2;      // the target's silhouette rays: every ray_stride-th pixel, [1, 8]
+  bool half_steps = true;  // the follow-up pushes include half the way to contact
+  uint64_t seed = 0;       // base seed of the sample draws
+  double reveal = 0.9;     // seen share of the target that counts as revealed (the bench's)
+  double depth_tolerance = 0.005;  // m; the oracle's
+  // the hidden occluders' prior: the generator's families (engine/generator.hpp's defaults)
+  double cylinder_probability = 0.5;
+  double cuboid_side_min = 0.02, cuboid_side_max = 0.10, cuboid_height = 0.10;
+  double cylinder_radius_min = 0.02, cylinder_radius_max = 0.05;
+  double cylinder_height_min = 0.10, cylinder_height_max = 0.20;
+  int cylinder_sides = 16;
+  int placement_tries = 40;  // positions tried per hidden occluder
+};
+
+// throws laxray::Error naming `source` and the field when an option is out of range
+void validate_belief_options(const BeliefOptions& options, const std::string& source);
+
+// One hypothesised shelf: every object as a world footprint (flat, CCW) and a height.
+struct BeliefSample {
+  std::vector<Vec2> world;        // (total vertices)
+  std::vector<uint32_t> offset;   // (objects) first vertex
+  std::vector<uint32_t> count;    // (objects) vertices
+  std::vector<double> height;     // (objects) m
+  std::vector<uint8_t> label;     // (objects) observation label; kNoObject: hidden or target
+  int target = -1;                // object index of the target
+  int pose = -1;                  // the target's grid pose
+  int hidden = 0;                 // hidden occluders in the sample
+  size_t object_count() const { return offset.size(); }
+  PolygonView polygon(size_t i) const { return {world.data() + offset[i], count[i]}; }
+  int object_of_label(uint8_t label) const;  // -1 when absent
+};
+
+// The samples of one decision. `pose_weights` (grid size) weighs the target's poses (0: not
+// possible); `est` holds the observation's object estimates (clip_depths applied by the caller
+// if wanted). Fewer than options.samples come back when a drawn pose leaves no room.
+std::vector<BeliefSample> sample_shelves(const Observation& obs, const SceneEstimate& est,
+                                         const SilhouetteCache& cache,
+                                         const std::vector<double>& pose_weights,
+                                         const BeliefOptions& options);
+
+// Is the prism (world footprint, height) unseen in `obs`: every pixel it covers alone lies at
+// or behind the observed depth less `tolerance` (or where the depth is missing)?
+bool prism_hidden(const Observation& obs, PolygonView footprint, double height, double tolerance);
+
+// the target's visible fraction in a sample, from rays through every stride-th pixel of its
+// silhouette (the fraction of those the target's prism is the first to meet)
+double sample_visible_fraction(const Observation& obs, const BeliefSample& sample, int stride);
+
+// The planner on a set of samples: each push's score (the mean estimated pushes to reveal) and
+// the mean visible fraction right after it. Not thread-safe; one per decision.
+class BeliefPlanner {
+ public:
+  BeliefPlanner(const Observation& obs, const BeliefOptions& options, double blade_thickness,
+                double min_push_distance, bool blade_margin);
+  struct Scores {
+    std::vector<double> pushes;   // (first) mean estimated pushes to reveal, lower is better
+    std::vector<double> visible;  // (first) mean visible fraction after the push
+  };
+  Scores score(const std::vector<BeliefSample>& samples, const std::vector<PushAction>& first);
+  long evaluations() const { return evaluations_; }
+
+ private:
+  const Observation& obs_;
+  BeliefOptions options_;
+  double blade_ = 0.01, min_push_ = 0.01;
+  bool blade_margin_ = false;
+  long evaluations_ = 0;
+};
+
+}  // namespace laxray

@@ -1,0 +1,117 @@
+// Belief (our belief-space planner, belief.hpp) as a policy. Per decision: the possible target
+// poses (the oracle's consistent poses intersected over the real observations; with the FCN,
+// every grid pose weighted by P_t over its silhouette), the candidate pushes of the
+// observation (Unveil's depth-clipped estimates; futile pushes dropped, as Unveil does, whatever
+// candidates.futile_memory says: a hidden object can block a push the samples did not foresee),
+// `belief.samples` sampled shelves, and the push with the fewest expected pushes to reveal.
+// Ties: the larger mean visible fraction after the push, then candidate order. When no shelf
+// could be sampled (no pose leaves room for the seen objects), DAR's area reduction decides.
+#include <memory>
+
+#include "laxray/perception/pose_grid.hpp"
+#include "laxray/policies/belief.hpp"
+#include "laxray/policies/policy_common.hpp"
+#include "laxray/policies/unveil.hpp"
+
+namespace laxray {
+
+namespace {
+
+class BeliefPolicy : public Policy {
+ public:
+  BeliefPolicy(Perception& perception, PolicyOptions options)
+      : perception_(perception), options_(options) {
+    options_.candidates.futile_memory = true;
+  }
+  std::string name() const override { return "belief"; }
+
+  Decision decide(const Observation& obs, PolicyMemory& memory) override {
+    Occupancy occ;
+    Decision d = perceive(perception_, obs, memory, true, &occ);
+    const CandidateSet set = policy_candidates(obs, memory, options_.candidates, clip_depths);
+    const std::vector<PushAction>& cands = set.pushes;
+    d.candidates = static_cast<int>(cands.size());
+    if (cands.empty()) return d;
+
+    const std::shared_ptr<const SilhouetteCache> cache = poses_cache(obs);
+    const std::vector<double> weights = pose_weights(obs, occ, *cache, memory);
+    const std::vector<BeliefSample> samples =
+        sample_shelves(obs, set.estimate, *cache, weights, options_.belief);
+    int chosen = -1;
+    double score = 0;
+    if (!samples.empty()) {
+      BeliefPlanner planner(obs, options_.belief, obs.blade_thickness,
+                            options_.candidates.min_push_distance,
+                            options_.candidates.blade_margin);
+      const BeliefPlanner::Scores s = planner.score(samples, cands);
+      for (size_t k = 0; k < cands.size(); ++k) {
+        const size_t b = static_cast<size_t>(chosen);
+        if (chosen < 0 || s.pushes[k] < s.pushes[b] - 1e-9 ||
+            (s.pushes[k] <= s.pushes[b] + 1e-9 && s.visible[k] > s.visible[b] + 1e-9))
+          chosen = static_cast<int>(k);
+      }
+      score = s.pushes[static_cast<size_t>(chosen)];
+    } else {
+      for (size_t k = 0; k < cands.size(); ++k) {
+        const double r = area_reduction(*set.estimate.find(cands[k].label), cands[k],
+                                        d.history_after);
+        if (chosen < 0 || r > score + 1e-12) {
+          chosen = static_cast<int>(k);
+          score = r;
+        }
+      }
+    }
+    d.action = cands[static_cast<size_t>(chosen)];
+    d.has_action = true;
+    d.score = score;
+    remember_push(memory, d, set.estimate);
+    return d;
+  }
+
+ private:
+  // the perception's pose silhouettes, or (the FCN has none) our own for the set-up
+  std::shared_ptr<const SilhouetteCache> poses_cache(const Observation& obs) {
+    if (std::shared_ptr<const SilhouetteCache> c = perception_.silhouettes())
+      if (c->matches(obs)) return c;
+    if (!own_cache_ || !own_cache_->matches(obs))
+      own_cache_ = std::make_shared<SilhouetteCache>(obs.camera, obs.shelf, obs.target, PoseGrid{});
+    return own_cache_;
+  }
+
+  // each grid pose's weight: 1 for the possible poses of the oracle, else the mean of P_t over
+  // the pose's silhouette
+  static std::vector<double> pose_weights(const Observation& obs, const Occupancy& occ,
+                                          const SilhouetteCache& cache, PolicyMemory& memory) {
+    const size_t n = static_cast<size_t>(cache.grid().size());
+    std::vector<double> w(n, 0.0);
+    if (occ.consistent.size() == n && occ.consistent_poses > 0) {
+      for (int i : possible_poses(occ.consistent, memory)) w[static_cast<size_t>(i)] = 1.0;
+      return w;
+    }
+    if (occ.p2d.size() != obs.pixels()) return w;
+    const int W = obs.width();
+    for (size_t i = 0; i < n; ++i) {
+      const SilhouetteCache::PoseSilhouette& s = cache.pose(static_cast<int>(i));
+      const SilhouetteCache::Span* spans = cache.spans(static_cast<int>(i));
+      double mass = 0;
+      for (int v = s.rect.v0; v < s.rect.v1; ++v)
+        for (int u = spans[v - s.rect.v0].u0; u < spans[v - s.rect.v0].u1; ++u)
+          mass += occ.p2d[static_cast<size_t>(v) * W + u];
+      w[i] = s.pixel_count > 0 ? mass / s.pixel_count : 0.0;
+    }
+    return w;
+  }
+
+  Perception& perception_;
+  PolicyOptions options_;
+  std::shared_ptr<const SilhouetteCache> own_cache_;
+};
+
+}  // namespace
+
+std::unique_ptr<Policy> make_belief_policy(Perception& perception, PolicyOptions options) {
+  validate_belief_options(options.belief, "belief");
+  return std::make_unique<BeliefPolicy>(perception, options);
+}
+
+}  // namespace laxray
