@@ -178,7 +178,7 @@ void apply_component_options(BenchConfig& c, const Json& j, const std::string& s
     const Json& o = j["belief"];
     const std::string p = src + ".belief";
     check_keys(o,
-               {"samples", "horizon", "hidden_max", "ray_stride", "half_steps", "seed",
+               {"samples", "horizon", "hidden_max", "ray_stride", "half_steps", "half_pushes", "vote", "seed",
                 "depth_tolerance", "placement_tries"},
                p, "belief");
     BeliefOptions& b = c.belief;
@@ -187,6 +187,8 @@ void apply_component_options(BenchConfig& c, const Json& j, const std::string& s
     b.hidden_max = get_int_or(o, "hidden_max", p, b.hidden_max);
     b.ray_stride = get_int_or(o, "ray_stride", p, b.ray_stride);
     b.half_steps = get_bool_or(o, "half_steps", p, b.half_steps);
+    b.half_pushes = get_bool_or(o, "half_pushes", p, b.half_pushes);
+    b.vote = get_bool_or(o, "vote", p, b.vote);
     if (o.contains("seed")) {
       const Json& v = o["seed"];
       if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<int64_t>() >= 0))
@@ -346,6 +348,8 @@ Json bench_config_to_json(const BenchConfig& c) {
                      {"hidden_max", c.belief.hidden_max},
                      {"ray_stride", c.belief.ray_stride},
                      {"half_steps", c.belief.half_steps},
+                     {"half_pushes", c.belief.half_pushes},
+                     {"vote", c.belief.vote},
                      {"seed", c.belief.seed},
                      {"depth_tolerance", c.belief.depth_tolerance},
                      {"placement_tries", c.belief.placement_tries}};

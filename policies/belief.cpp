@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 
 #include "laxray/base/camera.hpp"
 #include "laxray/base/error.hpp"
@@ -14,7 +13,7 @@
 namespace laxray {
 
 void validate_belief_options(const BeliefOptions& o, const std::string& source) {
-  auto fail = [&](const std::string& what) { throw Error(source + ": belief." + what); };
+  auto fail = [&](const std::string& what) { throw Error(source + "." + what); };
   if (o.samples < 1 || o.samples > 256) fail("samples must be in [1, 256]");
   if (o.horizon < 1 || o.horizon > 4) fail("horizon must be in [1, 4]");
   if (o.hidden_max < 0 || o.hidden_max > 8) fail("hidden_max must be in [0, 8]");
@@ -501,6 +500,7 @@ BeliefPlanner::Scores BeliefPlanner::score(const std::vector<BeliefSample>& samp
   Scores out;
   out.pushes.assign(first.size(), 0.0);
   out.visible.assign(first.size(), 0.0);
+  out.votes.assign(first.size(), 0.0);
   if (samples.empty()) return out;
   const PinholeCamera cam(obs_.camera);
   const Box2 inside{-0.5 * obs_.shelf.width, 0.0, 0.5 * obs_.shelf.width, obs_.shelf.depth};
@@ -508,6 +508,7 @@ BeliefPlanner::Scores BeliefPlanner::score(const std::vector<BeliefSample>& samp
     SampleSearch search{s,     cam,      options_, inside, blade_, min_push_, blade_margin_,
                         {},    {kInf, kInf}, evaluations_};
     std::vector<double> x(s.object_count(), 0.0), z(s.object_count(), 0.0);
+    std::vector<double> values(first.size());
     for (size_t a = 0; a < first.size(); ++a) {
       std::vector<Vec2> world = s.world;
       const int object = s.object_of_label(first[a].label);
@@ -519,13 +520,18 @@ BeliefPlanner::Scores BeliefPlanner::score(const std::vector<BeliefSample>& samp
                    x.data(), z.data());
       }
       const Visibility vis = search.look(world);
-      out.pushes[a] += search.value(world, 1, vis);
+      values[a] = search.value(world, 1, vis);
+      out.pushes[a] += values[a];
       out.visible[a] += vis.visible;
     }
+    // this sample's vote goes to every push that is fastest on it
+    const double best = *std::min_element(values.begin(), values.end());
+    for (size_t a = 0; a < first.size(); ++a) out.votes[a] += values[a] <= best + 1e-9;
   }
   for (size_t a = 0; a < first.size(); ++a) {
     out.pushes[a] /= static_cast<double>(samples.size());
     out.visible[a] /= static_cast<double>(samples.size());
+    out.votes[a] /= static_cast<double>(samples.size());
   }
   return out;
 }

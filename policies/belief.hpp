@@ -28,7 +28,8 @@
 // revealed the target by then counts its length plus the fewest objects still in front that
 // must move away (greedily, the object blocking the most rays first): each needs at least one
 // push. A push's score is the mean over the samples (lower is better); ties go to the larger mean
-// visible fraction after it, then to candidate order.
+// visible fraction after it, then to candidate order. With `vote`, the push fastest on the most
+// samples wins instead, ties to the mean.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -47,6 +48,11 @@ struct BeliefOptions {
   int hidden_max = 1;      // hidden occluders per sample, drawn uniformly from [0, hidden_max]
   int ray_stride = 2;      // the target's silhouette rays: every ray_stride-th pixel, [1, 8]
   bool half_steps = true;  // the follow-up pushes include half the way to contact
+  // the first push may also be any candidate push half as far (policy_belief.cpp)
+  bool half_pushes = true;
+  // choose by votes (the share of samples on which a push is fastest; ties: the mean) instead
+  // of the mean estimated pushes
+  bool vote = false;
   uint64_t seed = 0;       // base seed of the sample draws
   double reveal = 0.9;     // seen share of the target that counts as revealed (the bench's)
   double depth_tolerance = 0.005;  // m; the oracle's
@@ -102,6 +108,7 @@ class BeliefPlanner {
   struct Scores {
     std::vector<double> pushes;   // (first) mean estimated pushes to reveal, lower is better
     std::vector<double> visible;  // (first) mean visible fraction after the push
+    std::vector<double> votes;    // (first) share of the samples on which the push is fastest
   };
   Scores score(const std::vector<BeliefSample>& samples, const std::vector<PushAction>& first);
   long evaluations() const { return evaluations_; }

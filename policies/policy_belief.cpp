@@ -1,11 +1,12 @@
 // Belief (our belief-space planner, belief.hpp) as a policy. Per decision: the possible target
 // poses (the oracle's consistent poses intersected over the real observations; with the FCN,
 // every grid pose weighted by P_t over its silhouette), the candidate pushes of the
-// observation (Unveil's depth-clipped estimates; futile pushes dropped, as Unveil does, whatever
+// observation (belief_candidates below; futile pushes dropped, as Unveil does, whatever
 // candidates.futile_memory says: a hidden object can block a push the samples did not foresee),
 // `belief.samples` sampled shelves, and the push with the fewest expected pushes to reveal.
 // Ties: the larger mean visible fraction after the push, then candidate order. When no shelf
 // could be sampled (no pose leaves room for the seen objects), DAR's area reduction decides.
+#include <cmath>
 #include <memory>
 
 #include "laxray/perception/pose_grid.hpp"
@@ -29,7 +30,7 @@ class BeliefPolicy : public Policy {
     Occupancy occ;
     Decision d = perceive(perception_, obs, memory, true, &occ);
     const CandidateSet set = policy_candidates(obs, memory, options_.candidates, clip_depths);
-    const std::vector<PushAction>& cands = set.pushes;
+    const std::vector<PushAction> cands = belief_candidates(obs, set, memory);
     d.candidates = static_cast<int>(cands.size());
     if (cands.empty()) return d;
 
@@ -44,9 +45,12 @@ class BeliefPolicy : public Policy {
                             options_.candidates.min_push_distance,
                             options_.candidates.blade_margin);
       const BeliefPlanner::Scores s = planner.score(samples, cands);
+      const bool vote = options_.belief.vote;
       for (size_t k = 0; k < cands.size(); ++k) {
         const size_t b = static_cast<size_t>(chosen);
-        if (chosen < 0 || s.pushes[k] < s.pushes[b] - 1e-9 ||
+        if (chosen >= 0 && vote && s.votes[k] < s.votes[b] - 1e-9) continue;
+        if (chosen < 0 || (vote && s.votes[k] > s.votes[b] + 1e-9) ||
+            s.pushes[k] < s.pushes[b] - 1e-9 ||
             (s.pushes[k] <= s.pushes[b] + 1e-9 && s.visible[k] > s.visible[b] + 1e-9))
           chosen = static_cast<int>(k);
       }
@@ -69,6 +73,36 @@ class BeliefPolicy : public Policy {
   }
 
  private:
+  // The pushes the planner chooses from: the candidates of the depth-clipped estimates, then
+  // those of the plain estimates (clipping can block a push the plain estimate allows, as the
+  // optimum's actions, bench/optimal.hpp), then with `belief.half_pushes` each of them half as far
+  // (a push that stops short leaves room on both sides for later pushes), without repeats of a
+  // (label, side, distance) and without futile pushes.
+  std::vector<PushAction> belief_candidates(const Observation& obs, const CandidateSet& set,
+                                            const PolicyMemory& memory) const {
+    std::vector<PushAction> out;
+    auto add = [&](const PushAction& a) {
+      for (const PolicyMemory::Attempt& f : memory.futile)
+        if (f.label == a.label && f.side == a.side) return;
+      for (const PushAction& b : out)
+        if (b.label == a.label && b.side == a.side && b.distance == a.distance) return;
+      out.push_back(a);
+    };
+    for (const PushAction& a : set.pushes) add(a);
+    for (const PushAction& a : candidate_pushes(obs, estimate_objects(obs), options_.candidates))
+      add(a);
+    if (options_.belief.half_pushes) {
+      const size_t full = out.size();
+      for (size_t k = 0; k < full; ++k) {
+        PushAction half = out[k];
+        half.distance *= 0.5;
+        half.pixel_shift /= 2;
+        if (std::abs(half.distance) >= options_.candidates.min_push_distance) add(half);
+      }
+    }
+    return out;
+  }
+
   // the perception's pose silhouettes, or (the FCN has none) our own for the set-up
   std::shared_ptr<const SilhouetteCache> poses_cache(const Observation& obs) {
     if (std::shared_ptr<const SilhouetteCache> c = perception_.silhouettes())

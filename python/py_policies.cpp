@@ -217,7 +217,7 @@ py::tuple decide_batch(std::vector<PyPolicy*> policies, py::list observations, p
 
 void bind_policy(py::module_& m) {
   py::class_<PyPolicy>(m, "Policy",
-                       "a built-in policy (scan, gupta, mdar, dar, derN, unveil) with its "
+                       "a built-in policy (scan, gupta, mdar, dar, derN, unveil, belief) with its "
                        "perception and its memory of one search. Call reset() between "
                        "episodes; one thread at a time; one perception per policy.")
       .def(py::init([](py::object name, std::shared_ptr<Perception> perception) {

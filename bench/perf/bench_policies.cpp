@@ -118,6 +118,19 @@ BENCHMARK(BM_UnveilDecide)
     ->ArgNames({"occluders", "der3"})
     ->Unit(benchmark::kMillisecond);
 
+// The belief planner's decision (our policy, policies/belief.hpp; default options: 8 samples,
+// horizon 2) against unveil's on the same observations, per occluder count (arg 0); arg 1 = 0:
+// belief, 1: unveil (alternating). The goal: at most 100 ms at 8 occluders on one thread.
+void BM_BeliefDecide(benchmark::State& state) {
+  const std::string name = state.range(1) == 0 ? "belief" : "unveil";
+  state.SetLabel(name);
+  decide_loop(state, name, static_cast<int>(state.range(0)));
+}
+BENCHMARK(BM_BeliefDecide)
+    ->ArgsProduct({{2, 4, 6, 8}, {0, 1}})
+    ->ArgNames({"occluders", "unveil"})
+    ->Unit(benchmark::kMillisecond);
+
 // Whole rollouts (the Table I protocol's: 10 actions, 90 % revealed) of DER-3 against DAR on
 // the same scenes (Table I's first eight per count), per occluder count (arg 0); arg 1 = 0:
 // DAR, 1: DER-3. The two alternate, so their ratio is measured under the same machine load

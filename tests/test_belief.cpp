@@ -1,0 +1,272 @@
+// The belief-space planner (policies/belief.hpp): its samples against the engine's renders, its
+// visibility against the renderer's, its decisions from observations alone, its options.
+#include <catch2/catch.hpp>
+#include <cstring>
+
+#include "tests/hand_scenes.hpp"
+#include "laxray/base/push_chain.hpp"
+#include "laxray/bench/bench.hpp"
+#include "laxray/bench/bench_result.hpp"
+#include "laxray/engine/env.hpp"
+#include "laxray/engine/push.hpp"
+#include "laxray/io/json_util.hpp"
+#include "laxray/perception/objects.hpp"
+#include "laxray/policies/belief.hpp"
+#include "laxray/policies/unveil.hpp"
+
+using namespace laxray;
+using namespace laxray::test;
+
+namespace {
+
+// a sample as a scene the engine can render: its objects as polygons, the target as the target
+Scene scene_of_sample(const Observation& obs, const BeliefSample& s) {
+  Scene scene;
+  scene.model.shelf = obs.shelf;
+  scene.model.camera = obs.camera;
+  scene.model.blade_thickness = obs.blade_thickness;
+  for (size_t i = 0; i < s.object_count(); ++i) {
+    const bool target = static_cast<int>(i) == s.target;
+    const PolygonView p = s.polygon(i);
+    const std::vector<Vec2> fp(p.v, p.v + p.n);
+    scene.model.add_object(target ? ObjectKind::kTarget : ObjectKind::kPolygon, fp, s.height[i],
+                           {90, 90, 90});
+    scene.state.x.push_back(0);
+    scene.state.z.push_back(0);
+    scene.state.yaw.push_back(0);
+  }
+  return scene;
+}
+
+Frame render(const Scene& scene) {
+  Renderer r(scene.model);
+  r.set_state(scene.state);
+  Frame f;
+  r.render(f);
+  return f;
+}
+
+// the target's visible fraction in a full render
+double rendered_visible(const Scene& scene) {
+  Renderer r(scene.model);
+  r.set_state(scene.state);
+  Frame f;
+  r.render(f);
+  return target_visible_fraction(scene.model, scene.state, f);
+}
+
+// a Table I scene (the paper's rules, seed 0) with `occluders` occluders
+Scene table1_scene(int occluders, int index) {
+  BenchConfig cfg;
+  return generate_bench_scene(cfg, occluders, bench_scene_seed(cfg.seed, occluders, index));
+}
+
+std::vector<double> uniform_weights(const Occupancy& occ) {
+  std::vector<double> w(occ.consistent.size());
+  for (size_t i = 0; i < w.size(); ++i) w[i] = occ.consistent[i] ? 1.0 : 0.0;
+  return w;
+}
+
+}  // namespace
+
+TEST_CASE("belief: hidden occluders are unseen and targets sit at consistent poses", "[belief]") {
+  BeliefOptions o;
+  o.samples = 12;
+  o.hidden_max = 3;
+  int hidden = 0;
+  for (int k : {0, 1, 2}) {
+    const Scene scene = table1_scene(6, k);
+    const Observation obs = observe(scene);
+    OraclePerception oracle(PoseGrid{}, OccupancyOptions{}, shared_cache());
+    const Occupancy occ = oracle.predict(obs);
+    SceneEstimate est = estimate_objects(obs);
+    clip_depths(est);
+    const std::vector<BeliefSample> samples =
+        sample_shelves(obs, est, *shared_cache(), uniform_weights(occ), o);
+    REQUIRE(samples.size() >= 10);
+    for (const BeliefSample& s : samples) {
+      INFO("scene " << k << ", pose " << s.pose);
+      CHECK(occ.consistent[static_cast<size_t>(s.pose)] == 1);
+      // no two objects of a sample overlap, and every one is inside the shelf
+      const Box2 inside = shelf_interior(obs.shelf);
+      for (size_t i = 0; i < s.object_count(); ++i) {
+        const Box2 b = polygon_bounds(s.polygon(i));
+        CHECK(b.min_x >= inside.min_x - 1e-9);
+        CHECK(b.max_x <= inside.max_x + 1e-9);
+        for (size_t j = i + 1; j < s.object_count(); ++j)
+          CHECK_FALSE(polygons_overlap(s.polygon(i), s.polygon(j)));
+      }
+      // where a hidden occluder is the nearest surface of the sample's render, it lies behind
+      // the observed depth less the oracle's tolerance: the observation cannot tell it is there
+      const Frame f = render(scene_of_sample(obs, s));
+      hidden += s.hidden;
+      size_t seen_hidden = 0;
+      for (size_t p = 0; p < f.depth.size(); ++p) {
+        const int i = object_of_label(f.seg[p]);
+        if (i < 0 || i >= static_cast<int>(s.object_count()) || s.label[static_cast<size_t>(i)] ||
+            i == s.target)
+          continue;
+        seen_hidden += f.depth[p] < obs.depth[p] - 0.005f - 1e-5f;
+      }
+      CHECK(seen_hidden == 0);
+      // the target at its pose is (nearly) hidden as in the observation: the seen objects are
+      // fitted shapes, so a sliver of it may show between them
+      CHECK(sample_visible_fraction(obs, s, 1) < 0.25);
+    }
+  }
+  CHECK(hidden > 0);  // the test saw hidden occluders placed
+}
+
+TEST_CASE("belief: a sample's seen objects render where the observation sees them", "[belief]") {
+  const Scene scene = table1_scene(4, 3);
+  const Observation obs = observe(scene);
+  OraclePerception oracle(PoseGrid{}, OccupancyOptions{}, shared_cache());
+  SceneEstimate est = estimate_objects(obs);
+  clip_depths(est);
+  BeliefOptions o;
+  o.samples = 4;
+  const std::vector<BeliefSample> samples =
+      sample_shelves(obs, est, *shared_cache(), uniform_weights(oracle.predict(obs)), o);
+  REQUIRE(!samples.empty());
+  for (const BeliefSample& s : samples) {
+    const Frame f = render(scene_of_sample(obs, s));
+    // an observed object pixel is an object pixel of the sample, at nearly the observed depth
+    size_t object_pixels = 0, matched = 0;
+    for (size_t p = 0; p < obs.pixels(); ++p) {
+      if (obs.labels[p] == kNoObject) continue;
+      ++object_pixels;
+      const int i = object_of_label(f.seg[p]);
+      matched += i >= 0 && i != s.target && std::abs(f.depth[p] - obs.depth[p]) < 0.01f;
+    }
+    CHECK(matched >= 0.9 * static_cast<double>(object_pixels));
+  }
+}
+
+TEST_CASE("belief: the sampled visibility agrees with the renderer's", "[belief]") {
+  // a hand scene: a box half in front of the target, pushed step by step to the right
+  Builder b;
+  b.target(0.0, 0.35);
+  const int box = b.box(-0.06, 0.04, 0.12);
+  Observation obs = observe(b.scene);
+  BeliefSample s;
+  for (size_t i = 0; i < b.scene.model.object_count(); ++i) {
+    const std::vector<Vec2> w = world_footprint(b.scene.model, b.scene.state, i);
+    s.offset.push_back(static_cast<uint32_t>(s.world.size()));
+    s.count.push_back(static_cast<uint32_t>(w.size()));
+    s.world.insert(s.world.end(), w.begin(), w.end());
+    s.height.push_back(b.scene.model.height[i]);
+    s.label.push_back(i == 0 ? kNoObject : seg_id_of_object(static_cast<int>(i)));
+  }
+  s.target = 0;
+  for (int k = 0; k < 8; ++k) {
+    const double rendered = rendered_visible(b.scene);
+    INFO("step " << k << ": rendered " << rendered);
+    CHECK(std::abs(sample_visible_fraction(obs, s, 1) - rendered) < 0.01);
+    CHECK(std::abs(sample_visible_fraction(obs, s, 2) - rendered) < 0.08);
+    // the same push in the engine and in the sample (the engine's push is push_chain)
+    push_lateral(b.scene.model, b.scene.state, box, 0.015);
+    std::vector<double> x(s.object_count()), z(s.object_count());
+    const ChainPolygons polys{&s.world, s.offset.data(), s.count.data(),
+                              static_cast<int>(s.object_count())};
+    push_chain(polys, shelf_interior(obs.shelf), s.target, false, box, {1, 0}, 0.015, x.data(),
+               z.data());
+  }
+}
+
+TEST_CASE("belief: one push that reveals is found", "[belief]") {
+  // the target behind one box with room to its right: one push reveals the target
+  Builder b;
+  b.target(-0.10, 0.30);
+  b.box(-0.15, -0.05, 0.10);
+  const Observation obs = observe(b.scene);
+  OraclePerception perception(PoseGrid{}, OccupancyOptions{}, shared_cache());
+  const std::unique_ptr<Policy> p = make_policy("belief", perception);
+  PolicyMemory memory;
+  const Decision d = p->decide(obs, memory);
+  REQUIRE(d.has_action);
+  // one push in the samples where the target is where it is; a few samples put it elsewhere
+  CHECK(d.score >= 1.0);
+  CHECK(d.score < 1.5);
+  Scene after = b.scene;
+  push_lateral(after.model, after.state, object_of_label(d.action.label), d.action.distance);
+  CHECK(rendered_visible(after) >= 0.9);
+}
+
+// The policy sees only observations: its decisions replayed from the recorded observations,
+// with the scene overwritten by garbage, are the same pushes.
+TEST_CASE("belief: decisions from observations alone, the hidden state garbage", "[belief]") {
+  for (int k : {0, 5}) {
+    Scene scene = table1_scene(8, k);
+    std::vector<Observation> seen;
+    std::vector<Decision> decided;
+    {
+      Env env;
+      env.reset(scene, 0);
+      OraclePerception perception(PoseGrid{}, OccupancyOptions{}, shared_cache());
+      const std::unique_ptr<Policy> p = make_policy("belief", perception);
+      PolicyMemory memory;
+      for (int t = 0; t < 4 && !env.done(); ++t) {
+        seen.push_back(env.observe());
+        decided.push_back(p->decide(seen.back(), memory));
+        if (!decided.back().has_action) break;
+        env.step(decided.back().action);
+      }
+    }
+    REQUIRE(!decided.empty());
+    std::memset(scene.state.x.data(), 0xFF, scene.state.x.size() * sizeof(double));
+    std::memset(scene.state.z.data(), 0xFF, scene.state.z.size() * sizeof(double));
+    OraclePerception perception(PoseGrid{}, OccupancyOptions{}, shared_cache());
+    const std::unique_ptr<Policy> p = make_policy("belief", perception);
+    PolicyMemory memory;
+    for (size_t t = 0; t < seen.size(); ++t) {
+      const Decision d = p->decide(seen[t], memory);
+      REQUIRE(d.has_action == decided[t].has_action);
+      CHECK(d.action.label == decided[t].action.label);
+      CHECK(d.action.side == decided[t].action.side);
+      CHECK(d.action.distance == decided[t].action.distance);
+      CHECK(d.score == decided[t].score);
+    }
+  }
+}
+
+TEST_CASE("belief: a name make_policy, the registry and bench options know", "[belief]") {
+  OraclePerception perception(PoseGrid{}, OccupancyOptions{}, shared_cache());
+  CHECK(make_policy("belief", perception)->name() == "belief");
+  CHECK_THROWS_WITH(register_policy("belief", nullptr), Catch::Contains("built-in"));
+  BenchConfig c;
+  c.policies = {"belief"};
+  apply_bench_config_json(
+      c, Json::parse(R"({"belief": {"samples": 4, "horizon": 3, "seed": 9}})"), "s");
+  CHECK(c.belief.samples == 4);
+  CHECK(bench_config_to_json(c)["belief"]["horizon"] == 3);
+  CHECK(bench_config_to_json(c)["belief"]["seed"] == 9);
+  c.reveal = 0.8;
+  c.generator.cuboid_side_max = 0.08;
+  CHECK(belief_options(c).reveal == 0.8);
+  CHECK(belief_options(c).cuboid_side_max == 0.08);
+  CHECK_THROWS_WITH(apply_bench_config_json(c, Json::parse(R"({"belief": {"nope": 1}})"), "s"),
+                    Catch::Contains("nope"));
+  CHECK_THROWS_WITH(
+      apply_bench_config_json(c, Json::parse(R"({"belief": {"samples": 0}})"), "s"),
+      Catch::Contains("s.belief.samples"));
+  CHECK_THROWS_WITH(apply_bench_config_json(c, Json::parse(R"({"belief": {"seed": -1}})"), "s"),
+                    Catch::Contains("s.belief.seed"));
+  PolicyOptions po;
+  po.belief.horizon = 0;
+  CHECK_THROWS_WITH(make_policy("belief", perception, po), Catch::Contains("belief.horizon"));
+}
+
+TEST_CASE("belief: results do not depend on the thread count", "[belief]") {
+  BenchConfig c;
+  c.policies = {"belief"};
+  c.occluders = {2, 8};
+  c.scenes = 3;
+  c.seed = 11;
+  BenchRunOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  const BenchResult a = run_bench(c, one), b = run_bench(c, two);
+  REQUIRE(a.rollouts.size() == 6);
+  CHECK(bench_result_json(a.config, a.rollouts, Json(), true).dump() ==
+        bench_result_json(b.config, b.rollouts, Json(), true).dump());
+}
