@@ -51,6 +51,7 @@ RolloutResult run_optimal_rollout(const Scene& scene, const RolloutConfig& confi
   RolloutConfig noiseless = config;
   noiseless.noise = nullptr;
   noiseless.true_prediction = nullptr;
+  noiseless.allow_unseen_labels = true;  // its plan may push objects the camera does not see
   PlanReplay replay(scene, noiseless, options);
   RolloutResult r = run_rollout(scene, replay, noiseless);
   if (!replay.planned()) {

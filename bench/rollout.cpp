@@ -50,6 +50,7 @@ EnvConfig rollout_env_config(const RolloutConfig& config) {
   e.reveal = config.reveal;
   if (config.noise) e.noise = *config.noise;
   e.shade = config.keep_frames;
+  e.allow_unseen_labels = config.allow_unseen_labels;
   return e;
 }
 

@@ -28,6 +28,8 @@ struct RolloutConfig {
   // DER-n's `der.prediction = simulator` ablation: told the true state before each decision
   // (not owned; null: none)
   SimulatorPrediction* true_prediction = nullptr;
+  // the optimum's replay only (EnvConfig::allow_unseen_labels): pushes of hidden objects
+  bool allow_unseen_labels = false;
 };
 
 struct StepRecord {

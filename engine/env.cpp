@@ -136,7 +136,8 @@ void Env::check_push(const PushAction& push) const {
   // a policy pushes what it saw: the label must be in the last observation's labels
   if (push.label == kNoObject)
     throw Error("env: push.label 0 names no object (labels are the observation's, >= 1)");
-  if (std::memchr(last_labels_.data(), push.label, last_labels_.size()) == nullptr)
+  if (!config_.allow_unseen_labels &&
+      std::memchr(last_labels_.data(), push.label, last_labels_.size()) == nullptr)
     throw Error("env: push.label " + std::to_string(push.label) +
                 " is not shown in the last observation");
 }

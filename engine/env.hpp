@@ -29,6 +29,10 @@ struct EnvConfig {
   // observation equal a full render's bit for bit (tests/test_incremental_render.cpp). false: a
   // full render every step (the reference, and the benchmark's baseline)
   bool incremental_render = true;
+  // privileged: a push may name an object the last observation does not show (the optimum,
+  // bench/optimal.hpp, plans on the true state and pushes hidden objects its blade reaches);
+  // never for a policy, which pushes what it saw
+  bool allow_unseen_labels = false;
 };
 
 // what one push did in the simulator

@@ -2,6 +2,7 @@
 // force on small scenes, its plan replays as a rollout, and no policy beats it on the CI
 // protocol.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -10,6 +11,7 @@
 #include "laxray/bench/bench.hpp"
 #include "laxray/bench/bench_result.hpp"
 #include "laxray/bench/optimal.hpp"
+#include "laxray/engine/env.hpp"
 #include "laxray/engine/generator.hpp"
 #include "laxray/engine/push.hpp"
 #include "laxray/engine/renderer.hpp"
@@ -293,4 +295,27 @@ TEST_CASE("optimal: no policy beats it on the CI protocol", "[optimal][regressio
     ++compared;
   }
   CHECK(compared >= 7 * 20);
+}
+
+// Table I's scene 20 at 6 occluders (seed 0): the optimum's plan pushes an object the camera
+// does not see; its replay may (EnvConfig::allow_unseen_labels), a policy's Env may not
+TEST_CASE("optimal: its replay pushes hidden objects, a policy's step may not", "[optimal]") {
+  BenchConfig cfg;
+  const uint64_t seed = bench_scene_seed(cfg.seed, 6, 20);
+  const Scene scene = generate_bench_scene(cfg, 6, seed);
+  RolloutConfig rc;
+  const RolloutResult r = run_optimal_rollout(scene, rc, optimal_options(cfg));
+  CHECK(r.success);
+  Env env;
+  env.reset(scene, 0);
+  const Observation obs = env.observe();
+  bool unseen = false;
+  for (const StepRecord& s : r.steps) {
+    const uint8_t label = s.action.label;
+    unseen = unseen || std::find(obs.labels.begin(), obs.labels.end(), label) == obs.labels.end();
+  }
+  REQUIRE(unseen);
+  for (const StepRecord& s : r.steps)
+    if (std::find(obs.labels.begin(), obs.labels.end(), s.action.label) == obs.labels.end())
+      CHECK_THROWS_WITH(env.step(s.action), Catch::Contains("not shown in the last observation"));
 }
