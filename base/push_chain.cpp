@@ -18,6 +18,17 @@ double wall_time_of_impact(PolygonView p, const Box2& inside, Vec2 dir) {
   return std::max(0.0, t);
 }
 
+// Broad phase of a sweep along x (dir = (dir_x, 0)): can polygon a, moving up to `reach`, meet
+// b? Not when their z ranges are apart (a lateral sweep never changes z), when b lies behind a,
+// or when b lies beyond a's reach; the margin keeps every rejected pair far from the exact
+// test's tolerance, so the exact test would reject it too.
+bool lateral_may_meet(const Box2& a, const Box2& b, double dir_x, double reach) {
+  constexpr double kMargin = 1e-6;
+  if (a.max_z < b.min_z - kMargin || b.max_z < a.min_z - kMargin) return false;
+  if (dir_x > 0) return b.max_x >= a.min_x - kMargin && b.min_x <= a.max_x + reach + kMargin;
+  return b.min_x <= a.max_x + kMargin && b.max_x >= a.min_x - reach - kMargin;
+}
+
 }  // namespace
 
 ChainPush push_chain(const ChainPolygons& polys, const Box2& inside, int target,
@@ -32,6 +43,16 @@ ChainPush push_chain(const ChainPolygons& polys, const Box2& inside, int target,
   auto poly = [&](int i) { return polys.polygon(i); };
   const double kSimultaneous = 1e-12;
 
+  // a lateral push tests only the pairs its broad phase cannot rule out (any other direction:
+  // every pair)
+  const bool lateral = dir.z == 0;
+  std::vector<Box2> box(static_cast<size_t>(lateral ? n : 0));
+  for (int i = 0; lateral && i < n; ++i) box[static_cast<size_t>(i)] = polygon_bounds(poly(i));
+  auto may_meet = [&](int i, int j, double reach) {
+    return !lateral ||
+           lateral_may_meet(box[static_cast<size_t>(i)], box[static_cast<size_t>(j)], dir.x, reach);
+  };
+
   double remaining = distance;
   while (remaining > 0) {
     // earliest event of the moving group: a wall, the target, or a resting polygon
@@ -41,7 +62,7 @@ ChainPush push_chain(const ChainPolygons& polys, const Box2& inside, int target,
     double t_hit = kInf;
     for (int i : result.carried)
       for (int j = 0; j < n; ++j)
-        if (!moving[j])
+        if (!moving[j] && may_meet(i, j, remaining))
           t_hit = std::min(t_hit, sweep_time_of_impact(poly(i), poly(j), dir, remaining));
     const double t = std::min({t_wall, t_hit, remaining});
 
@@ -51,6 +72,7 @@ ChainPush push_chain(const ChainPolygons& polys, const Box2& inside, int target,
       z[i] += t * dir.z;
       const uint32_t o = polys.offset[i];
       for (uint32_t k = 0; k < polys.count[i]; ++k) world[o + k] = world[o + k] + t * dir;
+      if (lateral) box[static_cast<size_t>(i)] = polygon_bounds(poly(i));
     }
     result.moved += t;
     remaining -= t;
@@ -64,7 +86,8 @@ ChainPush push_chain(const ChainPolygons& polys, const Box2& inside, int target,
     std::vector<int> joined;
     for (int i : result.carried)
       for (int j = 0; j < n; ++j)
-        if (!moving[j] && sweep_time_of_impact(poly(i), poly(j), dir, remaining) <= kSimultaneous) {
+        if (!moving[j] && may_meet(i, j, remaining) &&
+            sweep_time_of_impact(poly(i), poly(j), dir, remaining) <= kSimultaneous) {
           if (j == target && target_stops)
             hit_target = true;
           else if (std::find(joined.begin(), joined.end(), j) == joined.end())
@@ -90,9 +113,11 @@ std::vector<EdgePush> edge_pushes(const ChainPolygons& polys, const Box2& inside
   const int n = polys.n;
   auto poly = [&](int i) { return polys.polygon(i); };
   std::vector<EdgePush> out;
+  std::vector<Box2> box(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) box[static_cast<size_t>(i)] = polygon_bounds(poly(i));
   for (int i = 0; i < n; ++i) {
     if (i == target) continue;
-    const Box2 b = polygon_bounds(poly(i));
+    const Box2 b = box[static_cast<size_t>(i)];
     const double q_z = 0.5 * (b.min_z + b.max_z);
     for (int side : {-1, +1}) {
       // the blade's slot beside the polygon, from the opening to its mid-depth
@@ -100,15 +125,22 @@ std::vector<EdgePush> edge_pushes(const ChainPolygons& polys, const Box2& inside
       const double x1 = side < 0 ? b.min_x : b.max_x + blade;
       if (x0 < inside.min_x || x1 > inside.max_x) continue;
       const Vec2 slot[4] = {{x0, 0.0}, {x1, 0.0}, {x1, q_z}, {x0, q_z}};
+      // the slot is an axis-aligned box: its own axes are among the separating axes, so bounds
+      // clearly apart (by more than the overlap tolerance) already rule an overlap out
       bool blocked = false;
-      for (int j = 0; j < n && !blocked; ++j)
-        blocked = j != i && polygons_overlap({slot, 4}, poly(j));
+      for (int j = 0; j < n && !blocked; ++j) {
+        const Box2& q = box[static_cast<size_t>(j)];
+        const double gap = std::max(std::max(q.min_x - x1, x0 - q.max_x),
+                                    std::max(q.min_z - q_z, 0.0 - q.max_z));
+        blocked = j != i && gap < 1e-7 && polygons_overlap({slot, 4}, poly(j));
+      }
       if (blocked) continue;
       // free run to the first contact: a wall or another polygon (the target included)
       const Vec2 dir{side < 0 ? 1.0 : -1.0, 0.0};
       double room = side < 0 ? inside.max_x - b.max_x : b.min_x - inside.min_x;
       for (int j = 0; j < n; ++j)
-        if (j != i) room = std::min(room, sweep_time_of_impact(poly(i), poly(j), dir, room));
+        if (j != i && lateral_may_meet(b, box[static_cast<size_t>(j)], dir.x, room))
+          room = std::min(room, sweep_time_of_impact(poly(i), poly(j), dir, room));
       if (blade_margin) room -= blade;
       const double steps[2] = {room, 0.5 * room};
       for (int k = 0; k < (half_steps ? 2 : 1); ++k) {

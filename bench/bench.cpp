@@ -178,7 +178,8 @@ void apply_component_options(BenchConfig& c, const Json& j, const std::string& s
     const Json& o = j["belief"];
     const std::string p = src + ".belief";
     check_keys(o,
-               {"samples", "horizon", "hidden_max", "ray_stride", "half_steps", "half_pushes", "vote", "seed",
+               {"samples", "horizon", "hidden_max", "ray_stride", "half_steps", "half_pushes", "sampled_pushes", "vote",
+                "seed", "source",
                 "depth_tolerance", "placement_tries"},
                p, "belief");
     BeliefOptions& b = c.belief;
@@ -189,6 +190,8 @@ void apply_component_options(BenchConfig& c, const Json& j, const std::string& s
     b.half_steps = get_bool_or(o, "half_steps", p, b.half_steps);
     b.half_pushes = get_bool_or(o, "half_pushes", p, b.half_pushes);
     b.vote = get_bool_or(o, "vote", p, b.vote);
+    b.sampled_pushes = get_bool_or(o, "sampled_pushes", p, b.sampled_pushes);
+    if (o.contains("source")) c.belief_source = get_string(o, "source", p);
     if (o.contains("seed")) {
       const Json& v = o["seed"];
       if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<int64_t>() >= 0))
@@ -294,6 +297,11 @@ void finalize_bench_config(BenchConfig& c) {
   if (c.der_prediction != "image" && c.der_prediction != "simulator")
     throw Error("bench: der.prediction must be \"image\" or \"simulator\" (got \"" +
                 c.der_prediction + "\")");
+  if (c.belief_source != "observation" && c.belief_source != "simulator")
+    throw Error("bench: belief.source must be \"observation\" or \"simulator\" (got \"" +
+                c.belief_source + "\")");
+  if (c.belief_source == "simulator" && c.noise.enabled())
+    throw Error("bench: belief.source \"simulator\" cannot be combined with sensor noise");
   if (c.optimal_max_states < 1) throw Error("bench: optimal.max_states must be >= 1");
   if (c.optimal_beam_width < 0) throw Error("bench: optimal.beam_width must be >= 0");
   if (c.der_prediction == "simulator" && c.noise.enabled())
@@ -350,6 +358,8 @@ Json bench_config_to_json(const BenchConfig& c) {
                      {"half_steps", c.belief.half_steps},
                      {"half_pushes", c.belief.half_pushes},
                      {"vote", c.belief.vote},
+                     {"sampled_pushes", c.belief.sampled_pushes},
+                     {"source", c.belief_source},
                      {"seed", c.belief.seed},
                      {"depth_tolerance", c.belief.depth_tolerance},
                      {"placement_tries", c.belief.placement_tries}};
@@ -473,8 +483,15 @@ RolloutResult run_bench_rollout(const BenchConfig& cfg, const std::string& polic
     true_next = std::make_unique<SimulatorPrediction>(scene.model);
     po.next_observation = true_next.get();
   }
+  // the `belief.source = simulator` ablation: belief plans on the true layout
+  std::unique_ptr<TrueBelief> true_belief;
+  if (cfg.belief_source == "simulator") {
+    true_belief = std::make_unique<TrueBelief>(scene.model);
+    po.belief_samples = true_belief.get();
+  }
   std::unique_ptr<Policy> policy = make_policy(policy_name, perception, po);
   rc.true_prediction = true_next.get();
+  rc.true_belief = true_belief.get();
   RolloutResult r = run_rollout(scene, *policy, rc);
   if (perception_seconds) *perception_seconds = perception.seconds;
   return r;

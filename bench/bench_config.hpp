@@ -37,6 +37,9 @@ struct BenchConfig {
   // the belief planner's options (policies/belief.hpp); its reveal is `reveal` above and its
   // hidden occluders' prior the generator's families (belief_options, bench.hpp)
   BeliefOptions belief;
+  // belief's samples: "observation" (drawn from what the camera sees, the policy's own) or
+  // "simulator" (the true layout as the one sample: a privileged ablation, bench/true_belief.hpp)
+  std::string belief_source = "observation";
   // DER-n's next observation: "image" (the paper's prediction from the image) or "simulator"
   // (the true next observation, rendered from the hidden state: an ablation that separates
   // prediction error from the objective; bench/true_prediction.hpp)

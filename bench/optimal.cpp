@@ -33,31 +33,6 @@ const char* optimal_status_name(OptimalStatus s) {
   return "?";
 }
 
-namespace {
-
-// the blade point and predicted image shift of a push of the object with world bounds `b`
-PushAction make_push_action(const SceneModel& model, int object, int side, double slot_x0,
-                            double slot_x1, double q_z, double distance, double y_top,
-                            const CandidateOptions& options) {
-  const PinholeCamera cam(model.camera);
-  PushAction a;
-  a.label = seg_id_of_object(object);
-  a.side = side;
-  a.q_shelf[0] = 0.5 * (slot_x0 + slot_x1);
-  a.q_shelf[1] = options.blade_height;
-  a.q_shelf[2] = q_z;
-  cam.to_camera(a.q_shelf, a.q_camera);
-  a.distance = distance;
-  const double before[3] = {a.q_shelf[0] - side * 0.5 * (slot_x1 - slot_x0), 0.5 * y_top, q_z};
-  const double after[3] = {before[0] + distance, before[1], q_z};
-  double u0, v0, u1, v1;
-  if (cam.project(before, u0, v0) && cam.project(after, u1, v1))
-    a.pixel_shift = static_cast<int>(std::lround(u1 - u0));
-  return a;
-}
-
-}  // namespace
-
 std::vector<OptimalPush> true_state_pushes(const SceneModel& model, const SceneState& state,
                                            const OptimalOptions& options) {
   std::vector<Vec2> world;
@@ -71,8 +46,9 @@ std::vector<OptimalPush> true_state_pushes(const SceneModel& model, const SceneS
                    options.candidates.min_push_distance)) {
     OptimalPush p;
     p.object = e.object;
-    p.action = make_push_action(model, e.object, e.side, e.slot_x0, e.slot_x1, e.q_z, e.distance,
-                                model.height[static_cast<size_t>(e.object)], options.candidates);
+    p.action = blade_push_action(model.camera, seg_id_of_object(e.object), e.side, e.slot_x0,
+                                 e.slot_x1, e.q_z, e.distance,
+                                 model.height[static_cast<size_t>(e.object)], options.candidates);
     p.source = e.half ? "half" : "contact";
     out.push_back(std::move(p));
   }

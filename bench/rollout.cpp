@@ -72,6 +72,7 @@ RolloutResult run_rollout(const Scene& scene, Policy& policy, const RolloutConfi
     // the policy sees only the observation
     const Observation obs = env.observe();
     if (config.true_prediction) config.true_prediction->set_root(env.state(), obs);
+    if (config.true_belief) config.true_belief->set_state(env.state());
     const auto t0 = std::chrono::steady_clock::now();
     const Decision d = policy.decide(obs, memory);
     const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "laxray/bench/true_belief.hpp"
 #include "laxray/bench/true_prediction.hpp"
 #include "laxray/engine/env.hpp"
 #include "laxray/engine/noise.hpp"
@@ -28,6 +29,8 @@ struct RolloutConfig {
   // DER-n's `der.prediction = simulator` ablation: told the true state before each decision
   // (not owned; null: none)
   SimulatorPrediction* true_prediction = nullptr;
+  // belief's `belief.source = simulator` ablation: told the true state before each decision
+  TrueBelief* true_belief = nullptr;
   // the optimum's replay only (EnvConfig::allow_unseen_labels): pushes of hidden objects
   bool allow_unseen_labels = false;
 };

@@ -50,6 +50,9 @@ struct BeliefOptions {
   bool half_steps = true;  // the follow-up pushes include half the way to contact
   // the first push may also be any candidate push half as far (policy_belief.cpp)
   bool half_pushes = true;
+  // the first push may also be a blade push of a seen object the samples agree on
+  // (policy_belief.cpp)
+  bool sampled_pushes = true;
   // choose by votes (the share of samples on which a push is fastest; ties: the mean) instead
   // of the mean estimated pushes
   bool vote = false;
@@ -81,6 +84,16 @@ struct BeliefSample {
   size_t object_count() const { return offset.size(); }
   PolygonView polygon(size_t i) const { return {world.data() + offset[i], count[i]}; }
   int object_of_label(uint8_t label) const;  // -1 when absent
+};
+
+// Where a decision's samples come from, when not from the observation (sample_shelves): the
+// bench's privileged ablation `belief.source = simulator` plugs in the true layout
+// (bench/true_belief.hpp) to separate belief errors from planning errors. Never a policy's
+// default.
+class BeliefSampleSource {
+ public:
+  virtual ~BeliefSampleSource() = default;
+  virtual std::vector<BeliefSample> samples(const Observation& obs) = 0;
 };
 
 // The samples of one decision. `pose_weights` (grid size) weighs the target's poses (0: not

@@ -68,6 +68,9 @@ struct PolicyOptions {
   // DER-n's model of the next observation; null: predicted from the image (predict.hpp).
   // Not owned. The bench's `der.prediction = simulator` ablation plugs in the simulator.
   NextObservationModel* next_observation = nullptr;
+  // Belief's samples; null: drawn from the observation (belief.hpp). Not owned. The bench's
+  // `belief.source = simulator` ablation plugs in the true layout.
+  BeliefSampleSource* belief_samples = nullptr;
 };
 
 // "scan", "gupta", "mdar", "dar", "der" (with options.horizon), "derN" for N >= 1, or

@@ -6,9 +6,13 @@
 // `belief.samples` sampled shelves, and the push with the fewest expected pushes to reveal.
 // Ties: the larger mean visible fraction after the push, then candidate order. When no shelf
 // could be sampled (no pose leaves room for the seen objects), DAR's area reduction decides.
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <memory>
+#include <tuple>
 
+#include "laxray/base/push_chain.hpp"
 #include "laxray/perception/pose_grid.hpp"
 #include "laxray/policies/belief.hpp"
 #include "laxray/policies/policy_common.hpp"
@@ -30,14 +34,15 @@ class BeliefPolicy : public Policy {
     Occupancy occ;
     Decision d = perceive(perception_, obs, memory, true, &occ);
     const CandidateSet set = policy_candidates(obs, memory, options_.candidates, clip_depths);
-    const std::vector<PushAction> cands = belief_candidates(obs, set, memory);
-    d.candidates = static_cast<int>(cands.size());
-    if (cands.empty()) return d;
-
     const std::shared_ptr<const SilhouetteCache> cache = poses_cache(obs);
     const std::vector<double> weights = pose_weights(obs, occ, *cache, memory);
     const std::vector<BeliefSample> samples =
-        sample_shelves(obs, set.estimate, *cache, weights, options_.belief);
+        options_.belief_samples
+            ? options_.belief_samples->samples(obs)
+            : sample_shelves(obs, set.estimate, *cache, weights, options_.belief);
+    const std::vector<PushAction> cands = belief_candidates(obs, set, memory, samples);
+    d.candidates = static_cast<int>(cands.size());
+    if (cands.empty()) return d;
     int chosen = -1;
     double score = 0;
     if (!samples.empty()) {
@@ -79,7 +84,8 @@ class BeliefPolicy : public Policy {
   // (a push that stops short leaves room on both sides for later pushes), without repeats of a
   // (label, side, distance) and without futile pushes.
   std::vector<PushAction> belief_candidates(const Observation& obs, const CandidateSet& set,
-                                            const PolicyMemory& memory) const {
+                                            const PolicyMemory& memory,
+                                            const std::vector<BeliefSample>& samples) const {
     std::vector<PushAction> out;
     auto add = [&](const PushAction& a) {
       for (const PolicyMemory::Attempt& f : memory.futile)
@@ -99,6 +105,46 @@ class BeliefPolicy : public Policy {
         half.pixel_shift /= 2;
         if (std::abs(half.distance) >= options_.candidates.min_push_distance) add(half);
       }
+    }
+    if (options_.belief.sampled_pushes)
+      for (const PushAction& a : agreed_pushes(obs, samples)) add(a);
+    return out;
+  }
+
+  // With `belief.sampled_pushes`: the blade pushes of seen objects (edge_pushes,
+  // base/push_chain.hpp: to contact and half of it) that fit in at least half of the samples,
+  // at the median of their distances there; in label, side, full-then-half order.
+  std::vector<PushAction> agreed_pushes(const Observation& obs,
+                                        const std::vector<BeliefSample>& samples) const {
+    struct Found {
+      double distance, slot_x0, slot_x1, q_z, height;
+    };
+    std::map<std::tuple<uint8_t, int, bool>, std::vector<Found>> found;
+    const Box2 inside{-0.5 * obs.shelf.width, 0.0, 0.5 * obs.shelf.width, obs.shelf.depth};
+    for (const BeliefSample& s : samples) {
+      std::vector<Vec2> world = s.world;
+      const ChainPolygons polys{&world, s.offset.data(), s.count.data(),
+                                static_cast<int>(s.object_count())};
+      for (const EdgePush& e :
+           edge_pushes(polys, inside, s.target, obs.blade_thickness,
+                       options_.candidates.blade_margin, true,
+                       options_.candidates.min_push_distance)) {
+        const uint8_t label = s.label[static_cast<size_t>(e.object)];
+        if (label == kNoObject) continue;
+        found[{label, e.side, e.half}].push_back(
+            {e.distance, e.slot_x0, e.slot_x1, e.q_z, s.height[static_cast<size_t>(e.object)]});
+      }
+    }
+    std::vector<PushAction> out;
+    for (auto& [key, list] : found) {
+      if (2 * list.size() < samples.size()) continue;
+      std::sort(list.begin(), list.end(), [](const Found& a, const Found& b) {
+        return std::abs(a.distance) < std::abs(b.distance);
+      });
+      const Found& m = list[(list.size() - 1) / 2];
+      out.push_back(blade_push_action(obs.camera, std::get<0>(key), std::get<1>(key), m.slot_x0,
+                                      m.slot_x1, m.q_z, m.distance, m.height,
+                                      options_.candidates));
     }
     return out;
   }
