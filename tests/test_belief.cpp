@@ -1,12 +1,14 @@
 // The belief-space planner (policies/belief.hpp): its samples against the engine's renders, its
 // visibility against the renderer's, its decisions from observations alone, its options.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cstring>
 
 #include "tests/hand_scenes.hpp"
 #include "laxray/base/push_chain.hpp"
 #include "laxray/bench/bench.hpp"
 #include "laxray/bench/bench_result.hpp"
+#include "laxray/bench/true_belief.hpp"
 #include "laxray/engine/env.hpp"
 #include "laxray/engine/push.hpp"
 #include "laxray/io/json_util.hpp"
@@ -267,6 +269,41 @@ TEST_CASE("belief: results do not depend on the thread count", "[belief]") {
   two.threads = 2;
   const BenchResult a = run_bench(c, one), b = run_bench(c, two);
   REQUIRE(a.rollouts.size() == 6);
+  CHECK(bench_result_json(a.config, a.rollouts, Json(), true).dump() ==
+        bench_result_json(b.config, b.rollouts, Json(), true).dump());
+}
+
+// The privileged ablation: planned on the true layout (one sample), through the bench's options
+TEST_CASE("belief: the belief.source = simulator ablation plans on the true layout", "[belief]") {
+  BenchConfig c;
+  c.policies = {"belief"};
+  apply_bench_config_json(c, Json::parse(R"({"belief": {"source": "simulator"}})"), "s");
+  CHECK(c.belief_source == "simulator");
+  CHECK(bench_config_to_json(c)["belief"]["source"] == "simulator");
+  BenchConfig bad = c;
+  bad.belief_source = "oracle";
+  CHECK_THROWS_WITH(finalize_bench_config(bad), Catch::Contains("belief.source"));
+  // the true layout as a sample: every object where it is, the target visible as rendered
+  const Scene scene = table1_scene(6, 4);
+  TrueBelief truth(scene.model);
+  truth.set_state(scene.state);
+  const Observation obs = observe(scene);
+  const std::vector<BeliefSample> s = truth.samples(obs);
+  REQUIRE(s.size() == 1);
+  REQUIRE(s[0].object_count() == scene.model.object_count());
+  CHECK(s[0].target == scene.model.target);
+  CHECK(sample_visible_fraction(obs, s[0], 1) == Approx(rendered_visible(scene)).margin(0.01));
+  // only shown labels are named
+  for (size_t i = 0; i < s[0].object_count(); ++i)
+    if (s[0].label[i] != kNoObject)
+      CHECK(std::find(obs.labels.begin(), obs.labels.end(), s[0].label[i]) != obs.labels.end());
+  // a bench rollout with it runs and is deterministic
+  c.occluders = {6};
+  c.scenes = 2;
+  finalize_bench_config(c);
+  BenchRunOptions one;
+  one.threads = 1;
+  const BenchResult a = run_bench(c, one), b = run_bench(c, one);
   CHECK(bench_result_json(a.config, a.rollouts, Json(), true).dump() ==
         bench_result_json(b.config, b.rollouts, Json(), true).dump());
 }
