@@ -111,6 +111,13 @@ void parse_shard(const std::string& text, int& index, int& count) {
 
 namespace {
 
+// a seed: a non-negative integer (laxray::Error naming `path` otherwise)
+uint64_t get_seed(const Json& v, const std::string& path) {
+  if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<int64_t>() >= 0))
+    throw Error(path + " must be a non-negative integer");
+  return v.get<uint64_t>();
+}
+
 // the scenario's "oracle", "candidates" and "der" objects
 void apply_component_options(BenchConfig& c, const Json& j, const std::string& src) {
   if (j.contains("oracle")) {
@@ -192,12 +199,7 @@ void apply_component_options(BenchConfig& c, const Json& j, const std::string& s
     b.vote = get_bool_or(o, "vote", p, b.vote);
     b.sampled_pushes = get_bool_or(o, "sampled_pushes", p, b.sampled_pushes);
     if (o.contains("source")) c.belief_source = get_string(o, "source", p);
-    if (o.contains("seed")) {
-      const Json& v = o["seed"];
-      if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<int64_t>() >= 0))
-        throw Error(p + ".seed must be a non-negative integer");
-      b.seed = v.get<uint64_t>();
-    }
+    if (o.contains("seed")) b.seed = get_seed(o["seed"], p + ".seed");
     b.depth_tolerance = get_number_or(o, "depth_tolerance", p, b.depth_tolerance);
     b.placement_tries = get_int_or(o, "placement_tries", p, b.placement_tries);
     validate_belief_options(b, p);
@@ -231,12 +233,7 @@ void apply_bench_config_json(BenchConfig& c, const Json& j, const std::string& s
   if (j.contains("occluders")) c.occluders = int_array(j["occluders"], src + ".occluders");
   if (j.contains("horizons")) c.horizons = int_array(j["horizons"], src + ".horizons");
   c.scenes = get_int_or(j, "scenes", src, c.scenes);
-  if (j.contains("seed")) {
-    const Json& s = j["seed"];
-    if (!s.is_number_unsigned() && !(s.is_number_integer() && s.get<int64_t>() >= 0))
-      throw Error(src + ".seed must be a non-negative integer");
-    c.seed = s.get<uint64_t>();
-  }
+  if (j.contains("seed")) c.seed = get_seed(j["seed"], src + ".seed");
   c.max_actions = get_int_or(j, "max_actions", src, c.max_actions);
   c.reveal = get_number_or(j, "reveal", src, c.reveal);
   if (j.contains("perception")) c.perception = get_string(j, "perception", src);

@@ -50,11 +50,7 @@ Frame render(const Scene& scene) {
 
 // the target's visible fraction in a full render
 double rendered_visible(const Scene& scene) {
-  Renderer r(scene.model);
-  r.set_state(scene.state);
-  Frame f;
-  r.render(f);
-  return target_visible_fraction(scene.model, scene.state, f);
+  return target_visible_fraction(scene.model, scene.state, render(scene));
 }
 
 // a Table I scene (the paper's rules, seed 0) with `occluders` occluders
