@@ -31,9 +31,8 @@ bool lateral_may_meet(const Box2& a, const Box2& b, double dir_x, double reach) 
 
 }  // namespace
 
-ChainPush push_chain(const ChainPolygons& polys, const Box2& inside, int target,
-                     bool target_stops, int object, Vec2 dir, double distance, double* x,
-                     double* z) {
+ChainPush push_chain(const ChainPolygons& polys, const Box2& inside, int target, bool target_stops,
+                     int object, Vec2 dir, double distance, double* x, double* z) {
   const int n = polys.n;
   ChainPush result;
   result.carried.push_back(object);
@@ -130,8 +129,8 @@ std::vector<EdgePush> edge_pushes(const ChainPolygons& polys, const Box2& inside
       bool blocked = false;
       for (int j = 0; j < n && !blocked; ++j) {
         const Box2& q = box[static_cast<size_t>(j)];
-        const double gap = std::max(std::max(q.min_x - x1, x0 - q.max_x),
-                                    std::max(q.min_z - q_z, 0.0 - q.max_z));
+        const double gap =
+            std::max(std::max(q.min_x - x1, x0 - q.max_x), std::max(q.min_z - q_z, 0.0 - q.max_z));
         blocked = j != i && gap < 1e-7 && polygons_overlap({slot, 4}, poly(j));
       }
       if (blocked) continue;

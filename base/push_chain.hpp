@@ -17,9 +17,7 @@ struct ChainPolygons {
   const uint32_t* offset = nullptr;    // (n)
   const uint32_t* count = nullptr;     // (n)
   int n = 0;
-  PolygonView polygon(int i) const {
-    return {world->data() + offset[i], count[i]};
-  }
+  PolygonView polygon(int i) const { return {world->data() + offset[i], count[i]}; }
 };
 
 struct ChainPush {
@@ -42,10 +40,10 @@ ChainPush push_chain(const ChainPolygons& polygons, const Box2& inside, int targ
 // nearest polygon or wall (less one blade thickness with `blade_margin`), or half of that.
 struct EdgePush {
   int object = -1;
-  int side = 0;             // -1: blade at the left edge (pushes +x); +1: at the right edge
+  int side = 0;  // -1: blade at the left edge (pushes +x); +1: at the right edge
   double slot_x0 = 0, slot_x1 = 0, q_z = 0;  // the blade's slot and depth
-  double distance = 0;      // signed along x
-  bool half = false;        // half the way to contact
+  double distance = 0;                       // signed along x
+  bool half = false;                         // half the way to contact
 };
 // every such push of every polygon but `target` (sides -1 then +1, full then half), skipping
 // those shorter than `min_distance`

@@ -185,9 +185,8 @@ void apply_component_options(BenchConfig& c, const Json& j, const std::string& s
     const Json& o = j["belief"];
     const std::string p = src + ".belief";
     check_keys(o,
-               {"samples", "horizon", "hidden_max", "ray_stride", "half_steps", "half_pushes", "sampled_pushes", "vote",
-                "seed", "source",
-                "depth_tolerance", "placement_tries"},
+               {"samples", "horizon", "hidden_max", "ray_stride", "half_steps", "half_pushes",
+                "sampled_pushes", "vote", "seed", "source", "depth_tolerance", "placement_tries"},
                p, "belief");
     BeliefOptions& b = c.belief;
     b.samples = get_int_or(o, "samples", p, b.samples);

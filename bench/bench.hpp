@@ -32,10 +32,10 @@ class FcnModel;  // perception/fcn_perception.hpp
 // min_push_distance, blade_margin, futile_memory}, der {entropy, lookahead, tie_break,
 // cover_rule, prediction}, unveil {horizon, visible, object_weight, discount, depth_tolerance,
 // clip_depths, movable_only, sweep, pose_gain}, belief {samples, horizon, hidden_max,
-// ray_stride, half_steps, seed, depth_tolerance, placement_tries}, optimal {half_steps, max_states, beam_width}, noise
-// (engine/noise.hpp; written back only when it is not all zero); "format", "version",
-// "description" and "comment" are ignored. Unknown keys and bad values are errors naming them,
-// prefixed by `source`.
+// ray_stride, half_steps, seed, depth_tolerance, placement_tries}, optimal {half_steps, max_states,
+// beam_width}, noise (engine/noise.hpp; written back only when it is not all zero); "format",
+// "version", "description" and "comment" are ignored. Unknown keys and bad values are errors naming
+// them, prefixed by `source`.
 void apply_bench_config_json(BenchConfig& config, const Json& json, const std::string& source);
 // everything needed to rerun (with the program version); no horizons (already folded in)
 Json bench_config_to_json(const BenchConfig& config);

@@ -8,10 +8,10 @@
 
 #include "laxray/engine/generator.hpp"
 #include "laxray/engine/noise.hpp"
-#include "laxray/policies/candidates.hpp"
-#include "laxray/policies/lookahead.hpp"
 #include "laxray/perception/occupancy.hpp"
 #include "laxray/policies/belief.hpp"
+#include "laxray/policies/candidates.hpp"
+#include "laxray/policies/lookahead.hpp"
 #include "laxray/policies/unveil.hpp"
 
 namespace laxray {

@@ -40,10 +40,9 @@ std::vector<OptimalPush> true_state_pushes(const SceneModel& model, const SceneS
   const ChainPolygons polygons{&world, model.footprint_offset.data(), model.footprint_count.data(),
                                static_cast<int>(model.object_count())};
   std::vector<OptimalPush> out;
-  for (const EdgePush& e :
-       edge_pushes(polygons, shelf_interior(model.shelf), model.target, model.blade_thickness,
-                   options.candidates.blade_margin, options.half_steps,
-                   options.candidates.min_push_distance)) {
+  for (const EdgePush& e : edge_pushes(polygons, shelf_interior(model.shelf), model.target,
+                                       model.blade_thickness, options.candidates.blade_margin,
+                                       options.half_steps, options.candidates.min_push_distance)) {
     OptimalPush p;
     p.object = e.object;
     p.action = blade_push_action(model.camera, seg_id_of_object(e.object), e.side, e.slot_x0,

@@ -25,10 +25,9 @@ PushResult push_object(const SceneModel& m, SceneState& s, int object, Vec2 dir,
   std::vector<Vec2> world;
   world_footprints(m, s, world);
   const ChainPolygons polygons{&world, m.footprint_offset.data(), m.footprint_count.data(), n};
-  const ChainPush chain =
-      push_chain(polygons, shelf_interior(m.shelf), m.target,
-                 m.target_contact == SceneModel::TargetContact::kStops, object, dir, distance,
-                 s.x.data(), s.z.data());
+  const ChainPush chain = push_chain(polygons, shelf_interior(m.shelf), m.target,
+                                     m.target_contact == SceneModel::TargetContact::kStops, object,
+                                     dir, distance, s.x.data(), s.z.data());
   PushResult result;
   result.moved = chain.moved;
   result.carried = chain.carried;

@@ -115,7 +115,8 @@ std::vector<SeenShape> seen_shapes(const Observation& obs, const SceneEstimate& 
   const PinholeCamera cam(obs.camera);
   // per object, per column: the nearest seen point (x, z)
   std::vector<int> index_of(256, -1);
-  for (size_t k = 0; k < est.objects.size(); ++k) index_of[est.objects[k].label] = static_cast<int>(k);
+  for (size_t k = 0; k < est.objects.size(); ++k)
+    index_of[est.objects[k].label] = static_cast<int>(k);
   std::vector<Vec2> nearest(est.objects.size() * static_cast<size_t>(W), Vec2{0, kInf});
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
@@ -209,13 +210,12 @@ std::vector<BeliefSample> sample_shelves(const Observation& obs, const SceneEsti
     // a pose, and the seen objects squashed off the target there (a few poses tried)
     for (int attempt = 0; attempt < 8 && pose < 0; ++attempt) {
       const double r = rng.uniform() * total;
-      const int candidate = static_cast<int>(
-          std::min<size_t>(std::upper_bound(cumulative.begin(), cumulative.end(), r) -
-                               cumulative.begin(),
-                           cumulative.size() - 1));
+      const int candidate = static_cast<int>(std::min<size_t>(
+          std::upper_bound(cumulative.begin(), cumulative.end(), r) - cumulative.begin(),
+          cumulative.size() - 1));
       const TargetPose tp = grid_pose(cache.grid(), obs.shelf, obs.target, candidate);
-      std::vector<Vec2> target = place_footprint({target_local.data(), target_local.size()},
-                                                 tp.x, tp.z, tp.yaw);
+      std::vector<Vec2> target =
+          place_footprint({target_local.data(), target_local.size()}, tp.x, tp.z, tp.yaw);
       const PolygonView pt{target.data(), target.size()};
       polys.clear();
       heights.clear();
@@ -295,8 +295,8 @@ namespace {
 // The target's rays in a sample: through every stride-th pixel of its screen rectangle, those
 // that meet its prism, with the depth they meet it at.
 struct TargetRays {
-  std::vector<double> dir;  // (rays x 3) world directions (camera z = 1)
-  std::vector<double> t;    // (rays) depth of the target along each
+  std::vector<double> dir;                       // (rays x 3) world directions (camera z = 1)
+  std::vector<double> t;                         // (rays) depth of the target along each
   double slope_lo = 0, slope_hi = 0, z_max = 0;  // its lateral view cone and far side
 };
 
@@ -467,15 +467,15 @@ struct SampleSearch {
     std::vector<double> x(s.object_count(), 0.0), z(s.object_count(), 0.0);
     const ChainPolygons polys{&world, s.offset.data(), s.count.data(),
                               static_cast<int>(s.object_count())};
-    const std::vector<EdgePush> pushes = edge_pushes(polys, inside, s.target, blade,
-                                                     blade_margin, options.half_steps, min_push);
+    const std::vector<EdgePush> pushes =
+        edge_pushes(polys, inside, s.target, blade, blade_margin, options.half_steps, min_push);
     double best = kInf;
     for (const EdgePush& e : pushes) {
       std::vector<Vec2> child = world;
       const ChainPolygons cp{&child, s.offset.data(), s.count.data(), polys.n};
-      const ChainPush pushed = push_chain(cp, inside, s.target, false, e.object,
-                                          {e.distance > 0 ? 1.0 : -1.0, 0.0},
-                                          std::abs(e.distance), x.data(), z.data());
+      const ChainPush pushed =
+          push_chain(cp, inside, s.target, false, e.object, {e.distance > 0 ? 1.0 : -1.0, 0.0},
+                     std::abs(e.distance), x.data(), z.data());
       if (pushed.moved <= 0) continue;
       // on the last level only a push that moves something in front of the target (or the
       // target) can reveal more: the others are not searched (the optimum's bound)
@@ -505,8 +505,8 @@ BeliefPlanner::Scores BeliefPlanner::score(const std::vector<BeliefSample>& samp
   const PinholeCamera cam(obs_.camera);
   const Box2 inside{-0.5 * obs_.shelf.width, 0.0, 0.5 * obs_.shelf.width, obs_.shelf.depth};
   for (const BeliefSample& s : samples) {
-    SampleSearch search{s,     cam,      options_, inside, blade_, min_push_, blade_margin_,
-                        {},    {kInf, kInf}, evaluations_};
+    SampleSearch search{s,         cam,           options_, inside,       blade_,
+                        min_push_, blade_margin_, {},       {kInf, kInf}, evaluations_};
     std::vector<double> x(s.object_count(), 0.0), z(s.object_count(), 0.0);
     std::vector<double> values(first.size());
     for (size_t a = 0; a < first.size(); ++a) {
@@ -515,9 +515,8 @@ BeliefPlanner::Scores BeliefPlanner::score(const std::vector<BeliefSample>& samp
       if (object >= 0) {
         const ChainPolygons cp{&world, s.offset.data(), s.count.data(),
                                static_cast<int>(s.object_count())};
-        push_chain(cp, inside, s.target, false, object,
-                   {first[a].distance > 0 ? 1.0 : -1.0, 0.0}, std::abs(first[a].distance),
-                   x.data(), z.data());
+        push_chain(cp, inside, s.target, false, object, {first[a].distance > 0 ? 1.0 : -1.0, 0.0},
+                   std::abs(first[a].distance), x.data(), z.data());
       }
       const Visibility vis = search.look(world);
       values[a] = search.value(world, 1, vis);

@@ -56,8 +56,8 @@ struct BeliefOptions {
   // choose by votes (the share of samples on which a push is fastest; ties: the mean) instead
   // of the mean estimated pushes
   bool vote = false;
-  uint64_t seed = 0;       // base seed of the sample draws
-  double reveal = 0.9;     // seen share of the target that counts as revealed (the bench's)
+  uint64_t seed = 0;               // base seed of the sample draws
+  double reveal = 0.9;             // seen share of the target that counts as revealed (the bench's)
   double depth_tolerance = 0.005;  // m; the oracle's
   // the hidden occluders' prior: the generator's families (engine/generator.hpp's defaults)
   double cylinder_probability = 0.5;
@@ -73,14 +73,14 @@ void validate_belief_options(const BeliefOptions& options, const std::string& so
 
 // One hypothesised shelf: every object as a world footprint (flat, CCW) and a height.
 struct BeliefSample {
-  std::vector<Vec2> world;        // (total vertices)
-  std::vector<uint32_t> offset;   // (objects) first vertex
-  std::vector<uint32_t> count;    // (objects) vertices
-  std::vector<double> height;     // (objects) m
-  std::vector<uint8_t> label;     // (objects) observation label; kNoObject: hidden or target
-  int target = -1;                // object index of the target
-  int pose = -1;                  // the target's grid pose
-  int hidden = 0;                 // hidden occluders in the sample
+  std::vector<Vec2> world;       // (total vertices)
+  std::vector<uint32_t> offset;  // (objects) first vertex
+  std::vector<uint32_t> count;   // (objects) vertices
+  std::vector<double> height;    // (objects) m
+  std::vector<uint8_t> label;    // (objects) observation label; kNoObject: hidden or target
+  int target = -1;               // object index of the target
+  int pose = -1;                 // the target's grid pose
+  int hidden = 0;                // hidden occluders in the sample
   size_t object_count() const { return offset.size(); }
   PolygonView polygon(size_t i) const { return {world.data() + offset[i], count[i]}; }
   int object_of_label(uint8_t label) const;  // -1 when absent

@@ -156,7 +156,8 @@ std::unique_ptr<Policy> make_policy(const std::string& name, Perception& percept
   std::string others;
   for (const std::string& r : registered_policies()) others += ", " + r;
   throw Error("unknown policy \"" + name +
-              "\" (scan, gupta, mdar, dar, der, der1, der2, der3, ..., unveil, belief" + others + ")");
+              "\" (scan, gupta, mdar, dar, der, der1, der2, der3, ..., unveil, belief" + others +
+              ")");
 }
 
 }  // namespace laxray

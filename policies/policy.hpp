@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
+#include "laxray/perception/perception.hpp"
 #include "laxray/policies/belief.hpp"
 #include "laxray/policies/candidates.hpp"
 #include "laxray/policies/lookahead.hpp"
-#include "laxray/perception/perception.hpp"
 #include "laxray/policies/unveil.hpp"
 
 namespace laxray {

@@ -62,8 +62,8 @@ class BeliefPolicy : public Policy {
       score = s.pushes[static_cast<size_t>(chosen)];
     } else {
       for (size_t k = 0; k < cands.size(); ++k) {
-        const double r = area_reduction(*set.estimate.find(cands[k].label), cands[k],
-                                        d.history_after);
+        const double r =
+            area_reduction(*set.estimate.find(cands[k].label), cands[k], d.history_after);
         if (chosen < 0 || r > score + 1e-12) {
           chosen = static_cast<int>(k);
           score = r;
@@ -125,10 +125,9 @@ class BeliefPolicy : public Policy {
       std::vector<Vec2> world = s.world;
       const ChainPolygons polys{&world, s.offset.data(), s.count.data(),
                                 static_cast<int>(s.object_count())};
-      for (const EdgePush& e :
-           edge_pushes(polys, inside, s.target, obs.blade_thickness,
-                       options_.candidates.blade_margin, true,
-                       options_.candidates.min_push_distance)) {
+      for (const EdgePush& e : edge_pushes(polys, inside, s.target, obs.blade_thickness,
+                                           options_.candidates.blade_margin, true,
+                                           options_.candidates.min_push_distance)) {
         const uint8_t label = s.label[static_cast<size_t>(e.object)];
         if (label == kNoObject) continue;
         found[{label, e.side, e.half}].push_back(
@@ -143,8 +142,7 @@ class BeliefPolicy : public Policy {
       });
       const Found& m = list[(list.size() - 1) / 2];
       out.push_back(blade_push_action(obs.camera, std::get<0>(key), std::get<1>(key), m.slot_x0,
-                                      m.slot_x1, m.q_z, m.distance, m.height,
-                                      options_.candidates));
+                                      m.slot_x1, m.q_z, m.distance, m.height, options_.candidates));
     }
     return out;
   }

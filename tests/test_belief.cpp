@@ -1,10 +1,9 @@
 // The belief-space planner (policies/belief.hpp): its samples against the engine's renders, its
 // visibility against the renderer's, its decisions from observations alone, its options.
-#include <catch2/catch.hpp>
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cstring>
 
-#include "tests/hand_scenes.hpp"
 #include "laxray/base/push_chain.hpp"
 #include "laxray/bench/bench.hpp"
 #include "laxray/bench/bench_result.hpp"
@@ -15,6 +14,7 @@
 #include "laxray/perception/objects.hpp"
 #include "laxray/policies/belief.hpp"
 #include "laxray/policies/unveil.hpp"
+#include "tests/hand_scenes.hpp"
 
 using namespace laxray;
 using namespace laxray::test;
@@ -233,8 +233,8 @@ TEST_CASE("belief: a name make_policy, the registry and bench options know", "[b
   CHECK_THROWS_WITH(register_policy("belief", nullptr), Catch::Contains("built-in"));
   BenchConfig c;
   c.policies = {"belief"};
-  apply_bench_config_json(
-      c, Json::parse(R"({"belief": {"samples": 4, "horizon": 3, "seed": 9}})"), "s");
+  apply_bench_config_json(c, Json::parse(R"({"belief": {"samples": 4, "horizon": 3, "seed": 9}})"),
+                          "s");
   CHECK(c.belief.samples == 4);
   CHECK(bench_config_to_json(c)["belief"]["horizon"] == 3);
   CHECK(bench_config_to_json(c)["belief"]["seed"] == 9);
@@ -244,9 +244,8 @@ TEST_CASE("belief: a name make_policy, the registry and bench options know", "[b
   CHECK(belief_options(c).cuboid_side_max == 0.08);
   CHECK_THROWS_WITH(apply_bench_config_json(c, Json::parse(R"({"belief": {"nope": 1}})"), "s"),
                     Catch::Contains("nope"));
-  CHECK_THROWS_WITH(
-      apply_bench_config_json(c, Json::parse(R"({"belief": {"samples": 0}})"), "s"),
-      Catch::Contains("s.belief.samples"));
+  CHECK_THROWS_WITH(apply_bench_config_json(c, Json::parse(R"({"belief": {"samples": 0}})"), "s"),
+                    Catch::Contains("s.belief.samples"));
   CHECK_THROWS_WITH(apply_bench_config_json(c, Json::parse(R"({"belief": {"seed": -1}})"), "s"),
                     Catch::Contains("s.belief.seed"));
   PolicyOptions po;

@@ -1,8 +1,8 @@
 // The optimum (bench/optimal.hpp): its visibility test equals the renderer's, it equals brute
 // force on small scenes, its plan replays as a rollout, and no policy beats it on the CI
 // protocol.
-#include <catch2/catch.hpp>
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <filesystem>
 #include <functional>
 #include <map>
