@@ -379,7 +379,7 @@ BeliefOptions belief_options(const BenchConfig& c) {
   b.cylinder_radius_max = g.cylinder_radius_max;
   b.cylinder_height_min = g.cylinder_height_min;
   b.cylinder_height_max = g.cylinder_height_max;
-  b.cylinder_sides = std::min(g.cylinder_sides, 32);
+  b.cylinder_sides = g.cylinder_sides;
   return b;
 }
 

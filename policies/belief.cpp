@@ -31,7 +31,8 @@ void validate_belief_options(const BeliefOptions& o, const std::string& source) 
   range(o.cuboid_height, o.cuboid_height, "cuboid_height");
   range(o.cylinder_radius_min, o.cylinder_radius_max, "cylinder_radius");
   range(o.cylinder_height_min, o.cylinder_height_max, "cylinder_height");
-  if (o.cylinder_sides < 3 || o.cylinder_sides > 32) fail("cylinder_sides must be in [3, 32]");
+  if (o.cylinder_sides < 3 || o.cylinder_sides > Prism::kMaxSides)
+    fail("cylinder_sides must be in [3, 64]");
   if (o.placement_tries < 1 || o.placement_tries > 10000)
     fail("placement_tries must be in [1, 10000]");
 }
@@ -328,8 +329,7 @@ TargetRays target_rays(const PinholeCamera& cam, const BeliefSample& s,
       r.dir.insert(r.dir.end(), d, d + 3);
       r.t.push_back(hit);
     }
-  const double origin[3] = {o[0], o[1], o[2]};
-  slopes(fp, origin, r.slope_lo, r.slope_hi);
+  slopes(fp, o, r.slope_lo, r.slope_hi);
   r.z_max = -kInf;
   for (size_t k = 0; k < fp.n; ++k) r.z_max = std::max(r.z_max, fp.v[k].z);
   return r;
