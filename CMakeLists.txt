@@ -8,6 +8,11 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
+# results are the same on every machine (docs/determinism.md): no fused multiply-add that a
+# compiler may or may not form (GCC contracts by default where the target has FMA, as aarch64
+# does), no fast-math
+add_compile_options(-ffp-contract=off)
+
 option(LAXRAY_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(LAXRAY_BENCHMARKS "Build the Google Benchmark suite" ON)
 if(LAXRAY_SANITIZE)

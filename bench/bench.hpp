@@ -97,6 +97,10 @@ struct BenchRunOptions {
   // it; those running finish, the finished ones go to one last checkpoint, and run_bench throws
   // laxray::Error saying so (a --resume keeps them). Not owned; null: never stopped.
   const std::atomic<bool>* stop = nullptr;
+  // a test hook (scripts/test-slurm holds shards at a known point, on a fast or a slow machine):
+  // after the first rollout this run finishes, the run pauses while hold() is true, still writing
+  // its timed checkpoints and still ended by `stop`; null: never held
+  std::function<bool()> hold;
 };
 
 struct BenchResult {

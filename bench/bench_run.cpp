@@ -7,10 +7,12 @@
 #include <chrono>
 #include <cstdio>
 #include <mutex>
+#include <thread>
 
 #include "laxray/base/error.hpp"
 #include "laxray/bench/bench.hpp"
 #include "laxray/bench/bench_result.hpp"
+#include "laxray/bench/machine_context.hpp"
 #include "laxray/io/atomic_file.hpp"
 #include "laxray/perception/fcn_perception.hpp"
 
@@ -161,9 +163,11 @@ Json partial_result(const BenchRun& b) {
   std::vector<RolloutRecord> so_far;
   for (size_t i = 0; i < b.tasks.size(); ++i)
     if (b.done[i]) so_far.push_back(b.records[i]);
-  return bench_result_json(
-      b.cfg, so_far, Json{{"threads", b.threads}, {"checkpoint_seconds", seconds_since(b.t_start)}},
-      false);
+  return bench_result_json(b.cfg, so_far,
+                           Json{{"threads", b.threads},
+                                {"machine", machine_context(b.threads)},
+                                {"checkpoint_seconds", seconds_since(b.t_start)}},
+                           false);
 }
 
 // keep a finished rollout, its timing, then progress and checkpoint (caller holds the lock)
@@ -196,6 +200,20 @@ void record_rollout(BenchRun& b, size_t i, RolloutRecord rec, const RolloutResul
   }
 }
 
+// the test hook's pause after the first finished rollout (caller holds the lock): timed
+// checkpoints go on, a stop ends it
+void hold_run(BenchRun& b, Clock::time_point& last_checkpoint) {
+  const BenchRunOptions& o = b.options;
+  while (o.hold() && !(o.stop && o.stop->load())) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (o.checkpoint && o.checkpoint_interval > 0 &&
+        seconds_since(last_checkpoint) >= o.checkpoint_interval) {
+      last_checkpoint = Clock::now();
+      o.checkpoint(partial_result(b));
+    }
+  }
+}
+
 // stopped from outside before every rollout ran: the finished ones to one last checkpoint, then
 // an error (a non-zero exit: the task did not finish)
 [[noreturn]] void stop_with_checkpoint(const BenchRun& b, long pending) {
@@ -215,6 +233,7 @@ void run_rollouts(BenchRun& b) {
   b.per_policy.assign(b.cfg.policies.size(), PolicyTiming{});
   b.t_run = Clock::now();
   auto last_progress = b.t_run, last_checkpoint = b.t_run;
+  bool held = false;  // the test hook's pause has happened (guarded by the mutex)
   const long total = static_cast<long>(b.pending.size());
   const std::atomic<bool>* stop = b.options.stop;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(b.threads)
@@ -243,6 +262,10 @@ void run_rollouts(BenchRun& b) {
       }
       std::lock_guard<std::mutex> lock(mutex);
       record_rollout(b, i, std::move(rec), r, perception_seconds, last_progress, last_checkpoint);
+      if (b.options.hold && !held) {
+        held = true;
+        hold_run(b, last_checkpoint);
+      }
     } catch (const std::exception& e) {
       std::lock_guard<std::mutex> lock(mutex);
       if (error.empty())
@@ -283,6 +306,7 @@ Json bench_timing(const BenchRun& b) {
               t.rollout_seconds > 0 ? t.decisions / t.rollout_seconds : 0.0}});
   }
   return Json{{"threads", b.threads},
+              {"machine", machine_context(b.threads)},
               {"wall_seconds", wall},
               {"scene_generation_seconds", b.generation_seconds},
               {"silhouette_cache_seconds", b.cache_seconds},

@@ -8,6 +8,7 @@
 
 #include "laxray/base/error.hpp"
 #include "laxray/bench/bench.hpp"
+#include "laxray/bench/machine_context.hpp"
 
 namespace laxray {
 
@@ -326,10 +327,23 @@ std::string timing_markdown(const Json& t) {
     md += "\nTiming: " + std::to_string(t.value("rollouts_run", 0L)) + " rollouts in " +
           fmt("%.1f", t["wall_seconds"].get<double>()) + " s on " +
           std::to_string(t.value("threads", 0L)) + " thread(s), " +
-          fmt("%.1f", t["rollouts_per_second"].get<double>()) + " rollouts/s.\n";
+          fmt("%.1f", t["rollouts_per_second"].get<double>()) + " rollouts/s" +
+          (t.contains("machine") ? ", on " + machine_line(t["machine"]) : std::string()) + ".\n";
   } else if (t.contains("shards")) {
+    // the shards' machines, each named once
+    std::vector<std::string> machines;
+    for (const Json& s : t["shards"]) {
+      const Json m = s.value("timing", Json::object()).value("machine", Json());
+      if (m.is_null()) continue;
+      const std::string line = machine_line(m);
+      if (std::find(machines.begin(), machines.end(), line) == machines.end())
+        machines.push_back(line);
+    }
+    std::string on;
+    for (size_t i = 0; i < machines.size(); ++i) on += (i ? "; " : ", on ") + machines[i];
     md += "\nTiming: merged from " + std::to_string(t["shards"].size()) + " shards, " +
-          fmt("%.1f", t.value("wall_seconds_sum", 0.0)) + " s of shard wall time in all.\n";
+          fmt("%.1f", t.value("wall_seconds_sum", 0.0)) + " s of shard wall time in all" + on +
+          ".\n";
   }
   return md;
 }

@@ -13,6 +13,7 @@ function(laxray_layer target folder)
   endif()
   target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${root}>
                                               $<INSTALL_INTERFACE:include>)
-  target_compile_definitions(${target} PUBLIC LAXRAY_VERSION="${PROJECT_VERSION}")
+  target_compile_definitions(${target} PUBLIC LAXRAY_VERSION="${PROJECT_VERSION}"
+                             PRIVATE LAXRAY_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
   target_compile_options(${target} PRIVATE -Wall -Wextra)
 endfunction()

@@ -9,8 +9,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <memory>
 #include <mutex>
+#include <string>
 #include <vector>
 
 #include "laxray/base/camera.hpp"
@@ -30,17 +32,88 @@ inline RTCDevice embree_device() {
   static RTCDevice device = nullptr;
   std::call_once(once, [] {
     // Embree's own build threads stay few so they do not fight OpenMP rollout threads
-    device = rtcNewDevice("threads=1,set_affinity=0");
+    std::string config = "threads=1,set_affinity=0";
+    // LAXRAY_EMBREE_ISA picks the kernels Embree dispatches to (sse2 ... avx512): the
+    // determinism test runs the same rollouts on each, standing in for other machines
+    if (const char* isa = std::getenv("LAXRAY_EMBREE_ISA"); isa && *isa) {
+      const std::string v = isa;
+      if (v != "sse2" && v != "sse4.2" && v != "avx" && v != "avx2" && v != "avx512")
+        throw Error("LAXRAY_EMBREE_ISA: '" + v + "' is none of sse2, sse4.2, avx, avx2, avx512");
+      config += ",isa=" + v;
+    }
+    device = rtcNewDevice(config.c_str());
     if (!device) throw Error("Embree: cannot create a device");
     rtcSetDeviceErrorFunction(device, embree_error, nullptr);
   });
   return device;
 }
 
-// flush denormals on the calling thread, as Embree recommends for speed
-inline void set_ftz_daz() {
-  _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
-  _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+// denormals flushed on the calling thread for the scope's lifetime, as Embree recommends for
+// speed; the caller's floating-point mode (MXCSR) is restored on every exit, exceptions included,
+// so no code outside the renderer ever runs under it
+class FtzDazScope {
+ public:
+  FtzDazScope() : csr_(_mm_getcsr()) {
+    _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+    _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+  }
+  ~FtzDazScope() { _mm_setcsr(csr_); }
+  FtzDazScope(const FtzDazScope&) = delete;
+  FtzDazScope& operator=(const FtzDazScope&) = delete;
+
+ private:
+  unsigned csr_;
+};
+
+// Exact hits. Embree reports which triangle a ray meets first, and its own t and Ng; but its
+// t comes from the kernels it dispatches to at run time (SSE 4-wide or AVX2 8-wide packets,
+// with or without FMA, and the rcpps reciprocal, whose bits differ between CPU vendors), so the
+// same build gave other depths' last bits, and other decisions, on other machines. The depth
+// and normal are recomputed here from the reported triangle alone, in double with plain IEEE
+// operations (no contraction: -ffp-contract=off), the same on every machine; only which
+// triangle a ray meets is Embree's (it differs between kernels only for rays that graze an
+// edge). docs/determinism.md
+struct TriangleMesh {
+  const float* vertices;    // (n_vertices x 3)
+  const unsigned* indices;  // (n_triangles x 3)
+};
+
+// lane l's hit on its triangle `prim` of `mesh`: the ray parameter t along the packet's (float)
+// direction from its (float) origin, rounded once to float, and the triangle's normal
+// cross(b - a, c - a) (unnormalised, as Embree's Ng); false (t and ng untouched) for a ray in
+// the triangle's plane, which meets it only edge-on
+inline bool exact_hit(const TriangleMesh& mesh, unsigned prim, const RTCRay16& ray, int l, float& t,
+                      float ng[3]) {
+  const unsigned* tri = mesh.indices + 3 * static_cast<size_t>(prim);
+  const float* a = mesh.vertices + 3 * static_cast<size_t>(tri[0]);
+  const float* b = mesh.vertices + 3 * static_cast<size_t>(tri[1]);
+  const float* c = mesh.vertices + 3 * static_cast<size_t>(tri[2]);
+  const double e1[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]};
+  const double e2[3] = {double(c[0]) - a[0], double(c[1]) - a[1], double(c[2]) - a[2]};
+  const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                       e1[0] * e2[1] - e1[1] * e2[0]};
+  const double ao[3] = {double(a[0]) - ray.org_x[l], double(a[1]) - ray.org_y[l],
+                        double(a[2]) - ray.org_z[l]};
+  const double num = n[0] * ao[0] + n[1] * ao[1] + n[2] * ao[2];
+  const double den = n[0] * ray.dir_x[l] + n[1] * ray.dir_y[l] + n[2] * ray.dir_z[l];
+  const double exact = num / den;
+  if (!(exact >= 0.0) || !std::isfinite(exact)) return false;
+  t = static_cast<float>(exact);
+  for (int k = 0; k < 3; ++k) ng[k] = static_cast<float>(n[k]);
+  return true;
+}
+
+// the packet's hits on `mesh` (geometry `geom_id`) made exact (exact_hit), lane by lane
+inline void exact_hits(RTCRayHit16& rh, const int* valid, const TriangleMesh& mesh,
+                       unsigned geom_id) {
+  for (int l = 0; l < 16; ++l) {
+    if (!valid[l] || rh.hit.geomID[l] != geom_id) continue;
+    float ng[3];
+    if (!exact_hit(mesh, rh.hit.primID[l], rh.ray, l, rh.ray.tfar[l], ng)) continue;
+    rh.hit.Ng_x[l] = ng[0];
+    rh.hit.Ng_y[l] = ng[1];
+    rh.hit.Ng_z[l] = ng[2];
+  }
 }
 
 // the separable parts of the ray directions (Renderer::ray_col_ / ray_row_, one plane per

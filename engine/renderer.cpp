@@ -144,30 +144,33 @@ Renderer::Renderer(const SceneModel& model) : model_(model), camera_(model.camer
   std::memcpy(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
                                       3 * sizeof(unsigned), tris.size() / 3),
               tris.data(), tris.size() * sizeof(unsigned));
+  triangles_ = tris;
   objects_ = g;
   rtcAttachGeometryByID(scene, g, objects_id_);
 
   // the per-column and per-row products of ray_direction (same operations, same rounding,
   // under the FTZ/DAZ mode that render() uses; the caller's mode is restored)
-  const unsigned csr = _mm_getcsr();
-  set_ftz_daz();
+  {
+    const FtzDazScope ftz_daz;
+    const Camera& k = camera_.intrinsics;
+    const std::array<double, 9>& R = camera_.R;
+    ray_col_.resize(3 * static_cast<size_t>(std::max(0, k.width)));
+    ray_row_.resize(3 * static_cast<size_t>(std::max(0, k.height)));
+    for (int u = 0; u < k.width; ++u) {
+      const double a = (static_cast<double>(u) + 0.5 - k.cx) / k.fx;
+      for (int c = 0; c < 3; ++c) ray_col_[static_cast<size_t>(c) * k.width + u] = R[3 * c] * a;
+    }
+    for (int v = 0; v < k.height; ++v) {
+      const double b = (static_cast<double>(v) + 0.5 - k.cy) / k.fy;
+      for (int c = 0; c < 3; ++c)
+        ray_row_[static_cast<size_t>(c) * k.height + v] = R[3 * c + 1] * b;
+    }
+  }
   const Camera& k = camera_.intrinsics;
-  const std::array<double, 9>& R = camera_.R;
-  ray_col_.resize(3 * static_cast<size_t>(std::max(0, k.width)));
-  ray_row_.resize(3 * static_cast<size_t>(std::max(0, k.height)));
-  for (int u = 0; u < k.width; ++u) {
-    const double a = (static_cast<double>(u) + 0.5 - k.cx) / k.fx;
-    for (int c = 0; c < 3; ++c) ray_col_[static_cast<size_t>(c) * k.width + u] = R[3 * c] * a;
-  }
-  for (int v = 0; v < k.height; ++v) {
-    const double b = (static_cast<double>(v) + 0.5 - k.cy) / k.fy;
-    for (int c = 0; c < 3; ++c) ray_row_[static_cast<size_t>(c) * k.height + v] = R[3 * c + 1] * b;
-  }
-  _mm_setcsr(csr);
   const int W = k.width, H = k.height;
   const RayTables rays{{ray_col_.data(), ray_col_.data() + W, ray_col_.data() + 2 * W},
                        {ray_row_.data(), ray_row_.data() + H, ray_row_.data() + 2 * H},
-                       {R[2], R[5], R[8]}};
+                       {camera_.R[2], camera_.R[5], camera_.R[8]}};
   shelf_hits_ = cached_shelf_hits(model.shelf, model.camera, rays, camera_);
   // before the first set_state every tile is traced
   object_tiles_.assign(static_cast<size_t>((W + 3) / 4) * ((H + 3) / 4), 1);
@@ -290,7 +293,7 @@ int Renderer::render_regions(Frame& out, const std::vector<PixelRect>& rects,
 
 void Renderer::trace_tiles(Frame& out, bool with_shade, int tile_u0, int tile_v0, int u_end,
                            int v_end) const {
-  set_ftz_daz();
+  const FtzDazScope ftz_daz;  // the caller's mode comes back on return
   const Camera& k = camera_.intrinsics;
   const int W = k.width, H = k.height;
   // where the packets' pixels go (no shade image without shading)
@@ -300,6 +303,9 @@ void Renderer::trace_tiles(Frame& out, bool with_shade, int tile_u0, int tile_v0
 
   RTCScene scene = static_cast<RTCScene>(scene_);
   const ShelfHits& shelf = *shelf_hits_;
+  const TriangleMesh mesh{static_cast<const float*>(rtcGetGeometryBufferData(
+                              static_cast<RTCGeometry>(objects_), RTC_BUFFER_TYPE_VERTEX, 0)),
+                          triangles_.data()};
   const int tiles_u = (W + 3) / 4;
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
@@ -325,8 +331,10 @@ void Renderer::trace_tiles(Frame& out, bool with_shade, int tile_u0, int tile_v0
       // the shelf's hit (cached per pixel) bounds the objects' traversal, and a nearer object
       // hit replaces it
       start_at_shelf(rh, shelf, shelf_id, valid, u0, v0, W);
-      if (object_tiles_[static_cast<size_t>(v0 / 4) * tiles_u + u0 / 4])
+      if (object_tiles_[static_cast<size_t>(v0 / 4) * tiles_u + u0 / 4]) {
         rtcIntersect16(valid, scene, &context, &rh);
+        exact_hits(rh, valid, mesh, objects_id);
+      }
 
       PacketOutputs o;
       packet_depth_and_lut_index(rh, objects_id, shelf_id, o);

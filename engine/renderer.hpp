@@ -76,6 +76,8 @@ class Renderer {
   std::shared_ptr<const ShelfHits> shelf_hits_;  // every pixel's shelf hit (shared)
   unsigned objects_id_ = 1, shelf_id_ = 0;       // geometry ids (in their scenes)
   std::vector<uint32_t> vertex_offset_;          // (n_objects) first vertex of object i in the mesh
+  std::vector<unsigned>
+      triangles_;  // (n_triangles x 3) the object mesh's vertex indices (exact hits)
   // (2 + n_triangles) segmentation ids: [0] background, [1] shelf, [2 + t] object mesh triangle t
   std::vector<uint8_t> seg_lut_;
   std::vector<char> hidden_;  // (n_objects)

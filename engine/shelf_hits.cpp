@@ -26,49 +26,61 @@ void add_box(std::vector<float>& v, std::vector<unsigned>& t, const float lo[3],
   }
 }
 
-// the shelf boards: two sides, back, floor, top (they overlap at the edges, which is harmless),
-// as one triangle geometry
-RTCGeometry shelf_geometry(RTCDevice device, const Shelf& s) {
+// the shelf boards: two sides, back, floor, top (they overlap at the edges, which is harmless)
+struct ShelfMesh {
+  std::vector<float> v;     // (n_vertices x 3)
+  std::vector<unsigned> t;  // (n_triangles x 3)
+};
+ShelfMesh shelf_mesh(const Shelf& s) {
   const float W = static_cast<float>(s.width / 2), D = static_cast<float>(s.depth),
               H = static_cast<float>(s.height), T = static_cast<float>(s.wall_thickness);
-  std::vector<float> v;
-  std::vector<unsigned> t;
+  ShelfMesh m;
   const float boards[5][6] = {{-W - T, -T, 0, -W, H + T, D + T},
                               {W, -T, 0, W + T, H + T, D + T},
                               {-W - T, -T, D, W + T, H + T, D + T},
                               {-W - T, -T, 0, W + T, 0, D + T},
                               {-W - T, H, 0, W + T, H + T, D + T}};
-  for (const auto& b : boards) add_box(v, t, b, b + 3);
+  for (const auto& b : boards) add_box(m.v, m.t, b, b + 3);
+  return m;
+}
+
+// the boards as one triangle geometry
+RTCGeometry shelf_geometry(RTCDevice device, const ShelfMesh& m) {
   RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
   std::memcpy(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                      3 * sizeof(float), v.size() / 3),
-              v.data(), v.size() * sizeof(float));
+                                      3 * sizeof(float), m.v.size() / 3),
+              m.v.data(), m.v.size() * sizeof(float));
   std::memcpy(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                      3 * sizeof(unsigned), t.size() / 3),
-              t.data(), t.size() * sizeof(unsigned));
+                                      3 * sizeof(unsigned), m.t.size() / 3),
+              m.t.data(), m.t.size() * sizeof(unsigned));
   rtcCommitGeometry(g);
   return g;
 }
 
-}  // namespace
-
-void* new_embree_shelf_scene(const Shelf& shelf) {
+RTCScene shelf_scene(const ShelfMesh& m) {
   RTCDevice device = embree_device();
   RTCScene scene = rtcNewScene(device);
-  RTCGeometry g = shelf_geometry(device, shelf);
+  RTCGeometry g = shelf_geometry(device, m);
   rtcAttachGeometry(scene, g);
   rtcReleaseGeometry(g);
   rtcCommitScene(scene);
   return scene;
 }
 
+}  // namespace
+
+void* new_embree_shelf_scene(const Shelf& shelf) {
+  return shelf_scene(shelf_mesh(shelf));
+}
+
 namespace {
 
 std::shared_ptr<const ShelfHits> trace_shelf_hits(const Shelf& shelf, const RayTables& rays,
                                                   const PinholeCamera& camera) {
-  const unsigned csr = _mm_getcsr();
-  set_ftz_daz();
-  RTCScene scene = static_cast<RTCScene>(new_embree_shelf_scene(shelf));
+  const FtzDazScope ftz_daz;
+  const ShelfMesh m = shelf_mesh(shelf);
+  const TriangleMesh mesh{m.v.data(), m.t.data()};
+  RTCScene scene = shelf_scene(m);
   const int W = camera.intrinsics.width, H = camera.intrinsics.height;
   auto hits = std::make_shared<ShelfHits>();
   hits->t.assign(static_cast<size_t>(W) * H, INFINITY);
@@ -85,6 +97,7 @@ std::shared_ptr<const ShelfHits> trace_shelf_hits(const Shelf& shelf, const RayT
       reset_packet(rh, static_cast<float>(camera.origin[0]), static_cast<float>(camera.origin[1]),
                    static_cast<float>(camera.origin[2]));
       rtcIntersect16(valid, scene, &context, &rh);
+      exact_hits(rh, valid, mesh, 0);  // the shelf is the scene's geometry 0
       for (int l = 0; l < 16; ++l) {
         if (!valid[l] || rh.hit.geomID[l] == RTC_INVALID_GEOMETRY_ID) continue;
         const size_t p = static_cast<size_t>(v0 + (l >> 2)) * W + (u0 + (l & 3));
@@ -95,7 +108,6 @@ std::shared_ptr<const ShelfHits> trace_shelf_hits(const Shelf& shelf, const RayT
       }
     }
   rtcReleaseScene(scene);
-  _mm_setcsr(csr);
   return hits;
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
@@ -15,6 +16,34 @@
 #include "laxray/perception/net_input.hpp"
 
 namespace laxray {
+
+std::string opencv_version() {
+  return cv::getVersionString();
+}
+
+namespace {
+// 1 on, 0 off, -1 not yet read from LAXRAY_FCN_CPU_DISPATCH (unset, "" or "0": off; "1": on)
+std::atomic<int> cpu_dispatch{-1};
+int cpu_dispatch_from_env() {
+  const char* v = std::getenv("LAXRAY_FCN_CPU_DISPATCH");
+  const std::string s = v ? v : "";
+  if (s.empty() || s == "0") return 0;
+  if (s == "1") return 1;
+  throw Error("LAXRAY_FCN_CPU_DISPATCH: '" + s + "' is neither 0 nor 1");
+}
+}  // namespace
+
+void set_fcn_cpu_dispatch(bool on) {
+  cpu_dispatch = on ? 1 : 0;
+}
+bool fcn_cpu_dispatch() {
+  int d = cpu_dispatch.load();
+  if (d < 0) {
+    d = cpu_dispatch_from_env();
+    cpu_dispatch = d;
+  }
+  return d == 1;
+}
 
 namespace {
 
@@ -74,6 +103,10 @@ FcnModel::FcnModel(const std::string& onnx_path) : path_(onnx_path) {
   // logs nothing (its failures are reported once, as our error)
   cv::setNumThreads(1);
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
+  // OpenCV's kernels at its baseline (SSE2/SSE3 on x86-64) whatever the CPU has: its AVX2 / AVX-512
+  // convolutions sum in another order, so the same model gave other outputs, and other
+  // decisions, on another machine (docs/determinism.md; the cost in results/bench_fcn.md)
+  cv::setUseOptimized(fcn_cpu_dispatch());
   // the card: input size and the aspect ratio of each output channel
   const std::string card = card_path(onnx_path);
   std::ifstream card_in(card);

@@ -12,6 +12,18 @@
 
 namespace laxray {
 
+// OpenCV's version as its library reports it (the FCN's runtime), e.g. "4.6.0"
+std::string opencv_version();
+
+// Off (the default): every FcnModel made afterwards runs OpenCV at its baseline kernels
+// (cv::setUseOptimized(false), process-wide), so the FCN gives the same outputs on every x86-64
+// machine. On: OpenCV dispatches to the CPU's best kernels (AVX2, AVX-512), faster
+// (results/bench_fcn.md) but machine-dependent in the last bits, and so in decisions. Until
+// set, the environment decides: LAXRAY_FCN_CPU_DISPATCH=1 on, unset or 0 off (anything else:
+// laxray::Error naming the variable).
+void set_fcn_cpu_dispatch(bool on);
+bool fcn_cpu_dispatch();
+
 // A loaded model: the ONNX bytes and the shapes from its model card (the .json beside the
 // .onnx: input.shape = [1, 2, H, W], output.aspect_ratios). Checked on load by running it once.
 // Throws laxray::Error naming the file when the model or its card is missing, unreadable or

@@ -45,6 +45,20 @@ if(EXISTS /usr/bin/python3)
                                                 "bench_sigterm ok")
 endif()
 
+# a stand-in for other machines: every library's CPU dispatch forced to other instruction sets,
+# and valgrind's virtual CPU (not under the sanitizers), give the CI baseline's trace hashes
+if(EXISTS /usr/bin/python3)
+  set(cross_machine_args)
+  if(LAXRAY_SANITIZE)
+    set(cross_machine_args --no-valgrind)
+  endif()
+  add_test(NAME "determinism: other instruction sets give the CI baseline's trace hashes"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cross_machine.sh $<TARGET_FILE:laxray>
+                   /usr/bin/python3 ${PROJECT_SOURCE_DIR} ${cross_machine_args})
+  set_tests_properties("determinism: other instruction sets give the CI baseline's trace hashes"
+                       PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION "cross_machine ok")
+endif()
+
 # every relative link of README.md and docs/*.md resolves (files and heading anchors)
 if(EXISTS /usr/bin/python3)
   add_test(NAME doc_links COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/doc_links_test.py

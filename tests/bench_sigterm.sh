@@ -1,25 +1,32 @@
 #!/usr/bin/env bash
 # A bench stopped by SIGTERM (what Slurm sends before it kills a pre-empted or timed-out task)
-# before its first timed checkpoint: it exits non-zero, the rollouts finished so far are in the
-# -o file (complete: false), and --resume finishes the run with exactly the trace hashes of an
-# uninterrupted one.
+# mid-run, before its first timed checkpoint: it exits non-zero, the rollouts finished so far
+# are in the -o file (complete: false), and --resume finishes the run with exactly the trace
+# hashes of an uninterrupted one.
 #   tests/bench_sigterm.sh <laxray> <python3>
 set -euo pipefail
 laxray=$1 python=$2
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-# 80 DER-1/DER-2 rollouts on 20 scenes, 1 thread: several seconds of rollouts after a short
-# scene generation; checkpoints every 30 s (none before the signal)
+# 80 DER-1/DER-2 rollouts on 20 scenes, 1 thread, checkpoints every 30 s (none before the
+# signal); the stopped run is held after its first finished rollout (bench's test hook
+# LAXRAY_BENCH_HOLD_FILE), so the signal lands mid-run on a fast machine or a slow one
 args=(bench --policies der1,der2 --occluders 6,8 --scenes 20 --threads 1 --checkpoint-seconds 30)
 "$laxray" "${args[@]}" -q -o "$work/whole.json"
 
-"$laxray" "${args[@]}" -o "$work/stopped.json" >/dev/null 2>"$work/stderr" &
+touch "$work/hold"
+LAXRAY_BENCH_HOLD_FILE="$work/hold" "$laxray" "${args[@]}" -o "$work/stopped.json" >/dev/null \
+  2>"$work/stderr" &
 pid=$!
-# signal once the rollout phase is under way (its first progress line, after 2 s)
-for _ in $(seq 1 600); do
-  grep -q "rollouts (" "$work/stderr" 2>/dev/null && break
+for _ in $(seq 1 1200); do
+  grep -q "^bench: held while" "$work/stderr" 2>/dev/null && break
   sleep 0.1
 done
+grep -q "^bench: held while" "$work/stderr" || {
+  echo "bench_sigterm: the bench never held; stderr:" >&2
+  cat "$work/stderr" >&2
+  exit 1
+}
 kill -TERM "$pid"
 set +e
 wait "$pid"

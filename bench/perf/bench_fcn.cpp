@@ -68,6 +68,22 @@ void BM_FcnForwardOnly(benchmark::State& state) {
 }
 BENCHMARK(BM_FcnForwardOnly)->Unit(benchmark::kMillisecond);
 
+// the forward alone with OpenCV's CPU dispatch off (0, the default: the same outputs on every
+// machine) and on (1: the CPU's best kernels), each on a model loaded under that setting
+void BM_FcnForwardDispatch(benchmark::State& state) {
+  laxray::set_fcn_cpu_dispatch(state.range(0) != 0);
+  const laxray::FcnModel m(model_path());
+  laxray::set_fcn_cpu_dispatch(false);
+  const std::vector<float> input = laxray::net_input(observations()[0], m.width(), m.height());
+  (void)m.run(input);
+  for (auto _ : state) benchmark::DoNotOptimize(m.run(input));
+}
+BENCHMARK(BM_FcnForwardDispatch)
+    ->ArgName("dispatch")
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond);
+
 // the network forward alone on a batch of `range(0)` inputs (the eight observations, repeated):
 // per_image_ms is the time per image; max_abs_diff compares every batched output with the same
 // input run alone (OpenCV may block a batch's convolutions differently)

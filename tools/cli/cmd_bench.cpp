@@ -4,6 +4,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 
@@ -149,6 +150,21 @@ BenchRunOptions run_options_of(const Options& opt, const BenchConfig& config) {
     run.progress = [](const std::string& line) {
       std::fprintf(stderr, "%s\n", line.c_str());
       std::fflush(stderr);
+    };
+  }
+  // the test hook of scripts/test-slurm: held after the first finished rollout while the file
+  // LAXRAY_BENCH_HOLD_FILE exists (said on stderr, so a test can wait for it)
+  if (const char* hold = std::getenv("LAXRAY_BENCH_HOLD_FILE"); hold && *hold) {
+    const std::string file = hold;
+    run.hold = [file, said = false]() mutable {
+      const bool held = std::filesystem::exists(file);
+      if (held && !said) {
+        said = true;
+        std::fprintf(stderr, "bench: held while %s exists (LAXRAY_BENCH_HOLD_FILE)\n",
+                     file.c_str());
+        std::fflush(stderr);
+      }
+      return held;
     };
   }
   // checkpoints go to a regular -o file only (a FIFO or /dev/stdout gets the result once)
