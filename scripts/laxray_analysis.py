@@ -13,6 +13,37 @@ POLICY_NAMES = {"scan": "Scan", "gupta": "Gupta-2013", "mdar": "M-DAR", "dar": "
 ALPHA = 0.05
 
 
+def machines(paths):
+    """The machine contexts (a bench result's timing.machine, bench/machine_context.hpp) of the
+    bench results at `paths`, each machine once (by host, CPU, compiler and build type): where a
+    derived result was computed. A result without one (an older bench) is left out."""
+    out, seen = [], set()
+    for path in paths:
+        with open(path) as f:
+            t = json.load(f).get("timing", {})
+        contexts = [t.get("machine")] + [s.get("timing", {}).get("machine")
+                                         for s in t.get("shards", [])]
+        for m in contexts:
+            if not isinstance(m, dict):
+                continue
+            key = tuple(m.get(k) for k in ("host_name", "cpu_model", "cpu_simd", "compiler",
+                                           "build_type"))
+            if key not in seen:
+                seen.add(key)
+                out.append(m)
+    return out
+
+
+def machines_markdown(contexts):
+    """A result's closing line naming its machines (machines() above), as bench's Timing line
+    names its one."""
+    if not contexts:
+        return ""
+    names = [f"{m.get('cpu_model', '?')}, {m.get('num_cpus', '?')} CPUs ({m.get('cpu_simd', '?')}), "
+             f"{m.get('compiler', '?')}, {m.get('build_type', '?')}" for m in contexts]
+    return "\nMachine: " + "; ".join(names) + ".\n"
+
+
 def load_successes(path):
     """{(policy, occluders, scene): success} of a bench result file, and its config."""
     with open(path) as f:
