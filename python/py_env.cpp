@@ -4,10 +4,13 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cstring>
+
 #include "bindings.hpp"
 #include "laxray/base/error.hpp"
 #include "laxray/engine/batch_env.hpp"
 #include "laxray/engine/env.hpp"
+#include "laxray/engine/renderer.hpp"
 #include "laxray/io/config_json.hpp"
 #include "py_args.hpp"
 
@@ -117,6 +120,28 @@ std::vector<uint8_t> active_arg(py::handle active, int n, const std::string& who
   return mask_array(active, static_cast<size_t>(n), who + ": active");
 }
 
+// the colour picture of the env's current state: a shaded render of the camera's model (with
+// its jitter, when noisy) at the true state, coloured as `laxray render` colours it
+py::array_t<uint8_t> render_rgb(Env& e) {
+  if (!e.ready()) throw Error("Env.render_rgb: reset() first");
+  InUse use({&e}, "this Env");
+  std::vector<uint8_t> rgb;
+  int width = 0, height = 0;
+  {
+    py::gil_scoped_release release;
+    Renderer renderer(e.view_model());
+    renderer.set_state(e.state());
+    Frame frame;
+    renderer.render(frame, true);
+    colorize(e.view_model(), frame, rgb);
+    width = frame.width;
+    height = frame.height;
+  }
+  py::array_t<uint8_t> out({height, width, 3});
+  std::memcpy(out.mutable_data(), rgb.data(), rgb.size());
+  return out;
+}
+
 void bind_env(py::module_& m) {
   py::class_<Env>(m, "Env",
                   "one simulated shelf the caller steps: reset(seed, occluders), observe(), "
@@ -173,6 +198,10 @@ void bind_env(py::module_& m) {
           "observation does not show.")
       .def("state", &state_dict,
            "the hidden state {x, z, yaw, target} (privileged: tools only, never a policy)")
+      .def("render_rgb", &render_rgb,
+           "a shaded colour picture of the shelf now, from the camera: (height x width x 3) "
+           "uint8, a new array (the picture `laxray render` writes as rgb.png; what "
+           "ShelfEnv(render_mode=\"rgb_array\").render() returns). laxray.Error before reset.")
       .def_property_readonly("visible_fraction", &Env::visible_fraction,
                              "the target's visible fraction now")
       .def_property_readonly("steps", &Env::steps, "pushes executed in this episode")

@@ -4,11 +4,14 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <cstring>
+#include <string>
 
 #include "bindings.hpp"
 #include "laxray/base/action.hpp"
 #include "laxray/base/error.hpp"
 #include "laxray/base/observation.hpp"
+#include "laxray/io/scene_io.hpp"
 #include "py_args.hpp"
 
 namespace py = pybind11;
@@ -73,6 +76,45 @@ PushAction action_from_state(const py::tuple& t) {
   return a;
 }
 
+namespace {
+
+// an Observation as pickle state: (camera JSON, shelf JSON, target (w, d, h), blade, depth,
+// labels and target mask as bytes, episode, step); doubles round-trip exactly through JSON
+py::tuple observation_state(const Observation& o) {
+  const auto bytes = [](const void* p, size_t n) {
+    return py::bytes(static_cast<const char*>(p), n);
+  };
+  return py::make_tuple(camera_to_json(o.camera).dump(), shelf_to_json(o.shelf).dump(),
+                        py::make_tuple(o.target.width, o.target.depth, o.target.height),
+                        o.blade_thickness, bytes(o.depth.data(), o.depth.size() * sizeof(float)),
+                        bytes(o.labels.data(), o.labels.size()),
+                        bytes(o.target_mask.data(), o.target_mask.size()), o.episode, o.step);
+}
+
+Observation observation_from_state(const py::tuple& t) {
+  if (t.size() != 9) throw Error("Observation: not a pickled laxray.Observation");
+  Observation o;
+  o.camera = camera_from_json(Json::parse(t[0].cast<std::string>()), "pickled Observation");
+  o.shelf = shelf_from_json(Json::parse(t[1].cast<std::string>()), "pickled Observation");
+  const py::tuple target = t[2].cast<py::tuple>();
+  o.target = {target[0].cast<double>(), target[1].cast<double>(), target[2].cast<double>()};
+  o.blade_thickness = t[3].cast<double>();
+  const std::string depth = t[4].cast<std::string>(), labels = t[5].cast<std::string>(),
+                    mask = t[6].cast<std::string>();
+  if (depth.size() != o.pixels() * sizeof(float) || labels.size() != o.pixels() ||
+      mask.size() != o.pixels())
+    throw Error("Observation: pickled images do not match the camera's size");
+  o.depth.resize(o.pixels());
+  std::memcpy(o.depth.data(), depth.data(), depth.size());
+  o.labels.assign(labels.begin(), labels.end());
+  o.target_mask.assign(mask.begin(), mask.end());
+  o.episode = t[7].cast<uint64_t>();
+  o.step = t[8].cast<int>();
+  return o;
+}
+
+}  // namespace
+
 void bind_observation(py::module_& m) {
   py::class_<Observation>(m, "Observation",
                           "what the robot sees: depth (m), occluder labels, target mask")
@@ -114,6 +156,9 @@ void bind_observation(py::module_& m) {
                     a.blade_thickness == b.blade_thickness && a.depth == b.depth &&
                     a.labels == b.labels && a.target_mask == b.target_mask;
            })
+      // pickles (gymnasium's async vector envs send infos between processes); a copy is a
+      // new, independent observation
+      .def(py::pickle(&observation_state, &observation_from_state))
       .def("__repr__", [](const Observation& o) {
         return "Observation(" + std::to_string(o.width()) + "x" + std::to_string(o.height()) +
                ", episode " + std::to_string(o.episode) + ", step " + std::to_string(o.step) + ")";

@@ -19,6 +19,8 @@ from . import _core, spaces
 from .spaces import gymnasium as _gymnasium
 
 ENV_ID = "laxray/Shelf-v0"
+_NO_COPY = ("a {0} cannot be copied or pickled: it drives its own core env, which a copy would "
+            "share; make another {0} with the same arguments and reset it with the same seed")
 REWARDS = ("visibility", "success")
 # scene seeds drawn for an episode lie in [0, 2**63)
 _SEED_RANGE = 2**63
@@ -96,7 +98,8 @@ def _observation_space(height, width):
 
 
 def _action_mask(candidates, n):
-    mask = np.zeros(n, dtype=np.uint8)
+    # int8, as gymnasium's Discrete.sample(mask=...) wants it
+    mask = np.zeros(n, dtype=np.int8)
     mask[: len(candidates)] = 1
     return mask
 
@@ -149,7 +152,9 @@ class ShelfEnv(_gymnasium.Env if _gymnasium else _PlainEnv):
     Arguments: `occluders` (an int, or a list to draw one from per episode with `np_random`),
     `max_actions` (the action budget), `reveal` (the visible fraction that counts as revealed),
     `noise` (a sensor noise JSON file, "" none), `scenario` (a scenario file whose "generator"
-    to use, "" the default), `reward`, `render_mode` (None only: nothing is rendered).
+    to use, "" the default), `reward`, `render_mode` (None, or "rgb_array": `render()` returns
+    the shaded colour picture of the shelf now, (height x width x 3) uint8, from the engine's
+    renderer).
 
     Observation: {"depth", "labels", "target_mask"}, each (height x width), read-only views of
     the core's Observation. Action: `Discrete(2 * max occluders)`, an index into the current
@@ -167,15 +172,18 @@ class ShelfEnv(_gymnasium.Env if _gymnasium else _PlainEnv):
 
     Episode end: `terminated` when the target is revealed (visible fraction >= reveal);
     `truncated` when not, but the budget is spent or no candidate push is left.
+
+    A ShelfEnv drives one core env: it cannot be copied or pickled (a copy would share it); make
+    another ShelfEnv with the same arguments and reset it with the same seed instead.
     """
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 2}
 
     def __init__(self, occluders=8, max_actions=10, reveal=0.9, noise="", scenario="",
                  reward="visibility", render_mode=None):
-        if render_mode is not None:
-            raise _core.Error(f"render_mode: ShelfEnv renders nothing (render_modes: []), "
-                              f"got {render_mode!r}")
+        if render_mode not in (None, "rgb_array"):
+            raise _core.Error(f"render_mode must be None or 'rgb_array' (got {render_mode!r})")
+        self.render_mode = render_mode
         self._occluders = _occluder_counts(occluders)
         self._settings = _Settings(max_actions, reveal, noise, scenario, reward)
         self._env = _core.Env(max_actions, reveal, noise)
@@ -225,7 +233,8 @@ class ShelfEnv(_gymnasium.Env if _gymnasium else _PlainEnv):
     def step(self, action):
         """Push: `action` a candidate index (see the class) or a laxray.PushAction (passed to
         the core as is). Returns (observation, reward, terminated, truncated, info); info as
-        reset()'s, and "step" (the core's step dict, None when the index had no candidate),
+        reset()'s, and "step" (the core's step dict; when the index had no candidate the same keys
+        with object -1, actual_distance 0, carried 0, chain [], stop "none"),
         "action_valid". laxray.Error after the episode ended (reset first)."""
         if self._ended:
             raise _core.Error("ShelfEnv.step: the episode has ended (or never began); "
@@ -241,9 +250,33 @@ class ShelfEnv(_gymnasium.Env if _gymnasium else _PlainEnv):
                                         or not self._candidates)
         self._ended = terminated or truncated
         reward = float(self._settings.reward_of(before, self._env.visible_fraction, terminated))
+        if result is None:
+            # no push: the same keys as the core's step dict (gymnasium's vector envs batch
+            # infos key by key, so a key keeps its type from step to step)
+            result = {"object": -1, "actual_distance": 0.0, "carried": 0, "chain": [],
+                      "stop": "none", "visible_fraction": self._env.visible_fraction,
+                      "done": self._ended}
         info = self._info()
         info.update(step=result, action_valid=push is not None)
         return self._obs(), reward, terminated, truncated, info
+
+    def render(self):
+        """With render_mode "rgb_array": the shaded colour picture of the shelf now, (height x
+        width x 3) uint8 (laxray.Error before reset()); with render_mode None: None."""
+        if self.render_mode is None:
+            return None
+        if self._observation is None:
+            raise _core.Error("ShelfEnv.render: reset() first")
+        return self._env.render_rgb()
+
+    def __copy__(self):
+        raise TypeError(_NO_COPY.format(type(self).__name__))
+
+    def __deepcopy__(self, memo):
+        raise TypeError(_NO_COPY.format(type(self).__name__))
+
+    def __reduce_ex__(self, protocol):
+        raise TypeError(_NO_COPY.format(type(self).__name__))
 
     def _push_of(self, action):
         # the PushAction to execute, None for an index beyond the candidates
@@ -272,13 +305,29 @@ class ShelfEnv(_gymnasium.Env if _gymnasium else _PlainEnv):
         }
 
 
-# gymnasium.make("laxray/Shelf-v0"); importing laxray twice (or reloading) must not fail
-if _gymnasium is not None and ENV_ID not in _gymnasium.registry:
-    _gymnasium.register(id=ENV_ID, entry_point="laxray.envs:ShelfEnv")
+def _batched_spaces(single_observation, single_action, n):
+    # gymnasium's batched spaces (a Dict of (n, H, W) Boxes, MultiDiscrete(n x A)); without
+    # gymnasium the plain spaces of the same shapes (an int Box of n indices)
+    if _gymnasium is not None:
+        batch = _gymnasium.vector.utils.batch_space
+        return batch(single_observation, n), batch(single_action, n)
+    observation = spaces.dict_space({
+        key: spaces.box(np.broadcast_to(box.low, (n, *box.shape)),
+                        np.broadcast_to(box.high, (n, *box.shape)), (n, *box.shape), box.dtype)
+        for key, box in single_observation.spaces.items()})
+    return observation, spaces.box(0, single_action.n - 1, (n,), np.int64)
 
 
-class VectorShelfEnv:
-    """`num_envs` shelves stepped in parallel through one `laxray.BatchEnv` (EnvPool's API).
+class VectorShelfEnv(_gymnasium.vector.VectorEnv if _gymnasium else object):
+    """`num_envs` shelves stepped in parallel through one `laxray.BatchEnv`: EnvPool's API
+    (`env_id`), and, with gymnasium importable, a `gymnasium.vector.VectorEnv` (the vector entry
+    point of "laxray/Shelf-v0": `gymnasium.make_vec(ENV_ID, num_envs,
+    vectorization_mode="vector_entry_point")`).
+
+    Spaces: `single_observation_space` and `single_action_space` are one env's (ShelfEnv's);
+    `observation_space` and `action_space` are batched over the `num_envs` envs (images
+    (num_envs, H, W); `MultiDiscrete([A] * num_envs)` without gymnasium an int Box of shape
+    (num_envs,)), so `step(action_space.sample())` steps every env.
 
     Arguments as ShelfEnv's, and `threads` (the BatchEnv's; 0: the OpenMP default; results do
     not depend on it) and `seed` (the base seed of the scene seeds: episode k of env i plays
@@ -298,13 +347,24 @@ class VectorShelfEnv:
     row that pushed nothing (an index with no candidate, or an auto-reset) has object -1,
     actual_distance 0 and carried 0.
 
-    Auto-reset as EnvPool: an env whose episode ended is reset on its next step (its action
-    ignored), which returns its new first observation with reward 0, terminated and truncated
-    False.
+    Auto-reset as EnvPool, gymnasium's next-step mode (`metadata["autoreset_mode"]`): an env
+    whose episode ended is reset on its next step (its action ignored), which returns its new
+    first observation with reward 0, terminated and truncated False. Every info key has
+    gymnasium's `_key` mask beside it (True for each row returned). Like ShelfEnv, it cannot be
+    copied or pickled.
     """
 
+    metadata = {"autoreset_mode": (_gymnasium.vector.AutoresetMode.NEXT_STEP if _gymnasium
+                                   else "NextStep"),
+                "render_modes": []}
+    render_mode = None
+    spec = None
+    closed = False
+
     def __init__(self, num_envs, occluders=8, threads=0, max_actions=10, reveal=0.9, noise="",
-                 scenario="", reward="visibility", seed=0):
+                 scenario="", reward="visibility", seed=0, render_mode=None):
+        if render_mode is not None:
+            raise _core.Error(f"render_mode: VectorShelfEnv renders nothing (got {render_mode!r})")
         self.num_envs = n = _integer("num_envs", num_envs, 1)
         self._seed = _integer("seed", seed, 0)
         self._occluders = _occluder_counts(occluders)
@@ -312,8 +372,10 @@ class VectorShelfEnv:
         self._batch = _core.BatchEnv(n, _integer("threads", threads, 0), max_actions, reveal,
                                      noise)
         height, width = _camera_size(self._batch.env(0), self._occluders, scenario)
-        self.observation_space = _observation_space(height, width)
-        self.action_space = spaces.discrete(2 * max(self._occluders))
+        self.single_observation_space = _observation_space(height, width)
+        self.single_action_space = spaces.discrete(2 * max(self._occluders))
+        self.observation_space, self.action_space = _batched_spaces(
+            self.single_observation_space, self.single_action_space, n)
         # the images every call writes, EnvPool's preallocated output
         self._images = {"depth": np.zeros((n, height, width), np.float32),
                         "labels": np.zeros((n, height, width), np.uint8),
@@ -382,12 +444,22 @@ class VectorShelfEnv:
         self._ended[ids] = terminated | truncated
         reward = np.where(restart, 0.0, self._settings.reward_of(before, after, terminated))
         info = self._info(ids)
-        info.update(object=self._object[ids], actual_distance=self._actual[ids],
-                    carried=self._carried[ids], action_valid=valid)
+        info.update(_with_masks(dict(object=self._object[ids], actual_distance=self._actual[ids],
+                                     carried=self._carried[ids], action_valid=valid)))
         return self._obs(ids), reward, terminated, truncated, info
 
-    def close(self):
+    def close(self, **kwargs):
         """Nothing to release."""
+        self.closed = True
+
+    def __copy__(self):
+        raise TypeError(_NO_COPY.format(type(self).__name__))
+
+    def __deepcopy__(self, memo):
+        raise TypeError(_NO_COPY.format(type(self).__name__))
+
+    def __reduce_ex__(self, protocol):
+        raise TypeError(_NO_COPY.format(type(self).__name__))
 
     def _ids(self, env_id):
         if env_id is None:
@@ -467,7 +539,7 @@ class VectorShelfEnv:
         self._check_count(indices, ids)
         valid = np.zeros(len(ids), bool)
         for row, (i, a) in enumerate(zip(ids, indices)):
-            index = _index(a, self.action_space.n)
+            index = _index(a, self.single_action_space.n)
             valid[row] = index < len(self._candidates[i])
             if valid[row]:
                 pushes[i] = self._candidates[i][index]
@@ -509,10 +581,10 @@ class VectorShelfEnv:
         return {key: image[ids] for key, image in self._images.items()}
 
     def _info(self, ids):
-        mask = np.zeros((len(ids), self.action_space.n), np.uint8)
+        mask = np.zeros((len(ids), self.single_action_space.n), np.int8)
         for row, i in enumerate(ids):
             mask[row, : len(self._candidates[i])] = 1
-        return {
+        return _with_masks({
             "env_id": ids,
             "observations": [self._observations[i] for i in ids],
             "candidates": [list(self._candidates[i]) for i in ids],
@@ -521,4 +593,20 @@ class VectorShelfEnv:
             "occluders": self._scene_occluders[ids],
             "action_mask": mask,
             "elapsed_step": self._elapsed[ids],
-        }
+        })
+
+
+def _with_masks(info):
+    # gymnasium's vector info layout: beside each key, "_key", True for every row returned
+    rows = len(info["env_id"]) if "env_id" in info else len(next(iter(info.values())))
+    out = dict(info)
+    for key in info:
+        out["_" + key] = np.ones(rows, bool)
+    return out
+
+
+# gymnasium.make("laxray/Shelf-v0") and make_vec(..., vectorization_mode="vector_entry_point");
+# importing laxray twice (or reloading) must not fail
+if _gymnasium is not None and ENV_ID not in _gymnasium.registry:
+    _gymnasium.register(id=ENV_ID, entry_point="laxray.envs:ShelfEnv",
+                        vector_entry_point="laxray.envs:VectorShelfEnv")

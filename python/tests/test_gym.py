@@ -70,6 +70,85 @@ def test_gymnasium_check_env(gym):
     assert all("maximum value is infinity" in s for s in said), said
 
 
+def test_gymnasium_check_env_renders(gym):
+    # the render check too, with render_mode="rgb_array" (the engine's colour picture)
+    from gymnasium.utils.env_checker import check_env
+    env = laxray.ShelfEnv(occluders=4, render_mode="rgb_array")
+    with warnings.catch_warnings(record=True):
+        warnings.simplefilter("always")
+        check_env(env)
+    env.reset(options=table_scene(4, 0))
+    frame = env.render()
+    h, w = env.observation_space["depth"].shape
+    assert frame.shape == (h, w, 3) and frame.dtype == np.uint8 and frame.std() > 10
+    assert np.array_equal(frame, env.render())  # the same state, the same picture
+    _, _, _, _, info = env.step(first_valid(info_mask(env)))
+    assert laxray.ShelfEnv(occluders=4).render() is None  # render_mode None
+    with pytest.raises(laxray.Error, match="render_mode must be None or 'rgb_array'"):
+        laxray.ShelfEnv(render_mode="human")
+    # gymnasium's frame-collecting wrapper (RecordVideo needs moviepy, not in Debian 12)
+    wrapped = gym.wrappers.RenderCollection(laxray.ShelfEnv(occluders=4, render_mode="rgb_array"))
+    wrapped.reset(seed=1)
+    wrapped.step(0)
+    frames = wrapped.render()
+    assert len(frames) == 2 and all(f.shape == (h, w, 3) for f in frames)
+
+
+def info_mask(env):
+    return env._info()["action_mask"]
+
+
+def test_action_mask_samples(gym):
+    # gymnasium's Discrete.sample(mask=...) takes the int8 mask as it is
+    env = laxray.ShelfEnv(occluders=4)
+    env.action_space.seed(0)
+    _, info = env.reset(options=table_scene(4, 1))
+    assert info["action_mask"].dtype == np.int8
+    for _ in range(20):
+        a = env.action_space.sample(mask=info["action_mask"])
+        assert info["action_mask"][a] == 1
+
+
+def test_infos_pickle_and_envs_do_not_copy(gym):
+    import copy
+    import pickle
+    env = laxray.ShelfEnv(occluders=4)
+    _, info = env.reset(options=table_scene(4, 2))
+    back = pickle.loads(pickle.dumps(info))
+    assert back["observation"] == info["observation"]
+    assert back["candidates"] == info["candidates"]
+    assert laxray.candidate_pushes(back["observation"]) == info["candidates"]
+    # a built-in policy decides the same on the copy as on the original
+    a = laxray.Policy("dar").decide(info["observation"])
+    b = laxray.Policy("dar").decide(back["observation"])
+    assert a == b
+    for make in (lambda: env, lambda: laxray.VectorShelfEnv(2, occluders=4)):
+        e = make()
+        for how in (copy.copy, copy.deepcopy, pickle.dumps):
+            with pytest.raises(TypeError, match="cannot be copied or pickled"):
+                how(e)
+
+
+@pytest.mark.parametrize("mode", ["sync", "async", "vector_entry_point"])
+def test_make_vec(gym, mode):
+    kwargs = {"vector_kwargs": {"context": "spawn"}} if mode == "async" else {}
+    envs = gym.make_vec(laxray.envs.ENV_ID, num_envs=2, vectorization_mode=mode, occluders=4,
+                        max_actions=3, **kwargs)
+    assert isinstance(envs, gym.vector.VectorEnv)
+    if mode == "vector_entry_point":
+        assert isinstance(envs.unwrapped, laxray.VectorShelfEnv)
+    assert envs.single_action_space.n == 8 and envs.action_space.shape == (2,)
+    assert envs.metadata["autoreset_mode"] == gym.vector.AutoresetMode.NEXT_STEP
+    obs, info = envs.reset(seed=4)
+    assert obs in envs.observation_space and obs["depth"].shape[0] == 2
+    envs.action_space.seed(4)
+    for _ in range(4):
+        obs, reward, terminated, truncated, info = envs.step(envs.action_space.sample())
+        assert obs in envs.observation_space and reward.shape == (2,)
+        assert info["_visible_fraction"].all() and len(info["visible_fraction"]) == 2
+    envs.close()
+
+
 def test_gymnasium_make(gym):
     env = gym.make("laxray/Shelf-v0", occluders=2, max_actions=3)
     obs, info = env.reset(seed=3)
@@ -162,7 +241,7 @@ assert laxray.spaces.gymnasium is None
 env = laxray.ShelfEnv(occluders=[2, 4], max_actions=4)
 assert type(env.action_space) is laxray.spaces.Discrete and env.action_space.n == 8
 assert type(env.observation_space) is laxray.spaces.Dict
-assert env.unwrapped is env and env.metadata["render_modes"] == [] and env.render_mode is None
+assert env.unwrapped is env and env.metadata["render_modes"] == ["rgb_array"] and env.render_mode is None
 obs, info = env.reset(seed=5)
 assert obs in env.observation_space
 print(info["scene_seed"], info["occluders"])
@@ -355,7 +434,8 @@ def test_invalid_index():
     for pushes in (1, 2):
         first = info["observation"]
         after, reward, terminated, truncated, info = env.step(empty)
-        assert not info["action_valid"] and info["step"] is None and reward == 0.0
+        assert not info["action_valid"] and info["step"]["object"] == -1 and reward == 0.0
+        assert info["step"]["stop"] == "none" and info["step"]["carried"] == 0
         assert info["pushes"] == pushes and not terminated and truncated == (pushes == 2)
         assert all(np.array_equal(after[k], obs[k]) for k in obs)
         # the same observation: a built-in policy has decided on it already

@@ -150,3 +150,20 @@ def test_perceptions():
     assert d["has_action"] and isinstance(d["action"], laxray.PushAction)
     with pytest.raises(laxray.Error, match="unknown policy"):
         laxray.Policy("nope")
+
+
+def test_envs_leave_the_callers_float_mode():
+    # the renderer flushes subnormals while it traces, and only then: Python's arithmetic after
+    # any env call keeps IEEE subnormals (math.ulp(0.0) is the smallest one, 5e-324)
+    import math
+    smallest = 5e-324
+    assert math.ulp(0.0) == smallest
+    env = laxray.Env()
+    env.reset(laxray.scene_seed(0, 6, 0), 6)
+    env.observe()
+    assert math.ulp(0.0) == smallest and 1e-310 * 1.0 != 0.0
+    batch = laxray.BatchEnv(2, threads=2)
+    batch.reset(np.array([laxray.scene_seed(0, 4, 0), laxray.scene_seed(0, 4, 1)], dtype=np.uint64),
+                np.array([4, 4], dtype=np.int32))
+    batch.observe(np.ones(2, dtype=np.uint8))
+    assert math.ulp(0.0) == smallest and np.finfo(np.float64).smallest_subnormal * 1.0 > 0.0
