@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <mutex>
+#include <string>
+#include <unordered_map>
 #include <unordered_set>
 
 #include "laxray/base/error.hpp"
@@ -21,8 +23,30 @@ std::string text_of(py::handle v) {
   return py::repr(v).cast<std::string>();
 }
 
+// NumPy's scalar types, looked up once (NumPy is a requirement of the package)
+const py::object& numpy_type(const char* name) {
+  static std::mutex mutex;
+  static std::unordered_map<std::string, py::object>* types =
+      new std::unordered_map<std::string, py::object>();
+  std::lock_guard<std::mutex> lock(mutex);
+  auto it = types->find(name);
+  if (it == types->end()) it = types->emplace(name, py::module_::import("numpy").attr(name)).first;
+  return it->second;
+}
+
+// bool and np.bool_ are flags, never counts, labels or distances
+bool is_bool(py::handle v) {
+  return PyBool_Check(v.ptr()) || py::isinstance(v, numpy_type("bool_"));
+}
+
 bool is_integer(py::handle v) {
-  return !PyBool_Check(v.ptr()) && PyIndex_Check(v.ptr()) && !PyFloat_Check(v.ptr());
+  return !is_bool(v) && PyIndex_Check(v.ptr()) && !PyFloat_Check(v.ptr());
+}
+
+// a Python float, a NumPy floating scalar (float32 included) or an integer
+bool is_real(py::handle v) {
+  return !is_bool(v) && (PyFloat_Check(v.ptr()) || PyIndex_Check(v.ptr()) ||
+                         py::isinstance(v, numpy_type("floating")));
 }
 
 // the value as a Python int (NumPy integers included)
@@ -78,8 +102,7 @@ uint64_t seed_arg(py::handle v, const std::string& name) {
 }
 
 double real_arg(py::handle v, const std::string& name) {
-  if (PyBool_Check(v.ptr()) || !(PyFloat_Check(v.ptr()) || PyIndex_Check(v.ptr())))
-    throw py::type_error(name + " must be a number, not " + type_name(v));
+  if (!is_real(v)) throw py::type_error(name + " must be a number, not " + type_name(v));
   const double x = PyFloat_AsDouble(v.ptr());
   if (PyErr_Occurred()) {
     PyErr_Clear();

@@ -125,6 +125,22 @@ def test_scalar_arguments():
         laxray.scene_seed(0, 4, -1)
 
 
+def test_numpy_scalars():
+    # NumPy scalars are taken where their Python counterparts are: integers as ints, float32
+    # and float64 as numbers; np.bool_, like bool, is never a number, label or count
+    env = laxray.Env(max_actions=np.int32(5), reveal=np.float32(0.5))
+    env.reset(np.uint64(laxray.scene_seed(0, 4, 0)), np.int64(4))
+    push = laxray.PushAction(np.uint8(1), np.float32(0.25), np.int8(-1))
+    assert push.label == 1 and push.distance == pytest.approx(0.25) and push.side == -1
+    for make, name in ((lambda: laxray.PushAction(np.bool_(True), 0.1), "PushAction.label"),
+                       (lambda: laxray.PushAction(1, np.bool_(True)), "PushAction.distance"),
+                       (lambda: laxray.Env(max_actions=np.bool_(True)), "Env: max_actions"),
+                       (lambda: laxray.Env(reveal=np.bool_(True)), "Env: reveal"),
+                       (lambda: env.reset(np.bool_(True), 4), "Env.reset: seed")):
+        with pytest.raises(TypeError, match=name + ".* not bool_"):
+            make()
+
+
 def test_bench_arguments():
     with pytest.raises(laxray.Error, match=r"bench: seed must be in \[0, 2\*\*64\)"):
         laxray.bench(policies=["dar"], seed=-1, scenes=1, occluders=[2])
