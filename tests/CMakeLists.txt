@@ -52,10 +52,10 @@ if(EXISTS /usr/bin/python3)
   if(LAXRAY_SANITIZE)
     set(cross_machine_args --no-valgrind)
   endif()
-  add_test(NAME "determinism: other instruction sets give the CI baseline's trace hashes"
+  add_test(NAME "determinism: other instruction sets give the CI baseline trace hashes"
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cross_machine.sh $<TARGET_FILE:laxray>
                    /usr/bin/python3 ${PROJECT_SOURCE_DIR} ${cross_machine_args})
-  set_tests_properties("determinism: other instruction sets give the CI baseline's trace hashes"
+  set_tests_properties("determinism: other instruction sets give the CI baseline trace hashes"
                        PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION "cross_machine ok")
 endif()
 
@@ -63,6 +63,13 @@ endif()
 if(EXISTS /usr/bin/python3)
   add_test(NAME doc_links COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/doc_links_test.py
                                   ${PROJECT_SOURCE_DIR})
+endif()
+# every ```python snippet of README.md and docs/*.md runs as written (the built package; not in
+# the sanitizer build, whose module needs the ASan runtime preloaded)
+if(LAXRAY_PYTHON AND NOT LAXRAY_SANITIZE)
+  add_test(NAME doc_snippets COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/doc_snippets_test.py
+                                     ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/python)
+  set_tests_properties(doc_snippets PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION "doc_snippets ok")
 endif()
 if(EXISTS /usr/bin/python3)
   add_test(NAME figures COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/figures_test.py

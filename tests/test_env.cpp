@@ -1,6 +1,8 @@
 // The caller-owned step loop: an Env loop written outside the harness gives the bench's trace
 // hashes; BatchEnv gives the same results on 1 and 2 threads; an outside policy registered by
 // name runs in the bench beside the built-in ones.
+#include <xmmintrin.h>
+
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <memory>
@@ -206,4 +208,38 @@ TEST_CASE("Env and BatchEnv refuse bad pushes and change nothing", "[env]") {
   const std::vector<int> negative = {4, -1, 4};
   CHECK_THROWS(batch.reset(seeds.data(), negative.data()));
   CHECK(batch.env(1).steps() == 1);
+}
+
+// Embree wants flush-to-zero / denormals-are-zero while it traces; the renderer turns them on
+// for its own scope only, so a caller's arithmetic after any env call keeps IEEE subnormals
+TEST_CASE("Env and BatchEnv leave the caller's floating-point mode as it was", "[env]") {
+  // the MXCSR's control bits: FTZ (15), rounding (13-14), exception masks (7-12), DAZ (6);
+  // the low six bits are sticky exception flags that any arithmetic may raise
+  const unsigned control = 0xFFC0u;
+  const unsigned before = _mm_getcsr() & control;
+  REQUIRE((before & (_MM_FLUSH_ZERO_ON | 0x0040u)) == 0);  // the test starts in IEEE mode
+  const auto subnormals_kept = [] {
+    volatile double tiny = 1e-310;  // subnormal
+    volatile double one = 1.0;
+    return tiny * one != 0.0 && tiny + 0.0 == 1e-310;
+  };
+  Env env;
+  CHECK((_mm_getcsr() & control) == before);
+  env.reset(bench_scene_seed(0, 6, 0), 6);
+  CHECK((_mm_getcsr() & control) == before);
+  const Observation obs = env.observe();
+  OraclePerception perception;
+  PolicyMemory memory;
+  const Decision d = make_policy("dar", perception)->decide(obs, memory);
+  if (d.has_action) env.step(d.action);
+  CHECK((_mm_getcsr() & control) == before);
+  CHECK(subnormals_kept());
+  BatchEnv batch(2, EnvConfig{}, 2);
+  const uint64_t seeds[2] = {bench_scene_seed(0, 4, 0), bench_scene_seed(0, 4, 1)};
+  const int occluders[2] = {4, 4};
+  batch.reset(seeds, occluders);
+  std::vector<Observation> observations;
+  batch.observe(observations);
+  CHECK((_mm_getcsr() & control) == before);
+  CHECK(subnormals_kept());
 }
