@@ -61,6 +61,15 @@ def run_batch(threads, scenes):
     return list(zip(revealed, steps.tolist())), wall
 
 
+def machine(result):
+    """the machine the CLI's bench result says it ran on (bench/machine_context.hpp)"""
+    m = result.get("timing", {}).get("machine")
+    if not m:
+        return f"{platform.node()} ({os.cpu_count()} CPUs)"
+    return (f"{m['host_name']}: {m['cpu_model']}, {m['num_cpus']} CPUs ({m['cpu_simd']}), "
+            f"{m['compiler']}, {m['build_type']}")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("cli")
@@ -77,8 +86,8 @@ def main():
     lines = [
         "# Table I's DAR column from Python (BatchEnv) vs `laxray bench`",
         "",
-        f"Recorded by `bench/perf/python_batchenv.py` on {platform.node()} "
-        f"({os.cpu_count()} CPUs), {a.threads} threads, {n} rollouts "
+        f"Recorded by `bench/perf/python_batchenv.py` on {machine(cli_result)}, "
+        f"{a.threads} threads, {n} rollouts "
         f"({a.scenes} scenes x {len(OCCLUDERS)} occluder counts), one run.",
         "",
         "| driver | wall (s) | rollouts/s |",

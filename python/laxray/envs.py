@@ -10,7 +10,9 @@ With gymnasium importable, `ShelfEnv` is a `gymnasium.Env` registered as `ENV_ID
 ("laxray/Shelf-v0") and the spaces are gymnasium's; without it, a plain class with the same
 methods and attributes over `laxray.spaces`. `REWARDS` names the reward definitions.
 """
+import functools
 import operator
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -116,6 +118,23 @@ def _index(action, n):
     return index
 
 
+def _claimed(method):
+    # one thread at a time in an env, as the core's Env: a call from a second thread while one
+    # runs raises at once (a step is several core calls; interleaved, a step could run on the
+    # other thread's scene)
+    @functools.wraps(method)
+    def claimed(self, *args, **kwargs):
+        lock = self.__dict__.setdefault("_claim", threading.Lock())
+        if not lock.acquire(blocking=False):
+            raise _core.Error(f"this {type(self).__name__} is in use by another thread (one env "
+                              "per thread)")
+        try:
+            return method(self, *args, **kwargs)
+        finally:
+            lock.release()
+    return claimed
+
+
 class _PlainEnv:
     """What ShelfEnv has of gymnasium.Env when gymnasium is absent: metadata, render_mode, spec,
     np_random (seeded by reset(seed=...) as gymnasium seeds it), close and unwrapped."""
@@ -197,6 +216,7 @@ class ShelfEnv(_gymnasium.Env if _gymnasium else _PlainEnv):
         self._pushes = 0
         self._ended = True
 
+    @_claimed
     def reset(self, *, seed=None, options=None):
         """Start an episode: seed `np_random` with `seed` (if given), then draw the scene.
 
@@ -230,6 +250,7 @@ class ShelfEnv(_gymnasium.Env if _gymnasium else _PlainEnv):
             scene_seed = _integer("options scene_seed", options["scene_seed"], 0, 2**64 - 1)
         return occluders, scene_seed
 
+    @_claimed
     def step(self, action):
         """Push: `action` a candidate index (see the class) or a laxray.PushAction (passed to
         the core as is). Returns (observation, reward, terminated, truncated, info); info as
@@ -260,6 +281,7 @@ class ShelfEnv(_gymnasium.Env if _gymnasium else _PlainEnv):
         info.update(step=result, action_valid=push is not None)
         return self._obs(), reward, terminated, truncated, info
 
+    @_claimed
     def render(self):
         """With render_mode "rgb_array": the shaded colour picture of the shelf now, (height x
         width x 3) uint8 (laxray.Error before reset()); with render_mode None: None."""
@@ -400,6 +422,7 @@ class VectorShelfEnv(_gymnasium.vector.VectorEnv if _gymnasium else object):
         """The number of environments."""
         return self.num_envs
 
+    @_claimed
     def reset(self, seed=None, env_id=None, options=None):
         """Start a new episode in the envs of `env_id` (default all); returns (observation,
         info) for them. `seed`: a new base seed (every env's episode count restarts).
@@ -416,6 +439,7 @@ class VectorShelfEnv(_gymnasium.vector.VectorEnv if _gymnasium else object):
         self._observe(ids)
         return self._obs(ids), self._info(ids)
 
+    @_claimed
     def step(self, actions, env_id=None):
         """One action per env of `env_id` (default all), in its order: candidate indices (an
         int array) or a list of laxray.PushAction. The pushes run in parallel in one

@@ -275,6 +275,30 @@ def test_one_env_from_two_threads():
         assert (isinstance(s, str) and "in use by another thread" in s) or np.array_equal(s, want)
 
 
+def test_one_shelf_env_from_two_threads():
+    # a ShelfEnv step is several core calls: a second thread is refused at once, never
+    # interleaved (each step that ran saw its own episode's scene); likewise VectorShelfEnv
+    env = laxray.ShelfEnv(occluders=4, max_actions=50)
+    env.reset(options={"scene_seed": SEED4, "occluders": 4})
+
+    def step():
+        _, _, terminated, truncated, info = env.step(0)
+        if terminated or truncated:
+            env.reset(options={"scene_seed": SEED4, "occluders": 4})
+        return info["scene_seed"]
+    outcomes = in_threads(4, 20, step)
+    # (another thread may find the episode ended before its stepper reset it)
+    assert all((isinstance(o, str) and ("this ShelfEnv is in use by another thread" in o
+                                        or "the episode has ended" in o))
+               or o == SEED4 for o in outcomes)
+    assert SEED4 in outcomes
+    vector = laxray.VectorShelfEnv(2, occluders=4)
+    vector.reset()
+    outcomes = in_threads(4, 5, lambda: vector.step(np.zeros(2, np.int64))[1].shape)
+    assert all((isinstance(o, str) and "in use by another thread" in o) or o == (2,)
+               for o in outcomes)
+
+
 # --- the package ---------------------------------------------------------------------------
 
 def test_push_action_equality_and_pickle():
