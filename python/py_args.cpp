@@ -1,5 +1,9 @@
 #include "py_args.hpp"
 
+#include <omp.h>
+#include <pthread.h>
+
+#include <atomic>
 #include <cmath>
 #include <mutex>
 #include <string>
@@ -145,6 +149,28 @@ std::vector<uint8_t> mask_array(py::handle v, size_t n, const std::string& name)
     out[k] = static_cast<uint8_t>(int_arg(x, name + "[" + std::to_string(k) + "]", 0, 1));
   }
   return out;
+}
+
+namespace {
+std::atomic<bool> threads_started{false};  // this process may have an OpenMP thread pool
+std::atomic<bool> forked_after_threads{false};
+void note_fork_in_child() {
+  forked_after_threads = threads_started.load();
+}
+}  // namespace
+
+void before_threads(int threads, const std::string& who) {
+  static std::once_flag once;
+  std::call_once(once, [] { pthread_atfork(nullptr, nullptr, &note_fork_in_child); });
+  const int used = threads > 0 ? threads : omp_get_max_threads();
+  if (used <= 1) return;
+  if (forked_after_threads)
+    throw Error(who +
+                ": this process was forked after its parent ran threads, and OpenMP "
+                "(GNU libgomp) cannot start threads in such a child: it would hang. Start "
+                "workers with multiprocessing's 'spawn' or 'forkserver' method, or use "
+                "threads=1 here");
+  threads_started = true;
 }
 
 InUse::InUse(std::vector<const void*> objects, const std::string& what) {

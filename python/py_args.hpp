@@ -28,6 +28,12 @@ std::vector<int> int_array(pybind11::handle v, size_t n, const std::string& name
 // a 1-D mask of n entries: bool, or integers that are all 0 or 1
 std::vector<uint8_t> mask_array(pybind11::handle v, size_t n, const std::string& name);
 
+// Before a call that runs `threads` OpenMP threads (0: the OpenMP default): GNU libgomp cannot
+// start threads in a child forked after its parent ran a parallel region (the child would hang
+// for good), so in such a child a threaded call raises laxray.Error naming `who` and the way
+// out; one thread is always allowed. Notes, in the parent, that threads may have started.
+void before_threads(int threads, const std::string& who);
+
 // Claims `objects` for the calling thread while it lives: a second thread calling into one of
 // them meanwhile gets a laxray.Error naming `what` (an Env, a BatchEnv and its envs, a policy
 // and its perception are one search each, never shared by threads).

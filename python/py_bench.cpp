@@ -168,6 +168,7 @@ py::object bench(py::object policies, const py::kwargs& kw) {
   run.threads = kw.contains("threads") && !kw["threads"].is_none()
                     ? int_arg(kw["threads"], "bench: threads", 0, 1 << 12)
                     : 0;
+  before_threads(run.threads, "bench");
   std::string json;
   {
     py::gil_scoped_release release;

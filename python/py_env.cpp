@@ -220,6 +220,7 @@ void batch_reset(BatchEnv& b, py::object seeds, py::object occluders, py::object
   const std::vector<int> occ = int_array(occluders, n, "BatchEnv.reset: occluders", 0, 1000);
   const GeneratorConfig g = generator_of(str_arg(scenario, "BatchEnv.reset: scenario"));
   const std::vector<uint8_t> act = active_arg(active, b.size(), "BatchEnv.reset");
+  before_threads(b.threads(), "BatchEnv.reset");
   InUse use(batch_objects(b), "this BatchEnv");
   py::gil_scoped_release release;
   b.reset(s.data(), occ.data(), g, act.data());
@@ -234,6 +235,7 @@ void check_ready(const BatchEnv& b, const std::vector<uint8_t>& active, const st
 py::list batch_observe(BatchEnv& b, py::object active) {
   const std::vector<uint8_t> act = active_arg(active, b.size(), "BatchEnv.observe");
   check_ready(b, act, "BatchEnv.observe");
+  before_threads(b.threads(), "BatchEnv.observe");
   InUse use(batch_objects(b), "this BatchEnv");
   std::vector<Observation> obs;
   {
@@ -249,6 +251,7 @@ py::list batch_observe(BatchEnv& b, py::object active) {
 
 py::tuple batch_observe_arrays(BatchEnv& b) {
   check_ready(b, std::vector<uint8_t>(static_cast<size_t>(b.size()), 1), "BatchEnv.observe_arrays");
+  before_threads(b.threads(), "BatchEnv.observe_arrays");
   const Camera& c = b.env(0).scene().model.camera;
   const std::vector<py::ssize_t> shape = {b.size(), c.height, c.width};
   py::array_t<float> depth(shape);
@@ -268,6 +271,7 @@ py::tuple batch_step(BatchEnv& b, py::object pushes, py::object active, py::obje
   const int n = b.size();
   const std::vector<uint8_t> act = active_arg(active, n, "BatchEnv.step");
   const std::vector<PushAction> p = batch_pushes(pushes, act, static_cast<size_t>(n));
+  before_threads(b.threads(), "BatchEnv.step");
   py::array_t<int> o, cr;
   py::array_t<double> v, ad;
   py::array_t<uint8_t> dn;

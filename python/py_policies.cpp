@@ -163,6 +163,7 @@ py::tuple decide_batch(std::vector<PyPolicy*> policies, py::list observations, p
                        py::object threads) {
   const size_t n = policies.size();
   const int t = int_arg(threads, "decide_batch: threads", 0, 1 << 12);
+  before_threads(t, "decide_batch");
   if (observations.size() != n)
     throw Error("decide_batch: one observation per policy (" + std::to_string(n) + " policies, " +
                 std::to_string(observations.size()) + " observations)");

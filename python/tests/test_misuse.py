@@ -299,6 +299,38 @@ def test_one_shelf_env_from_two_threads():
                for o in outcomes)
 
 
+FORK_AFTER_THREADS = """
+import os, numpy as np, laxray
+def batch(threads):
+    b = laxray.BatchEnv(2, threads=threads)
+    b.reset(np.array([laxray.scene_seed(0, 4, 0), laxray.scene_seed(0, 4, 1)], np.uint64),
+            np.array([4, 4], np.int32))
+    return b.observe()
+batch(2)  # the parent runs OpenMP threads
+pid = os.fork()
+if pid == 0:
+    code = 0
+    for call in (lambda: batch(2), lambda: laxray.bench(policies=["dar"], scenes=1, threads=2)):
+        try:
+            call()
+            code = 3
+        except laxray.Error as e:
+            code = code or (0 if "forked after its parent ran threads" in str(e) else 4)
+    batch(1)  # one thread is always allowed
+    os._exit(code)
+_, status = os.waitpid(pid, 0)
+print("child", os.waitstatus_to_exitcode(status))
+"""
+
+
+def test_fork_after_threads_raises_at_once():
+    # GNU libgomp hangs in a forked child's first parallel region once the parent ran one: the
+    # child's threaded calls raise, naming the reason and the way out; one thread still runs
+    p = subprocess.run([sys.executable, "-c", FORK_AFTER_THREADS], capture_output=True,
+                       text=True, timeout=120, env=dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path)))
+    assert p.returncode == 0 and p.stdout.strip() == "child 0", p.stdout + p.stderr
+
+
 # --- the package ---------------------------------------------------------------------------
 
 def test_push_action_equality_and_pickle():
