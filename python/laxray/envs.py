@@ -135,6 +135,20 @@ def _claimed(method):
     return claimed
 
 
+class _Uncopyable:
+    """An env drives its own core env, which a copy would share: copy, deepcopy and pickle
+    raise TypeError, saying what to do instead."""
+
+    def __copy__(self):
+        raise TypeError(_NO_COPY.format(type(self).__name__))
+
+    def __deepcopy__(self, memo):
+        raise TypeError(_NO_COPY.format(type(self).__name__))
+
+    def __reduce_ex__(self, protocol):
+        raise TypeError(_NO_COPY.format(type(self).__name__))
+
+
 class _PlainEnv:
     """What ShelfEnv has of gymnasium.Env when gymnasium is absent: metadata, render_mode, spec,
     np_random (seeded by reset(seed=...) as gymnasium seeds it), close and unwrapped."""
@@ -165,7 +179,7 @@ class _PlainEnv:
         return self
 
 
-class ShelfEnv(_gymnasium.Env if _gymnasium else _PlainEnv):
+class ShelfEnv(_Uncopyable, _gymnasium.Env if _gymnasium else _PlainEnv):
     """One shelf: find the hidden target by pushing occluders sideways (gymnasium's Env API).
 
     Arguments: `occluders` (an int, or a list to draw one from per episode with `np_random`),
@@ -291,15 +305,6 @@ class ShelfEnv(_gymnasium.Env if _gymnasium else _PlainEnv):
             raise _core.Error("ShelfEnv.render: reset() first")
         return self._env.render_rgb()
 
-    def __copy__(self):
-        raise TypeError(_NO_COPY.format(type(self).__name__))
-
-    def __deepcopy__(self, memo):
-        raise TypeError(_NO_COPY.format(type(self).__name__))
-
-    def __reduce_ex__(self, protocol):
-        raise TypeError(_NO_COPY.format(type(self).__name__))
-
     def _push_of(self, action):
         # the PushAction to execute, None for an index beyond the candidates
         if isinstance(action, _core.PushAction):
@@ -340,7 +345,7 @@ def _batched_spaces(single_observation, single_action, n):
     return observation, spaces.box(0, single_action.n - 1, (n,), np.int64)
 
 
-class VectorShelfEnv(_gymnasium.vector.VectorEnv if _gymnasium else object):
+class VectorShelfEnv(_Uncopyable, _gymnasium.vector.VectorEnv if _gymnasium else object):
     """`num_envs` shelves stepped in parallel through one `laxray.BatchEnv`: EnvPool's API
     (`env_id`), and, with gymnasium importable, a `gymnasium.vector.VectorEnv` (the vector entry
     point of "laxray/Shelf-v0": `gymnasium.make_vec(ENV_ID, num_envs,
@@ -475,15 +480,6 @@ class VectorShelfEnv(_gymnasium.vector.VectorEnv if _gymnasium else object):
     def close(self, **kwargs):
         """Nothing to release."""
         self.closed = True
-
-    def __copy__(self):
-        raise TypeError(_NO_COPY.format(type(self).__name__))
-
-    def __deepcopy__(self, memo):
-        raise TypeError(_NO_COPY.format(type(self).__name__))
-
-    def __reduce_ex__(self, protocol):
-        raise TypeError(_NO_COPY.format(type(self).__name__))
 
     def _ids(self, env_id):
         if env_id is None:
