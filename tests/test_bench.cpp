@@ -100,6 +100,23 @@ TEST_CASE("bench: shards merged equal the unsharded run", "[bench][cli]") {
                   s("merged3.json") + " --markdown " + s("merged3.md")) == 0);
   CHECK(before_timing(s("merged3.json")) == before_timing(s("all.json")));
   CHECK(read_text(s("merged3.md")).find("| Occluders |") != std::string::npos);
+
+  // each result says where it ran (timing.machine), and the merge keeps every shard's
+  const Json all = read_json_file(s("all.json"));
+  const Json& m = all.at("timing").at("machine");
+  for (const char* key : {"host_name", "cpu_model", "compiler", "build_type", "laxray", "embree",
+                          "opencv", "glibc", "date"})
+    CHECK(!m.at(key).get<std::string>().empty());
+  CHECK(m.at("num_cpus").get<int>() >= 1);
+  CHECK(m.at("threads") == all.at("timing").at("threads"));
+  const char* isa = std::getenv("LAXRAY_EMBREE_ISA");
+  CHECK(m.at("embree_isa") == (isa && *isa ? isa : "auto"));
+  const Json merged = read_json_file(s("merged3.json"));
+  REQUIRE(merged.at("timing").at("shards").size() == 3);
+  for (const Json& shard : merged["timing"]["shards"])
+    CHECK(shard.at("timing").at("machine").at("cpu_model") == m.at("cpu_model"));
+  CHECK(read_text(s("merged3.md")).find(", on " + m.at("cpu_model").get<std::string>()) !=
+        std::string::npos);
 }
 
 TEST_CASE("merge: duplicate, missing and mismatched shards are clear errors", "[bench][cli]") {
