@@ -20,6 +20,20 @@ for page in pages:
         snippets = re.findall(r"^```python\n(.*?)^```$", f.read(), re.S | re.M)
     if not snippets:
         continue
+    have_gymnasium = os.path.isdir(os.path.join(vendor, "gymnasium"))
+    if not have_gymnasium:
+        try:
+            import gymnasium  # noqa: F401
+            have_gymnasium = True
+        except ImportError:
+            pass
+    if not have_gymnasium:
+        # gymnasium's snippets need gymnasium (vendored beside the project for the tests)
+        skipped = [x for x in snippets if "gymnasium" in x]
+        snippets = [x for x in snippets if "gymnasium" not in x]
+        if skipped:
+            print(f"doc_snippets: {os.path.relpath(page, source)}: {len(skipped)} gymnasium "
+                  "snippet(s) skipped (gymnasium not importable)")
     code = "\n".join(snippets)
     path = [package] + ([vendor] if os.path.isdir(os.path.join(vendor, "gymnasium")) else [])
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(path))
