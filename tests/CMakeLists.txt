@@ -52,10 +52,10 @@ if(EXISTS /usr/bin/python3)
   if(LAXRAY_SANITIZE)
     set(cross_machine_args --no-valgrind)
   endif()
-  add_test(NAME "determinism: other instruction sets give the CI baseline trace hashes"
+  add_test(NAME cross_machine_determinism
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cross_machine.sh $<TARGET_FILE:laxray>
                    /usr/bin/python3 ${PROJECT_SOURCE_DIR} ${cross_machine_args})
-  set_tests_properties("determinism: other instruction sets give the CI baseline trace hashes"
+  set_tests_properties(cross_machine_determinism
                        PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION "cross_machine ok")
 endif()
 

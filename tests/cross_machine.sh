@@ -9,6 +9,7 @@ set -euo pipefail
 laxray=$1 python=$2 src=$3 valgrind=${4:-}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
+cd "$src"  # the scenario's relative paths (models/fcn.onnx) are the source tree's
 config="$src/scenarios/ci_regression.json"
 baseline="$src/tests/baselines/ci_regression.json"
 
