@@ -1,9 +1,9 @@
 #pragma once
 // A rollout: a policy acting on a simulated scene until the target is revealed (at least
 // `reveal` of it visible), the action budget is spent, or no candidate push is left. The
-// simulator executes each chosen push on the true geometry (hidden objects in the way are
-// carried along, the target stops a chain), so predicted and actual motion can differ; both
-// are recorded.
+// simulator executes each chosen push on the true geometry (hidden objects in the way, and the
+// target by default, are carried along: the generator's target_contact), so predicted and
+// actual motion can differ; both are recorded.
 #include <cstdint>
 #include <string>
 #include <vector>

@@ -1,6 +1,7 @@
 #pragma once
 // Perception: an occupancy distribution from an observation. Policies hold a Perception and
-// never know which implementation it is: the exact oracle here, the learned FCN later.
+// never know which implementation it is: the exact oracle here, the learned FCN in
+// fcn_perception.hpp.
 #include <memory>
 #include <vector>
 
