@@ -91,8 +91,7 @@ py::tuple observation_state(const Observation& o) {
                         bytes(o.target_mask.data(), o.target_mask.size()), o.episode, o.step);
 }
 
-Observation observation_from_state(const py::tuple& t) {
-  if (t.size() != 9) throw Error("Observation: not a pickled laxray.Observation");
+Observation observation_from_fields(const py::tuple& t) {
   Observation o;
   o.camera = camera_from_json(Json::parse(t[0].cast<std::string>()), "pickled Observation");
   o.shelf = shelf_from_json(Json::parse(t[1].cast<std::string>()), "pickled Observation");
@@ -111,6 +110,19 @@ Observation observation_from_state(const py::tuple& t) {
   o.episode = t[7].cast<uint64_t>();
   o.step = t[8].cast<int>();
   return o;
+}
+
+// a corrupt state (bad JSON, a field of the wrong type) is one laxray.Error, never another
+// exception type
+Observation observation_from_state(const py::tuple& t) {
+  if (t.size() != 9) throw Error("Observation: not a pickled laxray.Observation");
+  try {
+    return observation_from_fields(t);
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw Error(std::string("Observation: not a pickled laxray.Observation (") + e.what() + ")");
+  }
 }
 
 }  // namespace

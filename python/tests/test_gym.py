@@ -254,6 +254,13 @@ while not done:
     done = terminated or truncated
 assert isinstance(env.np_random, np.random.Generator)
 env.close()
+vec = laxray.VectorShelfEnv(3, occluders=4)
+assert vec.action_space.shape == (3,) and vec.single_action_space.n == 8
+assert vec.observation_space["depth"].shape[0] == 3
+obs, info = vec.reset(seed=2)
+assert obs in vec.observation_space and info["_env_id"].all()
+obs, reward, terminated, truncated, info = vec.step(vec.action_space.sample())
+assert obs in vec.observation_space and reward.shape == (3,)
 """
 
 

@@ -125,6 +125,18 @@ def test_scalar_arguments():
         laxray.scene_seed(0, 4, -1)
 
 
+def test_corrupt_pickled_observation():
+    # a corrupt pickle state is one laxray.Error naming the type, whatever field is wrong
+    state = list(fresh_env().observe().__getstate__())
+    for index, value in ((0, "{"), (3, "x"), (4, b"xx"), (7, -1)):
+        bad = list(state)
+        bad[index] = value
+        with pytest.raises(laxray.Error, match="Observation: "):
+            laxray.Observation.__new__(laxray.Observation).__setstate__(tuple(bad))
+    with pytest.raises(laxray.Error, match="not a pickled laxray.Observation"):
+        laxray.Observation.__new__(laxray.Observation).__setstate__((1, 2))
+
+
 def test_numpy_scalars():
     # NumPy scalars are taken where their Python counterparts are: integers as ints, float32
     # and float64 as numbers; np.bool_, like bool, is never a number, label or count
