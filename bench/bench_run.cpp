@@ -42,6 +42,9 @@ struct BenchRun {
   BenchConfig cfg;
   const BenchRunOptions& options;
   int threads = 1;
+  // where the run is made (bench/machine_context.hpp), taken once at its start: every
+  // checkpoint and the result carry it, and a bad dispatch setting fails before any rollout
+  Json machine;
   Clock::time_point t_start, t_run;
   std::vector<BenchTask> tasks;
   std::vector<RolloutRecord> records;  // (tasks)
@@ -165,7 +168,7 @@ Json partial_result(const BenchRun& b) {
     if (b.done[i]) so_far.push_back(b.records[i]);
   return bench_result_json(b.cfg, so_far,
                            Json{{"threads", b.threads},
-                                {"machine", machine_context(b.threads)},
+                                {"machine", b.machine},
                                 {"checkpoint_seconds", seconds_since(b.t_start)}},
                            false);
 }
@@ -306,7 +309,7 @@ Json bench_timing(const BenchRun& b) {
               t.rollout_seconds > 0 ? t.decisions / t.rollout_seconds : 0.0}});
   }
   return Json{{"threads", b.threads},
-              {"machine", machine_context(b.threads)},
+              {"machine", b.machine},
               {"wall_seconds", wall},
               {"scene_generation_seconds", b.generation_seconds},
               {"silhouette_cache_seconds", b.cache_seconds},
@@ -326,6 +329,7 @@ BenchResult run_bench(const BenchConfig& config, const BenchRunOptions& options)
   BenchRun b(config, options);
   finalize_bench_config(b.cfg);
   b.threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+  b.machine = machine_context(b.threads);
   b.tasks = bench_tasks(b.cfg);
   b.records.resize(b.tasks.size());
   b.done.assign(b.tasks.size(), 0);
