@@ -27,16 +27,16 @@ class FcnModel;  // perception/fcn_perception.hpp
 // (BenchConfig, bench_scene_seed, parse_shard, finalize_bench_config: bench/bench_config.hpp)
 
 // Apply the keys of a scenario file (or of a result's "config"): policies (array or comma
-// string), occluders, scenes, seed, max_actions, reveal, horizons, perception, shard ("i/n" or
-// {index, count}), generator, oracle {nx, nz, nrot, depth_tolerance}, candidates {blade_height,
-// min_push_distance, blade_margin, futile_memory}, der {entropy, lookahead, tie_break,
-// cover_rule, prediction}, unveil {horizon, visible, object_weight, discount, depth_tolerance,
-// clip_depths, movable_only, sweep, pose_gain}, belief {samples, horizon, hidden_max,
-// ray_stride, half_steps, seed, depth_tolerance, placement_tries}, optimal {half_steps, max_states,
-// beam_width}, noise (engine/noise.hpp; written back only when it is not all zero); "format",
-// "version", "description" and "comment" are ignored. Unknown keys and bad values are errors naming
-// them, prefixed by `source`.
+// string), occluders, horizons, shard ("i/n" or {index, count}), generator and noise
+// (io/config_json.hpp; noise is written back only when it is not all zero), and the option
+// tables' keys and sections (bench/bench_options.hpp, docs/options.md); "format", "version",
+// "description" and "comment" are ignored. Unknown keys and bad values are errors naming them,
+// prefixed by `source`.
 void apply_bench_config_json(BenchConfig& config, const Json& json, const std::string& source);
+// one `section.key=value` setting (`key=value` for a top-level key; the value read as JSON, else
+// as a string), as from `laxray bench --set`; errors name `source` and the setting
+void apply_bench_setting(BenchConfig& config, const std::string& setting,
+                         const std::string& source);
 // everything needed to rerun (with the program version); no horizons (already folded in)
 Json bench_config_to_json(const BenchConfig& config);
 
@@ -63,8 +63,11 @@ Scene generate_bench_scene(const BenchConfig& config, int occluders, uint64_t sc
 // the optimum's search options of a protocol (its candidates are the policies')
 OptimalOptions optimal_options(const BenchConfig& config);
 // the belief planner's options of a run: config.belief with the run's reveal and, as the hidden
-// occluders' prior, the generator's object families
+// occluders' prior, the generator's (one ObjectPrior: the scene's families are belief's prior)
 BeliefOptions belief_options(const BenchConfig& config);
+// every policy's options of a run: candidates, der, unveil and belief_options (the horizon is
+// the policy name's; the privileged ablations' models are plugged in by run_bench_rollout)
+PolicyOptions bench_policy_options(const BenchConfig& config);
 // the index in `caches` of the silhouette cache for the scene's camera / shelf / target set-up,
 // built and appended when none matches (not thread-safe: call before the parallel part)
 size_t bench_silhouette_cache(std::vector<std::shared_ptr<const SilhouetteCache>>& caches,

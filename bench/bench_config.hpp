@@ -12,6 +12,7 @@
 #include "laxray/policies/belief.hpp"
 #include "laxray/policies/candidates.hpp"
 #include "laxray/policies/lookahead.hpp"
+#include "laxray/policies/random_pick.hpp"
 #include "laxray/policies/unveil.hpp"
 
 namespace laxray {
@@ -24,7 +25,7 @@ struct BenchConfig {
   int scenes = 50;  // per occluder count
   uint64_t seed = 0;
   int max_actions = 10;
-  double reveal = 0.9;
+  double reveal = kDefaultReveal;
   std::vector<int> horizons;          // DER sweep: adds der<h>; folded into policies by finalize
   std::string perception = "oracle";  // oracle | fcn
   std::string fcn_model = "models/fcn.onnx";  // with perception fcn (its card beside it)
@@ -37,6 +38,7 @@ struct BenchConfig {
   // the belief planner's options (policies/belief.hpp); its reveal is `reveal` above and its
   // hidden occluders' prior the generator's families (belief_options, bench.hpp)
   BeliefOptions belief;
+  RandomOptions random;  // the random baseline (policies/random_pick.hpp)
   // belief's samples: "observation" (drawn from what the camera sees, the policy's own) or
   // "simulator" (the true layout as the one sample: a privileged ablation, bench/true_belief.hpp)
   std::string belief_source = "observation";

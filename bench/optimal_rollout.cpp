@@ -15,9 +15,12 @@ class PlanReplay : public Policy {
       : scene_(scene), config_(config), options_(options) {}
   std::string name() const override { return kOptimalName; }
 
-  Decision decide(const Observation& obs, PolicyMemory& memory) override {
+  void reset() override {
+    planned_ = false;
+    next_ = 0;
+  }
+  Decision decide(const Observation& obs) override {
     (void)obs;
-    (void)memory;
     if (!planned_) {
       result_ = plan_optimal(scene_, config_.max_actions, config_.reveal, options_);
       planned_ = true;

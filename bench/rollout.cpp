@@ -60,7 +60,7 @@ RolloutResult run_rollout(const Scene& scene, Policy& policy, const RolloutConfi
   RolloutResult r;
   r.policy = policy.name();
   env.reset(scene, config.noise_key);
-  PolicyMemory memory;
+  policy.reset();  // a new search
   r.initial_visible_fraction = env.visible_fraction();
   r.termination = "budget";
   while (true) {
@@ -74,7 +74,7 @@ RolloutResult run_rollout(const Scene& scene, Policy& policy, const RolloutConfi
     if (config.true_prediction) config.true_prediction->set_root(env.state(), obs);
     if (config.true_belief) config.true_belief->set_state(env.state());
     const auto t0 = std::chrono::steady_clock::now();
-    const Decision d = policy.decide(obs, memory);
+    const Decision d = policy.decide(obs);
     const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (config.keep_frames) r.frames.push_back(step_frame(env, &d));
     if (!d.has_action) {

@@ -20,8 +20,8 @@ namespace laxray {
 
 struct RolloutConfig {
   int max_actions = 10;
-  double reveal = 0.9;       // visible fraction that counts as revealed
-  bool keep_frames = false;  // keep each step's images and distributions (for filmstrips)
+  double reveal = kDefaultReveal;  // visible fraction that counts as revealed
+  bool keep_frames = false;        // keep each step's images and distributions (for filmstrips)
   // sensor noise on what the policy sees (engine/noise.hpp); null or all zero: none. With noise
   // a chosen mask is mapped to the object most of its pixels truly show (-1: none, no push).
   const NoiseModel* noise = nullptr;

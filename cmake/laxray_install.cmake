@@ -10,13 +10,15 @@ install(TARGETS laxray_base laxray_engine laxray_perception laxray_policies laxr
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS laxray RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # The public headers, under include/laxray/<layer>/: base, engine, perception and policies whole
-# (but the engine-internal *_detail.hpp, which include Embree), and the
+# (but the engine-internal *_detail.hpp, which include Embree, and the built-in policies' own
+# policy_common.hpp; an outside policy builds on search_memory.hpp), and the
 # bench's configuration and runner. None of them includes a third-party header (nlohmann,
 # CLI11, Embree, OpenCV; the install_headers test checks each one); the io, harness and tools
 # headers, whose interfaces are JSON, stay inside (their libraries are installed and linked).
 foreach(layer base engine perception policies)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${layer} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/laxray
-          FILES_MATCHING PATTERN "*.hpp" PATTERN "*_detail.hpp" EXCLUDE)
+          FILES_MATCHING PATTERN "*.hpp" PATTERN "*_detail.hpp" EXCLUDE
+          PATTERN "policy_common.hpp" EXCLUDE)
 endforeach()
 install(FILES ${PROJECT_SOURCE_DIR}/bench/bench_config.hpp ${PROJECT_SOURCE_DIR}/bench/bench_api.hpp
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/laxray/bench)

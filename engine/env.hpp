@@ -20,10 +20,10 @@ class Renderer;
 struct Frame;
 
 struct EnvConfig {
-  int max_actions = 10;  // pushes before done() (Table I: 10)
-  double reveal = 0.9;   // visible fraction that counts as revealed
-  NoiseModel noise;      // sensor noise on observe() (all zero: none); key = the reset's key
-  bool shade = false;    // shade the rendered frame (colour pictures; not needed to observe)
+  int max_actions = 10;            // pushes before done() (Table I: 10)
+  double reveal = kDefaultReveal;  // visible fraction that counts as revealed
+  NoiseModel noise;    // sensor noise on observe() (all zero: none); key = the reset's key
+  bool shade = false;  // shade the rendered frame (colour pictures; not needed to observe)
   // after a push, re-trace only the pixels it can have changed (the moved objects' old and new
   // screen rectangles, Renderer::render_regions); the frame, the visible fraction and the
   // observation equal a full render's bit for bit (tests/test_incremental_render.cpp). false: a

@@ -8,6 +8,37 @@
 
 namespace laxray {
 
+const OptionTable<GeneratorConfig>& generator_option_table() {
+  using G = GeneratorConfig;
+  using C = SceneModel::TargetContact;
+  static const OptionTable<G> table = [] {
+    OptionTable<G> t;
+    t.real("blade_thickness", &G::blade_thickness, above(0),
+           "m; the blade, and the least clearance from the side walls")
+        .choice("target_contact", &G::target_contact,
+                {{"carried", C::kCarried}, {"stops", C::kStops}},
+                "a chain that meets the target carries it (the paper's FOSS) or stops")
+        .integer("occluders", &G::occluders, closed(0, 200), "occluders per scene")
+        .include(&G::objects, object_prior_table())
+        .flag("random_yaw", &G::random_yaw,
+              "draw each object's yaw U(0, 2 pi) (the paper translates objects only)")
+        .real("target_aspect_ratio", &G::target_aspect_ratio, above(0),
+              "the target's height : width (target_for_aspect_ratio)")
+        .real("min_gap", &G::min_gap, at_least(0),
+              "m; least clearance between objects (0: the paper's rule)")
+        .real("max_visible_fraction", &G::max_visible_fraction, closed(0, 1),
+              "the target's visible fraction at t = 0 must not exceed this (0: fully hidden)")
+        .real("view_cone_probability", &G::view_cone_probability, closed(0, 1),
+              "chance that an occluder is placed in the target's view cone (0: the paper's rule)")
+        .integer("max_tries_per_object", &G::max_tries_per_object, closed(1, 2147483647),
+                 "placements tried per object in one attempt")
+        .integer("max_attempts", &G::max_attempts, closed(1, 2147483647),
+                 "whole-scene attempts before giving up");
+    return t;
+  }();
+  return table;
+}
+
 namespace {
 
 // occluder colours: no greens, so the target stays the only green object (HSV segmentation)
@@ -16,31 +47,8 @@ const std::array<uint8_t, 3> kPalette[] = {
     {230, 120, 150}, {120, 80, 40}, {60, 170, 200}, {240, 230, 210}, {200, 100, 20}};
 const std::array<uint8_t, 3> kTargetColor = {30, 200, 60};
 
-void check_range(double lo, double hi, const char* name) {
-  if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo > 0) || hi < lo)
-    throw Error(std::string("generator: ") + name + " range must be positive with min <= max");
-}
-
 void check_config(const GeneratorConfig& c) {
-  if (c.occluders < 0 || c.occluders > 200)
-    throw Error("generator: occluders must be in [0, 200] (got " + std::to_string(c.occluders) +
-                ")");
-  check_range(c.cuboid_side_min, c.cuboid_side_max, "cuboid_side");
-  check_range(c.cuboid_height, c.cuboid_height, "cuboid_height");
-  check_range(c.cylinder_radius_min, c.cylinder_radius_max, "cylinder_radius");
-  check_range(c.cylinder_height_min, c.cylinder_height_max, "cylinder_height");
-  if (c.cylinder_sides < 3 || c.cylinder_sides > Prism::kMaxSides)
-    throw Error("generator: cylinder_sides must be in [3, 64]");
-  if (!(c.cylinder_probability >= 0 && c.cylinder_probability <= 1))
-    throw Error("generator: cylinder_probability must be in [0, 1]");
-  if (!(c.view_cone_probability >= 0 && c.view_cone_probability <= 1))
-    throw Error("generator: view_cone_probability must be in [0, 1]");
-  if (!(c.max_visible_fraction >= 0 && c.max_visible_fraction <= 1))
-    throw Error("generator: max_visible_fraction must be in [0, 1]");
-  if (!(c.min_gap >= 0) || !std::isfinite(c.min_gap))
-    throw Error("generator: min_gap must be >= 0");
-  if (c.max_tries_per_object < 1 || c.max_attempts < 1)
-    throw Error("generator: max_tries_per_object and max_attempts must be >= 1");
+  generator_option_table().validate(c, "generator");
 }
 
 // Place objects one at a time into a scene under construction.
@@ -125,15 +133,19 @@ Scene generate_scene(const GeneratorConfig& config, uint64_t seed) {
     for (int i = 0; ok && i < config.occluders; ++i) {
       const bool cone = rng.uniform() < config.view_cone_probability;
       const auto color = kPalette[rng.uniform_int(0, 9)];
-      if (rng.uniform() < config.cylinder_probability) {
-        const double r = rng.uniform(config.cylinder_radius_min, config.cylinder_radius_max);
-        const double h = rng.uniform(config.cylinder_height_min, config.cylinder_height_max);
+      if (rng.uniform() < config.objects.cylinder_probability) {
+        const double r =
+            rng.uniform(config.objects.cylinder_radius_min, config.objects.cylinder_radius_max);
+        const double h =
+            rng.uniform(config.objects.cylinder_height_min, config.objects.cylinder_height_max);
         ok = placer.place(ObjectKind::kCylinder,
-                          regular_polygon_footprint(r, config.cylinder_sides), h, color, cone);
-      } else {
-        const double a = rng.uniform(config.cuboid_side_min, config.cuboid_side_max);
-        ok = placer.place(ObjectKind::kCuboid, box_footprint(a, a), config.cuboid_height, color,
+                          regular_polygon_footprint(r, config.objects.cylinder_sides), h, color,
                           cone);
+      } else {
+        const double a =
+            rng.uniform(config.objects.cuboid_side_min, config.objects.cuboid_side_max);
+        ok = placer.place(ObjectKind::kCuboid, box_footprint(a, a), config.objects.cuboid_height,
+                          color, cone);
       }
     }
     if (!ok) continue;

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <string>
 
+#include "laxray/base/object_prior.hpp"
+#include "laxray/base/options.hpp"
 #include "laxray/engine/scene.hpp"
 
 namespace laxray {
@@ -18,13 +20,8 @@ struct GeneratorConfig {
   SceneModel::TargetContact target_contact = SceneModel::TargetContact::kCarried;
   int occluders = 4;
 
-  // families (§V): cuboids with square base U(min, max), fixed height; cylinders as regular
-  // n-gons, radius U(min, max), height U(min, max)
-  double cylinder_probability = 0.5;
-  double cuboid_side_min = 0.02, cuboid_side_max = 0.10, cuboid_height = 0.10;
-  double cylinder_radius_min = 0.02, cylinder_radius_max = 0.05;
-  double cylinder_height_min = 0.10, cylinder_height_max = 0.20;
-  int cylinder_sides = 16;
+  // the occluders' families (§V): cuboids and cylinders (base/object_prior.hpp)
+  ObjectPrior objects;
   bool random_yaw = false;  // the paper translates objects only; true draws yaw U(0, 2pi)
 
   double target_aspect_ratio = 1.0;  // height : width (see target_for_aspect_ratio)
@@ -44,6 +41,10 @@ struct GeneratorConfig {
   int max_tries_per_object = 200;  // placements tried per object in one attempt
   int max_attempts = 2000;         // whole-scene attempts before giving up
 };
+
+// the generator's options: every scalar key of a scenario's "generator" object (the shelf and
+// the camera are objects of their own, io/scene_io.hpp); generate_scene validates through it
+const OptionTable<GeneratorConfig>& generator_option_table();
 
 // Generate a scene from (config, seed). Deterministic: the same inputs give the same scene on
 // any machine. Throws laxray::Error when the request cannot be met within max_attempts.

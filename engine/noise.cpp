@@ -27,6 +27,36 @@ double gaussian(Rng& rng) {
 
 }  // namespace
 
+const OptionTable<NoiseModel>& noise_option_table() {
+  using N = NoiseModel;
+  static const OptionTable<N> table = [] {
+    OptionTable<N> t;
+    t.seed("seed", &N::seed, "base seed of the noise streams (keyed by rollout, step, part)")
+        .real("depth_sigma_base", &N::depth_sigma_base, closed(0, 1), "m; depth noise at z = 0")
+        .real("depth_sigma_quadratic", &N::depth_sigma_quadratic, closed(0, 1),
+              "1/m; depth noise grows with z^2")
+        .real("dropout_edge_probability", &N::dropout_edge_probability, closed(0, 1),
+              "missing depth near depth edges")
+        .real("dropout_probability", &N::dropout_probability, closed(0, 1),
+              "missing depth elsewhere")
+        .integer("dropout_edge_radius", &N::dropout_edge_radius, closed(0, 32),
+                 "pixels; the reach of an edge")
+        .real("dropout_edge_threshold", &N::dropout_edge_threshold, closed(0, 10),
+              "m; a depth step that is an edge")
+        .real("merge_probability", &N::merge_probability, closed(0, 1),
+              "two touching masks become one")
+        .real("split_probability", &N::split_probability, closed(0, 1), "a mask is cut in two")
+        .integer("erode_pixels", &N::erode_pixels, closed(0, 32),
+                 "boundary layers every mask loses")
+        .real("camera_position_sigma", &N::camera_position_sigma, closed(0, 1),
+              "m; calibration error per axis, once per rollout")
+        .real("camera_angle_sigma_deg", &N::camera_angle_sigma_deg, closed(0, 45),
+              "degrees; calibration error of yaw and pitch");
+    return t;
+  }();
+  return table;
+}
+
 bool NoiseModel::enabled() const {
   return depth_sigma_base > 0 || depth_sigma_quadratic > 0 || dropout_edge_probability > 0 ||
          dropout_probability > 0 || merge_probability > 0 || split_probability > 0 ||

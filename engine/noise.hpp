@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "laxray/base/observation.hpp"
+#include "laxray/base/options.hpp"
 
 namespace laxray {
 
@@ -44,6 +45,10 @@ struct NoiseModel {
   bool enabled() const;
   bool jitters_camera() const { return camera_position_sigma > 0 || camera_angle_sigma_deg > 0; }
 };
+
+// its keys as a noise file's (scenarios/noise/*.json; "format", "description" and "comment"
+// are the file's own)
+const OptionTable<NoiseModel>& noise_option_table();
 
 // the calibrated camera moved by the model's pose jitter (stream {rollout_key, 0, kCamera})
 Camera jitter_camera(const Camera& calibrated, const NoiseModel& noise, uint64_t rollout_key);

@@ -10,6 +10,7 @@
 #endif
 
 #include "laxray/base/error.hpp"
+#include "laxray/perception/consistency_detail.hpp"
 
 namespace laxray {
 

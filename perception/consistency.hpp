@@ -13,6 +13,8 @@ namespace laxray {
 struct OccupancyOptions {
   double depth_tolerance = 0.005;  // m; above the 1 mm quantisation of depth PNGs
 };
+// depth_tolerance (the oracle's key beside the pose grid's, docs/options.md)
+const OptionTable<OccupancyOptions>& occupancy_option_table();
 
 // Per-pose consistency test, the core of the oracle. Exact: the rule of occupancy.hpp in float
 // arithmetic (a hidden pixel fails when depth > target depth + tolerance, a seen one when |target
@@ -31,16 +33,6 @@ struct OccupancyOptions {
 // is kept between calls; safe to call from several threads at once.
 std::vector<uint8_t> consistent_poses(const Observation& obs, const SilhouetteCache& cache,
                                       const OccupancyOptions& options = {});
-// The exact test of the poses `subset` (all poses when null) into `ok` (one flag per grid pose;
-// flags of other poses are left as they are). `band` must hold every tested pose's rectangle:
-// the range-maximum tables are built over it only. consistent_poses and the incremental update
-// (consistency_update.hpp) both run it; no size checks (theirs).
-void test_poses(const Observation& obs, const SilhouetteCache& cache,
-                const OccupancyOptions& options, const PixelRect& band,
-                const std::vector<int>* subset, std::vector<uint8_t>& ok);
-// Throws laxray::Error when the depth or target mask does not have the camera's size or the
-// cache was built for another camera, shelf or target.
-void check_occupancy_sizes(const Observation& obs, const SilhouetteCache& cache);
 // compute_occupancy's validation and the exact test, without the distribution
 std::vector<uint8_t> validated_consistent_poses(const Observation& obs,
                                                 const SilhouetteCache& cache,

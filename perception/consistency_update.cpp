@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "laxray/base/error.hpp"
+#include "laxray/perception/consistency_detail.hpp"
 
 namespace laxray {
 

@@ -107,13 +107,4 @@ std::vector<int> pose_violations_capped_update(const Observation& obs, const Sil
   return bad;
 }
 
-std::vector<uint8_t> best_explaining_poses(const Observation& obs, const SilhouetteCache& cache,
-                                           const OccupancyOptions& options) {
-  const std::vector<int> bad = pose_violations(obs, cache, options);
-  const int best = bad.empty() ? 0 : *std::min_element(bad.begin(), bad.end());
-  std::vector<uint8_t> out(bad.size(), 0);
-  for (size_t i = 0; i < bad.size(); ++i) out[i] = bad[i] == best;
-  return out;
-}
-
 }  // namespace laxray

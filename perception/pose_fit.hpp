@@ -10,7 +10,8 @@
 
 namespace laxray {
 
-// violating pixels of every grid pose, (grid size)
+// violating pixels of every grid pose, (grid size): the reference the capped counts are tested
+// against (tests/test_pose_fit.cpp)
 std::vector<int> pose_violations(const Observation& obs, const SilhouetteCache& cache,
                                  const OccupancyOptions& options = {});
 // the same counts where they are <= cap, and cap + 1 for every pose with more (each pose's count
@@ -29,8 +30,5 @@ std::vector<int> pose_violations_capped_update(const Observation& obs, const Sil
                                                const Observation& parent,
                                                const std::vector<int>& parent_counts,
                                                const PixelRect& changed);
-// 1 for the poses with the minimum violation count, (grid size)
-std::vector<uint8_t> best_explaining_poses(const Observation& obs, const SilhouetteCache& cache,
-                                           const OccupancyOptions& options = {});
 
 }  // namespace laxray

@@ -7,6 +7,7 @@
 
 #include "laxray/base/camera.hpp"
 #include "laxray/base/observation.hpp"
+#include "laxray/base/options.hpp"
 #include "laxray/base/shelf.hpp"
 
 namespace laxray {
@@ -21,6 +22,9 @@ struct PoseGrid {
   int nx = 17, nz = 22, nrot = 8;
   int size() const { return nx * nz * nrot; }
 };
+
+// nx, nz, nrot (the oracle's keys of a scenario file and of plan's set-up, docs/options.md)
+const OptionTable<PoseGrid>& pose_grid_table();
 
 struct TargetPose {
   double x = 0, z = 0, yaw = 0;

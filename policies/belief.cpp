@@ -13,28 +13,9 @@
 namespace laxray {
 
 void validate_belief_options(const BeliefOptions& o, const std::string& source) {
-  auto fail = [&](const std::string& what) { throw Error(source + "." + what); };
-  if (o.samples < 1 || o.samples > 256) fail("samples must be in [1, 256]");
-  if (o.horizon < 1 || o.horizon > 4) fail("horizon must be in [1, 4]");
-  if (o.hidden_max < 0 || o.hidden_max > 8) fail("hidden_max must be in [0, 8]");
-  if (o.ray_stride < 1 || o.ray_stride > 8) fail("ray_stride must be in [1, 8]");
-  if (!(o.reveal > 0 && o.reveal <= 1)) fail("reveal must be in (0, 1]");
-  if (!(o.depth_tolerance >= 0) || !std::isfinite(o.depth_tolerance))
-    fail("depth_tolerance must be finite and >= 0");
-  if (!(o.cylinder_probability >= 0 && o.cylinder_probability <= 1))
-    fail("cylinder_probability must be in [0, 1]");
-  auto range = [&](double lo, double hi, const char* name) {
-    if (!(lo > 0) || !(hi >= lo) || !std::isfinite(hi))
-      fail(std::string(name) + " must be finite, positive, min <= max");
-  };
-  range(o.cuboid_side_min, o.cuboid_side_max, "cuboid_side");
-  range(o.cuboid_height, o.cuboid_height, "cuboid_height");
-  range(o.cylinder_radius_min, o.cylinder_radius_max, "cylinder_radius");
-  range(o.cylinder_height_min, o.cylinder_height_max, "cylinder_height");
-  if (o.cylinder_sides < 3 || o.cylinder_sides > Prism::kMaxSides)
-    fail("cylinder_sides must be in [3, 64]");
-  if (o.placement_tries < 1 || o.placement_tries > 10000)
-    fail("placement_tries must be in [1, 10000]");
+  belief_option_table().validate(o, source);
+  if (!(o.reveal > 0 && o.reveal <= 1)) throw Error(source + ".reveal must be in (0, 1]");
+  object_prior_table().validate(o.prior, source + ".prior");
 }
 
 int BeliefSample::object_of_label(uint8_t l) const {
@@ -247,16 +228,17 @@ std::vector<BeliefSample> sample_shelves(const Observation& obs, const SceneEsti
     // hidden occluders: the generator's prior, where nothing of them would be seen
     const int hidden = static_cast<int>(rng.uniform_int(0, options.hidden_max));
     for (int h = 0; h < hidden; ++h) {
-      const bool cylinder = rng.uniform() < options.cylinder_probability;
+      const bool cylinder = rng.uniform() < options.prior.cylinder_probability;
       std::vector<Vec2> local;
       double height;
       if (cylinder) {
-        const double r = rng.uniform(options.cylinder_radius_min, options.cylinder_radius_max);
-        height = rng.uniform(options.cylinder_height_min, options.cylinder_height_max);
-        local = regular_polygon_footprint(r, options.cylinder_sides);
+        const double r =
+            rng.uniform(options.prior.cylinder_radius_min, options.prior.cylinder_radius_max);
+        height = rng.uniform(options.prior.cylinder_height_min, options.prior.cylinder_height_max);
+        local = regular_polygon_footprint(r, options.prior.cylinder_sides);
       } else {
-        const double a = rng.uniform(options.cuboid_side_min, options.cuboid_side_max);
-        height = options.cuboid_height;
+        const double a = rng.uniform(options.prior.cuboid_side_min, options.prior.cuboid_side_max);
+        height = options.prior.cuboid_height;
         local = box_footprint(a, a);
       }
       const Box2 lb = polygon_bounds({local.data(), local.size()});

@@ -36,7 +36,9 @@
 
 #include "laxray/base/action.hpp"
 #include "laxray/base/geometry.hpp"
+#include "laxray/base/object_prior.hpp"
 #include "laxray/base/observation.hpp"
+#include "laxray/base/options.hpp"
 #include "laxray/perception/objects.hpp"
 #include "laxray/perception/pose_grid.hpp"
 
@@ -57,18 +59,19 @@ struct BeliefOptions {
   // of the mean estimated pushes
   bool vote = false;
   uint64_t seed = 0;               // base seed of the sample draws
-  double reveal = 0.9;             // seen share of the target that counts as revealed (the bench's)
   double depth_tolerance = 0.005;  // m; the oracle's
-  // the hidden occluders' prior: the generator's families (engine/generator.hpp's defaults)
-  double cylinder_probability = 0.5;
-  double cuboid_side_min = 0.02, cuboid_side_max = 0.10, cuboid_height = 0.10;
-  double cylinder_radius_min = 0.02, cylinder_radius_max = 0.05;
-  double cylinder_height_min = 0.10, cylinder_height_max = 0.20;
-  int cylinder_sides = 16;
-  int placement_tries = 40;  // positions tried per hidden occluder
+  int placement_tries = 40;        // positions tried per hidden occluder
+  // Not options of the table below: the run's own. The bench sets them from its protocol
+  // (belief_options, bench/bench.hpp): its success threshold and its generator's prior.
+  double reveal = kDefaultReveal;  // seen share of the target that counts as revealed
+  ObjectPrior prior;               // the hidden occluders' families
 };
 
-// throws laxray::Error naming `source` and the field when an option is out of range
+// the options above that a scenario's "belief" object, laxray.Policy("belief", **options) and
+// --set belief.key=value set (docs/options.md)
+const OptionTable<BeliefOptions>& belief_option_table();
+
+// the table's ranges, reveal in (0, 1] and the prior's (errors name `source` and the field)
 void validate_belief_options(const BeliefOptions& options, const std::string& source);
 
 // One hypothesised shelf: every object as a world footprint (flat, CCW) and a height.

@@ -10,6 +10,7 @@
 
 #include "laxray/base/action.hpp"
 #include "laxray/base/observation.hpp"
+#include "laxray/base/options.hpp"
 #include "laxray/perception/objects.hpp"
 
 namespace laxray {
@@ -20,11 +21,17 @@ struct CandidateOptions {
   // true stops a push one blade thickness short of the next known object or wall (our earlier
   // protocol, `candidates.blade_margin = true`); false runs it up to contact (the paper's)
   bool blade_margin = false;
-  // true drops pushes that moved nothing before (PolicyMemory::futile, policy.hpp; our earlier
-  // protocol, `candidates.futile_memory = true`); false gives no policy a memory the paper
+  // true drops pushes that moved nothing before (SearchMemory::futile, search_memory.hpp; our
+  // earlier protocol, `candidates.futile_memory = true`); false gives no policy a memory the paper
   // does not give it (the paper's)
   bool futile_memory = false;
+  // true: M-DAR and Gupta-2013 also skip pushes that would cover a partly seen target more
+  // (our reading); false: only DAR does, as §IV-B states the rule for DAR
+  bool baseline_cover_rule = true;
 };
+
+// its keys (a scenario's "candidates" object, every policy's keywords, docs/options.md)
+const OptionTable<CandidateOptions>& candidate_option_table();
 
 // A push with the blade in the slot [slot_x0, slot_x1] at depth q_z (shelf frame, blade_height
 // up), moving the object `distance` (signed, along x): its camera-frame blade point and the

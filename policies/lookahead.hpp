@@ -52,6 +52,9 @@ struct DerOptions {
   enum class CoverRule { kDar, kNone } cover_rule = CoverRule::kDar;
 };
 
+// its keys (a scenario's "der" object, laxray.Policy("derN", **options), docs/options.md)
+const OptionTable<DerOptions>& der_option_table();
+
 // "paper" / "normalised", "tree" / "greedy", "area" / "first", "dar" / "none" (parse throws
 // laxray::Error naming `field`)
 const char* der_entropy_name(DerOptions::Entropy e);

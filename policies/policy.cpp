@@ -1,109 +1,38 @@
+// Policy's defaults, the built-in policies' shared memory handling, Gupta-2013's occupancy,
+// make_policy and the policies' option tables over PolicyOptions.
 #include "laxray/policies/policy.hpp"
 
 #include <cctype>
+#include <set>
 
 #include "laxray/base/error.hpp"
-#include "laxray/perception/distribution.hpp"
 #include "laxray/policies/policy_common.hpp"
 
 namespace laxray {
 
-void record_history(Decision& d, PolicyMemory& memory, bool use_history) {
-  d.history_before = memory.history;
-  d.history_after = use_history ? history_update(memory.history, d.p1d) : d.p1d;
-  d.entropy = entropy(d.history_after);
-  memory.history = d.history_after;
+void Policy::restore_state(const PolicyState& state, const std::string& source) {
+  if (!state.empty())
+    throw Error(source + ": policy " + name() + " keeps no memory (got key \"" +
+                state.begin()->first + "\")");
 }
 
-CandidateSet policy_candidates(const Observation& obs, PolicyMemory& memory,
-                               const CandidateOptions& options, void (*refine)(SceneEstimate&)) {
-  CandidateSet set;
-  set.estimate = estimate_objects(obs);
-  if (refine) refine(set.estimate);
-  auto columns_now = [&](uint8_t label, int& u0, int& u1) {
-    const ObjectEstimate* o = set.estimate.find(label);
-    u0 = o ? o->u_min : -1;
-    u1 = o ? o->u_max : -1;
-  };
-  // a futile entry lapses once its object's mask has moved (pushed along by another push)
-  std::vector<PolicyMemory::Attempt> kept;
-  for (const PolicyMemory::Attempt& f : memory.futile) {
-    int u0, u1;
-    columns_now(f.label, u0, u1);
-    if (u0 == f.u_min && u1 == f.u_max) kept.push_back(f);
-  }
-  memory.futile = kept;
-  if (memory.has_last) {
-    // the last push was futile when its object's mask still spans the same columns
-    int u0, u1;
-    columns_now(memory.last.label, u0, u1);
-    if (u0 == memory.last.u_min && u1 == memory.last.u_max) memory.futile.push_back(memory.last);
-    memory.has_last = false;
-  }
-  for (const PushAction& a : candidate_pushes(obs, set.estimate, options)) {
-    bool futile = false;
-    if (options.futile_memory)
-      for (const PolicyMemory::Attempt& f : memory.futile)
-        futile |= f.label == a.label && f.side == a.side;
-    if (!futile) set.pushes.push_back(a);
-  }
-  return set;
+PolicyState MemoryPolicy::save_state() const {
+  PolicyState s;
+  memory_.save(s);
+  save_own(s);
+  return s;
 }
 
-namespace {
-
-// columns of a mask shifted by s that fall on the seen target's columns
-int target_overlap(const ObjectEstimate& o, const ObjectEstimate& target, int shift) {
-  int n = 0;
-  const int W = static_cast<int>(o.columns.size());
-  for (int u = o.u_min; u <= o.u_max; ++u) {
-    const int m = u + shift;
-    if (o.columns[static_cast<size_t>(u)] && m >= 0 && m < W &&
-        target.columns[static_cast<size_t>(m)])
-      ++n;
-  }
-  return n;
-}
-
-}  // namespace
-
-bool covers_seen_target_more(const SceneEstimate& est, const ObjectEstimate& o,
-                             const PushAction& a) {
-  return est.target_seen && o.z_front < est.target.z_front &&
-         target_overlap(o, est.target, a.pixel_shift) > target_overlap(o, est.target, 0);
-}
-
-void remember_push(PolicyMemory& memory, const Decision& d, const SceneEstimate& estimate) {
-  if (!d.has_action) return;
-  const ObjectEstimate* o = estimate.find(d.action.label);
-  memory.has_last = o != nullptr;
-  if (o) memory.last = {d.action.label, d.action.side, o->u_min, o->u_max};
-}
-
-std::vector<int> possible_poses(const std::vector<uint8_t>& consistent, PolicyMemory& memory) {
-  std::vector<uint8_t> flags = consistent;
-  if (memory.poses.size() == flags.size()) {
-    bool any = false;
-    for (size_t i = 0; i < flags.size(); ++i) any |= flags[i] && memory.poses[i];
-    if (any)
-      for (size_t i = 0; i < flags.size(); ++i) flags[i] = flags[i] && memory.poses[i];
-  }
-  memory.poses = flags;
-  std::vector<int> poses;
-  for (size_t i = 0; i < flags.size(); ++i)
-    if (flags[i]) poses.push_back(static_cast<int>(i));
-  return poses;
-}
-
-Decision perceive(Perception& perception, const Observation& obs, PolicyMemory& memory,
-                  bool use_history, Occupancy* occupancy) {
-  Decision d;
-  Occupancy occ = perception.predict(obs);
-  d.p1d = occ.p1d;
-  d.consistent_poses = occ.consistent_poses;
-  record_history(d, memory, use_history);
-  if (occupancy) *occupancy = std::move(occ);
-  return d;
+void MemoryPolicy::restore_state(const PolicyState& state, const std::string& source) {
+  std::set<std::string> known(SearchMemory::keys().begin(), SearchMemory::keys().end());
+  for (const std::string& k : own_keys()) known.insert(k);
+  for (const auto& [key, v] : state)
+    if (!known.count(key))
+      throw Error(source + ": unknown key \"" + key + "\" for policy " + name());
+  SearchMemory m;
+  m.restore(state, source);
+  restore_own(state, source);
+  memory_ = std::move(m);
 }
 
 std::vector<double> occluder_occupancy(const Observation& obs) {
@@ -131,6 +60,14 @@ int der_horizon(const std::string& name) {
   return std::stoi(name.substr(3));
 }
 
+// the built-in row of `name` ("derN" -> "der"), or null
+const PolicyInfo* built_in(const std::string& name) {
+  const std::string key = der_horizon(name) > 0 ? "der" : name;
+  for (const PolicyInfo& p : built_in_policies())
+    if (p.name == key) return &p;
+  return nullptr;
+}
+
 }  // namespace
 
 std::string canonical_policy_name(const std::string& name, int horizon) {
@@ -140,24 +77,107 @@ std::string canonical_policy_name(const std::string& name, int horizon) {
 
 std::unique_ptr<Policy> make_policy(const std::string& name, Perception& perception,
                                     PolicyOptions options) {
-  if (name == "scan") return make_scan_policy(perception, options);
-  if (name == "unveil") return make_unveil_policy(perception, options);
-  if (name == "belief") return make_belief_policy(perception, options);
-  if (name == "dar" || name == "mdar" || name == "gupta")
-    return make_area_reduction_policy(name, perception, options);
-  if (name == "der" || der_horizon(name) > 0) {
-    if (name != "der") options.horizon = der_horizon(name);
-    if (options.horizon < 1 || options.horizon > 10)
-      throw Error("policy " + name + ": the DER horizon must be in [1, 10]");
-    return make_der_policy(perception, options);
+  if (const PolicyInfo* p = built_in(name)) {
+    if (p->privileged)
+      throw Error("policy " + name + ": " + p->summary + "; the bench runs it, it is no Policy");
+    if (p->name == "der") {
+      if (name != "der") options.horizon = der_horizon(name);
+      if (options.horizon < 1 || options.horizon > 10)
+        throw Error("policy " + name + ": the DER horizon must be in [1, 10]");
+    }
+    return p->make(perception, options);
   }
   // an outside project's policy (register_policy)
   if (std::unique_ptr<Policy> p = make_registered_policy(name, perception, options)) return p;
-  std::string others;
-  for (const std::string& r : registered_policies()) others += ", " + r;
-  throw Error("unknown policy \"" + name +
-              "\" (scan, gupta, mdar, dar, der, der1, der2, der3, ..., unveil, belief" + others +
+  throw Error("unknown policy \"" + name + "\" (" + policy_names_text() + ")");
+}
+
+std::string policy_names_text() {
+  std::string s;
+  for (const PolicyInfo& p : built_in_policies())
+    s += (s.empty() ? "" : ", ") +
+         (p.name == "der" ? std::string("der1, der2, der3, derN") : p.name);
+  for (const std::string& r : registered_policies()) s += ", " + r;
+  return s;
+}
+
+std::vector<std::string> policy_names() {
+  std::vector<std::string> names;
+  for (const PolicyInfo& p : built_in_policies()) {
+    if (p.name == "der") {
+      names.insert(names.end(), {"der1", "der2", "der3"});
+    } else {
+      names.push_back(p.name);
+    }
+  }
+  for (const std::string& r : registered_policies()) names.push_back(r);
+  return names;
+}
+
+const OptionTable<PolicyOptions>& policy_option_table(const std::string& section) {
+  using P = PolicyOptions;
+  static const OptionTable<P> candidates = [] {
+    OptionTable<P> t;
+    t.include(&P::candidates, candidate_option_table());
+    return t;
+  }();
+  static const OptionTable<P> der = [] {
+    OptionTable<P> t;
+    t.include(&P::der, der_option_table());
+    return t;
+  }();
+  static const OptionTable<P> unveil = [] {
+    OptionTable<P> t;
+    t.include(&P::unveil, unveil_option_table());
+    return t;
+  }();
+  static const OptionTable<P> belief = [] {
+    OptionTable<P> t;
+    t.include(&P::belief, belief_option_table());
+    return t;
+  }();
+  static const OptionTable<P> random = [] {
+    OptionTable<P> t;
+    t.include(&P::random, random_option_table());
+    return t;
+  }();
+  if (section == "candidates") return candidates;
+  if (section == "der") return der;
+  if (section == "unveil") return unveil;
+  if (section == "belief") return belief;
+  if (section == "random") return random;
+  throw Error("policy options: unknown section \"" + section +
+              "\" (candidates, der, unveil, belief, random)");
+}
+
+namespace {
+
+// the table of policy `name` that holds `key` (its own sections first, then candidates)
+const OptionTable<PolicyOptions>& table_of(const std::string& name, const std::string& key,
+                                           const std::string& source) {
+  std::vector<std::string> sections;
+  if (const PolicyInfo* p = built_in(name)) sections = p->sections;
+  sections.push_back("candidates");
+  std::string known;
+  for (const std::string& s : sections) {
+    const OptionTable<PolicyOptions>& t = policy_option_table(s);
+    if (t.find(key)) return t;
+    for (const std::string& k : t.keys()) known += (known.empty() ? "" : ", ") + k;
+  }
+  throw Error(source + ": unknown option \"" + key + "\" of policy " + name + " (known: " + known +
               ")");
+}
+
+}  // namespace
+
+const OptionSpec& policy_option_spec(const std::string& name, const std::string& key,
+                                     const std::string& source) {
+  return table_of(name, key, source).find(key)->spec;
+}
+
+void set_policy_option(const std::string& name, PolicyOptions& options, const std::string& key,
+                       const OptionValue& value, const std::string& source) {
+  table_of(name, key, source).set(options, key, value, source, "policy " + name);
 }
 
 }  // namespace laxray

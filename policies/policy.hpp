@@ -5,40 +5,25 @@
 // Tie-breaking, everywhere: candidates are ordered by ascending object label, then left-edge
 // blade (pushing +x) before right-edge blade; among equal scores (within 1e-12) the first wins.
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "laxray/base/options.hpp"
 #include "laxray/perception/perception.hpp"
 #include "laxray/policies/belief.hpp"
 #include "laxray/policies/candidates.hpp"
 #include "laxray/policies/lookahead.hpp"
+#include "laxray/policies/random_pick.hpp"
 #include "laxray/policies/unveil.hpp"
 
 namespace laxray {
 
-// the policy's own history, carried from step to step
-struct PolicyMemory {
-  std::vector<double> history;  // P'_{t-1} (empty before the first step)
-  int scan_direction = 0;       // Scan: +1 / -1 once chosen at t = 0
-  bool scan_reversed = false;   // Scan: already switched to the second direction
-  // Futile pushes: a push after which the pushed object's mask did not move (an unseen object
-  // or the hidden target blocked it) is not repeated while that object's mask stays where it
-  // was. Observation-only bookkeeping, the same for every policy (our addition: without it
-  // every policy would repeat a blocked push until its budget runs out).
-  struct Attempt {
-    uint8_t label = 0;
-    int side = 0;
-    int u_min = 0, u_max = 0;  // the object's mask columns when the push failed
-  };
-  std::vector<Attempt> futile;
-  bool has_last = false;
-  Attempt last;  // the last push, with its object's mask columns before it
-  // Unveil: 1 for each grid pose consistent with every real observation so far (empty before
-  // the first step)
-  std::vector<uint8_t> poses;
-  int sweep_direction = 0;  // Unveil: the side objects are pushed to (+1 / -1), once chosen
-};
+// What a policy carries from one decision to the next, as named arrays of numbers (integers are
+// exact in a double): `laxray plan` keeps it in its state file between processes, and restoring
+// it gives the same decisions bit for bit.
+using PolicyState = std::map<std::string, std::vector<double>>;
 
 struct Decision {
   bool has_action = false;
@@ -52,11 +37,20 @@ struct Decision {
   int consistent_poses = 0;            // of the perception's distribution (-1 when none used)
 };
 
+// A policy owns its memory of one search (search_memory.hpp holds the paper's policies' part):
+// reset() starts a new search, decide() moves it on.
 class Policy {
  public:
   virtual ~Policy() = default;
   virtual std::string name() const = 0;
-  virtual Decision decide(const Observation& obs, PolicyMemory& memory) = 0;
+  // forget everything carried from earlier decisions (a new episode)
+  virtual void reset() = 0;
+  // one push from one observation; the memory moves on
+  virtual Decision decide(const Observation& obs) = 0;
+  // the memory, and back (default: a policy that keeps none). restore_state is strict: every key
+  // the policy writes is required, every other key refused (errors name `source` and the key).
+  virtual PolicyState save_state() const { return {}; }
+  virtual void restore_state(const PolicyState& state, const std::string& source);
 };
 
 struct PolicyOptions {
@@ -65,6 +59,7 @@ struct PolicyOptions {
   DerOptions der;        // DER-n's objective, lookahead and tie-break (lookahead.hpp)
   UnveilOptions unveil;  // Unveil's horizon and pose values (unveil.hpp)
   BeliefOptions belief;  // Belief's samples and search (belief.hpp)
+  RandomOptions random;  // the random baseline's seed (random_pick.hpp)
   // DER-n's model of the next observation; null: predicted from the image (predict.hpp).
   // Not owned. The bench's `der.prediction = simulator` ablation plugs in the simulator.
   NextObservationModel* next_observation = nullptr;
@@ -73,9 +68,9 @@ struct PolicyOptions {
   BeliefSampleSource* belief_samples = nullptr;
 };
 
-// "scan", "gupta", "mdar", "dar", "der" (with options.horizon), "derN" for N >= 1, or
-// "unveil" (our policy, unveil.hpp) or "belief" (our belief-space planner, belief.hpp).
-// Throws laxray::Error naming the policy when unknown.
+// A built-in policy (built_in_policies(), registry.cpp), "der" (with options.horizon) or
+// "derN" for N in [1, 10], or a registered one. Throws laxray::Error naming the policy when
+// unknown (and for "optimal": the bench's search on the true state, not a policy).
 std::unique_ptr<Policy> make_policy(const std::string& name, Perception& perception,
                                     PolicyOptions options = {});
 // A policy an outside project provides: built once per rollout (or Env loop) from that
@@ -91,16 +86,40 @@ void register_policy(const std::string& name, PolicyFactory factory);
 bool unregister_policy(const std::string& name);
 // the registered names, sorted
 std::vector<std::string> registered_policies();
+
+// The built-in policies, one row each (registry.cpp): what the CLI's help, laxray.policies(),
+// make_policy, the bench and docs/policies.md read. Adding a policy is its files plus one row.
+struct PolicyInfo {
+  std::string name;     // "der" stands for der1 .. der10
+  std::string summary;  // one line
+  // the option sections it reads besides "candidates" (policy_option_table)
+  std::vector<std::string> sections;
+  // the bench's own search on the true state (the optimum): no Policy, bench only
+  bool privileged = false;
+  std::function<std::unique_ptr<Policy>(Perception&, const PolicyOptions&)> make;
+};
+const std::vector<PolicyInfo>& built_in_policies();
+// the names the bench accepts by default order: scan, gupta, mdar, dar, der1, der2, der3, unveil,
+// belief, optimal, then the registered ones
+std::vector<std::string> policy_names();
+// "scan, gupta, ..., derN, ..." for help texts and errors
+std::string policy_names_text();
+
+// The options of a policy as a table over PolicyOptions: "candidates", "der", "unveil" or
+// "belief" (the scenario file's sections; laxray.Policy's keywords)
+const OptionTable<PolicyOptions>& policy_option_table(const std::string& section);
+// set `key` = `value` for policy `name`: looked up in its own sections, then in "candidates";
+// laxray::Error naming the policy and the key otherwise
+void set_policy_option(const std::string& name, PolicyOptions& options, const std::string& key,
+                       const OptionValue& value, const std::string& source);
+// the spec of a policy's option `key` (as set_policy_option finds it)
+const OptionSpec& policy_option_spec(const std::string& name, const std::string& key,
+                                     const std::string& source);
 // the registered policy `name` built for `perception`, or null when none is registered
 std::unique_ptr<Policy> make_registered_policy(const std::string& name, Perception& perception,
                                                const PolicyOptions& options);
 
 // the canonical name of a policy request ("der" with horizon 2 -> "der2")
 std::string canonical_policy_name(const std::string& name, int horizon);
-
-// DAR's score of one push on a 1D distribution: sum_x I_o(x) P(x) before minus after the mask
-// moves by the action's pixel shift (positive = the push uncovers mass)
-double area_reduction(const ObjectEstimate& object, const PushAction& action,
-                      const std::vector<double>& p);
 
 }  // namespace laxray

@@ -22,7 +22,7 @@ namespace laxray {
 
 namespace {
 
-class BeliefPolicy : public Policy {
+class BeliefPolicy : public MemoryPolicy {
  public:
   BeliefPolicy(Perception& perception, PolicyOptions options)
       : perception_(perception), options_(options) {
@@ -30,17 +30,17 @@ class BeliefPolicy : public Policy {
   }
   std::string name() const override { return "belief"; }
 
-  Decision decide(const Observation& obs, PolicyMemory& memory) override {
+  Decision decide(const Observation& obs) override {
     Occupancy occ;
-    Decision d = perceive(perception_, obs, memory, true, &occ);
-    const CandidateSet set = policy_candidates(obs, memory, options_.candidates, clip_depths);
+    Decision d = perceive(perception_, obs, memory_, true, &occ);
+    const CandidateSet set = policy_candidates(obs, memory_, options_.candidates, clip_depths);
     const std::shared_ptr<const SilhouetteCache> cache = poses_cache(obs);
-    const std::vector<double> weights = pose_weights(obs, occ, *cache, memory);
+    const std::vector<double> weights = pose_weights(obs, occ, *cache, memory_);
     const std::vector<BeliefSample> samples =
         options_.belief_samples
             ? options_.belief_samples->samples(obs)
             : sample_shelves(obs, set.estimate, *cache, weights, options_.belief);
-    const std::vector<PushAction> cands = belief_candidates(obs, set, memory, samples);
+    const std::vector<PushAction> cands = belief_candidates(obs, set, memory_, samples);
     d.candidates = static_cast<int>(cands.size());
     if (cands.empty()) return d;
     int chosen = -1;
@@ -73,7 +73,7 @@ class BeliefPolicy : public Policy {
     d.action = cands[static_cast<size_t>(chosen)];
     d.has_action = true;
     d.score = score;
-    remember_push(memory, d, set.estimate);
+    remember_push(memory_, d, set.estimate);
     return d;
   }
 
@@ -84,11 +84,11 @@ class BeliefPolicy : public Policy {
   // (a push that stops short leaves room on both sides for later pushes), without repeats of a
   // (label, side, distance) and without futile pushes.
   std::vector<PushAction> belief_candidates(const Observation& obs, const CandidateSet& set,
-                                            const PolicyMemory& memory,
+                                            const SearchMemory& memory,
                                             const std::vector<BeliefSample>& samples) const {
     std::vector<PushAction> out;
     auto add = [&](const PushAction& a) {
-      for (const PolicyMemory::Attempt& f : memory.futile)
+      for (const PushAttempt& f : memory.futile)
         if (f.label == a.label && f.side == a.side) return;
       for (const PushAction& b : out)
         if (b.label == a.label && b.side == a.side && b.distance == a.distance) return;
@@ -159,7 +159,7 @@ class BeliefPolicy : public Policy {
   // each grid pose's weight: 1 for the possible poses of the oracle, else the mean of P_t over
   // the pose's silhouette
   static std::vector<double> pose_weights(const Observation& obs, const Occupancy& occ,
-                                          const SilhouetteCache& cache, PolicyMemory& memory) {
+                                          const SilhouetteCache& cache, SearchMemory& memory) {
     const size_t n = static_cast<size_t>(cache.grid().size());
     std::vector<double> w(n, 0.0);
     if (occ.consistent.size() == n && occ.consistent_poses > 0) {

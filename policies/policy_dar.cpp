@@ -6,21 +6,9 @@
 
 namespace laxray {
 
-double area_reduction(const ObjectEstimate& o, const PushAction& a, const std::vector<double>& p) {
-  const int W = static_cast<int>(p.size());
-  double before = 0, after = 0;
-  for (int u = o.u_min; u <= o.u_max; ++u) {
-    if (!o.columns[static_cast<size_t>(u)]) continue;
-    before += p[static_cast<size_t>(u)];
-    const int moved = u + a.pixel_shift;
-    if (moved >= 0 && moved < W) after += p[static_cast<size_t>(moved)];
-  }
-  return before - after;
-}
-
 namespace {
 
-class AreaReductionPolicy : public Policy {
+class AreaReductionPolicy : public MemoryPolicy {
  public:
   enum class Prior { kTargetShape, kOccludersOnly };
   AreaReductionPolicy(std::string name, Perception& perception, PolicyOptions options, bool history,
@@ -29,19 +17,20 @@ class AreaReductionPolicy : public Policy {
         perception_(perception),
         options_(options),
         history_(history),
-        prior_(prior) {}
+        prior_(prior),
+        cover_rule_(name_ == "dar" || options_.candidates.baseline_cover_rule) {}
   std::string name() const override { return name_; }
 
-  Decision decide(const Observation& obs, PolicyMemory& memory) override {
+  Decision decide(const Observation& obs) override {
     Decision d;
     if (prior_ == Prior::kTargetShape) {
-      d = perceive(perception_, obs, memory, history_);
+      d = perceive(perception_, obs, memory_, history_);
     } else {
       d.p1d = occluder_occupancy(obs);
       d.consistent_poses = -1;
-      record_history(d, memory, history_);
+      record_history(d, memory_, history_);
     }
-    const CandidateSet set = policy_candidates(obs, memory, options_.candidates);
+    const CandidateSet set = policy_candidates(obs, memory_, options_.candidates);
     const SceneEstimate& est = set.estimate;
     const std::vector<PushAction>& cands = set.pushes;
     d.candidates = static_cast<int>(cands.size());
@@ -49,7 +38,7 @@ class AreaReductionPolicy : public Policy {
     for (const PushAction& a : cands) {
       const ObjectEstimate& o = *est.find(a.label);
       // never cover a partially revealed target more (only objects in front of it can)
-      if (covers_seen_target_more(est, o, a)) continue;
+      if (cover_rule_ && covers_seen_target_more(est, o, a)) continue;
       const double score = area_reduction(o, a, d.history_after);
       if (score > best + 1e-12) {
         best = score;
@@ -58,7 +47,7 @@ class AreaReductionPolicy : public Policy {
         d.score = score;
       }
     }
-    remember_push(memory, d, est);
+    remember_push(memory_, d, est);
     return d;
   }
 
@@ -68,6 +57,7 @@ class AreaReductionPolicy : public Policy {
   PolicyOptions options_;
   bool history_;
   Prior prior_;
+  bool cover_rule_;  // DAR's rule: never cover a partly seen target more
 };
 
 }  // namespace

@@ -14,16 +14,16 @@ namespace laxray {
 
 namespace {
 
-class DerPolicy : public Policy {
+class DerPolicy : public MemoryPolicy {
  public:
   DerPolicy(Perception& perception, PolicyOptions options)
       : perception_(perception), options_(options) {}
   std::string name() const override { return "der" + std::to_string(options_.horizon); }
 
-  Decision decide(const Observation& obs, PolicyMemory& memory) override {
+  Decision decide(const Observation& obs) override {
     Occupancy occ;
-    Decision d = perceive(perception_, obs, memory, true, &occ);
-    const CandidateSet set = policy_candidates(obs, memory, options_.candidates);
+    Decision d = perceive(perception_, obs, memory_, true, &occ);
+    const CandidateSet set = policy_candidates(obs, memory_, options_.candidates);
     std::vector<PushAction> cands;
     for (const PushAction& a : set.pushes)
       if (options_.der.cover_rule == DerOptions::CoverRule::kNone ||
@@ -50,7 +50,7 @@ class DerPolicy : public Policy {
         d.score = score;
       }
     }
-    remember_push(memory, d, set.estimate);
+    remember_push(memory_, d, set.estimate);
     return d;
   }
 

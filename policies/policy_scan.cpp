@@ -10,36 +10,51 @@ namespace laxray {
 
 namespace {
 
-class ScanPolicy : public Policy {
+class ScanPolicy : public MemoryPolicy {
  public:
   ScanPolicy(Perception& perception, PolicyOptions options)
       : perception_(perception), options_(options) {}
   std::string name() const override { return "scan"; }
 
-  Decision decide(const Observation& obs, PolicyMemory& memory) override {
-    Decision d = perceive(perception_, obs, memory, true);
-    if (memory.scan_direction == 0) memory.scan_direction = less_occluded_side(obs);
-    const CandidateSet set = policy_candidates(obs, memory, options_.candidates);
+  Decision decide(const Observation& obs) override {
+    Decision d = perceive(perception_, obs, memory_, true);
+    if (direction_ == 0) direction_ = less_occluded_side(obs);
+    const CandidateSet set = policy_candidates(obs, memory_, options_.candidates);
     const std::vector<PushAction>& cands = set.pushes;
     d.candidates = static_cast<int>(cands.size());
     for (int pass = 0; pass < 2 && !d.has_action; ++pass) {
       for (const PushAction& a : cands)
-        if ((a.distance > 0 ? 1 : -1) == memory.scan_direction &&
+        if ((a.distance > 0 ? 1 : -1) == direction_ &&
             (!d.has_action || std::abs(a.distance) > std::abs(d.action.distance) + 1e-12)) {
           d.action = a;
           d.has_action = true;
           d.score = std::abs(a.distance);
         }
       // nothing left this way: switch to the other side, once
-      if (!d.has_action && !memory.scan_reversed) {
-        memory.scan_direction = -memory.scan_direction;
-        memory.scan_reversed = true;
+      if (!d.has_action && !reversed_) {
+        direction_ = -direction_;
+        reversed_ = true;
       } else {
         break;
       }
     }
-    remember_push(memory, d, set.estimate);
+    remember_push(memory_, d, set.estimate);
     return d;
+  }
+
+ protected:
+  void reset_own() override {
+    direction_ = 0;
+    reversed_ = false;
+  }
+  std::vector<std::string> own_keys() const override { return {"scan_direction", "scan_reversed"}; }
+  void save_own(PolicyState& s) const override {
+    s["scan_direction"] = {static_cast<double>(direction_)};
+    s["scan_reversed"] = {reversed_ ? 1.0 : 0.0};
+  }
+  void restore_own(const PolicyState& s, const std::string& source) override {
+    direction_ = state_integer(s, "scan_direction", -1, 1, source);
+    reversed_ = state_integer(s, "scan_reversed", 0, 1, source) == 1;
   }
 
  private:
@@ -54,6 +69,8 @@ class ScanPolicy : public Policy {
 
   Perception& perception_;
   PolicyOptions options_;
+  int direction_ = 0;      // +1 / -1 once chosen at t = 0
+  bool reversed_ = false;  // already switched to the second direction
 };
 
 }  // namespace

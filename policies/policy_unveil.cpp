@@ -25,7 +25,7 @@ namespace laxray {
 
 namespace {
 
-class UnveilPolicy : public Policy {
+class UnveilPolicy : public MemoryPolicy {
  public:
   UnveilPolicy(Perception& perception, PolicyOptions options)
       : perception_(perception), options_(options) {
@@ -33,12 +33,12 @@ class UnveilPolicy : public Policy {
   }
   std::string name() const override { return "unveil"; }
 
-  Decision decide(const Observation& obs, PolicyMemory& memory) override {
+  Decision decide(const Observation& obs) override {
     Occupancy occ;
-    Decision d = perceive(perception_, obs, memory, true, &occ);
+    Decision d = perceive(perception_, obs, memory_, true, &occ);
     const UnveilOptions& uo = options_.unveil;
-    const CandidateSet set =
-        policy_candidates(obs, memory, options_.candidates, uo.clip_depths ? clip_depths : nullptr);
+    const CandidateSet set = policy_candidates(obs, memory_, options_.candidates,
+                                               uo.clip_depths ? clip_depths : nullptr);
     std::vector<PushAction> cands;
     for (const PushAction& a : set.pushes)
       if (!covers_seen_target_more(set.estimate, *set.estimate.find(a.label), a))
@@ -51,7 +51,7 @@ class UnveilPolicy : public Policy {
     const bool with_poses =
         uo.pose_gain && cache && occ.consistent.size() == static_cast<size_t>(cache->grid().size());
     if (with_poses) {
-      const std::vector<int> poses = possible_poses(occ.consistent, memory);
+      const std::vector<int> poses = possible_poses(occ.consistent, memory_);
       // the empty shelf's depth depends only on the set-up: computed once per set-up
       if (empty_depth_.empty() || !(obs.camera == camera_) || !(obs.shelf == shelf_)) {
         empty_depth_ = empty_shelf_depth(obs.camera, obs.shelf);
@@ -82,11 +82,11 @@ class UnveilPolicy : public Policy {
     };
     int chosen = -1;
     if (uo.sweep && !cands.empty()) {
-      if (memory.sweep_direction == 0) memory.sweep_direction = lighter_side(d.history_after);
-      chosen = best_of(memory.sweep_direction, 1e-9);
+      if (sweep_ == 0) sweep_ = lighter_side(d.history_after);
+      chosen = best_of(sweep_, 1e-9);
       if (chosen < 0) {
-        chosen = best_of(-memory.sweep_direction, 1e-9);
-        if (chosen >= 0) memory.sweep_direction = -memory.sweep_direction;
+        chosen = best_of(-sweep_, 1e-9);
+        if (chosen >= 0) sweep_ = -sweep_;
       }
       if (chosen < 0) chosen = longest_away(cands, set.estimate, d.history_after);
     }
@@ -96,8 +96,18 @@ class UnveilPolicy : public Policy {
       d.has_action = true;
       d.score = gain[static_cast<size_t>(chosen)];
     }
-    remember_push(memory, d, set.estimate);
+    remember_push(memory_, d, set.estimate);
     return d;
+  }
+
+ protected:
+  void reset_own() override { sweep_ = 0; }
+  std::vector<std::string> own_keys() const override { return {"sweep_direction"}; }
+  void save_own(PolicyState& s) const override {
+    s["sweep_direction"] = {static_cast<double>(sweep_)};
+  }
+  void restore_own(const PolicyState& s, const std::string& source) override {
+    sweep_ = state_integer(s, "sweep_direction", -1, 1, source);
   }
 
  private:
@@ -136,6 +146,7 @@ class UnveilPolicy : public Policy {
 
   Perception& perception_;
   PolicyOptions options_;
+  int sweep_ = 0;                   // the side objects are pushed to (+1 / -1), once chosen
   std::vector<float> empty_depth_;  // (height x width) of camera_ and shelf_
   Camera camera_;
   Shelf shelf_;

@@ -1,10 +1,11 @@
-// The registry of outside policies (register_policy, policy.hpp): a name -> factory map that
-// make_policy consults after the built-in names.
+// The policies' registry: the built-in policies' table (one row per policy) and the outside
+// policies' name -> factory map (register_policy, policy.hpp) that make_policy consults after it.
 #include <map>
 #include <mutex>
 
 #include "laxray/base/error.hpp"
 #include "laxray/policies/policy.hpp"
+#include "laxray/policies/policy_common.hpp"
 
 namespace laxray {
 
@@ -22,9 +23,8 @@ Registry& registry() {
 
 // the built-in names and "der" + digits are make_policy's own
 bool built_in_name(const std::string& name) {
-  if (name == "scan" || name == "gupta" || name == "mdar" || name == "dar" || name == "der" ||
-      name == "unveil" || name == "belief" || name == "optimal")
-    return true;
+  for (const PolicyInfo& p : built_in_policies())
+    if (p.name == name) return true;
   if (name.size() > 3 && name.compare(0, 3, "der") == 0) {
     for (size_t i = 3; i < name.size(); ++i)
       if (name[i] < '0' || name[i] > '9') return false;
@@ -41,6 +41,50 @@ bool valid_name(const std::string& name) {
 }
 
 }  // namespace
+
+const std::vector<PolicyInfo>& built_in_policies() {
+  auto area = [](const char* which) {
+    return [which](Perception& p, const PolicyOptions& o) {
+      return make_area_reduction_policy(which, p, o);
+    };
+  };
+  static const std::vector<PolicyInfo> table = {
+      {"scan", "Scan: push everything to one side, then to the other", {}, false, make_scan_policy},
+      {"gupta",
+       "Gupta-2013: DAR on seen occluder pixels (no target-shape prior)",
+       {},
+       false,
+       area("gupta")},
+      {"mdar", "M-DAR: DAR without history (P'_t = P_t)", {}, false, area("mdar")},
+      {"dar", "DAR: the push that uncovers the most mass of P'_t", {}, false, area("dar")},
+      {"der",
+       "DER-n: the push with the lowest predicted entropy n pushes ahead (der1, der2, ...)",
+       {"der"},
+       false,
+       make_der_policy},
+      {"unveil",
+       "Unveil (ours): the push that brings the possible poses closest to revealed",
+       {"unveil"},
+       false,
+       make_unveil_policy},
+      {"belief",
+       "belief (ours): plan on shelves sampled from the observation",
+       {"belief"},
+       false,
+       make_belief_policy},
+      {"random",
+       "random (ours): a seeded pick among DAR's candidates, what DAR's choice is worth",
+       {"random"},
+       false,
+       make_random_policy},
+      {"optimal",
+       "the optimum: a search on the true state (a bound, bench only)",
+       {},
+       true,
+       nullptr},
+  };
+  return table;
+}
 
 void register_policy(const std::string& name, PolicyFactory factory) {
   if (!valid_name(name))

@@ -6,19 +6,13 @@
 
 #include "laxray/base/error.hpp"
 #include "laxray/perception/objects.hpp"
-#include "laxray/policies/policy_common.hpp"
 #include "laxray/perception/predict.hpp"
+#include "laxray/policies/policy_common.hpp"
 
 namespace laxray {
 
 void validate_unveil_options(const UnveilOptions& o, const std::string& source) {
-  if (o.horizon < 1 || o.horizon > 4) throw Error(source + ".horizon must be in [1, 4]");
-  if (!(o.visible > 0 && o.visible <= 1)) throw Error(source + ".visible must be in (0, 1]");
-  if (!(o.object_weight > 0 && o.object_weight < 1))
-    throw Error(source + ".object_weight must be in (0, 1)");
-  if (!(o.discount > 0 && o.discount <= 1)) throw Error(source + ".discount must be in (0, 1]");
-  if (!(o.depth_tolerance >= 0 && std::isfinite(o.depth_tolerance)))
-    throw Error(source + ".depth_tolerance must be >= 0");
+  unveil_option_table().validate(o, source);
 }
 
 void clip_depths(SceneEstimate& est) {

@@ -23,19 +23,20 @@
 #include <string>
 #include <vector>
 
-#include "laxray/policies/candidates.hpp"
+#include "laxray/base/options.hpp"
 #include "laxray/perception/objects.hpp"
 #include "laxray/perception/occupancy.hpp"
+#include "laxray/policies/candidates.hpp"
 
 namespace laxray {
 
 struct UnveilOptions {
-  int horizon = 1;                 // pushes looked ahead, [1, 4]
-  double visible = 0.9;            // seen share of a pose's silhouette that counts as revealed
-  double object_weight = 0.5;      // value factor per object in the way, (0, 1)
-  double discount = 0.95;          // per step of the sequence, (0, 1]
-  double depth_tolerance = 0.005;  // m; the oracle's: a pixel shows the target at a pose when
-                                   // its depth is beyond the pose's depth + tolerance
+  int horizon = 1;                  // pushes looked ahead, [1, 4]
+  double visible = kDefaultReveal;  // seen share of a pose's silhouette that counts as revealed
+  double object_weight = 0.5;       // value factor per object in the way, (0, 1)
+  double discount = 0.95;           // per step of the sequence, (0, 1]
+  double depth_tolerance = 0.005;   // m; the oracle's: a pixel shows the target at a pose when
+                                    // its depth is beyond the pose's depth + tolerance
   // clip each object's estimated back at the front of a seen object behind it (clip_depths)
   bool clip_depths = true;
   // pixels covered by an object with no candidate push count as never uncovered (movable_only)
@@ -53,7 +54,9 @@ struct UnveilOptions {
 // estimated boxes overlap, which candidates.cpp treats as blocked in both directions).
 void clip_depths(SceneEstimate& est);
 
-// throws laxray::Error naming `source` when an option is out of range
+// its keys (a scenario's "unveil" object, laxray.Policy("unveil", **options), docs/options.md)
+const OptionTable<UnveilOptions>& unveil_option_table();
+// throws laxray::Error naming `source` and the field when an option is out of range
 void validate_unveil_options(const UnveilOptions& options, const std::string& source);
 
 constexpr int kUnreachable = 1 << 20;  // a pose's cost when no push can reveal it

@@ -121,6 +121,35 @@ std::string str_arg(py::handle v, const std::string& name) {
   return v.cast<std::string>();
 }
 
+bool flag_arg(py::handle v, const std::string& name) {
+  if (!is_bool(v)) throw py::type_error(name + " must be True or False, not " + type_name(v));
+  return PyObject_IsTrue(v.ptr()) == 1;
+}
+
+OptionValue option_arg(const OptionSpec& spec, py::handle v, const std::string& name) {
+  OptionValue o;
+  switch (spec.kind) {
+    case OptionKind::kFlag:
+      o.flag = flag_arg(v, name);
+      break;
+    case OptionKind::kInt:
+      o.integer = int_arg(v, name, INT64_MIN, INT64_MAX);
+      break;
+    case OptionKind::kReal:
+      o.real = real_arg(v, name);
+      break;
+    case OptionKind::kSeed:
+      o.seed = seed_arg(v, name);
+      break;
+    case OptionKind::kChoice:
+    case OptionKind::kText:
+      o.text = str_arg(v, name);
+      break;
+  }
+  spec.check(o, name);
+  return o;
+}
+
 std::vector<uint64_t> seeds_array(py::handle v, size_t n, const std::string& name) {
   const py::array a = integer_array(v, n, name, false);
   std::vector<uint64_t> out(n);

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "laxray/base/options.hpp"
+
 namespace laxray {
 
 // a Python int (or NumPy integer; not bool, float or str) in [lo, hi]
@@ -21,6 +23,26 @@ uint64_t seed_arg(pybind11::handle v, const std::string& name);
 double real_arg(pybind11::handle v, const std::string& name);
 // a str
 std::string str_arg(pybind11::handle v, const std::string& name);
+// a bool or np.bool_ (not an int)
+bool flag_arg(pybind11::handle v, const std::string& name);
+
+// an option's value of the spec's kind (a bool, an int, a number, a seed or a str), its range
+// checked; `name` is the error's subject
+OptionValue option_arg(const OptionSpec& spec, pybind11::handle v, const std::string& name);
+// apply the keys of a dict through `table` (a str key each; errors name `path`.key), then the
+// table's invariants
+template <class S>
+void apply_options_dict(const OptionTable<S>& table, S& s, pybind11::handle d,
+                        const std::string& path, const std::string& what) {
+  if (!pybind11::isinstance<pybind11::dict>(d))
+    throw pybind11::type_error(path + " must be a dict of options");
+  for (auto item : pybind11::reinterpret_borrow<pybind11::dict>(d)) {
+    const std::string key = str_arg(item.first, path + "'s keys");
+    const auto& row = table.row(key, path, what);
+    table.set(s, key, option_arg(row.spec, item.second, path + "." + key), path, what);
+  }
+  table.check_invariants(s, path);
+}
 
 // a 1-D integer array (list or NumPy; not bool, float or str) of exactly n entries
 std::vector<uint64_t> seeds_array(pybind11::handle v, size_t n, const std::string& name);

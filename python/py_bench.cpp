@@ -8,6 +8,7 @@
 #include "bindings.hpp"
 #include "laxray/base/error.hpp"
 #include "laxray/bench/bench.hpp"
+#include "laxray/bench/bench_options.hpp"
 #include "laxray/bench/bench_result.hpp"
 #include "laxray/io/config_json.hpp"
 #include "laxray/policies/policy.hpp"
@@ -43,7 +44,12 @@ class PythonPolicy : public Policy {
     memory_ = py::object();
   }
   std::string name() const override { return name_; }
-  Decision decide(const Observation& obs, PolicyMemory&) override {
+  // a fresh memory dict for each rollout
+  void reset() override {
+    py::gil_scoped_acquire gil;
+    memory_ = py::dict();
+  }
+  Decision decide(const Observation& obs) override {
     py::gil_scoped_acquire gil;
     Decision d;
     try {
@@ -137,13 +143,19 @@ BenchConfig bench_config(const py::kwargs& kw, const std::vector<std::string>& p
     c.noise = noise_model_from_json(read_json_file(path), path);
   }
   if (given("shard")) parse_shard(text("shard"), c.shard_index, c.shard_count);
+  // the option sections, as dicts (a scenario file's sections, docs/options.md)
+  for (const BenchSection& s : bench_sections())
+    if (!s.name.empty() && given(s.name.c_str()))
+      apply_options_dict(*s.table, c, kw[s.name.c_str()], "bench: " + s.name, s.name);
   return c;
 }
 
 const std::vector<std::string> kBenchKeys = {
-    "config", "occluders", "scenes",     "seed",      "max_actions",
-    "reveal", "horizons",  "perception", "fcn_model", "noise",
-    "shard",  "threads",   "out",        "markdown",  "_default_fcn_model"};
+    "config", "occluders",  "scenes",     "seed",      "max_actions",
+    "reveal", "horizons",   "perception", "fcn_model", "noise",
+    "shard",  "threads",    "out",        "markdown",  "_default_fcn_model",
+    "oracle", "candidates", "der",        "unveil",    "belief",
+    "random", "optimal"};
 
 py::object bench(py::object policies, const py::kwargs& kw) {
   for (auto item : kw) {
@@ -187,7 +199,8 @@ void py_bind_bench(py::module_& m) {
         "policies: names and Python policy objects (name, decide(observation, memory) -> "
         "PushAction | None); keywords as the command's flags: config, occluders, scenes, seed, "
         "max_actions, reveal, horizons, perception, fcn_model, noise, shard, threads, out, "
-        "markdown");
+        "markdown; and the option sections as dicts: oracle, candidates, der, unveil, belief, "
+        "random, optimal (docs/options.md), e.g. belief={\"samples\": 16}");
   py::register_exception<Error>(m, "Error", PyExc_ValueError).attr("__doc__") =
       "laxray's error (a ValueError): a bad argument value, file or configuration, named in "
       "the message; the call changed nothing";

@@ -32,12 +32,12 @@ namespace {
 std::mutex perceptions_mutex;
 std::set<const Perception*> perceptions_in_use;
 
-// a built-in policy with its perception and its memory (reset() starts a new search); the
-// episode and step of the last observation it decided on catch a new episode without reset()
+// a built-in policy with its perception (the policy owns its memory; reset() starts a new
+// search); the episode and step of the last observation it decided on catch a new episode
+// without reset()
 struct PyPolicy {
   std::shared_ptr<Perception> perception;
   std::unique_ptr<Policy> policy;
-  PolicyMemory memory;
   uint64_t episode = 0;
   int last_step = -1;
 
@@ -46,7 +46,7 @@ struct PyPolicy {
     if (perception) perceptions_in_use.erase(perception.get());
   }
   void reset() {
-    memory = PolicyMemory{};
+    policy->reset();
     episode = 0;
     last_step = -1;
   }
@@ -67,10 +67,21 @@ struct PyPolicy {
   }
 };
 
-std::unique_ptr<PyPolicy> new_policy(const std::string& name, std::shared_ptr<Perception> given) {
+std::unique_ptr<PyPolicy> new_policy(const std::string& name, std::shared_ptr<Perception> given,
+                                     const py::kwargs& kw) {
   auto p = std::make_unique<PyPolicy>();
+  const std::string canonical = canonical_policy_name(name, 1);
+  // keyword options through the policy's tables (its own sections, then candidates)
+  PolicyOptions options;
+  for (auto item : kw) {
+    const std::string key = item.first.cast<std::string>();
+    const std::string who = "Policy " + canonical + ": " + key;
+    const OptionSpec& spec = policy_option_spec(canonical, key, "Policy " + canonical);
+    set_policy_option(canonical, options, key, option_arg(spec, item.second, who),
+                      "Policy " + canonical);
+  }
   std::shared_ptr<Perception> perception = given ? given : std::make_shared<OraclePerception>();
-  p->policy = make_policy(canonical_policy_name(name, 1), *perception);
+  p->policy = make_policy(canonical, *perception, options);
   std::lock_guard<std::mutex> lock(perceptions_mutex);
   if (!perceptions_in_use.insert(perception.get()).second)
     throw Error(
@@ -201,7 +212,7 @@ py::tuple decide_batch(std::vector<PyPolicy*> policies, py::list observations, p
       h[k] = 0;
       if (!act[k]) continue;
       try {
-        const Decision d = policies[k]->policy->decide(*obs[k], policies[k]->memory);
+        const Decision d = policies[k]->policy->decide(*obs[k]);
         h[k] = d.has_action;
         pushes[k] = d.action;
       } catch (const std::exception& e) {
@@ -221,12 +232,14 @@ void bind_policy(py::module_& m) {
                        "a built-in policy (scan, gupta, mdar, dar, derN, unveil, belief) with its "
                        "perception and its memory of one search. Call reset() between "
                        "episodes; one thread at a time; one perception per policy.")
-      .def(py::init([](py::object name, std::shared_ptr<Perception> perception) {
-             return new_policy(str_arg(name, "Policy: name"), std::move(perception));
+      .def(py::init([](py::object name, std::shared_ptr<Perception> perception,
+                       const py::kwargs& options) {
+             return new_policy(str_arg(name, "Policy: name"), std::move(perception), options);
            }),
            py::arg("name"), py::arg("perception") = nullptr,
            "name: a policy of laxray.policies(); perception: None (the exact oracle) or a "
-           "perception no other policy uses")
+           "perception no other policy uses; keywords: the policy's options (docs/options.md: "
+           "its own section's keys and the candidates', e.g. Policy(\"belief\", samples=16))")
       .def_property_readonly(
           "name", [](const PyPolicy& p) { return p.policy->name(); }, "the canonical name")
       .def("reset", &PyPolicy::reset, "forget the search so far (a new episode)")
@@ -239,7 +252,7 @@ void bind_policy(py::module_& m) {
             Decision d;
             {
               py::gil_scoped_release release;
-              d = p.policy->decide(obs, p.memory);
+              d = p.policy->decide(obs);
             }
             p.decided(obs);
             return decision_dict(d);
@@ -312,14 +325,26 @@ void py_bind_policies(py::module_& m) {
         "of (decision dict of Policy.decide, step dict of Env.step); termination revealed, "
         "budget or no_action");
   m.def(
-      "policies",
+      "policies", [] { return policy_names(); },
+      "the policy names bench accepts (built-in, then registered; derN for any N in [1, 10]); "
+      "Policy accepts every one but \"optimal\" (the bench's search on the true state)");
+  m.def(
+      "policy_info",
       [] {
-        std::vector<std::string> names = {"scan", "gupta", "mdar", "dar",
-                                          "der1", "der2",  "der3", "unveil"};
-        for (const std::string& r : registered_policies()) names.push_back(r);
-        return names;
+        py::list out;
+        for (const PolicyInfo& p : built_in_policies()) {
+          py::dict d;
+          d["name"] = p.name == "der" ? std::string("derN") : p.name;
+          d["summary"] = p.summary;
+          std::vector<std::string> sections = {"candidates"};
+          for (const std::string& s : p.sections) sections.push_back(s);
+          d["sections"] = p.privileged ? std::vector<std::string>{"optimal"} : sections;
+          d["bench_only"] = p.privileged;
+          out.append(d);
+        }
+        return out;
       },
-      "the policy names Policy and bench accept (built-in, then registered)");
+      "the built-in policies' registry: name, summary, option sections, bench_only");
 }
 
 }  // namespace laxray

@@ -59,6 +59,11 @@ if(EXISTS /usr/bin/python3)
                        PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION "cross_machine ok")
 endif()
 
+# docs/options.md and docs/policies.md are `laxray options` / `laxray policies` (the tables)
+add_test(NAME generated_docs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/generated_docs.sh
+                                     $<TARGET_FILE:laxray> ${PROJECT_SOURCE_DIR})
+set_tests_properties(generated_docs PROPERTIES PASS_REGULAR_EXPRESSION "generated_docs ok")
+
 # every relative link of README.md and docs/*.md resolves (files and heading anchors)
 if(EXISTS /usr/bin/python3)
   add_test(NAME doc_links COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/doc_links_test.py

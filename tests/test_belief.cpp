@@ -179,8 +179,7 @@ TEST_CASE("belief: one push that reveals is found", "[belief]") {
   const Observation obs = observe(b.scene);
   OraclePerception perception(PoseGrid{}, OccupancyOptions{}, shared_cache());
   const std::unique_ptr<Policy> p = make_policy("belief", perception);
-  PolicyMemory memory;
-  const Decision d = p->decide(obs, memory);
+  const Decision d = p->decide(obs);
   REQUIRE(d.has_action);
   // one push in the samples where the target is where it is; a few samples put it elsewhere
   CHECK(d.score >= 1.0);
@@ -202,10 +201,9 @@ TEST_CASE("belief: decisions from observations alone, the hidden state garbage",
       env.reset(scene, 0);
       OraclePerception perception(PoseGrid{}, OccupancyOptions{}, shared_cache());
       const std::unique_ptr<Policy> p = make_policy("belief", perception);
-      PolicyMemory memory;
       for (int t = 0; t < 4 && !env.done(); ++t) {
         seen.push_back(env.observe());
-        decided.push_back(p->decide(seen.back(), memory));
+        decided.push_back(p->decide(seen.back()));
         if (!decided.back().has_action) break;
         env.step(decided.back().action);
       }
@@ -215,9 +213,8 @@ TEST_CASE("belief: decisions from observations alone, the hidden state garbage",
     std::memset(scene.state.z.data(), 0xFF, scene.state.z.size() * sizeof(double));
     OraclePerception perception(PoseGrid{}, OccupancyOptions{}, shared_cache());
     const std::unique_ptr<Policy> p = make_policy("belief", perception);
-    PolicyMemory memory;
     for (size_t t = 0; t < seen.size(); ++t) {
-      const Decision d = p->decide(seen[t], memory);
+      const Decision d = p->decide(seen[t]);
       REQUIRE(d.has_action == decided[t].has_action);
       CHECK(d.action.label == decided[t].action.label);
       CHECK(d.action.side == decided[t].action.side);
@@ -239,9 +236,9 @@ TEST_CASE("belief: a name make_policy, the registry and bench options know", "[b
   CHECK(bench_config_to_json(c)["belief"]["horizon"] == 3);
   CHECK(bench_config_to_json(c)["belief"]["seed"] == 9);
   c.reveal = 0.8;
-  c.generator.cuboid_side_max = 0.08;
+  c.generator.objects.cuboid_side_max = 0.08;
   CHECK(belief_options(c).reveal == 0.8);
-  CHECK(belief_options(c).cuboid_side_max == 0.08);
+  CHECK(belief_options(c).prior.cuboid_side_max == 0.08);
   CHECK_THROWS_WITH(apply_bench_config_json(c, Json::parse(R"({"belief": {"nope": 1}})"), "s"),
                     Catch::Contains("nope"));
   CHECK_THROWS_WITH(apply_bench_config_json(c, Json::parse(R"({"belief": {"samples": 0}})"), "s"),

@@ -176,7 +176,9 @@ TEST_CASE("bench: bad options fail with a clear error and no output file", "[ben
                 err) == 1);
   CHECK(read_text(err).find("none.json: cannot open the model card") != std::string::npos);
   CHECK(run_cli("bench" + kSmall + " --perception nosuch -o " + out, err) == 1);
-  CHECK(read_text(err).find("unknown perception") != std::string::npos);
+  CHECK(
+      read_text(err).find("bench.perception must be one of \"oracle\", \"fcn\" (got \"nosuch\")") !=
+      std::string::npos);
   CHECK(run_cli("bench --policies dar --scenes 0 -q -o " + out, err) == 1);
   CHECK(run_cli("bench --policies dar,dar --scenes 1 -q -o " + out, err) == 1);
   CHECK(run_cli("bench --policies dar --occluders 2,2 --scenes 1 -q -o " + out, err) == 1);

@@ -288,8 +288,7 @@ TEST_CASE("der2: the tree search equals brute force over every two-push sequence
       for (size_t i = 0; i < got.size(); ++i) CHECK(got[i] == Approx(expected[i]).margin(1e-12));
       // the policy takes a push of the lowest score
       OraclePerception p(PoseGrid{}, OccupancyOptions{}, shared_cache());
-      PolicyMemory memory;
-      const Decision d = make_policy("der2", p)->decide(obs, memory);
+      const Decision d = make_policy("der2", p)->decide(obs);
       REQUIRE(d.has_action);
       const double lowest = *std::min_element(expected.begin(), expected.end());
       CHECK(d.score == Approx(lowest).margin(1e-9));

@@ -26,9 +26,9 @@ RolloutResult env_loop(Env& env, Policy& policy) {
   r.policy = policy.name();
   r.initial_visible_fraction = env.visible_fraction();
   r.termination = "budget";
-  PolicyMemory memory;
+  policy.reset();
   while (!env.done()) {
-    const Decision d = policy.decide(env.observe(), memory);
+    const Decision d = policy.decide(env.observe());
     if (!d.has_action) {
       r.termination = "no_action";
       break;
@@ -47,9 +47,8 @@ class FirstPush : public Policy {
  public:
   explicit FirstPush(Perception& p, const PolicyOptions& o) : dar_(make_policy("dar", p, o)) {}
   std::string name() const override { return "first_push"; }
-  Decision decide(const Observation& obs, PolicyMemory& memory) override {
-    return dar_->decide(obs, memory);
-  }
+  void reset() override { dar_->reset(); }
+  Decision decide(const Observation& obs) override { return dar_->decide(obs); }
 
  private:
   std::unique_ptr<Policy> dar_;
@@ -102,7 +101,6 @@ TEST_CASE("BatchEnv gives the same results on 1 and 2 threads", "[env]") {
     batch.reset(seeds.data(), occluders.data());
     std::vector<std::unique_ptr<OraclePerception>> perceptions;
     std::vector<std::unique_ptr<Policy>> policies;
-    std::vector<PolicyMemory> memories(n);
     for (int i = 0; i < n; ++i) {
       perceptions.push_back(std::make_unique<OraclePerception>());
       policies.push_back(make_policy("dar", *perceptions.back()));
@@ -117,8 +115,7 @@ TEST_CASE("BatchEnv gives the same results on 1 and 2 threads", "[env]") {
       std::vector<PushAction> pushes(n);
       for (int i = 0; i < n; ++i) {
         if (done[static_cast<size_t>(i)]) continue;
-        const Decision d = policies[static_cast<size_t>(i)]->decide(
-            obs[static_cast<size_t>(i)], memories[static_cast<size_t>(i)]);
+        const Decision d = policies[static_cast<size_t>(i)]->decide(obs[static_cast<size_t>(i)]);
         active[static_cast<size_t>(i)] = d.has_action;
         pushes[static_cast<size_t>(i)] = d.action;
       }
@@ -181,9 +178,8 @@ TEST_CASE("Env and BatchEnv refuse bad pushes and change nothing", "[env]") {
   std::vector<PushAction> pushes(n);
   for (int i = 0; i < n; ++i) {
     OraclePerception perception;
-    PolicyMemory memory;
     pushes[static_cast<size_t>(i)] =
-        make_policy("dar", perception)->decide(obs[static_cast<size_t>(i)], memory).action;
+        make_policy("dar", perception)->decide(obs[static_cast<size_t>(i)]).action;
   }
   // a NaN distance in env 0: nothing is stepped, not even the valid envs 1 and 2
   std::vector<PushAction> bad = pushes;
@@ -229,8 +225,7 @@ TEST_CASE("Env and BatchEnv leave the caller's floating-point mode as it was", "
   CHECK((_mm_getcsr() & control) == before);
   const Observation obs = env.observe();
   OraclePerception perception;
-  PolicyMemory memory;
-  const Decision d = make_policy("dar", perception)->decide(obs, memory);
+  const Decision d = make_policy("dar", perception)->decide(obs);
   if (d.has_action) env.step(d.action);
   CHECK((_mm_getcsr() & control) == before);
   CHECK(subnormals_kept());

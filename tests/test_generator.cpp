@@ -129,20 +129,20 @@ TEST_CASE("generator: objects follow the configured families", "[generator]") {
       if (m.kind[i] == ObjectKind::kCuboid) {
         ++cuboids;
         CHECK(m.footprint_count[i] == 4);
-        CHECK(m.height[i] == c.cuboid_height);
-        CHECK(b.max_x - b.min_x >= c.cuboid_side_min - 1e-12);
-        CHECK(b.max_x - b.min_x <= c.cuboid_side_max + 1e-12);
+        CHECK(m.height[i] == c.objects.cuboid_height);
+        CHECK(b.max_x - b.min_x >= c.objects.cuboid_side_min - 1e-12);
+        CHECK(b.max_x - b.min_x <= c.objects.cuboid_side_max + 1e-12);
         CHECK(b.max_x - b.min_x == Approx(b.max_z - b.min_z));  // square base
       } else {
         REQUIRE(m.kind[i] == ObjectKind::kCylinder);
         ++cylinders;
-        CHECK(m.footprint_count[i] == static_cast<uint32_t>(c.cylinder_sides));
+        CHECK(m.footprint_count[i] == static_cast<uint32_t>(c.objects.cylinder_sides));
         const Vec2 v = m.local_footprint(i).v[0];
         const double r = std::sqrt(v.x * v.x + v.z * v.z);
-        CHECK(r >= c.cylinder_radius_min - 1e-12);
-        CHECK(r <= c.cylinder_radius_max + 1e-12);
-        CHECK(m.height[i] >= c.cylinder_height_min);
-        CHECK(m.height[i] <= c.cylinder_height_max);
+        CHECK(r >= c.objects.cylinder_radius_min - 1e-12);
+        CHECK(r <= c.objects.cylinder_radius_max + 1e-12);
+        CHECK(m.height[i] >= c.objects.cylinder_height_min);
+        CHECK(m.height[i] <= c.objects.cylinder_height_max);
       }
     }
   }
@@ -210,8 +210,8 @@ TEST_CASE("generator: the target is hidden at t = 0", "[generator]") {
 // requests that cannot be met fail with laxray::Error, quickly
 TEST_CASE("generator: impossible requests are errors", "[generator]") {
   GeneratorConfig c = with_occluders(150);
-  c.cylinder_probability = 0;
-  c.cuboid_side_min = c.cuboid_side_max = 0.10;
+  c.objects.cylinder_probability = 0;
+  c.objects.cuboid_side_min = c.objects.cuboid_side_max = 0.10;
   const auto t0 = std::chrono::steady_clock::now();
   CHECK_THROWS_WITH(generate_scene(c, 1), Catch::Contains("150") && Catch::Contains("generator"));
   const double seconds =
@@ -238,18 +238,19 @@ TEST_CASE("generator: bad settings are errors", "[generator]") {
   };
   fails([](GeneratorConfig& c) { c.occluders = -1; }, "occluders");
   fails([](GeneratorConfig& c) { c.occluders = 201; }, "occluders");
-  fails([](GeneratorConfig& c) { c.cuboid_side_min = 0.2; }, "cuboid_side");
-  fails([](GeneratorConfig& c) { c.cuboid_side_min = 0; }, "cuboid_side");
-  fails([](GeneratorConfig& c) { c.cylinder_radius_max = std::nan(""); }, "cylinder_radius");
-  fails([](GeneratorConfig& c) { c.cylinder_height_min = -1; }, "cylinder_height");
-  fails([](GeneratorConfig& c) { c.cylinder_sides = 2; }, "cylinder_sides");
-  fails([](GeneratorConfig& c) { c.cylinder_sides = 65; }, "cylinder_sides");
-  fails([](GeneratorConfig& c) { c.cylinder_probability = 1.5; }, "cylinder_probability");
+  fails([](GeneratorConfig& c) { c.objects.cuboid_side_min = 0.2; }, "cuboid_side");
+  fails([](GeneratorConfig& c) { c.objects.cuboid_side_min = 0; }, "cuboid_side");
+  fails([](GeneratorConfig& c) { c.objects.cylinder_radius_max = std::nan(""); },
+        "cylinder_radius");
+  fails([](GeneratorConfig& c) { c.objects.cylinder_height_min = -1; }, "cylinder_height");
+  fails([](GeneratorConfig& c) { c.objects.cylinder_sides = 2; }, "cylinder_sides");
+  fails([](GeneratorConfig& c) { c.objects.cylinder_sides = 65; }, "cylinder_sides");
+  fails([](GeneratorConfig& c) { c.objects.cylinder_probability = 1.5; }, "cylinder_probability");
   fails([](GeneratorConfig& c) { c.view_cone_probability = -0.1; }, "view_cone_probability");
   fails([](GeneratorConfig& c) { c.max_visible_fraction = std::nan(""); }, "max_visible_fraction");
   fails([](GeneratorConfig& c) { c.min_gap = -0.01; }, "min_gap");
   fails([](GeneratorConfig& c) { c.max_attempts = 0; }, "max_attempts");
-  fails([](GeneratorConfig& c) { c.target_aspect_ratio = 0; }, "aspect ratio");
+  fails([](GeneratorConfig& c) { c.target_aspect_ratio = 0; }, "target_aspect_ratio");
 }
 
 // write then read: the same state, the same model, the same JSON, bit for bit

@@ -68,12 +68,11 @@ void lockstep_rollout(const BenchConfig& cfg, const std::string& policy_name, co
   po.der = cfg.der;
   po.unveil = cfg.unveil;
   std::unique_ptr<Policy> policy = make_policy(policy_name, perception, po);
-  PolicyMemory memory;
   while (!inc.done()) {
     const Observation obs = inc.observe();
     const Observation ref = full.observe();
     REQUIRE(same_observation(obs, ref));
-    const Decision d = policy->decide(obs, memory);
+    const Decision d = policy->decide(obs);
     if (!d.has_action) break;
     const EnvStep a = inc.step(d.action), b = full.step(d.action);
     ++out.steps;

@@ -380,8 +380,7 @@ TEST_CASE("plan: bad input is one line naming the file or field, and writes noth
         {"policy", "scan"},
         {"setup_hash", "x"},
         {"step", 1},
-        {"memory",
-         policy_memory_to_json(PolicyMemory{})}}.dump();
+        {"memory", Json::object()}}.dump();
     const CliResult r = cli(dir, good);
     CHECK(r.code == 1);
     CHECK_THAT(r.err, Catch::Contains("state of policy scan, not dar"));
@@ -392,11 +391,10 @@ TEST_CASE("plan: bad input is one line naming the file or field, and writes noth
 
 TEST_CASE("plan: a policy's memory survives the state file bit for bit", "[plan]") {
   const Scene scene = generated(6, 42);
-  for (const char* name : {"scan", "dar", "der1", "unveil"}) {
+  for (const char* name : {"scan", "dar", "der1", "unveil", "belief"}) {
     INFO(name);
     OraclePerception perception(PoseGrid{}, OccupancyOptions{}, test::shared_cache());
-    std::unique_ptr<Policy> a = make_policy(name, perception), b = make_policy(name, perception);
-    PolicyMemory kept, restored;
+    std::unique_ptr<Policy> kept = make_policy(name, perception);
     SceneState state = scene.state;
     Renderer r(scene.model);
     for (int step = 0; step < 4; ++step) {
@@ -404,10 +402,13 @@ TEST_CASE("plan: a policy's memory survives the state file bit for bit", "[plan]
       Frame f;
       r.render(f);
       const Observation obs = make_observation(scene.model, f);
-      const Json text = Json::parse(policy_memory_to_json(restored).dump());
-      restored = policy_memory_from_json(text, "state");
-      const Decision da = a->decide(obs, kept), db = b->decide(obs, restored);
-      CHECK(policy_memory_to_json(kept) == policy_memory_to_json(restored));
+      // a new process: a fresh policy restored from the state file's JSON text
+      OraclePerception other(PoseGrid{}, OccupancyOptions{}, test::shared_cache());
+      std::unique_ptr<Policy> restored = make_policy(name, other);
+      const Json text = Json::parse(policy_state_to_json(kept->save_state()).dump());
+      restored->restore_state(policy_state_from_json(text, "state"), "state");
+      const Decision da = kept->decide(obs), db = restored->decide(obs);
+      CHECK(kept->save_state() == restored->save_state());
       CHECK(da.history_after == db.history_after);
       REQUIRE(da.has_action == db.has_action);
       if (!da.has_action) break;
@@ -415,7 +416,34 @@ TEST_CASE("plan: a policy's memory survives the state file bit for bit", "[plan]
       CHECK(da.action.distance == db.action.distance);
       push_lateral(scene.model, state, object_of_label(da.action.label), da.action.distance);
     }
+    // reset() is a fresh search: the state of a policy that never decided
+    kept->reset();
+    CHECK(kept->save_state() == make_policy(name, perception)->save_state());
   }
-  CHECK_THROWS_WITH(policy_memory_from_json(Json{{"history", {1, -2}}}, "s.memory"),
-                    Catch::Contains("s.memory.history[1]"));
+}
+
+TEST_CASE("plan: a bad policy state names its key", "[plan]") {
+  OraclePerception perception(PoseGrid{}, OccupancyOptions{}, test::shared_cache());
+  const PolicyState good = make_policy("scan", perception)->save_state();
+  auto fails = [&](const char* policy, PolicyState s, const char* what) {
+    INFO(policy << ": " << what);
+    CHECK_THROWS_WITH(make_policy(policy, perception)->restore_state(s, "s.memory"),
+                      Catch::Contains(what));
+  };
+  PolicyState s = good;
+  s["history"] = {1, -2};
+  fails("scan", s, "s.memory.history[1]");
+  s = good;
+  s.erase("scan_direction");
+  fails("scan", s, "missing key \"scan_direction\"");
+  fails("dar", good, "unknown key \"scan_direction\" for policy dar");
+  s = good;
+  s["futile"] = {3, 2, 0, 1};
+  fails("scan", s, "s.memory.futile[0].side");
+  s = good;
+  s["pose_count"] = {4};
+  s["poses"] = {4};
+  fails("scan", s, "s.memory.poses[0]");
+  CHECK_THROWS_WITH(policy_state_from_json(Json{{"history", "x"}}, "s.memory"),
+                    Catch::Contains("s.memory.history must be an array of numbers"));
 }

@@ -18,9 +18,9 @@
 #include "laxray/io/image_io.hpp"
 #include "laxray/perception/distribution.hpp"
 #include "laxray/perception/perception.hpp"
+#include "laxray/perception/predict.hpp"
 #include "laxray/policies/policy.hpp"
 #include "laxray/policies/policy_common.hpp"
-#include "laxray/perception/predict.hpp"
 #include "tests/hand_scenes.hpp"
 
 using namespace laxray;
@@ -64,8 +64,7 @@ struct Scored {
   double area = 0, entropy = 0;
 };
 std::vector<Scored> score_candidates(const Observation& obs, Perception& perception) {
-  PolicyMemory m;
-  const Decision d = make_policy("dar", perception)->decide(obs, m);
+  const Decision d = make_policy("dar", perception)->decide(obs);
   const SceneEstimate est = estimate_objects(obs);
   const std::vector<float> empty = empty_shelf_depth(obs.camera, obs.shelf);
   std::vector<Scored> out;
@@ -100,8 +99,7 @@ TEST_CASE("dar: the clear first push, both ways", "[policies]") {
     validate_scene(b.scene);
     REQUIRE(visible(b.scene) < 0.05);
     Run run("dar");
-    PolicyMemory memory;
-    const Decision d = run.policy->decide(observe(b.scene), memory);
+    const Decision d = run.policy->decide(observe(b.scene));
     REQUIRE(d.has_action);
     CHECK(pushes(d.action, wide));
     CHECK(d.action.distance * sign > 0.1);
@@ -141,8 +139,7 @@ TEST_CASE("dar, gupta: never cover a partly revealed target more", "[policies]")
   REQUIRE(has_cover);
   for (const char* name : {"dar", "gupta"}) {
     INFO(name);
-    PolicyMemory memory;
-    const Decision d = make_policy(name, perception)->decide(obs, memory);
+    const Decision d = make_policy(name, perception)->decide(obs);
     REQUIRE(d.has_action);
     CHECK_FALSE(same_action(d.action, cover));
     CHECK(pushes(d.action, e));
@@ -229,9 +226,8 @@ TEST_CASE("der1 and dar choose differently by their definitions", "[policies]") 
   // not a near tie: the two criteria really disagree
   CHECK(scored[best_area].entropy > scored[best_entropy].entropy + 1e-3);
   CHECK(scored[best_entropy].area < scored[best_area].area - 0.005);
-  PolicyMemory m1, m2;
-  const Decision dar = make_policy("dar", perception)->decide(obs, m1);
-  const Decision der = make_policy("der1", perception)->decide(obs, m2);
+  const Decision dar = make_policy("dar", perception)->decide(obs);
+  const Decision der = make_policy("der1", perception)->decide(obs);
   REQUIRE(dar.has_action);
   REQUIRE(der.has_action);
   CHECK(same_action(dar.action, scored[best_area].action));
@@ -284,9 +280,8 @@ TEST_CASE("policies decide the same after a depth PNG round trip", "[policies]")
   OraclePerception perception(PoseGrid{}, OccupancyOptions{}, shared_cache());
   for (const char* name : {"scan", "gupta", "mdar", "dar", "der1", "der2"}) {
     INFO(name);
-    PolicyMemory m1, m2;
-    const Decision d1 = make_policy(name, perception)->decide(obs, m1);
-    const Decision d2 = make_policy(name, perception)->decide(png, m2);
+    const Decision d1 = make_policy(name, perception)->decide(obs);
+    const Decision d2 = make_policy(name, perception)->decide(png);
     REQUIRE(d1.has_action);
     REQUIRE(d2.has_action);
     CHECK(same_action(d1.action, d2.action));
@@ -335,7 +330,7 @@ TEST_CASE("candidates: only futile_memory drops a push that moved nothing", "[po
   for (bool memory : {false, true}) {
     PolicyOptions po;
     po.candidates.futile_memory = memory;
-    PolicyMemory m;
+    SearchMemory m;
     const CandidateSet first = policy_candidates(obs, m, po.candidates);
     REQUIRE_FALSE(first.pushes.empty());
     // the last push "moved nothing": the same observation comes back

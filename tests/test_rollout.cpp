@@ -95,8 +95,7 @@ TEST_CASE("rollout: no candidate push ends the rollout, for every policy", "[rol
   OraclePerception perception(PoseGrid{}, OccupancyOptions{}, shared_cache());
   for (const char* name : kPolicies) {
     INFO(name);
-    PolicyMemory memory;
-    const Decision d = make_policy(name, perception)->decide(obs, memory);
+    const Decision d = make_policy(name, perception)->decide(obs);
     CHECK_FALSE(d.has_action);
     CHECK(d.candidates == 0);
     const RolloutResult r = rollout(scene, name);

@@ -442,14 +442,14 @@ Json summary_json(const DatasetConfig& config, const SplitCounts& counts, const 
 DatasetConfig default_dataset_config() {
   DatasetConfig c;
   c.test_generator = c.generator;
-  c.test_generator.cylinder_sides = 5;  // pentagonal prisms instead of 16-gon cylinders
-  c.test_generator.cylinder_radius_min = 0.02;
-  c.test_generator.cylinder_radius_max = 0.055;
-  c.test_generator.cylinder_height_min = 0.08;
-  c.test_generator.cylinder_height_max = 0.24;
-  c.test_generator.cuboid_side_min = 0.03;  // wider and taller boxes than in training
-  c.test_generator.cuboid_side_max = 0.11;
-  c.test_generator.cuboid_height = 0.16;
+  c.test_generator.objects.cylinder_sides = 5;  // pentagonal prisms instead of 16-gon cylinders
+  c.test_generator.objects.cylinder_radius_min = 0.02;
+  c.test_generator.objects.cylinder_radius_max = 0.055;
+  c.test_generator.objects.cylinder_height_min = 0.08;
+  c.test_generator.objects.cylinder_height_max = 0.24;
+  c.test_generator.objects.cuboid_side_min = 0.03;  // wider and taller boxes than in training
+  c.test_generator.objects.cuboid_side_max = 0.11;
+  c.test_generator.objects.cuboid_height = 0.16;
   return c;
 }
 

@@ -12,6 +12,7 @@
 #include "laxray/base/hash.hpp"
 #include "laxray/engine/observe.hpp"
 #include "laxray/io/image_io.hpp"
+#include "laxray/io/options_json.hpp"
 #include "laxray/io/policy_state.hpp"
 #include "laxray/io/scene_io.hpp"
 #include "laxray/perception/perception.hpp"
@@ -30,6 +31,17 @@ double positive(const Json& j, const char* key, const std::string& path) {
 
 Json vec3(const double* v) {
   return Json::array({v[0], v[1], v[2]});
+}
+
+// the oracle's keys: the bench's tables (one range per key)
+const OptionTable<PlanSetup>& plan_oracle_table() {
+  static const OptionTable<PlanSetup> table = [] {
+    OptionTable<PlanSetup> t;
+    t.include(&PlanSetup::grid, pose_grid_table())
+        .include(&PlanSetup::occupancy, occupancy_option_table());
+    return t;
+  }();
+  return table;
 }
 
 }  // namespace
@@ -68,20 +80,8 @@ PlanSetup plan_setup_from_json(const Json& j, const std::string& src) {
   if (!(s.candidates.min_push_distance >= 0)) throw Error(src + ".min_push_distance must be >= 0");
   s.reveal = get_number_or(j, "reveal", src, s.reveal);
   if (!(s.reveal > 0 && s.reveal <= 1)) throw Error(src + ".reveal must be in (0, 1]");
-  if (j.contains("oracle")) {
-    const Json& o = j["oracle"];
-    const std::string p = src + ".oracle";
-    check_keys(o, {"nx", "nz", "nrot", "depth_tolerance"}, p);
-    s.grid.nx = get_int_or(o, "nx", p, s.grid.nx);
-    s.grid.nz = get_int_or(o, "nz", p, s.grid.nz);
-    s.grid.nrot = get_int_or(o, "nrot", p, s.grid.nrot);
-    if (s.grid.nx < 1 || s.grid.nz < 1 || s.grid.nrot < 1 || s.grid.nx > 200 || s.grid.nz > 200 ||
-        s.grid.nrot > 64)
-      throw Error(p + ": nx, nz must be in [1, 200] and nrot in [1, 64]");
-    s.occupancy.depth_tolerance =
-        get_number_or(o, "depth_tolerance", p, s.occupancy.depth_tolerance);
-    if (!(s.occupancy.depth_tolerance >= 0)) throw Error(p + ".depth_tolerance must be >= 0");
-  }
+  if (j.contains("oracle"))
+    apply_options_json(plan_oracle_table(), s, j["oracle"], src + ".oracle", "oracle");
   if (j.contains("segmentation")) {
     const Json& g = j["segmentation"];
     const std::string p = src + ".segmentation";
@@ -116,11 +116,7 @@ Json plan_setup_to_json(const PlanSetup& s) {
               {"blade", {{"thickness", s.blade_thickness}, {"height", s.candidates.blade_height}}},
               {"min_push_distance", s.candidates.min_push_distance},
               {"reveal", s.reveal},
-              {"oracle",
-               {{"nx", s.grid.nx},
-                {"nz", s.grid.nz},
-                {"nrot", s.grid.nrot},
-                {"depth_tolerance", s.occupancy.depth_tolerance}}},
+              {"oracle", options_to_json(plan_oracle_table(), s)},
               {"segmentation",
                {{"shelf_tolerance", g.shelf_tolerance},
                 {"edge_threshold", g.edge_threshold},
@@ -213,7 +209,8 @@ PlanInputs read_plan_inputs(const PlanRequest& rq, const PlanSetup& setup) {
 
 // the policy's memory and step from the state file (a fresh search when it does not exist)
 struct PlanState {
-  PolicyMemory memory;
+  PolicyState memory;  // empty: a fresh search
+  bool restored = false;
   int step = 0;
 };
 PlanState read_plan_state(const PlanRequest& rq, const std::string& policy_name,
@@ -221,6 +218,10 @@ PlanState read_plan_state(const PlanRequest& rq, const std::string& policy_name,
   PlanState state;
   if (!std::filesystem::exists(rq.state)) return state;
   const Json st = read_json_file(rq.state);
+  if (st.is_object() && st.value("format", "") == "laxray.plan-state/1")
+    throw Error(rq.state +
+                ": a state file of an earlier laxray (laxray.plan-state/1, one memory "
+                "layout for every policy); start the search with a new state file");
   if (!st.is_object() || st.value("format", "") != kPlanStateFormat)
     throw Error(rq.state + ": not a plan state file (format " + kPlanStateFormat + ")");
   const std::string p = get_string(st, "policy", rq.state);
@@ -232,7 +233,8 @@ PlanState read_plan_state(const PlanRequest& rq, const std::string& policy_name,
                 " (use a new state file per search)");
   state.step = get_int(st, "step", rq.state);
   if (state.step < 0) throw Error(rq.state + ".step must be >= 0");
-  state.memory = policy_memory_from_json(require_key(st, "memory", rq.state), rq.state + ".memory");
+  state.memory = policy_state_from_json(require_key(st, "memory", rq.state), rq.state + ".memory");
+  state.restored = true;
   return state;
 }
 
@@ -301,13 +303,15 @@ void describe_push(const PushAction& a, const Camera& camera, Json& plan) {
 
 // the policy's decision into plan.json and the picture's frame
 void decide_plan(const PlanSetup& setup, const std::string& policy_name, const PolicyOptions& po,
-                 const Observation& obs, PolicyMemory& memory, size_t objects_seen, Json& plan,
-                 StepFrame& frame) {
+                 const Observation& obs, const std::string& state_path, PlanState& state,
+                 size_t objects_seen, Json& plan, StepFrame& frame) {
   auto cache =
       std::make_shared<const SilhouetteCache>(obs.camera, obs.shelf, obs.target, setup.grid);
   OraclePerception perception(setup.grid, setup.occupancy, cache);
   std::unique_ptr<Policy> policy = make_policy(policy_name, perception, po);
-  const Decision d = policy->decide(obs, memory);
+  if (state.restored) policy->restore_state(state.memory, state_path + ".memory");
+  const Decision d = policy->decide(obs);
+  state.memory = policy->save_state();
   plan["candidates"] = d.candidates;
   plan["entropy"] = d.entropy;
   plan["score"] = d.score;
@@ -376,13 +380,13 @@ PlanOutcome run_plan(const PlanRequest& rq) {
                       "): no push needed";
     plan["push"] = nullptr;
   } else {
-    decide_plan(setup, policy_name, po, obs, state.memory, est.objects.size(), plan, frame);
+    decide_plan(setup, policy_name, po, obs, rq.state, state, est.objects.size(), plan, frame);
     out.write_state = true;
     out.state = Json{{"format", kPlanStateFormat},
                      {"policy", policy_name},
                      {"setup_hash", setup_hash},
                      {"step", state.step + 1},
-                     {"memory", policy_memory_to_json(state.memory)}};
+                     {"memory", policy_state_to_json(state.memory)}};
   }
   out.summary = policy_name + " step " + std::to_string(state.step) + ": " +
                 plan["message"].get<std::string>();

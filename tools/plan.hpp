@@ -11,16 +11,16 @@
 
 #include "laxray/engine/scene.hpp"
 #include "laxray/io/json_util.hpp"
-#include "laxray/policies/candidates.hpp"
 #include "laxray/perception/occupancy.hpp"
 #include "laxray/perception/segmentation.hpp"
+#include "laxray/policies/candidates.hpp"
 #include "laxray/tools/plot.hpp"
 
 namespace laxray {
 
 constexpr const char* kSetupFormat = "laxray.setup/1";
 constexpr const char* kPlanFormat = "laxray.plan/1";
-constexpr const char* kPlanStateFormat = "laxray.plan-state/1";
+constexpr const char* kPlanStateFormat = "laxray.plan-state/2";
 
 struct PlanSetup {
   Camera camera;
@@ -28,7 +28,7 @@ struct PlanSetup {
   TargetShape target;
   double blade_thickness = 0.01;
   CandidateOptions candidates;
-  double reveal = 0.9;  // estimated visible fraction at which plan reports "revealed"
+  double reveal = kDefaultReveal;  // estimated visible fraction at which plan reports "revealed"
   PoseGrid grid;
   OccupancyOptions occupancy;
   SegmentationOptions segmentation;

@@ -61,8 +61,8 @@ void decide_loop(benchmark::State& state, const std::string& policy, int occlude
   size_t i = 0;
   long candidates = 0;
   for (auto _ : state) {
-    laxray::PolicyMemory memory;
-    const laxray::Decision d = p->decide(c.observations[i++ % c.observations.size()], memory);
+    p->reset();  // a fresh search each iteration
+    const laxray::Decision d = p->decide(c.observations[i++ % c.observations.size()]);
     candidates += d.candidates;
     benchmark::DoNotOptimize(d.action.distance);
   }

@@ -7,7 +7,7 @@
 #include <exception>
 #include <laxray/bench/bench_api.hpp>
 #include <laxray/policies/policy.hpp>
-#include <laxray/policies/policy_common.hpp>
+#include <laxray/policies/search_memory.hpp>
 #include <memory>
 #include <string>
 
@@ -18,10 +18,13 @@ class NearestFirst : public laxray::Policy {
   explicit NearestFirst(laxray::Perception& perception) : perception_(perception) {}
   std::string name() const override { return "nearest_first"; }
 
-  laxray::Decision decide(const laxray::Observation& obs, laxray::PolicyMemory& memory) override {
+  // a new search: the memory of the last one goes
+  void reset() override { memory_ = {}; }
+
+  laxray::Decision decide(const laxray::Observation& obs) override {
     // the distribution is recorded (entropy, history) though the rule does not use it
-    laxray::Decision d = laxray::perceive(perception_, obs, memory, true);
-    const laxray::CandidateSet set = laxray::policy_candidates(obs, memory, {});
+    laxray::Decision d = laxray::perceive(perception_, obs, memory_, true);
+    const laxray::CandidateSet set = laxray::policy_candidates(obs, memory_, {});
     d.candidates = static_cast<int>(set.pushes.size());
     double best_z = 0;
     for (const laxray::PushAction& a : set.pushes) {
@@ -39,12 +42,13 @@ class NearestFirst : public laxray::Policy {
         best_z = z;
       }
     }
-    laxray::remember_push(memory, d, set.estimate);
+    laxray::remember_push(memory_, d, set.estimate);
     return d;
   }
 
  private:
   laxray::Perception& perception_;
+  laxray::SearchMemory memory_;  // P'_{t-1} and the futile pushes of this search
 };
 
 }  // namespace

@@ -98,6 +98,52 @@ def info_mask(env):
     return env._info()["action_mask"]
 
 
+def test_record_video(gym, tmp_path, monkeypatch):
+    # gymnasium's RecordVideo on ShelfEnv: an episode's frames, every step's, each the engine's
+    # picture. It encodes with moviepy, which Debian 12 does not package: where moviepy is
+    # absent the encoder alone is replaced by a stand-in that keeps the frames it is given (the
+    # wrapper's triggering, capture and hand-over are gymnasium's own code)
+    import types
+    written = {}
+    try:
+        import moviepy  # noqa: F401
+        real = True
+    except ImportError:
+        real = False
+
+        class ImageSequenceClip:
+            def __init__(self, frames, fps):
+                self.frames, self.fps = [np.array(f) for f in frames], fps
+
+            def write_videofile(self, path, logger=None):
+                written[path] = self.frames
+                np.save(path + ".npy", np.stack(self.frames))
+
+        modules = {name: types.ModuleType(name) for name in
+                   ("moviepy", "moviepy.video", "moviepy.video.io",
+                    "moviepy.video.io.ImageSequenceClip")}
+        modules["moviepy.video.io.ImageSequenceClip"].ImageSequenceClip = ImageSequenceClip
+        for name, module in modules.items():
+            monkeypatch.setitem(sys.modules, name, module)
+    env = gym.wrappers.RecordVideo(laxray.ShelfEnv(occluders=4, render_mode="rgb_array"),
+                                   str(tmp_path), episode_trigger=lambda e: e == 0,
+                                   disable_logger=True)
+    _, info = env.reset(options=table_scene(4, 0))
+    h, w = env.observation_space["depth"].shape
+    steps, done = 0, False
+    while not done:
+        _, _, terminated, truncated, info = env.step(first_valid(info["action_mask"]))
+        steps, done = steps + 1, terminated or truncated
+    env.close()
+    videos = sorted(p for p in os.listdir(tmp_path) if p.endswith(".mp4") or p.endswith(".npy"))
+    assert videos, os.listdir(tmp_path)
+    if not real:
+        (frames,) = written.values()
+        assert len(frames) == steps + 1  # the reset's picture and one per step
+        assert all(f.shape == (h, w, 3) and f.dtype == np.uint8 for f in frames)
+        assert any(not np.array_equal(frames[0], f) for f in frames[1:])  # the pushes show
+
+
 def test_action_mask_samples(gym):
     # gymnasium's Discrete.sample(mask=...) takes the int8 mask as it is
     env = laxray.ShelfEnv(occluders=4)

@@ -168,6 +168,47 @@ def test_bench_arguments():
         laxray.bench(policies=["dar"], scene=3)
 
 
+def test_policy_options_are_checked_like_the_scenario_files():
+    # every built-in policy's options are keywords, through the same tables as the scenario
+    # files (docs/options.md): a wrong key or value names itself
+    assert laxray.Policy("belief", samples=4, hidden_max=0, vote=True).name == "belief"
+    assert laxray.Policy("der2", entropy="normalised", blade_margin=True).name == "der2"
+    assert laxray.Policy("unveil", horizon=2, visible=np.float32(0.8)).name == "unveil"
+    with pytest.raises(laxray.Error, match=r'unknown option "samples" of policy dar'):
+        laxray.Policy("dar", samples=4)
+    with pytest.raises(laxray.Error, match=r"samples must be an integer in \[1, 256\] \(got 0\)"):
+        laxray.Policy("belief", samples=0)
+    with pytest.raises(laxray.Error, match=r'entropy must be one of "paper", "normalised"'):
+        laxray.Policy("der1", entropy="shannon")
+    with pytest.raises(TypeError, match="vote must be True or False"):
+        laxray.Policy("belief", vote=1)
+    with pytest.raises(TypeError, match="samples must be an integer"):
+        laxray.Policy("belief", samples=np.bool_(True))
+    with pytest.raises(laxray.Error, match="optimal.*bench"):
+        laxray.Policy("optimal")
+
+
+def test_bench_option_sections():
+    one = dict(policies=["belief"], occluders=[2], scenes=1, threads=1)
+    a = laxray.bench(**one, belief={"samples": 2, "hidden_max": 0})
+    assert a["config"]["belief"]["samples"] == 2 and a["config"]["belief"]["hidden_max"] == 0
+    with pytest.raises(laxray.Error, match=r'bench: belief: unknown belief key "sample"'):
+        laxray.bench(**one, belief={"sample": 2})
+    with pytest.raises(laxray.Error, match=r"bench: oracle.nx must be an integer in \[1, 200\]"):
+        laxray.bench(**one, oracle={"nx": 500})
+    with pytest.raises(TypeError, match="bench: unveil must be a dict"):
+        laxray.bench(**one, unveil=3)
+
+
+def test_policy_registry_lists_every_built_in():
+    names = laxray.policies()
+    for p in ["scan", "gupta", "mdar", "dar", "der1", "unveil", "belief", "optimal"]:
+        assert p in names
+    info = {p["name"]: p for p in laxray.policy_info()}
+    assert info["belief"]["sections"] == ["candidates", "belief"]
+    assert info["optimal"]["bench_only"] and not info["dar"]["bench_only"]
+
+
 def test_batch_step_is_all_or_nothing():
     b = batch()
     obs = b.observe()

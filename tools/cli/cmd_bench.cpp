@@ -30,11 +30,11 @@ extern "C" void request_stop(int) {
 }
 
 struct Options {
-  std::vector<std::string> policies;
+  std::vector<std::string> policies, settings;
   std::vector<int> occluders, horizons;
   int scenes = 50, threads = 0, max_actions = 10;
   uint64_t seed = 0;
-  double reveal = 0.9, checkpoint_seconds = 30;
+  double reveal = kDefaultReveal, checkpoint_seconds = 30;
   std::string perception = "oracle", fcn_model, config, shard, out, markdown, noise, traces;
   bool resume = false, quiet = false;
 };
@@ -49,8 +49,8 @@ struct Overrides {
 Overrides add_protocol_options(CLI::App* sub, Options& opt) {
   Overrides o;
   o.policies = sub->add_option("--policies", opt.policies,
-                               "comma list (default scan,gupta,mdar,dar,der1,der2,der3; also "
-                               "unveil)")
+                               "comma list (default scan,gupta,mdar,dar,der1,der2,der3; any of " +
+                                   policy_names_text() + "; `laxray policies`)")
                    ->delimiter(',');
   o.occluders = sub->add_option("--occluders", opt.occluders, "occluder counts (default 2,4,6,8)")
                     ->delimiter(',');
@@ -71,6 +71,9 @@ Overrides add_protocol_options(CLI::App* sub, Options& opt) {
                   "object; flags override it");
   sub->add_option("--noise", opt.noise,
                   "sensor-noise model JSON (engine/noise.hpp; default: no noise)");
+  sub->add_option("--set", opt.settings,
+                  "section.key=value over the scenario file, e.g. belief.samples=16 (repeatable; "
+                  "`laxray options` lists every key)");
   return o;
 }
 
@@ -106,6 +109,7 @@ BenchConfig bench_config_of(const Options& opt, const Overrides& o) {
   if (!opt.noise.empty())
     config.noise = noise_model_from_json(read_json_file(opt.noise), opt.noise);
   if (o.shard->count()) parse_shard(opt.shard, config.shard_index, config.shard_count);
+  for (const std::string& s : opt.settings) apply_bench_setting(config, s, "--set");
   finalize_bench_config(config);
   return config;
 }

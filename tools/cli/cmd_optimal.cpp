@@ -47,7 +47,7 @@ Run add_optimal_command(CLI::App& app) {
   struct Options {
     std::string scene, out;
     int max_actions = 10;
-    double reveal = 0.9;
+    double reveal = kDefaultReveal;
     long max_states = OptimalOptions{}.max_states;
     int beam_width = OptimalOptions{}.beam_width;
     bool no_half_steps = false;

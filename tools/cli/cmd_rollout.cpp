@@ -98,11 +98,10 @@ struct Options {
   std::string scene, policy, out, config;
   int occluders = -1, scene_index = -1;
   int horizon = 1, max_actions = 10;
-  double reveal = 0.9;
+  double reveal = kDefaultReveal;
   std::string perception = "oracle", fcn_model = "models/fcn.onnx";
-  std::string der_entropy = "paper", der_lookahead = "tree", der_tie_break = "area";
-  std::string der_prediction = "image", der_cover_rule = "dar";
-  UnveilOptions unveil;
+  // section.key=value over the protocol's defaults (--set, and the --der-* / --unveil-* flags)
+  std::vector<std::string> settings;
 };
 
 // the policy options of a rollout on a scene file (a protocol file sets them all with --config)
@@ -112,36 +111,22 @@ void add_policy_options(CLI::App* sub, Options& opt) {
   sub->add_option("--reveal", opt.reveal, "visible fraction that counts as revealed");
   sub->add_option("--perception", opt.perception, "oracle | fcn (default oracle)");
   sub->add_option("--fcn-model", opt.fcn_model, "ONNX model for --perception fcn");
-  sub->add_option("--der-entropy", opt.der_entropy, "DER-n objective: paper | normalised");
-  sub->add_option("--der-lookahead", opt.der_lookahead, "DER-n lookahead: tree | greedy");
-  sub->add_option("--der-tie-break", opt.der_tie_break, "DER-n ties: area | first");
-  sub->add_option("--der-cover-rule", opt.der_cover_rule,
-                  "DER-n and a partly seen target: dar (never cover it more) | none");
-  sub->add_option("--der-prediction", opt.der_prediction,
-                  "DER-n next observation: image | simulator (privileged, for ablations)");
-  sub->add_option("--unveil-horizon", opt.unveil.horizon, "unveil: pushes looked ahead (1)");
-  sub->add_option("--unveil-visible", opt.unveil.visible,
-                  "unveil: seen share of a pose that counts as revealed (0.9)");
-  sub->add_option("--unveil-object-weight", opt.unveil.object_weight,
-                  "unveil: value factor per object in a pose's way (0.5)");
-  sub->add_option("--unveil-discount", opt.unveil.discount, "unveil: per-step discount (0.95)");
-  sub->add_option("--unveil-sweep", opt.unveil.sweep, "unveil: the sweep rule, true | false");
-  sub->add_option("--unveil-pose-gain", opt.unveil.pose_gain,
-                  "unveil: gain from pose values (true) or DAR's area reduction (false)");
-}
-
-// --der-* and --unveil-* as the policies' options
-PolicyOptions policy_options_of(const Options& opt) {
-  PolicyOptions options;
-  options.horizon = opt.horizon;
-  options.der.entropy = parse_der_entropy(opt.der_entropy, "--der-entropy");
-  options.der.lookahead = parse_der_lookahead(opt.der_lookahead, "--der-lookahead");
-  options.der.tie_break = parse_der_tie_break(opt.der_tie_break, "--der-tie-break");
-  options.der.cover_rule = parse_der_cover_rule(opt.der_cover_rule, "--der-cover-rule");
-  options.unveil = opt.unveil;
-  if (opt.der_prediction != "image" && opt.der_prediction != "simulator")
-    throw Error("--der-prediction must be image or simulator (got \"" + opt.der_prediction + "\")");
-  return options;
+  sub->add_option("--set", opt.settings,
+                  "section.key=value, e.g. belief.samples=16 (repeatable; `laxray options`)");
+  // the older flags: each one a --set of its key
+  const std::pair<const char*, const char*> aliases[] = {
+      {"--der-entropy", "der.entropy"},          {"--der-lookahead", "der.lookahead"},
+      {"--der-tie-break", "der.tie_break"},      {"--der-cover-rule", "der.cover_rule"},
+      {"--der-prediction", "der.prediction"},    {"--unveil-horizon", "unveil.horizon"},
+      {"--unveil-visible", "unveil.visible"},    {"--unveil-object-weight", "unveil.object_weight"},
+      {"--unveil-discount", "unveil.discount"},  {"--unveil-sweep", "unveil.sweep"},
+      {"--unveil-pose-gain", "unveil.pose_gain"}};
+  for (const auto& [flag, key] : aliases) {
+    const std::string k = key;
+    sub->add_option_function<std::string>(
+        flag, [&opt, k](const std::string& v) { opt.settings.push_back(k + "=" + v); },
+        "as --set " + k + "=...");
+  }
 }
 
 // a rollout of --policy on the scene file, with the command's options
@@ -154,9 +139,14 @@ void rollout_on_scene_file(const Options& opt) {
   if (opt.perception == "fcn")
     fcn = std::make_unique<FcnPerception>(std::make_shared<const FcnModel>(opt.fcn_model));
   Perception& perception = fcn ? static_cast<Perception&>(*fcn) : oracle;
-  PolicyOptions options = policy_options_of(opt);
+  // the options as a bench protocol holds them (the same tables, the same checks)
+  BenchConfig protocol;
+  protocol.reveal = opt.reveal;
+  for (const std::string& s : opt.settings) apply_bench_setting(protocol, s, "--set");
+  PolicyOptions options = bench_policy_options(protocol);
+  options.horizon = opt.horizon;
   std::unique_ptr<SimulatorPrediction> true_next;
-  if (opt.der_prediction == "simulator") {
+  if (protocol.der_prediction == "simulator") {
     true_next = std::make_unique<SimulatorPrediction>(scene.model);
     options.next_observation = true_next.get();
   }
@@ -192,9 +182,7 @@ Run add_rollout_command(CLI::App& app) {
       sub->add_option("--occluders", opt->occluders, "with --config: the occluder count");
   CLI::Option* o_k =
       sub->add_option("--scene", opt->scene_index, "with --config: the scene index (0-based)");
-  sub->add_option("--policy", opt->policy,
-                  "scan, gupta, mdar, dar, der, der1, der2, der3, ..., unveil, or optimal "
-                  "(privileged)")
+  sub->add_option("--policy", opt->policy, policy_names_text() + " (`laxray policies`)")
       ->required();
   sub->add_option("--out", opt->out, "output folder")->required();
   add_policy_options(sub, *opt);

@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
   add(laxray::cli::add_eval_perception_command);
   add(laxray::cli::add_report_command);
   add(laxray::cli::add_optimal_command);
+  add(laxray::cli::add_options_command);
+  add(laxray::cli::add_policies_command);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,249 @@
+#pragma once
+// One table per options struct: each option's key, its member, its allowed values and its doc.
+// Every reader (scenario JSON: io/options_json.hpp; Python keywords; `--set section.key=value`),
+// every writer (a result's config), the validation and the documentation (`laxray options`,
+// docs/options.md) go through the table, so adding an option is one row plus its use
+// (docs/architecture.md, "Adding an option").
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include "laxray/base/error.hpp"
+
+namespace laxray {
+
+// the seen share of the target that counts as revealed: the paper's protocol (§VI-A), the
+// default of every struct that has one
+constexpr double kDefaultReveal = 0.9;
+
+enum class OptionKind { kFlag, kInt, kReal, kSeed, kChoice, kText };
+
+// an option's value as the parsers hand it over and the writers read it (the member of its kind)
+struct OptionValue {
+  bool flag = false;    // kFlag
+  int64_t integer = 0;  // kInt
+  double real = 0;      // kReal
+  uint64_t seed = 0;    // kSeed
+  std::string text;     // kChoice, kText
+};
+
+// the allowed values of a number: lo..hi, either end open or closed; infinite ends are unbounded
+struct OptionRange {
+  double lo = -INFINITY, hi = INFINITY;
+  bool lo_open = false, hi_open = false;
+  bool contains(double v) const;
+};
+OptionRange closed(double lo, double hi);       // [lo, hi]
+OptionRange open_closed(double lo, double hi);  // (lo, hi]
+OptionRange open_range(double lo, double hi);   // (lo, hi)
+OptionRange at_least(double lo);                // [lo, inf), finite
+OptionRange above(double lo);                   // (lo, inf), finite
+
+struct OptionSpec {
+  std::string key;
+  OptionKind kind = OptionKind::kReal;
+  OptionRange range;                 // kInt, kReal
+  std::vector<std::string> choices;  // kChoice
+  std::string doc;
+  // "an integer in [1, 256]", "a number in (0, 1]", "true or false", "a non-negative integer",
+  // "one of \"paper\", \"normalised\""
+  std::string allowed() const;
+  // throws Error("<path> must be <allowed> (got <value>)") when `v` is not allowed
+  void check(const OptionValue& v, const std::string& path) const;
+  // the value as a scenario file writes it (strings quoted)
+  std::string format(const OptionValue& v) const;
+};
+
+// a documented option: the table's rows with their default values, for `laxray options`
+struct OptionDoc {
+  std::string key, default_value, allowed, doc;
+};
+
+template <class S>
+class OptionTable {
+ public:
+  struct Row {
+    OptionSpec spec;
+    std::function<OptionValue(const S&)> get;
+    std::function<void(S&, const OptionValue&)> set;
+  };
+  using Invariant = std::function<void(const S&, const std::string& path)>;
+
+  // integral members (int, long, ...): an integer in `range`
+  template <class T>
+  OptionTable& integer(const char* key, T S::*member, OptionRange range, std::string doc) {
+    static_assert(std::is_integral_v<T> && !std::is_same_v<T, bool>, "an integral member");
+    Row r{spec(key, OptionKind::kInt, range, std::move(doc)), nullptr, nullptr};
+    r.get = [member](const S& s) {
+      OptionValue v;
+      v.integer = static_cast<int64_t>(s.*member);
+      return v;
+    };
+    r.set = [member](S& s, const OptionValue& v) { s.*member = static_cast<T>(v.integer); };
+    rows_.push_back(std::move(r));
+    return *this;
+  }
+  OptionTable& real(const char* key, double S::*member, OptionRange range, std::string doc) {
+    Row r{spec(key, OptionKind::kReal, range, std::move(doc)), nullptr, nullptr};
+    r.get = [member](const S& s) {
+      OptionValue v;
+      v.real = s.*member;
+      return v;
+    };
+    r.set = [member](S& s, const OptionValue& v) { s.*member = v.real; };
+    rows_.push_back(std::move(r));
+    return *this;
+  }
+  OptionTable& flag(const char* key, bool S::*member, std::string doc) {
+    Row r{spec(key, OptionKind::kFlag, {}, std::move(doc)), nullptr, nullptr};
+    r.get = [member](const S& s) {
+      OptionValue v;
+      v.flag = s.*member;
+      return v;
+    };
+    r.set = [member](S& s, const OptionValue& v) { s.*member = v.flag; };
+    rows_.push_back(std::move(r));
+    return *this;
+  }
+  OptionTable& seed(const char* key, uint64_t S::*member, std::string doc) {
+    Row r{spec(key, OptionKind::kSeed, {}, std::move(doc)), nullptr, nullptr};
+    r.get = [member](const S& s) {
+      OptionValue v;
+      v.seed = s.*member;
+      return v;
+    };
+    r.set = [member](S& s, const OptionValue& v) { s.*member = v.seed; };
+    rows_.push_back(std::move(r));
+    return *this;
+  }
+  // an enum member named by strings (names[i] <-> values[i])
+  template <class E>
+  OptionTable& choice(const char* key, E S::*member, std::vector<std::pair<const char*, E>> names,
+                      std::string doc) {
+    Row r{spec(key, OptionKind::kChoice, {}, std::move(doc)), nullptr, nullptr};
+    for (const auto& n : names) r.spec.choices.push_back(n.first);
+    r.get = [member, names](const S& s) {
+      OptionValue v;
+      for (const auto& n : names)
+        if (n.second == s.*member) v.text = n.first;
+      return v;
+    };
+    r.set = [member, names](S& s, const OptionValue& v) {
+      for (const auto& n : names)
+        if (v.text == n.first) s.*member = n.second;
+    };
+    rows_.push_back(std::move(r));
+    return *this;
+  }
+  // a string member restricted to `names`
+  OptionTable& choice(const char* key, std::string S::*member, std::vector<std::string> names,
+                      std::string doc) {
+    Row r{spec(key, OptionKind::kChoice, {}, std::move(doc)), nullptr, nullptr};
+    r.spec.choices = std::move(names);
+    r.get = [member](const S& s) {
+      OptionValue v;
+      v.text = s.*member;
+      return v;
+    };
+    r.set = [member](S& s, const OptionValue& v) { s.*member = v.text; };
+    rows_.push_back(std::move(r));
+    return *this;
+  }
+  // a free string member (a file path)
+  OptionTable& text(const char* key, std::string S::*member, std::string doc) {
+    Row r{spec(key, OptionKind::kText, {}, std::move(doc)), nullptr, nullptr};
+    r.get = [member](const S& s) {
+      OptionValue v;
+      v.text = s.*member;
+      return v;
+    };
+    r.set = [member](S& s, const OptionValue& v) { s.*member = v.text; };
+    rows_.push_back(std::move(r));
+    return *this;
+  }
+  // every row and invariant of `inner`, reached through `member` (one type for one concept:
+  // the object prior of the generator and of belief, the pose grid of the bench and of plan)
+  template <class T>
+  OptionTable& include(T S::*member, const OptionTable<T>& inner) {
+    for (const typename OptionTable<T>::Row& in : inner.rows()) {
+      Row r{in.spec, nullptr, nullptr};
+      auto get = in.get;
+      auto set = in.set;
+      r.get = [member, get](const S& s) { return get(s.*member); };
+      r.set = [member, set](S& s, const OptionValue& v) { set(s.*member, v); };
+      rows_.push_back(std::move(r));
+    }
+    for (const typename OptionTable<T>::Invariant& f : inner.invariants())
+      invariants_.push_back([member, f](const S& s, const std::string& p) { f(s.*member, p); });
+    return *this;
+  }
+  // a rule between options (min <= max): throws Error naming `path` and the keys
+  OptionTable& invariant(Invariant f) {
+    invariants_.push_back(std::move(f));
+    return *this;
+  }
+
+  const std::vector<Row>& rows() const { return rows_; }
+  const std::vector<Invariant>& invariants() const { return invariants_; }
+  const Row* find(const std::string& key) const {
+    for (const Row& r : rows_)
+      if (r.spec.key == key) return &r;
+    return nullptr;
+  }
+  std::vector<std::string> keys() const {
+    std::vector<std::string> k;
+    for (const Row& r : rows_) k.push_back(r.spec.key);
+    return k;
+  }
+  // the row of `key`; Error("<path>: unknown <what> key \"k\" (known: ...)") otherwise
+  const Row& row(const std::string& key, const std::string& path, const std::string& what) const {
+    if (const Row* r = find(key)) return *r;
+    std::string known;
+    for (const Row& r : rows_) known += (known.empty() ? "" : ", ") + r.spec.key;
+    throw Error(path + ": unknown " + what + " key \"" + key + "\" (known: " + known + ")");
+  }
+  // check `v` against the row of `key` (naming `path`.`key`) and set it
+  void set(S& s, const std::string& key, const OptionValue& v, const std::string& path,
+           const std::string& what) const {
+    const Row& r = row(key, path, what);
+    r.spec.check(v, path + "." + key);
+    r.set(s, v);
+  }
+  // every option in its range and every invariant (errors name `path`.`key`)
+  void validate(const S& s, const std::string& path) const {
+    for (const Row& r : rows_) r.spec.check(r.get(s), path + "." + r.spec.key);
+    check_invariants(s, path);
+  }
+  void check_invariants(const S& s, const std::string& path) const {
+    for (const Invariant& f : invariants_) f(s, path);
+  }
+  // the documented rows, defaults read from `defaults`
+  std::vector<OptionDoc> docs(const S& defaults = S{}) const {
+    std::vector<OptionDoc> d;
+    for (const Row& r : rows_)
+      d.push_back({r.spec.key, r.spec.format(r.get(defaults)), r.spec.allowed(), r.spec.doc});
+    return d;
+  }
+
+ private:
+  static OptionSpec spec(const char* key, OptionKind kind, OptionRange range, std::string doc) {
+    OptionSpec s;
+    s.key = key;
+    s.kind = kind;
+    s.range = range;
+    s.doc = std::move(doc);
+    return s;
+  }
+  std::vector<Row> rows_;
+  std::vector<Invariant> invariants_;
+};
+
+// `lo` <= `hi` (both named, prefixed by `path`), for min/max pairs
+void check_ordered(double lo, double hi, const std::string& path, const char* lo_key,
+                   const char* hi_key);
+
+}  // namespace laxray

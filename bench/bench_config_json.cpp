@@ -1,0 +1,201 @@
+// A bench's configuration from and to JSON, its --set settings and its validation
+// (bench/bench.hpp; the option tables: bench/bench_options.hpp).
+#include <algorithm>
+#include <set>
+#include <sstream>
+
+#include "laxray/base/error.hpp"
+#include "laxray/bench/bench.hpp"
+#include "laxray/bench/bench_options.hpp"
+#include "laxray/io/config_json.hpp"
+#include "laxray/io/options_json.hpp"
+#include "laxray/perception/perception.hpp"
+#include "laxray/policies/policy.hpp"
+
+namespace laxray {
+
+namespace {
+
+std::vector<std::string> split_commas(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  for (std::string item; std::getline(in, item, ',');) {
+    item.erase(0, item.find_first_not_of(" \t"));
+    item.erase(item.find_last_not_of(" \t") + 1);
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+std::vector<int> int_array(const Json& j, const std::string& path) {
+  if (!j.is_array()) throw Error(path + " must be an array of integers");
+  std::vector<int> out;
+  for (size_t i = 0; i < j.size(); ++i) {
+    const std::string p = path + "[" + std::to_string(i) + "]";
+    if (!j[i].is_number_integer()) throw Error(p + " must be an integer");
+    out.push_back(j[i].get<int>());
+  }
+  return out;
+}
+
+}  // namespace
+
+void parse_shard(const std::string& text, int& index, int& count) {
+  const std::string help =
+      "--shard \"" + text + "\": expected i/n with 0 <= i < n (0-based), e.g. 0/4";
+  const size_t slash = text.find('/');
+  if (slash == std::string::npos || slash == 0 || slash + 1 >= text.size()) throw Error(help);
+  const std::string a = text.substr(0, slash), b = text.substr(slash + 1);
+  auto digits = [](const std::string& s) {
+    return !s.empty() && s.size() <= 6 && s.find_first_not_of("0123456789") == std::string::npos;
+  };
+  if (!digits(a) || !digits(b)) throw Error(help);
+  index = std::stoi(a);
+  count = std::stoi(b);
+  if (count < 1 || index >= count) throw Error(help);
+}
+
+namespace {
+
+// the keys a scenario's top level holds besides its table's: lists, the shard, the simulator's
+// configurations, the sections and the file's own
+const std::set<std::string> kStructuredKeys = {
+    "format",   "version", "description", "comment", "policies", "occluders",
+    "horizons", "shard",   "generator",   "noise",   "oracle",   "candidates",
+    "der",      "unveil",  "belief",      "random",  "optimal"};
+
+}  // namespace
+
+void apply_bench_config_json(BenchConfig& c, const Json& j, const std::string& src) {
+  if (!j.is_object()) throw Error(src + " must be a JSON object");
+  const BenchSection& top = bench_section("", src);
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (!kStructuredKeys.count(it.key()) && !top.table->find(it.key()))
+      throw Error(src + ": unknown bench key \"" + it.key() + "\"");
+  apply_options_json(*top.table, c, j, src, "bench", kStructuredKeys);
+  for (const BenchSection& s : bench_sections())
+    if (!s.name.empty() && j.contains(s.name))
+      apply_options_json(*s.table, c, j[s.name], src + "." + s.name, s.name);
+  if (j.contains("noise")) c.noise = noise_model_from_json(j["noise"], src + ".noise");
+  if (j.contains("policies")) {
+    const Json& p = j["policies"];
+    if (p.is_string()) {
+      c.policies = split_commas(p.get<std::string>());
+    } else if (p.is_array()) {
+      c.policies.clear();
+      for (size_t i = 0; i < p.size(); ++i) {
+        if (!p[i].is_string())
+          throw Error(src + ".policies[" + std::to_string(i) + "] must be a string");
+        c.policies.push_back(p[i].get<std::string>());
+      }
+    } else {
+      throw Error(src + ".policies must be an array of names or a comma-separated string");
+    }
+  }
+  if (j.contains("occluders")) c.occluders = int_array(j["occluders"], src + ".occluders");
+  if (j.contains("horizons")) c.horizons = int_array(j["horizons"], src + ".horizons");
+  if (j.contains("shard")) {
+    const Json& s = j["shard"];
+    if (s.is_string()) {
+      parse_shard(s.get<std::string>(), c.shard_index, c.shard_count);
+    } else {
+      check_keys(s, {"index", "count"}, src + ".shard", "shard");
+      c.shard_index = get_int(s, "index", src + ".shard");
+      c.shard_count = get_int(s, "count", src + ".shard");
+    }
+  }
+  if (j.contains("generator"))
+    c.generator = generator_config_from_json(j["generator"], src + ".generator");
+}
+
+void apply_bench_setting(BenchConfig& c, const std::string& setting, const std::string& source) {
+  const size_t eq = setting.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw Error(source + " \"" + setting +
+                "\": expected section.key=value, e.g. belief.samples=16");
+  const std::string path = setting.substr(0, eq), text = setting.substr(eq + 1);
+  const size_t dot = path.find('.');
+  const std::string section = dot == std::string::npos ? "" : path.substr(0, dot);
+  const std::string key = dot == std::string::npos ? path : path.substr(dot + 1);
+  // the value as JSON (16, true, 0.5), else as a string (normalised)
+  Json value;
+  try {
+    value = Json::parse(text);
+  } catch (const Json::exception&) {
+    value = text;
+  }
+  Json j = Json::object();
+  if (section.empty()) {
+    j[key] = value;
+  } else {
+    (void)bench_section(section, source + " \"" + setting + "\"");
+    j[section] = Json{{key, value}};
+  }
+  apply_bench_config_json(c, j, source);
+}
+
+void finalize_bench_config(BenchConfig& c) {
+  for (int h : c.horizons) {
+    if (h < 1 || h > 10)
+      throw Error("bench: DER horizons must be in [1, 10] (got " + std::to_string(h) + ")");
+    const std::string name = "der" + std::to_string(h);
+    if (std::find(c.policies.begin(), c.policies.end(), name) == c.policies.end())
+      c.policies.push_back(name);
+  }
+  c.horizons.clear();
+  if (c.policies.empty()) throw Error("bench: no policies");
+  std::set<std::string> seen;
+  OraclePerception probe;  // builds nothing until asked to predict
+  for (std::string& p : c.policies) {
+    p = canonical_policy_name(p, 1);
+    // throws naming an unknown policy; the optimum is the harness's own (bench/optimal.hpp)
+    if (p != kOptimalName) (void)make_policy(p, probe);
+    if (!seen.insert(p).second) throw Error("bench: policy " + p + " is listed twice");
+  }
+  if (c.occluders.empty()) throw Error("bench: no occluder counts");
+  std::set<int> occ;
+  for (int n : c.occluders) {
+    if (n < 0 || n > 200)
+      throw Error("bench: occluder counts must be in [0, 200] (got " + std::to_string(n) + ")");
+    if (!occ.insert(n).second)
+      throw Error("bench: occluder count " + std::to_string(n) + " is listed twice");
+  }
+  // every option of every section in its range (a C++ caller may have set any)
+  for (const BenchSection& s : bench_sections())
+    s.table->validate(c, s.name.empty() ? "bench" : "bench." + s.name);
+  if (c.shard_count < 1 || c.shard_index < 0 || c.shard_index >= c.shard_count)
+    throw Error("bench: shard " + std::to_string(c.shard_index) + "/" +
+                std::to_string(c.shard_count) + " must satisfy 0 <= i < n");
+  generator_option_table().validate(c.generator, "bench.generator");
+  if (c.belief_source == "simulator" && c.noise.enabled())
+    throw Error("bench: belief.source \"simulator\" cannot be combined with sensor noise");
+  if (c.der_prediction == "simulator" && c.noise.enabled())
+    throw Error("bench: der.prediction \"simulator\" cannot be combined with sensor noise");
+}
+
+Json bench_config_to_json(const BenchConfig& c) {
+  Json gen = generator_config_to_json(c.generator);
+  gen.erase("occluders");  // set per scene from "occluders"
+  Json out = options_to_json(*bench_section("", "bench").table, c);
+  if (c.perception != "fcn") out.erase("fcn_model");
+  out["version"] = LAXRAY_VERSION;
+  out["policies"] = c.policies;
+  out["occluders"] = c.occluders;
+  out["shard"] = {{"index", c.shard_index}, {"count", c.shard_count}};
+  out["generator"] = gen;
+  if (c.noise.enabled()) out["noise"] = noise_model_to_json(c.noise);
+  auto runs = [&](const char* policy) {
+    return std::find(c.policies.begin(), c.policies.end(), policy) != c.policies.end();
+  };
+  for (const BenchSection& s : bench_sections()) {
+    if (s.name.empty()) continue;
+    // written only when their policy runs, so other results keep their earlier form
+    if ((s.name == "belief" && !runs("belief")) || (s.name == "random" && !runs("random")) ||
+        (s.name == "optimal" && !runs(kOptimalName)))
+      continue;
+    out[s.name] = options_to_json(*s.table, c);
+  }
+  return out;
+}
+
+}  // namespace laxray

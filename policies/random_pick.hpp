@@ -1,0 +1,21 @@
+#pragma once
+// Random (a baseline of ours, issue 30): a seeded uniform pick among the pushes DAR chooses from
+// (its candidates less those that would cover a partly seen target more), or, with
+// `uncovering_only`, among those whose area reduction on P'_t is positive. DAR against it
+// measures what DAR's choice among the same candidates is worth. The draw is keyed by (seed, the
+// observation's key): the same observation gives the same pick on any thread.
+#include <cstdint>
+
+#include "laxray/base/options.hpp"
+
+namespace laxray {
+
+struct RandomOptions {
+  uint64_t seed = 0;
+  bool uncovering_only = false;  // only pushes that uncover some mass of P'_t (any when none)
+};
+
+// its keys (a scenario's "random" object, laxray.Policy("random", **options), docs/options.md)
+const OptionTable<RandomOptions>& random_option_table();
+
+}  // namespace laxray

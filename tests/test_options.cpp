@@ -1,0 +1,200 @@
+// The option tables (base/options.hpp): one message form, the JSON round trip, the documented
+// keys are the accepted ones (docs/options.md against the tables), --set, and the shared types.
+#include <catch2/catch.hpp>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "laxray/base/error.hpp"
+#include "laxray/bench/bench.hpp"
+#include "laxray/bench/bench_options.hpp"
+#include "laxray/engine/generator.hpp"
+#include "laxray/engine/noise.hpp"
+#include "laxray/io/config_json.hpp"
+#include "laxray/io/options_json.hpp"
+#include "laxray/policies/policy.hpp"
+
+using namespace laxray;
+
+namespace {
+
+// docs/options.md's tables: section -> keys with their documented defaults
+std::map<std::string, std::map<std::string, std::string>> documented_options() {
+  std::ifstream in(std::string(LAXRAY_SOURCE_DIR) + "/docs/options.md");
+  REQUIRE(in.good());
+  std::map<std::string, std::map<std::string, std::string>> out;
+  std::string section, line;
+  while (std::getline(in, line)) {
+    if (line.rfind("## The protocol", 0) == 0) section = "";
+    if (line.rfind("## `", 0) == 0) section = line.substr(4, line.find('`', 4) - 4);
+    if (line.rfind("| `", 0) != 0) continue;
+    const size_t k1 = line.find('`', 3);
+    const std::string key = line.substr(3, k1 - 3);
+    const size_t d0 = line.find("| ", k1) + 2, d1 = line.find(" |", d0);
+    out[section][key] = line.substr(d0, d1 - d0);
+  }
+  return out;
+}
+
+std::set<std::string> key_set(const std::vector<std::string>& keys) {
+  return {keys.begin(), keys.end()};
+}
+
+}  // namespace
+
+TEST_CASE("options: the documented keys are exactly the accepted ones", "[options]") {
+  const auto docs = documented_options();
+  std::set<std::string> sections;
+  for (const BenchSection& s : bench_sections()) {
+    INFO("section \"" << s.name << "\"");
+    sections.insert(s.name);
+    REQUIRE(docs.count(s.name));
+    std::set<std::string> documented;
+    for (const auto& [key, def] : docs.at(s.name)) documented.insert(key);
+    CHECK(documented == key_set(s.table->keys()));
+    // each documented default, set through --set, is the default: the page tells the truth
+    for (const auto& [key, def] : docs.at(s.name)) {
+      INFO(key << " = " << def);
+      BenchConfig c;
+      apply_bench_setting(c, (s.name.empty() ? "" : s.name + ".") + key + "=" + def, "--set");
+      CHECK(bench_config_to_json(c) == bench_config_to_json(BenchConfig{}));
+    }
+  }
+  sections.insert({"generator", "noise"});
+  for (const auto& [name, keys] : docs) CHECK(sections.count(name));
+  std::set<std::string> gen, noise;
+  for (const auto& [key, def] : docs.at("generator")) gen.insert(key);
+  for (const auto& [key, def] : docs.at("noise")) noise.insert(key);
+  CHECK(gen == key_set(generator_option_table().keys()));
+  CHECK(noise == key_set(noise_option_table().keys()));
+}
+
+TEST_CASE("options: one message form for a bad value, whatever the parser", "[options]") {
+  BenchConfig c;
+  const Json bad = Json::parse(R"({"belief": {"samples": 0}})");
+  CHECK_THROWS_WITH(apply_bench_config_json(c, bad, "s.json"),
+                    "s.json.belief.samples must be an integer in [1, 256] (got 0)");
+  CHECK_THROWS_WITH(apply_bench_setting(c, "belief.samples=0", "--set"),
+                    "--set.belief.samples must be an integer in [1, 256] (got 0)");
+  c.belief.samples = 0;  // a C++ caller: finalize names it the same way
+  CHECK_THROWS_WITH(finalize_bench_config(c),
+                    "bench.belief.samples must be an integer in [1, 256] (got 0)");
+  CHECK_THROWS_WITH(apply_bench_config_json(c, Json::parse(R"({"der": {"entropy": "x"}})"), "f"),
+                    "f.der.entropy must be one of \"paper\", \"normalised\" (got \"x\")");
+  CHECK_THROWS_WITH(apply_bench_config_json(c, Json::parse(R"({"unveil": {"sweep": 1}})"), "f"),
+                    "f.unveil.sweep must be true or false");
+  CHECK_THROWS_WITH(apply_bench_config_json(c, Json::parse(R"({"oracle": {"nx": 201}})"), "f"),
+                    "f.oracle.nx must be an integer in [1, 200] (got 201)");
+  CHECK_THROWS_WITH(apply_bench_config_json(c, Json::parse(R"({"belief": {"sample": 2}})"), "f"),
+                    Catch::StartsWith("f.belief: unknown belief key \"sample\" (known: samples,"));
+  CHECK_THROWS_WITH(apply_bench_setting(c, "beleif.samples=2", "--set"),
+                    Catch::Contains("unknown section \"beleif\""));
+  CHECK_THROWS_WITH(apply_bench_setting(c, "samples", "--set"),
+                    Catch::Contains("expected section.key=value"));
+  // the generator's min <= max rules, from the shared object prior
+  CHECK_THROWS_WITH(generator_config_from_json(Json::parse(R"({"cuboid_side_min": 0.2})"), "g"),
+                    "g.cuboid_side_min must be <= g.cuboid_side_max (got 0.2 > 0.1)");
+}
+
+TEST_CASE("options: --set values are JSON, else strings", "[options]") {
+  BenchConfig c;
+  apply_bench_setting(c, "belief.samples=16", "--set");
+  apply_bench_setting(c, "der.entropy=normalised", "--set");
+  apply_bench_setting(c, "unveil.sweep=false", "--set");
+  apply_bench_setting(c, "reveal=0.8", "--set");
+  apply_bench_setting(c, "candidates.baseline_cover_rule=false", "--set");
+  CHECK(c.belief.samples == 16);
+  CHECK(c.der.entropy == DerOptions::Entropy::kNormalised);
+  CHECK_FALSE(c.unveil.sweep);
+  CHECK(c.reveal == 0.8);
+  CHECK_FALSE(c.candidates.baseline_cover_rule);
+  // and they reach the policies as the scenario file's keys do
+  CHECK(bench_policy_options(c).belief.samples == 16);
+  CHECK(bench_policy_options(c).belief.reveal == 0.8);
+}
+
+TEST_CASE("options: a result's config round-trips through the tables", "[options]") {
+  BenchConfig c;
+  c.policies = {"dar", "belief", "optimal"};
+  apply_bench_setting(c, "belief.hidden_max=3", "--set");
+  apply_bench_setting(c, "optimal.beam_width=50", "--set");
+  apply_bench_setting(c, "oracle.depth_tolerance=0.004", "--set");
+  apply_bench_setting(c, "der.cover_rule=none", "--set");
+  finalize_bench_config(c);
+  const Json j = bench_config_to_json(c);
+  BenchConfig back;
+  apply_bench_config_json(back, j, "config");
+  finalize_bench_config(back);
+  CHECK(bench_config_to_json(back) == j);
+  CHECK(back.belief.hidden_max == 3);
+  CHECK(back.optimal_beam_width == 50);
+  // belief's and the optimum's sections only when they run (other results keep their form)
+  BenchConfig plain;
+  finalize_bench_config(plain);
+  CHECK_FALSE(bench_config_to_json(plain).contains("belief"));
+  CHECK_FALSE(bench_config_to_json(plain).contains("optimal"));
+}
+
+TEST_CASE("options: a policy's keywords go through its own sections, then candidates",
+          "[options]") {
+  PolicyOptions o;
+  OptionValue v;
+  v.integer = 32;
+  set_policy_option("belief", o, "samples", v, "Policy belief");
+  CHECK(o.belief.samples == 32);
+  v = {};
+  v.flag = true;
+  set_policy_option("belief", o, "blade_margin", v, "Policy belief");
+  CHECK(o.candidates.blade_margin);
+  v = {};
+  v.text = "greedy";
+  set_policy_option("der3", o, "lookahead", v, "Policy der3");
+  CHECK(o.der.lookahead == DerOptions::Lookahead::kGreedy);
+  CHECK_THROWS_WITH(set_policy_option("dar", o, "samples", v, "Policy dar"),
+                    Catch::StartsWith("Policy dar: unknown option \"samples\" of policy dar"));
+  v = {};
+  v.integer = 9;
+  CHECK_THROWS_WITH(set_policy_option("unveil", o, "horizon", v, "Policy unveil"),
+                    "Policy unveil.horizon must be an integer in [1, 4] (got 9)");
+}
+
+TEST_CASE("options: belief's prior is the generator's, one type", "[options]") {
+  BenchConfig c;
+  c.generator.objects.cylinder_sides = 7;
+  c.generator.objects.cuboid_height = 0.12;
+  const BeliefOptions b = belief_options(c);
+  CHECK(b.prior.cylinder_sides == 7);
+  CHECK(b.prior.cuboid_height == 0.12);
+  // a scenario's belief section cannot set it behind the generator's back
+  CHECK_THROWS_WITH(
+      apply_bench_config_json(c, Json::parse(R"({"belief": {"cylinder_sides": 5}})"), "f"),
+      Catch::Contains("unknown belief key \"cylinder_sides\""));
+}
+
+TEST_CASE("policies: one registry for every list of names", "[options][policies]") {
+  std::set<std::string> built_in;
+  for (const PolicyInfo& p : built_in_policies()) built_in.insert(p.name);
+  CHECK(built_in == std::set<std::string>{"scan", "gupta", "mdar", "dar", "der", "unveil", "belief",
+                                          "random", "optimal"});
+  const std::vector<std::string> names = policy_names();
+  for (const char* n :
+       {"scan", "gupta", "mdar", "dar", "der1", "der2", "der3", "unveil", "belief", "optimal"})
+    CHECK(std::find(names.begin(), names.end(), n) != names.end());
+  OraclePerception probe;
+  for (const PolicyInfo& p : built_in_policies()) {
+    INFO(p.name);
+    if (p.privileged) {
+      CHECK_THROWS_WITH(make_policy(p.name, probe), Catch::Contains("the bench runs it"));
+      continue;
+    }
+    const std::string name = p.name == "der" ? "der2" : p.name;
+    CHECK(make_policy(name, probe)->name() == name);
+    // each section a policy reads has a table
+    for (const std::string& s : p.sections) CHECK_NOTHROW(policy_option_table(s));
+  }
+  CHECK_THROWS_WITH(make_policy("nope", probe), Catch::Contains(policy_names_text()));
+  // the error and help text name every built-in
+  for (const std::string& n : built_in) CHECK_THAT(policy_names_text(), Catch::Contains(n));
+}
