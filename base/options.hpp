@@ -77,93 +77,70 @@ class OptionTable {
   template <class T>
   OptionTable& integer(const char* key, T S::*member, OptionRange range, std::string doc) {
     static_assert(std::is_integral_v<T> && !std::is_same_v<T, bool>, "an integral member");
-    Row r{spec(key, OptionKind::kInt, range, std::move(doc)), nullptr, nullptr};
-    r.get = [member](const S& s) {
-      OptionValue v;
-      v.integer = static_cast<int64_t>(s.*member);
-      return v;
-    };
-    r.set = [member](S& s, const OptionValue& v) { s.*member = static_cast<T>(v.integer); };
-    rows_.push_back(std::move(r));
-    return *this;
+    return add(
+        key, OptionKind::kInt, range, std::move(doc), member,
+        [](const T& x, OptionValue& v) { v.integer = static_cast<int64_t>(x); },
+        [](const OptionValue& v) { return static_cast<T>(v.integer); });
   }
   OptionTable& real(const char* key, double S::*member, OptionRange range, std::string doc) {
-    Row r{spec(key, OptionKind::kReal, range, std::move(doc)), nullptr, nullptr};
-    r.get = [member](const S& s) {
-      OptionValue v;
-      v.real = s.*member;
-      return v;
-    };
-    r.set = [member](S& s, const OptionValue& v) { s.*member = v.real; };
-    rows_.push_back(std::move(r));
-    return *this;
+    return add(
+        key, OptionKind::kReal, range, std::move(doc), member,
+        [](const double& x, OptionValue& v) { v.real = x; },
+        [](const OptionValue& v) { return v.real; });
   }
   OptionTable& flag(const char* key, bool S::*member, std::string doc) {
-    Row r{spec(key, OptionKind::kFlag, {}, std::move(doc)), nullptr, nullptr};
-    r.get = [member](const S& s) {
-      OptionValue v;
-      v.flag = s.*member;
-      return v;
-    };
-    r.set = [member](S& s, const OptionValue& v) { s.*member = v.flag; };
-    rows_.push_back(std::move(r));
-    return *this;
+    return add(
+        key, OptionKind::kFlag, {}, std::move(doc), member,
+        [](const bool& x, OptionValue& v) { v.flag = x; },
+        [](const OptionValue& v) { return v.flag; });
   }
   OptionTable& seed(const char* key, uint64_t S::*member, std::string doc) {
-    Row r{spec(key, OptionKind::kSeed, {}, std::move(doc)), nullptr, nullptr};
-    r.get = [member](const S& s) {
-      OptionValue v;
-      v.seed = s.*member;
-      return v;
-    };
-    r.set = [member](S& s, const OptionValue& v) { s.*member = v.seed; };
-    rows_.push_back(std::move(r));
+    return add(
+        key, OptionKind::kSeed, {}, std::move(doc), member,
+        [](const uint64_t& x, OptionValue& v) { v.seed = x; },
+        [](const OptionValue& v) { return v.seed; });
+  }
+  // a free string member (a file path)
+  OptionTable& text(const char* key, std::string S::*member, std::string doc) {
+    return add(
+        key, OptionKind::kText, {}, std::move(doc), member,
+        [](const std::string& x, OptionValue& v) { v.text = x; },
+        [](const OptionValue& v) { return v.text; });
+  }
+  // a string member restricted to `names`
+  OptionTable& choice(const char* key, std::string S::*member, std::vector<std::string> names,
+                      std::string doc) {
+    add(
+        key, OptionKind::kChoice, {}, std::move(doc), member,
+        [](const std::string& x, OptionValue& v) { v.text = x; },
+        [](const OptionValue& v) { return v.text; });
+    rows_.back().spec.choices = std::move(names);
     return *this;
   }
   // an enum member named by strings (names[i] <-> values[i])
   template <class E>
   OptionTable& choice(const char* key, E S::*member, std::vector<std::pair<const char*, E>> names,
                       std::string doc) {
-    Row r{spec(key, OptionKind::kChoice, {}, std::move(doc)), nullptr, nullptr};
-    for (const auto& n : names) r.spec.choices.push_back(n.first);
-    r.get = [member, names](const S& s) {
-      OptionValue v;
-      for (const auto& n : names)
-        if (n.second == s.*member) v.text = n.first;
-      return v;
-    };
-    r.set = [member, names](S& s, const OptionValue& v) {
-      for (const auto& n : names)
-        if (v.text == n.first) s.*member = n.second;
-    };
-    rows_.push_back(std::move(r));
+    add(
+        key, OptionKind::kChoice, {}, std::move(doc), member,
+        [names](const E& x, OptionValue& v) {
+          for (const auto& n : names)
+            if (n.second == x) v.text = n.first;
+        },
+        [names](const OptionValue& v) {
+          for (const auto& n : names)
+            if (v.text == n.first) return n.second;
+          return names.front().second;  // unreachable: set() checks the name first
+        });
+    for (const auto& n : names) rows_.back().spec.choices.push_back(n.first);
     return *this;
   }
-  // a string member restricted to `names`
-  OptionTable& choice(const char* key, std::string S::*member, std::vector<std::string> names,
-                      std::string doc) {
-    Row r{spec(key, OptionKind::kChoice, {}, std::move(doc)), nullptr, nullptr};
-    r.spec.choices = std::move(names);
-    r.get = [member](const S& s) {
-      OptionValue v;
-      v.text = s.*member;
-      return v;
-    };
-    r.set = [member](S& s, const OptionValue& v) { s.*member = v.text; };
-    rows_.push_back(std::move(r));
-    return *this;
-  }
-  // a free string member (a file path)
-  OptionTable& text(const char* key, std::string S::*member, std::string doc) {
-    Row r{spec(key, OptionKind::kText, {}, std::move(doc)), nullptr, nullptr};
-    r.get = [member](const S& s) {
-      OptionValue v;
-      v.text = s.*member;
-      return v;
-    };
-    r.set = [member](S& s, const OptionValue& v) { s.*member = v.text; };
-    rows_.push_back(std::move(r));
-    return *this;
+  // a table of `inner`'s rows reached through `member` (a section over a bigger struct)
+  template <class T>
+  static OptionTable of(T S::*member, const OptionTable<T>& inner) {
+    OptionTable t;
+    t.include(member, inner);
+    return t;
   }
   // every row and invariant of `inner`, reached through `member` (one type for one concept:
   // the object prior of the generator and of belief, the pose grid of the bench and of plan)
@@ -230,13 +207,23 @@ class OptionTable {
   }
 
  private:
-  static OptionSpec spec(const char* key, OptionKind kind, OptionRange range, std::string doc) {
-    OptionSpec s;
-    s.key = key;
-    s.kind = kind;
-    s.range = range;
-    s.doc = std::move(doc);
-    return s;
+  // a row for `member`: `to` writes its value into an OptionValue, `from` reads one back
+  template <class T, class To, class From>
+  OptionTable& add(const char* key, OptionKind kind, OptionRange range, std::string doc,
+                   T S::*member, To to, From from) {
+    Row r;
+    r.spec.key = key;
+    r.spec.kind = kind;
+    r.spec.range = range;
+    r.spec.doc = std::move(doc);
+    r.get = [member, to](const S& s) {
+      OptionValue v;
+      to(s.*member, v);
+      return v;
+    };
+    r.set = [member, from](S& s, const OptionValue& v) { s.*member = from(v); };
+    rows_.push_back(std::move(r));
+    return *this;
   }
   std::vector<Row> rows_;
   std::vector<Invariant> invariants_;

@@ -31,9 +31,7 @@ OptionTable<B> oracle() {
 }
 
 OptionTable<B> candidates() {
-  OptionTable<B> t;
-  t.include(&B::candidates, candidate_option_table());
-  return t;
+  return OptionTable<B>::of(&B::candidates, candidate_option_table());
 }
 
 OptionTable<B> der() {
@@ -46,9 +44,7 @@ OptionTable<B> der() {
 }
 
 OptionTable<B> unveil() {
-  OptionTable<B> t;
-  t.include(&B::unveil, unveil_option_table());
-  return t;
+  return OptionTable<B>::of(&B::unveil, unveil_option_table());
 }
 
 OptionTable<B> belief() {
@@ -61,9 +57,7 @@ OptionTable<B> belief() {
 }
 
 OptionTable<B> random() {
-  OptionTable<B> t;
-  t.include(&B::random, random_option_table());
-  return t;
+  return OptionTable<B>::of(&B::random, random_option_table());
 }
 
 OptionTable<B> optimal() {

@@ -7,6 +7,7 @@
 
 #include "laxray/base/error.hpp"
 #include "laxray/base/hash.hpp"
+#include "laxray/engine/env_privileged.hpp"
 #include "laxray/engine/renderer.hpp"
 
 namespace laxray {
@@ -71,8 +72,8 @@ RolloutResult run_rollout(const Scene& scene, Policy& policy, const RolloutConfi
     if (env.done()) break;
     // the policy sees only the observation
     const Observation obs = env.observe();
-    if (config.true_prediction) config.true_prediction->set_root(env.state(), obs);
-    if (config.true_belief) config.true_belief->set_state(env.state());
+    if (config.true_prediction) config.true_prediction->set_root(env_state(env), obs);
+    if (config.true_belief) config.true_belief->set_state(env_state(env));
     const auto t0 = std::chrono::steady_clock::now();
     const Decision d = policy.decide(obs);
     const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -91,7 +92,7 @@ RolloutResult run_rollout(const Scene& scene, Policy& policy, const RolloutConfi
                                                    : "completed";
     s.chain = e.chain;
     for (int i : e.chain) {
-      if (i == env.scene().model.target) {
+      if (i == env_scene(env).model.target) {
         s.target_carried = true;
         continue;
       }

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "laxray/base/error.hpp"
+#include "laxray/engine/env_privileged.hpp"
 
 namespace laxray {
 
@@ -72,9 +73,9 @@ void BatchEnv::observe(std::vector<Observation>& out, const uint8_t* active) {
 }
 
 void BatchEnv::observe_into(float* depth, uint8_t* labels, uint8_t* target_mask) {
-  const Camera& c0 = env(0).scene().model.camera;
+  const Camera& c0 = env_scene(env(0)).model.camera;
   for (int i = 1; i < size(); ++i) {
-    const Camera& c = env(i).scene().model.camera;
+    const Camera& c = env_scene(env(i)).model.camera;
     if (c.width != c0.width || c.height != c0.height)
       throw Error("BatchEnv: observe_into needs one camera size for every env");
   }

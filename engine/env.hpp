@@ -80,9 +80,7 @@ class Env {
   bool done() const { return revealed() || steps_ >= config_.max_actions; }
   const EnvConfig& config() const { return config_; }
 
-  // privileged (hidden) state, for tools and ablations only, never for a policy
-  const Scene& scene() const { return scene_; }
-  const SceneState& state() const { return state_; }
+  // the hidden state is behind env_scene / env_state (engine/env_privileged.hpp)
   const SceneModel& view_model() const;  // the model the camera renders (jittered camera)
   const Frame& frame() const;            // the last rendered frame
   // 4x4 tiles re-traced by the last step (the whole image's tile count after a full render)
@@ -108,6 +106,8 @@ class Env {
   uint64_t episode_ = 0;              // Observation::episode of this reset (never 0)
   uint64_t resets_ = 0;
   double visible_ = 0;
+  friend const Scene& env_scene(const Env& env);
+  friend const SceneState& env_state(const Env& env);
   int target_alone_ = 0;  // pixels of the target rendered alone at state_
   int traced_tiles_ = 0;
   int steps_ = 0;

@@ -33,9 +33,5 @@ const OptionTable<OccupancyOptions>& occupancy_option_table();
 // is kept between calls; safe to call from several threads at once.
 std::vector<uint8_t> consistent_poses(const Observation& obs, const SilhouetteCache& cache,
                                       const OccupancyOptions& options = {});
-// compute_occupancy's validation and the exact test, without the distribution
-std::vector<uint8_t> validated_consistent_poses(const Observation& obs,
-                                                const SilhouetteCache& cache,
-                                                const OccupancyOptions& options = {});
 
 }  // namespace laxray

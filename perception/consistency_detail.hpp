@@ -1,6 +1,7 @@
 #pragma once
-// The consistency test's pieces that consistency.cpp and consistency_update.cpp share (not
-// installed: the oracle's API is consistency.hpp, consistency_update.hpp and perception.hpp).
+// The consistency test's pieces the oracle's own files share (not installed: the oracle's API is
+// consistent_poses (consistency.hpp), compute_occupancy (occupancy.hpp), the incremental update
+// (consistency_update.hpp) and OraclePerception (perception.hpp)).
 #include <vector>
 
 #include "laxray/perception/consistency.hpp"
@@ -17,5 +18,9 @@ void test_poses(const Observation& obs, const SilhouetteCache& cache,
 // Throws laxray::Error when the depth or target mask does not have the camera's size or the
 // cache was built for another camera, shelf or target.
 void check_occupancy_sizes(const Observation& obs, const SilhouetteCache& cache);
+// compute_occupancy's validation and the exact test, without the distribution
+std::vector<uint8_t> validated_consistent_poses(const Observation& obs,
+                                                const SilhouetteCache& cache,
+                                                const OccupancyOptions& options = {});
 
 }  // namespace laxray

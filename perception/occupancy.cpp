@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "laxray/base/error.hpp"
+#include "laxray/perception/consistency_detail.hpp"
 #include "laxray/perception/distribution.hpp"
 
 namespace laxray {

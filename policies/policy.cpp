@@ -116,31 +116,12 @@ std::vector<std::string> policy_names() {
 
 const OptionTable<PolicyOptions>& policy_option_table(const std::string& section) {
   using P = PolicyOptions;
-  static const OptionTable<P> candidates = [] {
-    OptionTable<P> t;
-    t.include(&P::candidates, candidate_option_table());
-    return t;
-  }();
-  static const OptionTable<P> der = [] {
-    OptionTable<P> t;
-    t.include(&P::der, der_option_table());
-    return t;
-  }();
-  static const OptionTable<P> unveil = [] {
-    OptionTable<P> t;
-    t.include(&P::unveil, unveil_option_table());
-    return t;
-  }();
-  static const OptionTable<P> belief = [] {
-    OptionTable<P> t;
-    t.include(&P::belief, belief_option_table());
-    return t;
-  }();
-  static const OptionTable<P> random = [] {
-    OptionTable<P> t;
-    t.include(&P::random, random_option_table());
-    return t;
-  }();
+  static const OptionTable<P> candidates =
+      OptionTable<P>::of(&P::candidates, candidate_option_table());
+  static const OptionTable<P> der = OptionTable<P>::of(&P::der, der_option_table());
+  static const OptionTable<P> unveil = OptionTable<P>::of(&P::unveil, unveil_option_table());
+  static const OptionTable<P> belief = OptionTable<P>::of(&P::belief, belief_option_table());
+  static const OptionTable<P> random = OptionTable<P>::of(&P::random, random_option_table());
   if (section == "candidates") return candidates;
   if (section == "der") return der;
   if (section == "unveil") return unveil;

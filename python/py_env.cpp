@@ -10,6 +10,7 @@
 #include "laxray/base/error.hpp"
 #include "laxray/engine/batch_env.hpp"
 #include "laxray/engine/env.hpp"
+#include "laxray/engine/env_privileged.hpp"
 #include "laxray/engine/renderer.hpp"
 #include "laxray/io/config_json.hpp"
 #include "py_args.hpp"
@@ -57,10 +58,10 @@ py::dict step_dict(const EnvStep& s) {
 py::dict state_dict(const Env& env) {
   if (!env.ready()) throw Error("Env.state: before reset()");
   py::dict d;
-  d["x"] = env.state().x;
-  d["z"] = env.state().z;
-  d["yaw"] = env.state().yaw;
-  d["target"] = env.scene().model.target;
+  d["x"] = env_state(env).x;
+  d["z"] = env_state(env).z;
+  d["yaw"] = env_state(env).yaw;
+  d["target"] = env_scene(env).model.target;
   return d;
 }
 
@@ -130,7 +131,7 @@ py::array_t<uint8_t> render_rgb(Env& e) {
   {
     py::gil_scoped_release release;
     Renderer renderer(e.view_model());
-    renderer.set_state(e.state());
+    renderer.set_state(env_state(e));
     Frame frame;
     renderer.render(frame, true);
     colorize(e.view_model(), frame, rgb);
@@ -252,7 +253,7 @@ py::list batch_observe(BatchEnv& b, py::object active) {
 py::tuple batch_observe_arrays(BatchEnv& b) {
   check_ready(b, std::vector<uint8_t>(static_cast<size_t>(b.size()), 1), "BatchEnv.observe_arrays");
   before_threads(b.threads(), "BatchEnv.observe_arrays");
-  const Camera& c = b.env(0).scene().model.camera;
+  const Camera& c = env_scene(b.env(0)).model.camera;
   const std::vector<py::ssize_t> shape = {b.size(), c.height, c.width};
   py::array_t<float> depth(shape);
   py::array_t<uint8_t> labels(shape), mask(shape);

@@ -14,6 +14,7 @@
 #include "laxray/bench/bench.hpp"
 #include "laxray/bench/rollout.hpp"
 #include "laxray/engine/env.hpp"
+#include "laxray/engine/env_privileged.hpp"
 #include "laxray/perception/fcn_perception.hpp"
 #include "laxray/perception/objects.hpp"
 #include "laxray/perception/perception.hpp"
@@ -117,7 +118,7 @@ std::shared_ptr<Perception> oracle_for(const Env& env) {
   static std::vector<std::shared_ptr<const SilhouetteCache>> caches;
   const PoseGrid grid;
   std::lock_guard<std::mutex> lock(mutex);
-  const size_t c = bench_silhouette_cache(caches, env.scene(), grid);
+  const size_t c = bench_silhouette_cache(caches, env_scene(env), grid);
   return std::make_shared<OraclePerception>(grid, OccupancyOptions{}, caches[c]);
 }
 
