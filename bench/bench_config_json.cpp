@@ -131,7 +131,15 @@ void apply_bench_setting(BenchConfig& c, const std::string& setting, const std::
     (void)bench_section(section, source + " \"" + setting + "\"");
     j[section] = Json{{key, value}};
   }
-  apply_bench_config_json(c, j, source);
+  // errors name the setting: "--set belief.samples=0: belief.samples must be ..."
+  try {
+    apply_bench_config_json(c, j, "");
+  } catch (const Error& e) {
+    std::string what = e.what();
+    if (what.rfind(": ", 0) == 0) what = what.substr(2);
+    if (what.rfind(".", 0) == 0) what = what.substr(1);
+    throw Error(source + " " + setting + ": " + what);
+  }
 }
 
 void finalize_bench_config(BenchConfig& c) {

@@ -5,7 +5,7 @@ namespace laxray {
 
 OptionValue option_value_from_json(const OptionSpec& spec, const Json& j, const std::string& path) {
   OptionValue v;
-  const std::string must = path + " must be " + spec.allowed();
+  const std::string must = path + " must be " + spec.allowed() + " (got " + j.dump() + ")";
   switch (spec.kind) {
     case OptionKind::kFlag:
       if (!j.is_boolean()) throw Error(must);
@@ -15,7 +15,7 @@ OptionValue option_value_from_json(const OptionSpec& spec, const Json& j, const 
       if (!j.is_number_integer()) throw Error(must);
       // beyond int64 nlohmann keeps it unsigned: out of every range an option has
       if (j.is_number_unsigned() && j.get<uint64_t>() > static_cast<uint64_t>(INT64_MAX))
-        throw Error(must + " (got " + j.dump() + ")");
+        throw Error(must);
       v.integer = j.get<int64_t>();
       break;
     case OptionKind::kReal:

@@ -77,14 +77,14 @@ TEST_CASE("options: one message form for a bad value, whatever the parser", "[op
   CHECK_THROWS_WITH(apply_bench_config_json(c, bad, "s.json"),
                     "s.json.belief.samples must be an integer in [1, 256] (got 0)");
   CHECK_THROWS_WITH(apply_bench_setting(c, "belief.samples=0", "--set"),
-                    "--set.belief.samples must be an integer in [1, 256] (got 0)");
+                    "--set belief.samples=0: belief.samples must be an integer in [1, 256] (got 0)");
   c.belief.samples = 0;  // a C++ caller: finalize names it the same way
   CHECK_THROWS_WITH(finalize_bench_config(c),
                     "bench.belief.samples must be an integer in [1, 256] (got 0)");
   CHECK_THROWS_WITH(apply_bench_config_json(c, Json::parse(R"({"der": {"entropy": "x"}})"), "f"),
                     "f.der.entropy must be one of \"paper\", \"normalised\" (got \"x\")");
   CHECK_THROWS_WITH(apply_bench_config_json(c, Json::parse(R"({"unveil": {"sweep": 1}})"), "f"),
-                    "f.unveil.sweep must be true or false");
+                    "f.unveil.sweep must be true or false (got 1)");
   CHECK_THROWS_WITH(apply_bench_config_json(c, Json::parse(R"({"oracle": {"nx": 201}})"), "f"),
                     "f.oracle.nx must be an integer in [1, 200] (got 201)");
   CHECK_THROWS_WITH(apply_bench_config_json(c, Json::parse(R"({"belief": {"sample": 2}})"), "f"),
