@@ -68,7 +68,9 @@ find_library(OPENCV_IMGPROC_LIBRARY opencv_imgproc REQUIRED)
 #                    pose fitting, DER's predicted observation (base; OpenCV private)
 #   laxray_policies  policies/  decisions from observations and P_t, the registry (perception)
 #   laxray_io        io/        file formats and JSON (engine, policies; nlohmann::json)
-#   laxray_harness   bench/     rollout loop, Table I runner, statistics, merge (io)
+#   laxray_privileged privileged/ what reads the hidden state: the optimum, the reference oracle,
+#                    the true-state ablation hooks (engine, policies)
+#   laxray_harness   bench/     rollout loop, Table I runner, statistics, merge (io, privileged)
 #   laxray_tools     tools/     dataset, plan, report, plots (harness); tools/cli = `laxray`
 include(cmake/laxray_layers.cmake)
 laxray_layer(laxray_base base)
@@ -87,8 +89,12 @@ target_include_directories(laxray_perception SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR
 laxray_layer(laxray_io io)
 target_link_libraries(laxray_io PUBLIC laxray_engine laxray_policies nlohmann_json::nlohmann_json
                       PRIVATE ZLIB::ZLIB)
+# the privileged references: the optimum, the reference oracle, the true-state ablation hooks
+# (they read the simulator's hidden state; no policy can link them)
+laxray_layer(laxray_privileged privileged)
+target_link_libraries(laxray_privileged PUBLIC laxray_engine laxray_policies)
 laxray_layer(laxray_harness bench)
-target_link_libraries(laxray_harness PUBLIC laxray_io PRIVATE OpenMP::OpenMP_CXX)
+target_link_libraries(laxray_harness PUBLIC laxray_io laxray_privileged PRIVATE OpenMP::OpenMP_CXX)
 
 # the report page (tools/report_assets/) is compiled into the library: a report needs no
 # source tree; regenerated at build time whenever one of its files changes
@@ -123,6 +129,7 @@ set_target_properties(laxray_engine PROPERTIES EXPORT_NAME engine)
 set_target_properties(laxray_perception PROPERTIES EXPORT_NAME perception)
 set_target_properties(laxray_policies PROPERTIES EXPORT_NAME policies)
 set_target_properties(laxray_io PROPERTIES EXPORT_NAME io)
+set_target_properties(laxray_privileged PROPERTIES EXPORT_NAME privileged)
 set_target_properties(laxray_harness PROPERTIES EXPORT_NAME harness)
 set_target_properties(laxray_tools PROPERTIES EXPORT_NAME tools)
 set_target_properties(laxray_sdk PROPERTIES EXPORT_NAME laxray)

@@ -16,7 +16,7 @@
 
 #include "laxray/bench/bench_config.hpp"
 #include "laxray/bench/bench_stats.hpp"
-#include "laxray/bench/optimal.hpp"
+#include "laxray/bench/optimal_rollout.hpp"
 #include "laxray/bench/rollout.hpp"
 #include "laxray/io/json_util.hpp"
 

@@ -40,13 +40,14 @@ struct BenchConfig {
   BeliefOptions belief;
   RandomOptions random;  // the random baseline (policies/random_pick.hpp)
   // belief's samples: "observation" (drawn from what the camera sees, the policy's own) or
-  // "simulator" (the true layout as the one sample: a privileged ablation, bench/true_belief.hpp)
+  // "simulator" (the true layout as the one sample: a privileged ablation,
+  // privileged/true_belief.hpp)
   std::string belief_source = "observation";
   // DER-n's next observation: "image" (the paper's prediction from the image) or "simulator"
   // (the true next observation, rendered from the hidden state: an ablation that separates
-  // prediction error from the objective; bench/true_prediction.hpp)
+  // prediction error from the objective; privileged/true_prediction.hpp)
   std::string der_prediction = "image";
-  // the `optimal` column's search (bench/optimal.hpp): its candidates are `candidates` above
+  // the `optimal` column's search (privileged/optimal.hpp): its candidates are `candidates` above
   bool optimal_half_steps = true;
   long optimal_max_states = 400000;
   int optimal_beam_width = 2000;

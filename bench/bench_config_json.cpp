@@ -156,7 +156,7 @@ void finalize_bench_config(BenchConfig& c) {
   OraclePerception probe;  // builds nothing until asked to predict
   for (std::string& p : c.policies) {
     p = canonical_policy_name(p, 1);
-    // throws naming an unknown policy; the optimum is the harness's own (bench/optimal.hpp)
+    // throws naming an unknown policy; the optimum is the harness's own (privileged/optimal.hpp)
     if (p != kOptimalName) (void)make_policy(p, probe);
     if (!seen.insert(p).second) throw Error("bench: policy " + p + " is listed twice");
   }

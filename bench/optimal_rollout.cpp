@@ -1,7 +1,7 @@
 // The optimum as a rollout: a privileged replay of the planner's pushes through run_rollout.
-#include <chrono>
+#include "laxray/bench/optimal_rollout.hpp"
 
-#include "laxray/bench/optimal.hpp"
+#include <chrono>
 
 namespace laxray {
 

@@ -8,13 +8,13 @@
 #include <string>
 #include <vector>
 
-#include "laxray/bench/true_belief.hpp"
-#include "laxray/bench/true_prediction.hpp"
 #include "laxray/engine/env.hpp"
 #include "laxray/engine/noise.hpp"
 #include "laxray/engine/scene.hpp"
 #include "laxray/io/json_util.hpp"
 #include "laxray/policies/policy.hpp"
+#include "laxray/privileged/true_belief.hpp"
+#include "laxray/privileged/true_prediction.hpp"
 
 namespace laxray {
 

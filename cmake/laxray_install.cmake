@@ -4,7 +4,7 @@
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 set(LAXRAY_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/laxray)
-install(TARGETS laxray_base laxray_engine laxray_perception laxray_policies laxray_io laxray_harness laxray_tools
+install(TARGETS laxray_base laxray_engine laxray_perception laxray_policies laxray_io laxray_privileged laxray_harness laxray_tools
                 laxray_sdk
         EXPORT laxrayTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

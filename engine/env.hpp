@@ -30,7 +30,7 @@ struct EnvConfig {
   // full render every step (the reference, and the benchmark's baseline)
   bool incremental_render = true;
   // privileged: a push may name an object the last observation does not show (the optimum,
-  // bench/optimal.hpp, plans on the true state and pushes hidden objects its blade reaches);
+  // privileged/optimal.hpp, plans on the true state and pushes hidden objects its blade reaches);
   // never for a policy, which pushes what it saw
   bool allow_unseen_labels = false;
 };

@@ -91,7 +91,7 @@ struct BeliefSample {
 
 // Where a decision's samples come from, when not from the observation (sample_shelves): the
 // bench's privileged ablation `belief.source = simulator` plugs in the true layout
-// (bench/true_belief.hpp) to separate belief errors from planning errors. Never a policy's
+// (privileged/true_belief.hpp) to separate belief errors from planning errors. Never a policy's
 // default.
 class BeliefSampleSource {
  public:

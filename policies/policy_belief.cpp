@@ -80,7 +80,7 @@ class BeliefPolicy : public MemoryPolicy {
  private:
   // The pushes the planner chooses from: the candidates of the depth-clipped estimates, then
   // those of the plain estimates (clipping can block a push the plain estimate allows, as the
-  // optimum's actions, bench/optimal.hpp), then with `belief.half_pushes` each of them half as far
+  // optimum's actions, privileged/optimal.hpp), then with `belief.half_pushes` each of them half as far
   // (a push that stops short leaves room on both sides for later pushes), without repeats of a
   // (label, side, distance) and without futile pushes.
   std::vector<PushAction> belief_candidates(const Observation& obs, const CandidateSet& set,

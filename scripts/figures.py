@@ -387,7 +387,7 @@ def optimality_gap(F, data, source):
     b.grid(alpha=0.3)
     b.set_title("mean extra pushes on the scenes both solve (0 = the optimum)")
     fig.suptitle(f"The optimality gap: {proto['scenes']} seeded scenes per occluder count "
-                 "(the optimum plans on the true state; bench/optimal.hpp)")
+                 "(the optimum plans on the true state; privileged/optimal.hpp)")
     fig.tight_layout(rect=(0, 0.05, 1, 0.95))
     F.save(fig, "optimality_gap", f"Data: {source} (protocol {proto['name']}; "
            "scripts/optimality); drawn by scripts/figures.")

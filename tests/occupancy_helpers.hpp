@@ -19,7 +19,7 @@
 
 #include "laxray/base/camera.hpp"
 #include "laxray/base/error.hpp"
-#include "laxray/bench/reference_oracle.hpp"
+#include "laxray/privileged/reference_oracle.hpp"
 #include "laxray/engine/generator.hpp"
 #include "laxray/engine/observe.hpp"
 #include "laxray/engine/renderer.hpp"

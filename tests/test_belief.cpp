@@ -7,7 +7,7 @@
 #include "laxray/base/push_chain.hpp"
 #include "laxray/bench/bench.hpp"
 #include "laxray/bench/bench_result.hpp"
-#include "laxray/bench/true_belief.hpp"
+#include "laxray/privileged/true_belief.hpp"
 #include "laxray/engine/env.hpp"
 #include "laxray/engine/push.hpp"
 #include "laxray/io/json_util.hpp"

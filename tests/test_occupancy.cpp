@@ -7,7 +7,7 @@
 // Most scenes use a 128 x 128 camera (fx, fy, cx, cy halved) and a 9 x 11 x 4 grid so that the
 // reference (one full render per pose) stays fast; two scenes use the paper's 256 x 256 camera
 // and 17 x 22 x 8 grid.
-#include "laxray/bench/reference_oracle.hpp"
+#include "laxray/privileged/reference_oracle.hpp"
 #include "tests/occupancy_helpers.hpp"
 
 TEST_CASE("occupancy: grid poses span the documented ranges") {

@@ -1,4 +1,4 @@
-// The optimum (bench/optimal.hpp): its visibility test equals the renderer's, it equals brute
+// The optimum (privileged/optimal.hpp): its visibility test equals the renderer's, it equals brute
 // force on small scenes, its plan replays as a rollout, and no policy beats it on the CI
 // protocol.
 #include <algorithm>
@@ -10,7 +10,6 @@
 #include "hand_scenes.hpp"
 #include "laxray/bench/bench.hpp"
 #include "laxray/bench/bench_result.hpp"
-#include "laxray/bench/optimal.hpp"
 #include "laxray/engine/env.hpp"
 #include "laxray/engine/generator.hpp"
 #include "laxray/engine/push.hpp"
@@ -18,6 +17,7 @@
 #include "laxray/io/json_util.hpp"
 #include "laxray/perception/objects.hpp"
 #include "laxray/policies/unveil.hpp"
+#include "laxray/privileged/optimal.hpp"
 
 using namespace laxray;
 

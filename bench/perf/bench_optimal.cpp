@@ -1,4 +1,4 @@
-// The optimum's search (bench/optimal.hpp), Google Benchmark, one thread: plan_optimal on the
+// The optimum's search (privileged/optimal.hpp), Google Benchmark, one thread: plan_optimal on the
 // first scenes of the Table I protocol (seed 0), per occluder count, cycling through kScenes of
 // them; counters: states kept, expansions (one full render each) and visibility tests (target
 // rectangle re-traces) per plan. Results: results/bench_optimal.md.
@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "laxray/bench/bench.hpp"
-#include "laxray/bench/optimal.hpp"
+#include "laxray/privileged/optimal.hpp"
 
 namespace {
 

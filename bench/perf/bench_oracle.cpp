@@ -13,7 +13,7 @@
 #include <memory>
 #include <vector>
 
-#include "laxray/bench/reference_oracle.hpp"
+#include "laxray/privileged/reference_oracle.hpp"
 #include "laxray/engine/generator.hpp"
 #include "laxray/engine/observe.hpp"
 #include "laxray/engine/renderer.hpp"

@@ -5,7 +5,7 @@
 #include <memory>
 
 #include "laxray/base/error.hpp"
-#include "laxray/bench/reference_oracle.hpp"
+#include "laxray/privileged/reference_oracle.hpp"
 #include "laxray/engine/observe.hpp"
 #include "laxray/io/atomic_file.hpp"
 #include "laxray/io/scene_io.hpp"

@@ -4,7 +4,7 @@
 #include <memory>
 
 #include "laxray/base/error.hpp"
-#include "laxray/bench/optimal.hpp"
+#include "laxray/bench/optimal_rollout.hpp"
 #include "laxray/io/atomic_file.hpp"
 #include "laxray/io/scene_io.hpp"
 #include "laxray/tools/cli/commands.hpp"

@@ -8,7 +8,7 @@
 #include "laxray/base/camera.hpp"
 #include "laxray/base/error.hpp"
 #include "laxray/bench/bench.hpp"
-#include "laxray/bench/optimal.hpp"
+#include "laxray/privileged/optimal.hpp"
 #include "laxray/bench/rollout.hpp"
 #include "laxray/io/atomic_file.hpp"
 #include "laxray/io/config_json.hpp"
@@ -155,7 +155,7 @@ void rollout_on_scene_file(const Options& opt) {
   config.max_actions = opt.max_actions;
   config.reveal = opt.reveal;
   config.keep_frames = true;
-  // the optimum is the harness's privileged planner, not a policy (bench/optimal.hpp)
+  // the optimum is the harness's privileged planner, not a policy (privileged/optimal.hpp)
   std::unique_ptr<Policy> policy;
   if (opt.policy != kOptimalName) policy = make_policy(opt.policy, perception, options);
   ensure_output_dir(opt.out);

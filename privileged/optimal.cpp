@@ -1,5 +1,5 @@
 // The optimum (optimal.hpp): breadth-first search over true scene states.
-#include "laxray/bench/optimal.hpp"
+#include "laxray/privileged/optimal.hpp"
 
 #include <algorithm>
 #include <chrono>

@@ -1,4 +1,4 @@
-#include "laxray/bench/true_belief.hpp"
+#include "laxray/privileged/true_belief.hpp"
 
 #include "laxray/engine/renderer.hpp"
 

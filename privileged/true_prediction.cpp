@@ -1,4 +1,4 @@
-#include "laxray/bench/true_prediction.hpp"
+#include "laxray/privileged/true_prediction.hpp"
 
 #include "laxray/base/error.hpp"
 #include "laxray/engine/observe.hpp"

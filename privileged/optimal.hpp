@@ -35,7 +35,6 @@
 
 #include "laxray/base/action.hpp"
 #include "laxray/base/camera.hpp"
-#include "laxray/bench/rollout.hpp"
 #include "laxray/engine/scene.hpp"
 #include "laxray/policies/candidates.hpp"
 
@@ -92,17 +91,8 @@ std::vector<OptimalPush> true_state_pushes(const SceneModel& model, const SceneS
 PixelRect target_pixel_rect(const SceneModel& model, const SceneState& state);
 PixelRect object_pixel_band(const SceneModel& model, const SceneState& state);
 
-// ---- the optimum as a rollout (bench/optimal_rollout.cpp) ----
-
-// the bench's and `rollout`'s name for the optimum (not a policy: make_policy does not know it)
+// the bench's and `rollout`'s name for the optimum (not a policy: make_policy does not know it;
+// bench/optimal_rollout.hpp runs it as a rollout)
 constexpr const char* kOptimalName = "optimal";
-
-// The optimum run through the same rollout loop as every policy (so its trace, hash, frames and
-// statistics are like theirs): it plans at its first decision (timed there) and replays the
-// plan. Sensor noise is ignored (it sees the truth). Termination: "revealed" when solved,
-// "bound" (a success) when the beam found the plan, else "unsolvable" or "limit". `plan` (optional)
-// receives the search result.
-RolloutResult run_optimal_rollout(const Scene& scene, const RolloutConfig& config,
-                                  const OptimalOptions& options, OptimalResult* plan = nullptr);
 
 }  // namespace laxray

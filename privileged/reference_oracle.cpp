@@ -1,4 +1,4 @@
-#include "laxray/bench/reference_oracle.hpp"
+#include "laxray/privileged/reference_oracle.hpp"
 
 #include <cmath>
 
