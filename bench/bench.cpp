@@ -88,6 +88,7 @@ PolicyOptions bench_policy_options(const BenchConfig& c) {
   po.unveil = c.unveil;
   po.belief = belief_options(c);
   po.random = c.random;
+  po.gupta = c.gupta;
   return po;
 }
 

@@ -11,6 +11,7 @@
 #include "laxray/perception/occupancy.hpp"
 #include "laxray/policies/belief.hpp"
 #include "laxray/policies/candidates.hpp"
+#include "laxray/policies/gupta.hpp"
 #include "laxray/policies/lookahead.hpp"
 #include "laxray/policies/random_pick.hpp"
 #include "laxray/policies/unveil.hpp"
@@ -39,6 +40,7 @@ struct BenchConfig {
   // hidden occluders' prior the generator's families (belief_options, bench.hpp)
   BeliefOptions belief;
   RandomOptions random;  // the random baseline (policies/random_pick.hpp)
+  GuptaOptions gupta;    // Gupta-2013's occupancy reading (policies/gupta.hpp)
   // belief's samples: "observation" (drawn from what the camera sees, the policy's own) or
   // "simulator" (the true layout as the one sample: a privileged ablation,
   // privileged/true_belief.hpp)

@@ -62,7 +62,7 @@ namespace {
 const std::set<std::string> kStructuredKeys = {
     "format",   "version", "description", "comment", "policies", "occluders",
     "horizons", "shard",   "generator",   "noise",   "oracle",   "candidates",
-    "der",      "unveil",  "belief",      "random",  "optimal"};
+    "der",      "unveil",  "belief",      "random",  "gupta",    "optimal"};
 
 }  // namespace
 
@@ -199,7 +199,7 @@ Json bench_config_to_json(const BenchConfig& c) {
     if (s.name.empty()) continue;
     // written only when their policy runs, so other results keep their earlier form
     if ((s.name == "belief" && !runs("belief")) || (s.name == "random" && !runs("random")) ||
-        (s.name == "optimal" && !runs(kOptimalName)))
+        (s.name == "gupta" && !runs("gupta")) || (s.name == "optimal" && !runs(kOptimalName)))
       continue;
     out[s.name] = options_to_json(*s.table, c);
   }

@@ -60,6 +60,10 @@ OptionTable<B> random() {
   return OptionTable<B>::of(&B::random, random_option_table());
 }
 
+OptionTable<B> gupta() {
+  return OptionTable<B>::of(&B::gupta, gupta_option_table());
+}
+
 OptionTable<B> optimal() {
   OptionTable<B> t;
   t.flag("half_steps", &B::optimal_half_steps,
@@ -74,8 +78,8 @@ OptionTable<B> optimal() {
 }  // namespace
 
 const std::vector<BenchSection>& bench_sections() {
-  static const OptionTable<B> tables[] = {top_level(), oracle(), candidates(), der(),
-                                          unveil(),    belief(), random(),     optimal()};
+  static const OptionTable<B> tables[] = {top_level(), oracle(), candidates(), der(),    unveil(),
+                                          belief(),    random(), gupta(),      optimal()};
   static const std::vector<BenchSection> sections = {
       {"", "the protocol", &tables[0]},
       {"oracle", "the exact perception's pose grid and tolerance", &tables[1]},
@@ -84,7 +88,8 @@ const std::vector<BenchSection>& bench_sections() {
       {"unveil", "Unveil (docs/unveil.md)", &tables[4]},
       {"belief", "belief (docs/belief.md); run only when listed", &tables[5]},
       {"random", "the random baseline's picks; run only when listed", &tables[6]},
-      {"optimal", "the optimum's search (docs/optimum.md); run only when listed", &tables[7]}};
+      {"gupta", "Gupta-2013's occupancy reading; written only when it runs", &tables[7]},
+      {"optimal", "the optimum's search (docs/optimum.md); run only when listed", &tables[8]}};
   return sections;
 }
 

@@ -1,5 +1,5 @@
-// Policy's defaults, the built-in policies' shared memory handling, Gupta-2013's occupancy,
-// make_policy and the policies' option tables over PolicyOptions.
+// Policy's defaults, the built-in policies' shared memory handling, make_policy and the policies'
+// option tables over PolicyOptions.
 #include "laxray/policies/policy.hpp"
 
 #include <cctype>
@@ -33,20 +33,6 @@ void MemoryPolicy::restore_state(const PolicyState& state, const std::string& so
   m.restore(state, source);
   restore_own(state, source);
   memory_ = std::move(m);
-}
-
-std::vector<double> occluder_occupancy(const Observation& obs) {
-  const int W = obs.width();
-  std::vector<double> p(static_cast<size_t>(W), 0.0);
-  double total = 0;
-  for (size_t i = 0; i < obs.pixels(); ++i)
-    if (obs.labels[i] != kNoObject) {
-      p[i % static_cast<size_t>(W)] += 1;
-      total += 1;
-    }
-  if (total > 0)
-    for (double& v : p) v /= total;
-  return p;
 }
 
 namespace {
@@ -122,13 +108,15 @@ const OptionTable<PolicyOptions>& policy_option_table(const std::string& section
   static const OptionTable<P> unveil = OptionTable<P>::of(&P::unveil, unveil_option_table());
   static const OptionTable<P> belief = OptionTable<P>::of(&P::belief, belief_option_table());
   static const OptionTable<P> random = OptionTable<P>::of(&P::random, random_option_table());
+  static const OptionTable<P> gupta = OptionTable<P>::of(&P::gupta, gupta_option_table());
   if (section == "candidates") return candidates;
   if (section == "der") return der;
   if (section == "unveil") return unveil;
   if (section == "belief") return belief;
   if (section == "random") return random;
+  if (section == "gupta") return gupta;
   throw Error("policy options: unknown section \"" + section +
-              "\" (candidates, der, unveil, belief, random)");
+              "\" (candidates, der, unveil, belief, random, gupta)");
 }
 
 namespace {

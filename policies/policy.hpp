@@ -14,6 +14,7 @@
 #include "laxray/perception/perception.hpp"
 #include "laxray/policies/belief.hpp"
 #include "laxray/policies/candidates.hpp"
+#include "laxray/policies/gupta.hpp"
 #include "laxray/policies/lookahead.hpp"
 #include "laxray/policies/random_pick.hpp"
 #include "laxray/policies/unveil.hpp"
@@ -60,6 +61,7 @@ struct PolicyOptions {
   UnveilOptions unveil;  // Unveil's horizon and pose values (unveil.hpp)
   BeliefOptions belief;  // Belief's samples and search (belief.hpp)
   RandomOptions random;  // the random baseline's seed (random_pick.hpp)
+  GuptaOptions gupta;    // Gupta-2013's occupancy reading (gupta.hpp)
   // DER-n's model of the next observation; null: predicted from the image (predict.hpp).
   // Not owned. The bench's `der.prediction = simulator` ablation plugs in the simulator.
   NextObservationModel* next_observation = nullptr;

@@ -31,10 +31,6 @@ class MemoryPolicy : public Policy {
   SearchMemory memory_;
 };
 
-// Gupta-2013's occupancy: no target-shape prior, the target may be behind any seen occluder
-// pixel: P(x) proportional to the occluder pixels in column x
-std::vector<double> occluder_occupancy(const Observation& obs);
-
 std::unique_ptr<Policy> make_area_reduction_policy(const std::string& which, Perception& perception,
                                                    PolicyOptions options);
 std::unique_ptr<Policy> make_scan_policy(Perception& perception, PolicyOptions options);

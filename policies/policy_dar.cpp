@@ -2,6 +2,7 @@
 #include <cmath>
 
 #include "laxray/perception/distribution.hpp"
+#include "laxray/policies/gupta.hpp"
 #include "laxray/policies/policy_common.hpp"
 
 namespace laxray {
@@ -26,7 +27,14 @@ class AreaReductionPolicy : public MemoryPolicy {
     if (prior_ == Prior::kTargetShape) {
       d = perceive(perception_, obs, memory_, history_);
     } else {
-      d.p1d = occluder_occupancy(obs);
+      // the empty shelf's depth depends only on the set-up: computed once per set-up
+      if (options_.gupta.occupancy == "hidden_depth" &&
+          (empty_depth_.empty() || !(obs.camera == camera_) || !(obs.shelf == shelf_))) {
+        empty_depth_ = empty_shelf_depth(obs.camera, obs.shelf);
+        camera_ = obs.camera;
+        shelf_ = obs.shelf;
+      }
+      d.p1d = gupta_occupancy(obs, options_.gupta, empty_depth_);
       d.consistent_poses = -1;
       record_history(d, memory_, history_);
     }
@@ -57,7 +65,10 @@ class AreaReductionPolicy : public MemoryPolicy {
   PolicyOptions options_;
   bool history_;
   Prior prior_;
-  bool cover_rule_;  // DAR's rule: never cover a partly seen target more
+  bool cover_rule_;                 // DAR's rule: never cover a partly seen target more
+  std::vector<float> empty_depth_;  // (height x width) of camera_ and shelf_ (Gupta's hidden_depth)
+  Camera camera_;
+  Shelf shelf_;
 };
 
 }  // namespace

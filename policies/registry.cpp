@@ -51,8 +51,8 @@ const std::vector<PolicyInfo>& built_in_policies() {
   static const std::vector<PolicyInfo> table = {
       {"scan", "Scan: push everything to one side, then to the other", {}, false, make_scan_policy},
       {"gupta",
-       "Gupta-2013: DAR on seen occluder pixels (no target-shape prior)",
-       {},
+       "Gupta-2013: DAR on the seen occluders alone (no target-shape prior)",
+       {"gupta"},
        false,
        area("gupta")},
       {"mdar", "M-DAR: DAR without history (P'_t = P_t)", {}, false, area("mdar")},

@@ -347,3 +347,51 @@ TEST_CASE("candidates: only futile_memory drops a push that moved nothing", "[po
     CHECK(offered == !memory);
   }
 }
+
+// Gupta-2013's two readings (policies/gupta.hpp): both put mass only in occluder columns and sum
+// to 1; the hidden-depth reading weighs a column by the depth hidden behind its occluder, so a box
+// near the back wall counts for much less than the same box near the front, more so than its
+// smaller image does under the pixel reading
+TEST_CASE("gupta: pixel and hidden-depth occupancies", "[policies]") {
+  Builder b;
+  b.target(0.0, 0.50);
+  b.box(-0.20, -0.12, 0.10);  // near the front
+  b.box(0.10, 0.18, 0.46);    // near the back wall
+  const Observation obs = observe(b.scene);
+  const std::vector<float> empty = empty_shelf_depth(obs.camera, obs.shelf);
+  GuptaOptions pixels, hidden;
+  hidden.occupancy = "hidden_depth";
+  const std::vector<double> p = gupta_occupancy(obs, pixels, empty);
+  const std::vector<double> h = gupta_occupancy(obs, hidden, empty);
+  const SceneEstimate est = estimate_objects(obs);
+  REQUIRE(est.objects.size() == 2);
+  double sum_p = 0, sum_h = 0;
+  std::vector<double> mass_p(2, 0), mass_h(2, 0);
+  for (int u = 0; u < obs.width(); ++u) {
+    sum_p += p[static_cast<size_t>(u)];
+    sum_h += h[static_cast<size_t>(u)];
+    bool occluder = false;
+    for (size_t k = 0; k < 2; ++k)
+      if (est.objects[k].columns[static_cast<size_t>(u)]) {
+        occluder = true;
+        mass_p[k] += p[static_cast<size_t>(u)];
+        mass_h[k] += h[static_cast<size_t>(u)];
+      }
+    if (!occluder) {
+      CHECK(p[static_cast<size_t>(u)] == 0);
+      CHECK(h[static_cast<size_t>(u)] == 0);
+    }
+  }
+  CHECK(sum_p == Approx(1.0));
+  CHECK(sum_h == Approx(1.0));
+  // objects[0] is the front box (lower label, placed first)
+  const size_t front = est.objects[0].x_min < 0 ? 0 : 1, back = 1 - front;
+  CHECK(mass_p[front] > mass_p[back]);
+  CHECK(mass_h[front] / mass_h[back] > 1.3 * mass_p[front] / mass_p[back]);
+  // the policy reads the option
+  OraclePerception perception(PoseGrid{}, OccupancyOptions{}, shared_cache());
+  PolicyOptions po;
+  po.gupta = hidden;
+  const Decision d = make_policy("gupta", perception, po)->decide(obs);
+  CHECK(d.p1d == h);
+}
