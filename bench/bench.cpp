@@ -89,6 +89,7 @@ PolicyOptions bench_policy_options(const BenchConfig& c) {
   po.belief = belief_options(c);
   po.random = c.random;
   po.gupta = c.gupta;
+  po.history = c.history;
   return po;
 }
 

@@ -12,6 +12,7 @@
 #include "laxray/policies/belief.hpp"
 #include "laxray/policies/candidates.hpp"
 #include "laxray/policies/gupta.hpp"
+#include "laxray/policies/history.hpp"
 #include "laxray/policies/lookahead.hpp"
 #include "laxray/policies/random_pick.hpp"
 #include "laxray/policies/unveil.hpp"
@@ -39,8 +40,9 @@ struct BenchConfig {
   // the belief planner's options (policies/belief.hpp); its reveal is `reveal` above and its
   // hidden occluders' prior the generator's families (belief_options, bench.hpp)
   BeliefOptions belief;
-  RandomOptions random;  // the random baseline (policies/random_pick.hpp)
-  GuptaOptions gupta;    // Gupta-2013's occupancy reading (policies/gupta.hpp)
+  RandomOptions random;    // the random baseline (policies/random_pick.hpp)
+  GuptaOptions gupta;      // Gupta-2013's occupancy reading (policies/gupta.hpp)
+  HistoryOptions history;  // how P'_t is kept (policies/history.hpp)
   // belief's samples: "observation" (drawn from what the camera sees, the policy's own) or
   // "simulator" (the true layout as the one sample: a privileged ablation,
   // privileged/true_belief.hpp)

@@ -60,9 +60,9 @@ namespace {
 // the keys a scenario's top level holds besides its table's: lists, the shard, the simulator's
 // configurations, the sections and the file's own
 const std::set<std::string> kStructuredKeys = {
-    "format",   "version", "description", "comment", "policies", "occluders",
-    "horizons", "shard",   "generator",   "noise",   "oracle",   "candidates",
-    "der",      "unveil",  "belief",      "random",  "gupta",    "optimal"};
+    "format", "version",   "description", "comment", "policies",   "occluders", "horizons",
+    "shard",  "generator", "noise",       "oracle",  "candidates", "history",   "der",
+    "unveil", "belief",    "random",      "gupta",   "optimal"};
 
 }  // namespace
 

@@ -60,6 +60,10 @@ OptionTable<B> random() {
   return OptionTable<B>::of(&B::random, random_option_table());
 }
 
+OptionTable<B> history() {
+  return OptionTable<B>::of(&B::history, history_option_table());
+}
+
 OptionTable<B> gupta() {
   return OptionTable<B>::of(&B::gupta, gupta_option_table());
 }
@@ -78,18 +82,20 @@ OptionTable<B> optimal() {
 }  // namespace
 
 const std::vector<BenchSection>& bench_sections() {
-  static const OptionTable<B> tables[] = {top_level(), oracle(), candidates(), der(),    unveil(),
-                                          belief(),    random(), gupta(),      optimal()};
+  static const OptionTable<B> tables[] = {top_level(), oracle(), candidates(), history(),
+                                          der(),       unveil(), belief(),     random(),
+                                          gupta(),     optimal()};
   static const std::vector<BenchSection> sections = {
       {"", "the protocol", &tables[0]},
       {"oracle", "the exact perception's pose grid and tolerance", &tables[1]},
       {"candidates", "candidate pushes, every policy's", &tables[2]},
-      {"der", "DER-n's variant", &tables[3]},
-      {"unveil", "Unveil (docs/unveil.md)", &tables[4]},
-      {"belief", "belief (docs/belief.md); run only when listed", &tables[5]},
-      {"random", "the random baseline's picks; run only when listed", &tables[6]},
-      {"gupta", "Gupta-2013's occupancy reading; written only when it runs", &tables[7]},
-      {"optimal", "the optimum's search (docs/optimum.md); run only when listed", &tables[8]}};
+      {"history", "how P'_t is kept, every policy's that keeps it", &tables[3]},
+      {"der", "DER-n's variant", &tables[4]},
+      {"unveil", "Unveil (docs/unveil.md)", &tables[5]},
+      {"belief", "belief (docs/belief.md); run only when listed", &tables[6]},
+      {"random", "the random baseline's picks; run only when listed", &tables[7]},
+      {"gupta", "Gupta-2013's occupancy reading; written only when it runs", &tables[8]},
+      {"optimal", "the optimum's search (docs/optimum.md); run only when listed", &tables[9]}};
   return sections;
 }
 

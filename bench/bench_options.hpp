@@ -18,7 +18,8 @@ struct BenchSection {
   const OptionTable<BenchConfig>* table;
 };
 
-// the top-level section first, then oracle, candidates, der, unveil, belief, random, gupta, optimal
+// the top-level section first, then oracle, candidates, history, der, unveil, belief, random,
+// gupta, optimal
 const std::vector<BenchSection>& bench_sections();
 // the section `name`; laxray::Error listing the sections otherwise (prefixed by `path`)
 const BenchSection& bench_section(const std::string& name, const std::string& path);

@@ -3,6 +3,7 @@
 // result config, Python's keywords, --set and docs/options.md read these rows.
 #include "laxray/policies/belief.hpp"
 #include "laxray/policies/candidates.hpp"
+#include "laxray/policies/history.hpp"
 #include "laxray/policies/lookahead.hpp"
 #include "laxray/policies/unveil.hpp"
 
@@ -24,6 +25,16 @@ const OptionTable<CandidateOptions>& candidate_option_table() {
         .flag("baseline_cover_rule", &C::baseline_cover_rule,
               "M-DAR and Gupta-2013 keep DAR's cover rule too (false: DAR only, as §IV-B states "
               "it)");
+    return t;
+  }();
+  return table;
+}
+
+const OptionTable<HistoryOptions>& history_option_table() {
+  static const OptionTable<HistoryOptions> table = [] {
+    OptionTable<HistoryOptions> t;
+    t.flag("renormalise", &HistoryOptions::renormalise,
+           "renormalise P'_t to sum 1 after each minimum (false: keep the minimum itself)");
     return t;
   }();
   return table;

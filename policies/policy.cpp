@@ -109,14 +109,16 @@ const OptionTable<PolicyOptions>& policy_option_table(const std::string& section
   static const OptionTable<P> belief = OptionTable<P>::of(&P::belief, belief_option_table());
   static const OptionTable<P> random = OptionTable<P>::of(&P::random, random_option_table());
   static const OptionTable<P> gupta = OptionTable<P>::of(&P::gupta, gupta_option_table());
+  static const OptionTable<P> history = OptionTable<P>::of(&P::history, history_option_table());
   if (section == "candidates") return candidates;
   if (section == "der") return der;
   if (section == "unveil") return unveil;
   if (section == "belief") return belief;
   if (section == "random") return random;
   if (section == "gupta") return gupta;
+  if (section == "history") return history;
   throw Error("policy options: unknown section \"" + section +
-              "\" (candidates, der, unveil, belief, random, gupta)");
+              "\" (candidates, history, der, unveil, belief, random, gupta)");
 }
 
 namespace {
@@ -126,6 +128,7 @@ const OptionTable<PolicyOptions>& table_of(const std::string& name, const std::s
                                            const std::string& source) {
   std::vector<std::string> sections;
   if (const PolicyInfo* p = built_in(name)) sections = p->sections;
+  sections.push_back("history");
   sections.push_back("candidates");
   std::string known;
   for (const std::string& s : sections) {

@@ -15,6 +15,7 @@
 #include "laxray/policies/belief.hpp"
 #include "laxray/policies/candidates.hpp"
 #include "laxray/policies/gupta.hpp"
+#include "laxray/policies/history.hpp"
 #include "laxray/policies/lookahead.hpp"
 #include "laxray/policies/random_pick.hpp"
 #include "laxray/policies/unveil.hpp"
@@ -56,12 +57,13 @@ class Policy {
 
 struct PolicyOptions {
   CandidateOptions candidates;
-  int horizon = 1;       // DER-n's n
-  DerOptions der;        // DER-n's objective, lookahead and tie-break (lookahead.hpp)
-  UnveilOptions unveil;  // Unveil's horizon and pose values (unveil.hpp)
-  BeliefOptions belief;  // Belief's samples and search (belief.hpp)
-  RandomOptions random;  // the random baseline's seed (random_pick.hpp)
-  GuptaOptions gupta;    // Gupta-2013's occupancy reading (gupta.hpp)
+  int horizon = 1;         // DER-n's n
+  DerOptions der;          // DER-n's objective, lookahead and tie-break (lookahead.hpp)
+  UnveilOptions unveil;    // Unveil's horizon and pose values (unveil.hpp)
+  BeliefOptions belief;    // Belief's samples and search (belief.hpp)
+  RandomOptions random;    // the random baseline's seed (random_pick.hpp)
+  GuptaOptions gupta;      // Gupta-2013's occupancy reading (gupta.hpp)
+  HistoryOptions history;  // how P'_t is kept (history.hpp), every policy that keeps it
   // DER-n's model of the next observation; null: predicted from the image (predict.hpp).
   // Not owned. The bench's `der.prediction = simulator` ablation plugs in the simulator.
   NextObservationModel* next_observation = nullptr;

@@ -32,7 +32,7 @@ class BeliefPolicy : public MemoryPolicy {
 
   Decision decide(const Observation& obs) override {
     Occupancy occ;
-    Decision d = perceive(perception_, obs, memory_, true, &occ);
+    Decision d = perceive(perception_, obs, memory_, true, &occ, options_.history);
     const CandidateSet set = policy_candidates(obs, memory_, options_.candidates, clip_depths);
     const std::shared_ptr<const SilhouetteCache> cache = poses_cache(obs);
     const std::vector<double> weights = pose_weights(obs, occ, *cache, memory_);
@@ -80,8 +80,8 @@ class BeliefPolicy : public MemoryPolicy {
  private:
   // The pushes the planner chooses from: the candidates of the depth-clipped estimates, then
   // those of the plain estimates (clipping can block a push the plain estimate allows, as the
-  // optimum's actions, privileged/optimal.hpp), then with `belief.half_pushes` each of them half as far
-  // (a push that stops short leaves room on both sides for later pushes), without repeats of a
+  // optimum's actions, privileged/optimal.hpp), then with `belief.half_pushes` each of them half as
+  // far (a push that stops short leaves room on both sides for later pushes), without repeats of a
   // (label, side, distance) and without futile pushes.
   std::vector<PushAction> belief_candidates(const Observation& obs, const CandidateSet& set,
                                             const SearchMemory& memory,

@@ -25,7 +25,7 @@ class AreaReductionPolicy : public MemoryPolicy {
   Decision decide(const Observation& obs) override {
     Decision d;
     if (prior_ == Prior::kTargetShape) {
-      d = perceive(perception_, obs, memory_, history_);
+      d = perceive(perception_, obs, memory_, history_, nullptr, options_.history);
     } else {
       // the empty shelf's depth depends only on the set-up: computed once per set-up
       if (options_.gupta.occupancy == "hidden_depth" &&
@@ -36,7 +36,7 @@ class AreaReductionPolicy : public MemoryPolicy {
       }
       d.p1d = gupta_occupancy(obs, options_.gupta, empty_depth_);
       d.consistent_poses = -1;
-      record_history(d, memory_, history_);
+      record_history(d, memory_, history_, options_.history);
     }
     const CandidateSet set = policy_candidates(obs, memory_, options_.candidates);
     const SceneEstimate& est = set.estimate;

@@ -22,7 +22,7 @@ class DerPolicy : public MemoryPolicy {
 
   Decision decide(const Observation& obs) override {
     Occupancy occ;
-    Decision d = perceive(perception_, obs, memory_, true, &occ);
+    Decision d = perceive(perception_, obs, memory_, true, &occ, options_.history);
     const CandidateSet set = policy_candidates(obs, memory_, options_.candidates);
     std::vector<PushAction> cands;
     for (const PushAction& a : set.pushes)

@@ -26,7 +26,7 @@ class RandomPolicy : public MemoryPolicy {
   std::string name() const override { return "random"; }
 
   Decision decide(const Observation& obs) override {
-    Decision d = perceive(perception_, obs, memory_, true);
+    Decision d = perceive(perception_, obs, memory_, true, nullptr, options_.history);
     const CandidateSet set = policy_candidates(obs, memory_, options_.candidates);
     std::vector<PushAction> cands, uncovering;
     for (const PushAction& a : set.pushes) {

@@ -17,7 +17,7 @@ class ScanPolicy : public MemoryPolicy {
   std::string name() const override { return "scan"; }
 
   Decision decide(const Observation& obs) override {
-    Decision d = perceive(perception_, obs, memory_, true);
+    Decision d = perceive(perception_, obs, memory_, true, nullptr, options_.history);
     if (direction_ == 0) direction_ = less_occluded_side(obs);
     const CandidateSet set = policy_candidates(obs, memory_, options_.candidates);
     const std::vector<PushAction>& cands = set.pushes;

@@ -35,7 +35,7 @@ class UnveilPolicy : public MemoryPolicy {
 
   Decision decide(const Observation& obs) override {
     Occupancy occ;
-    Decision d = perceive(perception_, obs, memory_, true, &occ);
+    Decision d = perceive(perception_, obs, memory_, true, &occ, options_.history);
     const UnveilOptions& uo = options_.unveil;
     const CandidateSet set = policy_candidates(obs, memory_, options_.candidates,
                                                uo.clip_depths ? clip_depths : nullptr);

@@ -100,9 +100,16 @@ void SearchMemory::restore(const PolicyState& state, const std::string& source) 
   *this = std::move(m);
 }
 
-void record_history(Decision& d, SearchMemory& memory, bool use_history) {
+void record_history(Decision& d, SearchMemory& memory, bool use_history,
+                    const HistoryOptions& history) {
   d.history_before = memory.history;
   d.history_after = use_history ? history_update(memory.history, d.p1d) : d.p1d;
+  if (use_history && history.renormalise) {
+    double mass = 0;
+    for (double v : d.history_after) mass += v;
+    if (mass > 0)
+      for (double& v : d.history_after) v /= mass;
+  }
   d.entropy = entropy(d.history_after);
   memory.history = d.history_after;
 }
@@ -187,12 +194,12 @@ std::vector<int> possible_poses(const std::vector<uint8_t>& consistent, SearchMe
 }
 
 Decision perceive(Perception& perception, const Observation& obs, SearchMemory& memory,
-                  bool use_history, Occupancy* occupancy) {
+                  bool use_history, Occupancy* occupancy, const HistoryOptions& history) {
   Decision d;
   Occupancy occ = perception.predict(obs);
   d.p1d = occ.p1d;
   d.consistent_poses = occ.consistent_poses;
-  record_history(d, memory, use_history);
+  record_history(d, memory, use_history, history);
   if (occupancy) *occupancy = std::move(occ);
   return d;
 }

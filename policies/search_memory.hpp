@@ -10,6 +10,7 @@
 #include "laxray/perception/objects.hpp"
 #include "laxray/perception/perception.hpp"
 #include "laxray/policies/candidates.hpp"
+#include "laxray/policies/history.hpp"
 #include "laxray/policies/policy.hpp"
 
 namespace laxray {
@@ -46,11 +47,13 @@ struct SearchMemory {
 // a decision's distributions from the perception: P_t, P'_{t-1}, P'_t and c_t (memory updated)
 // (and the perception's whole result in `occupancy`, when given)
 Decision perceive(Perception& perception, const Observation& obs, SearchMemory& memory,
-                  bool use_history, Occupancy* occupancy = nullptr);
+                  bool use_history, Occupancy* occupancy = nullptr,
+                  const HistoryOptions& history = {});
 
 // fill d.history_before / history_after / entropy from d.p1d and the memory, and update the
 // memory; without history (M-DAR) P'_t = P_t
-void record_history(Decision& d, SearchMemory& memory, bool use_history);
+void record_history(Decision& d, SearchMemory& memory, bool use_history,
+                    const HistoryOptions& history = {});
 
 // the observation's objects and the candidate pushes a policy may choose from, after updating
 // the memory's futile pushes (was the last push futile?) and dropping them

@@ -200,7 +200,7 @@ void py_bind_bench(py::module_& m) {
         "PushAction | None); keywords as the command's flags: config, occluders, scenes, seed, "
         "max_actions, reveal, horizons, perception, fcn_model, noise, shard, threads, out, "
         "markdown; and the option sections as dicts: oracle, candidates, der, unveil, belief, "
-        "random, gupta, optimal (docs/options.md), e.g. belief={\"samples\": 16}");
+        "random, gupta, history, optimal (docs/options.md), e.g. belief={\"samples\": 16}");
   py::register_exception<Error>(m, "Error", PyExc_ValueError).attr("__doc__") =
       "laxray's error (a ValueError): a bad argument value, file or configuration, named in "
       "the message; the call changed nothing";

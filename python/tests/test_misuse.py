@@ -205,7 +205,7 @@ def test_policy_registry_lists_every_built_in():
     for p in ["scan", "gupta", "mdar", "dar", "der1", "unveil", "belief", "optimal"]:
         assert p in names
     info = {p["name"]: p for p in laxray.policy_info()}
-    assert info["belief"]["sections"] == ["candidates", "belief"]
+    assert info["belief"]["sections"] == ["candidates", "history", "belief"]
     assert info["optimal"]["bench_only"] and not info["dar"]["bench_only"]
 
 

@@ -53,11 +53,12 @@ std::string policies_markdown() {
   std::string s =
       "# Policies\n\n"
       "The built-in policies, from their registry (policies/registry.cpp): what `laxray "
-      "policies` prints and `laxray.policies()` lists. Each reads the `candidates` options and "
-      "the sections named (docs/options.md); Python's `laxray.Policy(name, **options)` takes "
+      "policies` prints and `laxray.policies()` lists. Each reads the `candidates` and `history` "
+      "options and the sections named (docs/options.md); Python's `laxray.Policy(name, **options)` "
+      "takes "
       "their keys.\n\n| policy | options | what it does |\n|---|---|---|\n";
   for (const PolicyInfo& p : built_in_policies()) {
-    std::string sections = p.privileged ? "optimal" : "candidates";
+    std::string sections = p.privileged ? "optimal" : "candidates, history";
     for (const std::string& sec : p.sections) sections += ", " + sec;
     s += "| `" + (p.name == "der" ? std::string("derN") : p.name) + "` | " + sections + " | " +
          p.summary + " |\n";
