@@ -2,6 +2,7 @@
 #include <cmath>
 
 #include "laxray/perception/distribution.hpp"
+#include "laxray/policies/empty_depth_cache.hpp"
 #include "laxray/policies/gupta.hpp"
 #include "laxray/policies/policy_common.hpp"
 
@@ -27,14 +28,10 @@ class AreaReductionPolicy : public MemoryPolicy {
     if (prior_ == Prior::kTargetShape) {
       d = perceive(perception_, obs, memory_, history_, nullptr, options_.history);
     } else {
-      // the empty shelf's depth depends only on the set-up: computed once per set-up
-      if (options_.gupta.occupancy == "hidden_depth" &&
-          (empty_depth_.empty() || !(obs.camera == camera_) || !(obs.shelf == shelf_))) {
-        empty_depth_ = empty_shelf_depth(obs.camera, obs.shelf);
-        camera_ = obs.camera;
-        shelf_ = obs.shelf;
-      }
-      d.p1d = gupta_occupancy(obs, options_.gupta, empty_depth_);
+      static const std::vector<float> kNone;
+      d.p1d = gupta_occupancy(
+          obs, options_.gupta,
+          options_.gupta.occupancy == "hidden_depth" ? empty_depth_.of(obs) : kNone);
       d.consistent_poses = -1;
       record_history(d, memory_, history_, options_.history);
     }
@@ -65,10 +62,8 @@ class AreaReductionPolicy : public MemoryPolicy {
   PolicyOptions options_;
   bool history_;
   Prior prior_;
-  bool cover_rule_;                 // DAR's rule: never cover a partly seen target more
-  std::vector<float> empty_depth_;  // (height x width) of camera_ and shelf_ (Gupta's hidden_depth)
-  Camera camera_;
-  Shelf shelf_;
+  bool cover_rule_;              // DAR's rule: never cover a partly seen target more
+  EmptyDepthCache empty_depth_;  // Gupta-2013's hidden_depth
 };
 
 }  // namespace

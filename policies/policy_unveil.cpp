@@ -18,6 +18,7 @@
 #include <cmath>
 
 #include "laxray/perception/distribution.hpp"
+#include "laxray/policies/empty_depth_cache.hpp"
 #include "laxray/policies/policy_common.hpp"
 #include "laxray/policies/unveil.hpp"
 
@@ -52,13 +53,7 @@ class UnveilPolicy : public MemoryPolicy {
         uo.pose_gain && cache && occ.consistent.size() == static_cast<size_t>(cache->grid().size());
     if (with_poses) {
       const std::vector<int> poses = possible_poses(occ.consistent, memory_);
-      // the empty shelf's depth depends only on the set-up: computed once per set-up
-      if (empty_depth_.empty() || !(obs.camera == camera_) || !(obs.shelf == shelf_)) {
-        empty_depth_ = empty_shelf_depth(obs.camera, obs.shelf);
-        camera_ = obs.camera;
-        shelf_ = obs.shelf;
-      }
-      UnveilSearch search(*cache, options_.candidates, uo, true, &empty_depth_);
+      UnveilSearch search(*cache, options_.candidates, uo, true, &empty_depth_.of(obs));
       scores = search.scores(obs, poses, cands);
       baseline = search.baseline();
     }
@@ -146,10 +141,8 @@ class UnveilPolicy : public MemoryPolicy {
 
   Perception& perception_;
   PolicyOptions options_;
-  int sweep_ = 0;                   // the side objects are pushed to (+1 / -1), once chosen
-  std::vector<float> empty_depth_;  // (height x width) of camera_ and shelf_
-  Camera camera_;
-  Shelf shelf_;
+  int sweep_ = 0;                // the side objects are pushed to (+1 / -1), once chosen
+  EmptyDepthCache empty_depth_;  // the set-up's empty shelf
 };
 
 }  // namespace
