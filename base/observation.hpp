@@ -14,11 +14,18 @@ namespace laxray {
 // object labels in Observation::labels; 0 = no object (shelf, background, unknown)
 constexpr uint8_t kNoObject = 0;
 
+// the seen share of the target that counts as revealed: the paper's protocol (§VI-A), the
+// default of every struct that has one
+constexpr double kDefaultReveal = 0.9;
+
 struct Observation {
   Camera camera;
   Shelf shelf;
   TargetShape target;
   double blade_thickness = 0.01;  // m
+  // the task's goal, which the robot is told: the seen share of the target that counts as
+  // revealed (the simulator's run sets it from its success threshold), in (0, 1]
+  double reveal = kDefaultReveal;
 
   std::vector<float> depth;          // (height x width) camera z in metres, 0 = missing
   std::vector<uint8_t> labels;       // (height x width) object label, kNoObject elsewhere;
@@ -37,7 +44,7 @@ struct Observation {
 };
 
 // Throws laxray::Error when the images do not match the camera's size, a depth is NaN, Inf or
-// negative, or the target shape is empty.
+// negative, the target shape is empty or reveal is outside (0, 1].
 void validate_observation(const Observation& obs);
 
 // depth of the empty shelf (the farthest any surface can be), (height x width), 0 where a ray

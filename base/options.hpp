@@ -13,12 +13,9 @@
 #include <vector>
 
 #include "laxray/base/error.hpp"
+#include "laxray/base/observation.hpp"
 
 namespace laxray {
-
-// the seen share of the target that counts as revealed: the paper's protocol (§VI-A), the
-// default of every struct that has one
-constexpr double kDefaultReveal = 0.9;
 
 enum class OptionKind { kFlag, kInt, kReal, kSeed, kChoice, kText };
 

@@ -159,4 +159,26 @@ std::vector<EdgePush> edge_pushes(const ChainPolygons& polys, const Box2& inside
   return out;
 }
 
+namespace {
+double grid_base(double min_distance) {
+  return min_distance > 0 ? min_distance : 0.01;
+}
+}  // namespace
+
+// doubling from the base is exact in binary floating point, so every caller gets the same grid
+// values bit for bit
+double snap_push_distance(double distance, double min_distance) {
+  const double m = std::abs(distance);
+  double g = grid_base(min_distance);
+  if (!(m >= g)) return 0.0;
+  while (g * 2 <= m) g *= 2;
+  return distance < 0 ? -g : g;
+}
+
+std::vector<double> push_distance_grid(double min_distance, double max_distance) {
+  std::vector<double> out;
+  for (double g = grid_base(min_distance); g <= max_distance; g *= 2) out.push_back(g);
+  return out;
+}
+
 }  // namespace laxray

@@ -51,4 +51,14 @@ std::vector<EdgePush> edge_pushes(const ChainPolygons& polygons, const Box2& ins
                                   double blade, bool blade_margin, bool half_steps,
                                   double min_distance);
 
+// The push-distance grid: b x 2^k (k = 0, 1, ...), b = min_distance (1 cm when min_distance is
+// 0). A planner that proposes distances
+// of its own (belief's sampled pushes) snaps them down onto it, so that the finite set of grid
+// pushes of every seen object bounds them (the optimum's action set, privileged/optimal.hpp):
+// snapping down loses at most half a push, and a push never runs further than proposed.
+// snap_push_distance: the sign of `distance` times the largest grid value <= |distance| (0 when
+// |distance| < b); push_distance_grid: the grid values <= max_distance, ascending.
+double snap_push_distance(double distance, double min_distance);
+std::vector<double> push_distance_grid(double min_distance, double max_distance);
+
 }  // namespace laxray

@@ -76,7 +76,6 @@ class TimedPerception : public Perception {
 
 BeliefOptions belief_options(const BenchConfig& c) {
   BeliefOptions b = c.belief;
-  b.reveal = c.reveal;
   b.prior = c.generator.objects;
   return b;
 }

@@ -62,8 +62,9 @@ std::string describe_rollout(const BenchTaskKey& key);
 Scene generate_bench_scene(const BenchConfig& config, int occluders, uint64_t scene_seed);
 // the optimum's search options of a protocol (its candidates are the policies')
 OptimalOptions optimal_options(const BenchConfig& config);
-// the belief planner's options of a run: config.belief with the run's reveal and, as the hidden
-// occluders' prior, the generator's (one ObjectPrior: the scene's families are belief's prior)
+// the belief planner's options of a run: config.belief with, as the hidden occluders' prior, the
+// generator's (one ObjectPrior: the scene's families are belief's prior); the run's reveal
+// reaches it through each observation (Observation::reveal)
 BeliefOptions belief_options(const BenchConfig& config);
 // every policy's options of a run: candidates, der, unveil and belief_options (the horizon is
 // the policy name's; the privileged ablations' models are plugged in by run_bench_rollout)

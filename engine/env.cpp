@@ -120,6 +120,7 @@ Observation Env::observe() {
     obs.camera = scene_.model.camera;
     apply_observation_noise(obs, config_.noise, noise_key_, steps_);
   }
+  obs.reveal = config_.reveal;
   obs.episode = episode_;
   obs.step = steps_;
   last_labels_ = obs.labels;

@@ -80,6 +80,7 @@ void validate_quickly(const Observation& obs) {
   ok = ok && obs.depth.size() == n && obs.labels.size() == n && obs.target_mask.size() == n;
   ok = ok && t.width > 0 && t.depth > 0 && t.height > 0 && std::isfinite(t.width) &&
        std::isfinite(t.depth) && std::isfinite(t.height);
+  ok = ok && obs.reveal > 0 && obs.reveal <= 1;
   if (ok) {
     // a depth must be finite and not negative (-0 is fine, as for validate_observation)
     const float* d = obs.depth.data();

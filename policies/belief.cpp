@@ -14,7 +14,6 @@ namespace laxray {
 
 void validate_belief_options(const BeliefOptions& o, const std::string& source) {
   belief_option_table().validate(o, source);
-  if (!(o.reveal > 0 && o.reveal <= 1)) throw Error(source + ".reveal must be in (0, 1]");
   object_prior_table().validate(o.prior, source + ".prior");
 }
 
@@ -424,6 +423,7 @@ struct SampleSearch {
   const BeliefSample& s;
   const PinholeCamera& cam;
   const BeliefOptions& options;
+  double reveal;  // the observation's goal (Observation::reveal)
   Box2 inside;
   double blade, min_push;
   bool blade_margin;
@@ -438,12 +438,12 @@ struct SampleSearch {
       rays = target_rays(cam, s, world, options.ray_stride);
       rays_target_at = at;
     }
-    return visibility(cam, s, world, rays, options.reveal);
+    return visibility(cam, s, world, rays, reveal);
   }
 
   // the pushes to reveal from this state, `depth` pushes in; `vis` is its visibility
   double value(std::vector<Vec2>& world, int depth, const Visibility& vis) {
-    if (vis.visible >= options.reveal) return depth;
+    if (vis.visible >= reveal) return depth;
     const double estimate = depth + std::max(1, vis.to_remove);
     if (depth >= options.horizon) return estimate;
     std::vector<double> x(s.object_count(), 0.0), z(s.object_count(), 0.0);
@@ -487,7 +487,7 @@ BeliefPlanner::Scores BeliefPlanner::score(const std::vector<BeliefSample>& samp
   const PinholeCamera cam(obs_.camera);
   const Box2 inside{-0.5 * obs_.shelf.width, 0.0, 0.5 * obs_.shelf.width, obs_.shelf.depth};
   for (const BeliefSample& s : samples) {
-    SampleSearch search{s,         cam,           options_, inside,       blade_,
+    SampleSearch search{s,         cam,           options_, obs_.reveal,  inside,      blade_,
                         min_push_, blade_margin_, {},       {kInf, kInf}, evaluations_};
     std::vector<double> x(s.object_count(), 0.0), z(s.object_count(), 0.0);
     std::vector<double> values(first.size());

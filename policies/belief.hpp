@@ -61,17 +61,17 @@ struct BeliefOptions {
   uint64_t seed = 0;               // base seed of the sample draws
   double depth_tolerance = 0.005;  // m; the oracle's
   int placement_tries = 40;        // positions tried per hidden occluder
-  // Not options of the table below: the run's own. The bench sets them from its protocol
-  // (belief_options, bench/bench.hpp): its success threshold and its generator's prior.
-  double reveal = kDefaultReveal;  // seen share of the target that counts as revealed
-  ObjectPrior prior;               // the hidden occluders' families
+  // Not an option of the table below: the run's own. The bench sets it from its protocol
+  // (belief_options, bench/bench.hpp): its generator's prior. (The success threshold it plans
+  // for is the observation's: Observation::reveal.)
+  ObjectPrior prior;  // the hidden occluders' families
 };
 
 // the options above that a scenario's "belief" object, laxray.Policy("belief", **options) and
 // --set belief.key=value set (docs/options.md)
 const OptionTable<BeliefOptions>& belief_option_table();
 
-// the table's ranges, reveal in (0, 1] and the prior's (errors name `source` and the field)
+// the table's ranges and the prior's (errors name `source` and the field)
 void validate_belief_options(const BeliefOptions& options, const std::string& source);
 
 // One hypothesised shelf: every object as a world footprint (flat, CCW) and a height.

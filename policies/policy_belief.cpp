@@ -113,7 +113,8 @@ class BeliefPolicy : public MemoryPolicy {
 
   // With `belief.sampled_pushes`: the blade pushes of seen objects (edge_pushes,
   // base/push_chain.hpp: to contact and half of it) that fit in at least half of the samples,
-  // at the median of their distances there; in label, side, full-then-half order.
+  // at the median of their distances there snapped down onto the push grid (snap_push_distance);
+  // in label, side, full-then-half order.
   std::vector<PushAction> agreed_pushes(const Observation& obs,
                                         const std::vector<BeliefSample>& samples) const {
     struct Found {
@@ -141,8 +142,11 @@ class BeliefPolicy : public MemoryPolicy {
         return std::abs(a.distance) < std::abs(b.distance);
       });
       const Found& m = list[(list.size() - 1) / 2];
+      // snapped down onto the push grid: a finite set the optimum can hold (optimal.hpp)
+      const double distance = snap_push_distance(m.distance, options_.candidates.min_push_distance);
+      if (distance == 0) continue;
       out.push_back(blade_push_action(obs.camera, std::get<0>(key), std::get<1>(key), m.slot_x0,
-                                      m.slot_x1, m.q_z, m.distance, m.height, options_.candidates));
+                                      m.slot_x1, m.q_z, distance, m.height, options_.candidates));
     }
     return out;
   }

@@ -56,6 +56,57 @@ std::vector<OptimalPush> true_state_pushes(const SceneModel& model, const SceneS
 
 namespace {
 
+// a push, unless one of the same (object, distance) is already there (their effect is the same)
+void add_push(std::vector<OptimalPush>& out, OptimalPush p) {
+  for (const OptimalPush& q : out)
+    if (q.object == p.object && q.action.distance == p.action.distance) return;
+  out.push_back(std::move(p));
+}
+void add_push(std::vector<OptimalPush>& out, const PushAction& a, const char* source) {
+  add_push(out, {object_of_label(a.label), a, source});
+}
+
+}  // namespace
+
+std::vector<OptimalPush> optimal_actions(const SceneModel& model, const SceneState& state,
+                                         const Observation& obs, const OptimalOptions& options) {
+  std::vector<OptimalPush> out;
+  const CandidateOptions& candidates = options.candidates;
+  // the candidates of the estimates as every built-in policy computes them: plain, and with
+  // Unveil's depth clipping (unveil.hpp), which can free pushes the plain estimate blocks
+  SceneEstimate est = estimate_objects(obs);
+  for (const PushAction& a : candidate_pushes(obs, est, candidates)) add_push(out, a, "candidate");
+  clip_depths(est);
+  for (const PushAction& a : candidate_pushes(obs, est, candidates)) add_push(out, a, "candidate");
+  // belief's first pushes beyond them (policy_belief.cpp): each candidate half as far, and any
+  // seen object pushed either way by a push-grid distance (its sampled pushes snap onto the
+  // grid, base/push_chain.hpp); the simulator runs any push of a seen object, blade slot or not
+  const size_t full = out.size();
+  for (size_t k = 0; k < full; ++k) {
+    PushAction half = out[k].action;
+    half.distance *= 0.5;
+    half.pixel_shift /= 2;
+    if (std::abs(half.distance) >= candidates.min_push_distance)
+      add_push(out, half, "half-candidate");
+  }
+  const std::vector<double> grid =
+      push_distance_grid(candidates.min_push_distance, model.shelf.width);
+  for (const ObjectEstimate& o : est.objects)
+    for (int side : {-1, 1})
+      for (double g : grid) {
+        PushAction a;
+        a.label = o.label;
+        a.side = side;
+        a.distance = side < 0 ? g : -g;
+        add_push(out, a, "grid");
+      }
+  // the planner's own: the true-state edge pushes
+  for (OptimalPush& p : true_state_pushes(model, state, options)) add_push(out, std::move(p));
+  return out;
+}
+
+namespace {
+
 // a 4-pixel margin around a rectangle, inside the image
 PixelRect widen(const PixelRect& r, const Camera& k) {
   return {std::max(0, r.u0 - 4), std::max(0, r.v0 - 4), std::min(k.width, r.u1 + 4),
@@ -171,17 +222,12 @@ class PlannerView {
   }
   // the state's whole image (its object band re-traced); the candidates and the objects seen in
   // the target's rectangle
-  void expand(const SceneState& s, const CandidateOptions& options, std::vector<OptimalPush>& out,
+  void expand(const SceneState& s, const OptimalOptions& options, std::vector<OptimalPush>& out,
               std::vector<char>& in_front) {
     renderer_.set_state(s);
     renderer_.render_region(frame_, band_);
     const Observation obs = make_observation(model_, frame_);
-    // the estimates as every built-in policy computes them: plain, and with Unveil's depth
-    // clipping (unveil.hpp), which can free pushes the plain estimate blocks
-    SceneEstimate est = estimate_objects(obs);
-    for (const PushAction& a : candidate_pushes(obs, est, options)) add(out, a);
-    clip_depths(est);
-    for (const PushAction& a : candidate_pushes(obs, est, options)) add(out, a);
+    out = optimal_actions(model_, s, obs, options);
     follow_target(s);
     in_front.assign(model_.object_count(), 0);
     const int W = model_.camera.width;
@@ -190,17 +236,6 @@ class PlannerView {
         const int i = object_of_label(frame_.seg[static_cast<size_t>(v) * W + u]);
         if (i >= 0 && i != model_.target) in_front[static_cast<size_t>(i)] = 1;
       }
-  }
-  // a candidate push, unless the same (object, distance) is already there
-  static void add(std::vector<OptimalPush>& out, const PushAction& a) {
-    const int object = object_of_label(a.label);
-    for (const OptimalPush& q : out)
-      if (q.object == object && q.action.distance == a.distance) return;
-    OptimalPush p;
-    p.object = object;
-    p.action = a;
-    p.source = "candidate";
-    out.push_back(std::move(p));
   }
   // the target's visible fraction at a state, by re-tracing its rectangle only
   double visible_fraction(const SceneState& s) {
@@ -237,19 +272,10 @@ class PlannerView {
   uint8_t target_id_ = 0;
 };
 
-// the actions of a state: its candidates, then the true-state edge pushes, without repeats of
-// the same (object, distance)
-void state_actions(PlannerView& view, const SceneModel& model, const SceneState& s,
-                   const OptimalOptions& options, std::vector<OptimalPush>& actions,
-                   std::vector<char>& in_front) {
-  actions.clear();
-  view.expand(s, options.candidates, actions, in_front);
-  for (OptimalPush& p : true_state_pushes(model, s, options)) {
-    bool repeat = false;
-    for (const OptimalPush& q : actions)
-      repeat = repeat || (q.object == p.object && q.action.distance == p.action.distance);
-    if (!repeat) actions.push_back(std::move(p));
-  }
+// the actions of a state (optimal_actions) from the view's image of it
+void state_actions(PlannerView& view, const SceneState& s, const OptimalOptions& options,
+                   std::vector<OptimalPush>& actions, std::vector<char>& in_front) {
+  view.expand(s, options, actions, in_front);
 }
 
 }  // namespace
@@ -287,7 +313,7 @@ struct Search {
     next.clear();
     for (const uint32_t node : layer) {
       SceneState s = view.state(store.x(node));
-      state_actions(view, model, s, options, actions, in_front);
+      state_actions(view, s, options, actions, in_front);
       ++result.expansions;
       for (uint32_t a = 0; a < actions.size(); ++a) {
         SceneState child = s;
@@ -334,7 +360,7 @@ struct Search {
     std::vector<OptimalPush> plan;
     for (uint32_t s : path) {
       const SceneState ps = view.state(store.x(static_cast<uint32_t>(store.parent(s))));
-      state_actions(view, model, ps, options, actions, in_front);
+      state_actions(view, ps, options, actions, in_front);
       plan.push_back(actions[store.action(s)]);
     }
     return plan;

@@ -7,10 +7,13 @@
 // Physics: the engine's (push.hpp): objects slide along x, carry what they meet, stop at walls,
 // and carry the target or stop at it (SceneModel::target_contact). Actions at a state, all executed
 // by the engine:
-//   - every candidate push (candidates.hpp) of that state's rendered, noise-free observation,
-//     from the object estimates as the built-in policies compute them (plain, and with Unveil's
-//     depth clipping, unveil.hpp): the pushes any built-in policy can choose there (a policy
-//     picks one of them), so no built-in policy can beat the optimum on a noise-free protocol;
+//   - every push a built-in policy can take at that state, from its rendered, noise-free
+//     observation: the candidate pushes (candidates.hpp) of the object estimates as the policies
+//     compute them (plain, and with Unveil's depth clipping, unveil.hpp), each of them half as far
+//     (belief's half pushes), and every seen object pushed either way by each push-grid distance
+//     (base/push_chain.hpp: 1, 2, 4, ... cm up to the shelf's width; belief's sampled pushes
+//     snap onto it). A policy picks one of these, so no built-in policy can beat the optimum on a
+//     noise-free protocol (tests/test_optimal.cpp checks each action of every policy's rollouts);
 //   - for every occluder and edge where the blade fits (a blade-thick slot beside the true
 //     footprint, from the shelf opening to the object's mid-depth, clear of every other true
 //     footprint and inside the walls): the push up to contact with the nearest object, the
@@ -35,6 +38,7 @@
 
 #include "laxray/base/action.hpp"
 #include "laxray/base/camera.hpp"
+#include "laxray/base/observation.hpp"
 #include "laxray/engine/scene.hpp"
 #include "laxray/policies/candidates.hpp"
 
@@ -60,7 +64,7 @@ const char* optimal_status_name(OptimalStatus s);
 struct OptimalPush {
   int object = -1;     // simulator object pushed
   PushAction action;   // label, blade side and point, signed distance (m)
-  std::string source;  // "candidate", "contact" or "half"
+  std::string source;  // "candidate", "half-candidate", "grid", "contact" or "half"
 };
 
 struct OptimalResult {
@@ -79,10 +83,18 @@ struct OptimalResult {
 OptimalResult plan_optimal(const Scene& scene, int max_actions, double reveal,
                            const OptimalOptions& options = {});
 
-// the planner's actions at `state` besides the observation's candidates (the true-state edge
-// pushes above), with the object each one pushes
+// the planner's actions at `state` besides the observation's pushes (the true-state edge pushes
+// above), with the object each one pushes
 std::vector<OptimalPush> true_state_pushes(const SceneModel& model, const SceneState& state,
                                            const OptimalOptions& options);
+
+// Every action of the planner at `state`, whose noise-free observation is `obs`: the pushes of
+// `obs` that a built-in policy can take there (the candidates, their halves, the grid pushes of
+// every seen object), then true_state_pushes; one per (object, distance), the first source kept
+// ("candidate", "half-candidate", "grid", "contact", "half"). tests/test_optimal.cpp checks, along
+// every built-in policy's rollouts, that each action taken is among them.
+std::vector<OptimalPush> optimal_actions(const SceneModel& model, const SceneState& state,
+                                         const Observation& obs, const OptimalOptions& options);
 
 // The image regions its visibility test and its renders re-trace (4-pixel margins): the
 // target's pixel rectangle (the target never moves), and the band of rows (full width) where any

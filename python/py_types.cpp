@@ -79,7 +79,8 @@ PushAction action_from_state(const py::tuple& t) {
 namespace {
 
 // an Observation as pickle state: (camera JSON, shelf JSON, target (w, d, h), blade, depth,
-// labels and target mask as bytes, episode, step); doubles round-trip exactly through JSON
+// labels and target mask as bytes, episode, step, reveal); doubles round-trip exactly through
+// JSON. A state of 9 (pickled before reveal was part of it) gets the default reveal.
 py::tuple observation_state(const Observation& o) {
   const auto bytes = [](const void* p, size_t n) {
     return py::bytes(static_cast<const char*>(p), n);
@@ -88,7 +89,8 @@ py::tuple observation_state(const Observation& o) {
                         py::make_tuple(o.target.width, o.target.depth, o.target.height),
                         o.blade_thickness, bytes(o.depth.data(), o.depth.size() * sizeof(float)),
                         bytes(o.labels.data(), o.labels.size()),
-                        bytes(o.target_mask.data(), o.target_mask.size()), o.episode, o.step);
+                        bytes(o.target_mask.data(), o.target_mask.size()), o.episode, o.step,
+                        o.reveal);
 }
 
 Observation observation_from_fields(const py::tuple& t) {
@@ -109,13 +111,15 @@ Observation observation_from_fields(const py::tuple& t) {
   o.target_mask.assign(mask.begin(), mask.end());
   o.episode = t[7].cast<uint64_t>();
   o.step = t[8].cast<int>();
+  if (t.size() > 9) o.reveal = t[9].cast<double>();
+  validate_observation(o);
   return o;
 }
 
 // a corrupt state (bad JSON, a field of the wrong type) is one laxray.Error, never another
 // exception type
 Observation observation_from_state(const py::tuple& t) {
-  if (t.size() != 9) throw Error("Observation: not a pickled laxray.Observation");
+  if (t.size() != 9 && t.size() != 10) throw Error("Observation: not a pickled laxray.Observation");
   try {
     return observation_from_fields(t);
   } catch (const Error&) {
@@ -155,6 +159,9 @@ void bind_observation(py::module_& m) {
           "(height x width) uint8, 1 where the target is seen; a view, no copy")
       .def_readonly("blade_thickness", &Observation::blade_thickness,
                     "the blade's thickness (m), which the robot knows without looking")
+      .def_readonly("reveal", &Observation::reveal,
+                    "the task's goal: the seen share of the target that counts as revealed (the "
+                    "environment's threshold); policies that plan for it read it here")
       .def_readonly("episode", &Observation::episode,
                     "the simulator's episode id (0: unknown, e.g. a real camera); for misuse "
                     "checks only")
@@ -165,8 +172,8 @@ void bind_observation(py::module_& m) {
              if (!py::isinstance<Observation>(other)) return false;
              const Observation& b = other.cast<const Observation&>();
              return a.width() == b.width() && a.height() == b.height() &&
-                    a.blade_thickness == b.blade_thickness && a.depth == b.depth &&
-                    a.labels == b.labels && a.target_mask == b.target_mask;
+                    a.blade_thickness == b.blade_thickness && a.reveal == b.reveal &&
+                    a.depth == b.depth && a.labels == b.labels && a.target_mask == b.target_mask;
            })
       // pickles (gymnasium's async vector envs send infos between processes); a copy is a
       // new, independent observation

@@ -7,13 +7,13 @@
 #include "laxray/base/push_chain.hpp"
 #include "laxray/bench/bench.hpp"
 #include "laxray/bench/bench_result.hpp"
-#include "laxray/privileged/true_belief.hpp"
 #include "laxray/engine/env.hpp"
 #include "laxray/engine/push.hpp"
 #include "laxray/io/json_util.hpp"
 #include "laxray/perception/objects.hpp"
 #include "laxray/policies/belief.hpp"
 #include "laxray/policies/unveil.hpp"
+#include "laxray/privileged/true_belief.hpp"
 #include "tests/hand_scenes.hpp"
 
 using namespace laxray;
@@ -237,7 +237,6 @@ TEST_CASE("belief: a name make_policy, the registry and bench options know", "[b
   CHECK(bench_config_to_json(c)["belief"]["seed"] == 9);
   c.reveal = 0.8;
   c.generator.objects.cuboid_side_max = 0.08;
-  CHECK(belief_options(c).reveal == 0.8);
   CHECK(belief_options(c).prior.cuboid_side_max == 0.08);
   CHECK_THROWS_WITH(apply_bench_config_json(c, Json::parse(R"({"belief": {"nope": 1}})"), "s"),
                     Catch::Contains("nope"));
@@ -298,4 +297,58 @@ TEST_CASE("belief: the belief.source = simulator ablation plans on the true layo
   const BenchResult a = run_bench(c, one), b = run_bench(c, one);
   CHECK(bench_result_json(a.config, a.rollouts, Json(), true).dump() ==
         bench_result_json(b.config, b.rollouts, Json(), true).dump());
+}
+
+TEST_CASE("belief: plans for the observation's own success threshold", "[belief]") {
+  // the same images told a lower goal (Observation::reveal): the push that reveals 30 % first can
+  // differ from the one that reveals 90 % first, and it does on some of these scenes; the
+  // environment hands its threshold over in every observation
+  BenchConfig c;
+  apply_bench_config_json(c,
+                          read_json_file(std::string(LAXRAY_SOURCE_DIR) + "/scenarios/table1.json"),
+                          "scenarios/table1.json");
+  c.policies = {"belief"};
+  finalize_bench_config(c);
+  OraclePerception perception(c.pose_grid, c.occupancy, shared_cache());
+  int differ = 0, decided = 0;
+  for (int k = 0; k < 12; ++k) {
+    EnvConfig e;
+    e.reveal = 0.3;
+    Env env(e);
+    env.reset(bench_scene_seed(77, 6, k), 6, c.generator);
+    Observation low = env.observe();
+    CHECK(low.reveal == 0.3);
+    Observation high = low;
+    high.reveal = 0.9;
+    const std::unique_ptr<Policy> a = make_policy("belief", perception, bench_policy_options(c));
+    const std::unique_ptr<Policy> b = make_policy("belief", perception, bench_policy_options(c));
+    const Decision dl = a->decide(low), dh = b->decide(high);
+    if (!dl.has_action || !dh.has_action) continue;
+    ++decided;
+    differ += dl.action.label != dh.action.label || dl.action.distance != dh.action.distance;
+  }
+  CHECK(decided >= 10);
+  CHECK(differ > 0);
+  // a goal outside (0, 1] is refused, naming the field
+  EnvConfig e;
+  Env env(e);
+  env.reset(3, 4, c.generator);
+  Observation bad = env.observe();
+  bad.reveal = 0;
+  const std::unique_ptr<Policy> p = make_policy("belief", perception, bench_policy_options(c));
+  CHECK_THROWS_WITH(p->decide(bad), Catch::Contains("reveal"));
+}
+
+TEST_CASE("belief: the push grid its sampled pushes snap onto", "[belief]") {
+  // 1, 2, 4, ... cm: a proposed distance snaps down to the largest grid value within it, keeping
+  // its sign; under the first value it is no push
+  CHECK(snap_push_distance(0.037, 0.01) == 0.02);
+  CHECK(snap_push_distance(-0.08, 0.01) == -0.08);
+  CHECK(snap_push_distance(0.0799, 0.01) == 0.04);
+  CHECK(snap_push_distance(0.009, 0.01) == 0.0);
+  CHECK(snap_push_distance(0.05, 0.0) == 0.04);  // min_push_distance 0: a 1 cm base
+  const std::vector<double> grid = push_distance_grid(0.01, 0.5);
+  CHECK(grid == std::vector<double>{0.01, 0.02, 0.04, 0.08, 0.16, 0.32});
+  for (double d : {0.013, 0.2, 0.33, -0.11})
+    CHECK(std::count(grid.begin(), grid.end(), std::abs(snap_push_distance(d, 0.01))) == 1);
 }

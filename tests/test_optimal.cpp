@@ -28,22 +28,13 @@ Scene bench_scene(int occluders, int k) {
   return generate_bench_scene(c, occluders, bench_scene_seed(0, occluders, k));
 }
 
-// every action the planner has at a state, computed the slow way: a full render, the
-// observation's candidates, then the true-state edge pushes
+// every action the planner has at a state, computed the slow way: from a full render's
+// observation
 std::vector<OptimalPush> all_actions(const Scene& scene, const SceneState& s,
                                      const OptimalOptions& o) {
   Scene now = scene;
   now.state = s;
-  const Observation obs = test::observe(now);
-  std::vector<OptimalPush> out;
-  SceneEstimate est = estimate_objects(obs);
-  for (const PushAction& a : candidate_pushes(obs, est, o.candidates))
-    out.push_back({object_of_label(a.label), a, "candidate"});
-  clip_depths(est);  // Unveil's estimates
-  for (const PushAction& a : candidate_pushes(obs, est, o.candidates))
-    out.push_back({object_of_label(a.label), a, "candidate"});
-  for (const OptimalPush& p : true_state_pushes(scene.model, s, o)) out.push_back(p);
-  return out;
+  return optimal_actions(scene.model, s, test::observe(now), o);
 }
 
 // the visible fraction from a full render
@@ -318,4 +309,55 @@ TEST_CASE("optimal: its replay pushes hidden objects, a policy's step may not", 
   for (const StepRecord& s : r.steps)
     if (std::find(obs.labels.begin(), obs.labels.end(), s.action.label) == obs.labels.end())
       CHECK_THROWS_WITH(env.step(s.action), Catch::Contains("not shown in the last observation"));
+}
+
+TEST_CASE("optimal: every built-in policy's action is in its action set", "[optimal]") {
+  // Along each built-in policy's rollouts on Table I scenes (the paper's rules, and our earlier
+  // protocol's blade margin and failed-push memory), every push taken is one of the optimum's
+  // actions at that state (same object, same distance): so no policy can beat it on a
+  // noise-free protocol. The rollouts are replayed push by push on the true state.
+  const std::string root = LAXRAY_SOURCE_DIR;
+  int beyond = 0;  // belief's pushes beyond the candidates (its halves, its grid pushes)
+  for (const bool earlier : {false, true}) {
+    BenchConfig config;
+    apply_bench_config_json(config, read_json_file(root + "/scenarios/table1.json"),
+                            "scenarios/table1.json");
+    config.candidates.blade_margin = earlier;
+    config.candidates.futile_memory = earlier;
+    config.policies.clear();
+    for (const std::string& name : policy_names())
+      if (name != kOptimalName) config.policies.push_back(name);
+    config.occluders = {2, 6, 8};
+    config.scenes = earlier ? 2 : 4;
+    finalize_bench_config(config);
+    const OptimalOptions options = optimal_options(config);
+    std::vector<std::shared_ptr<const SilhouetteCache>> caches;
+    int pushes = 0;
+    for (const BenchTask& t : bench_tasks(config)) {
+      const std::string& name = config.policies[static_cast<size_t>(t.policy)];
+      const int occ = config.occluders[static_cast<size_t>(t.occluders_index)];
+      Scene scene = generate_bench_scene(config, occ, t.scene_seed);
+      const size_t c = bench_silhouette_cache(caches, scene, config.pose_grid);
+      const RolloutResult r =
+          run_bench_rollout(config, name, scene, t.scene_seed, caches[c], nullptr, false);
+      for (size_t k = 0; k < r.steps.size(); ++k) {
+        const StepRecord& step = r.steps[k];
+        INFO(name << ", " << occ << " occluders, scene " << t.scene << ", step " << k
+                  << (earlier ? " (earlier protocol)" : ""));
+        REQUIRE(step.object >= 0);
+        const std::vector<OptimalPush> actions =
+            optimal_actions(scene.model, scene.state, test::observe(scene), options);
+        const auto in = std::find_if(actions.begin(), actions.end(), [&](const OptimalPush& p) {
+          return p.object == step.object && p.action.distance == step.action.distance;
+        });
+        CHECK(in != actions.end());
+        if (in != actions.end()) beyond += in->source == "grid" || in->source == "half-candidate";
+        ++pushes;
+        push_lateral(scene.model, scene.state, step.object, step.action.distance);
+        CHECK(full_visible(scene, scene.state) == Approx(step.visible_fraction).margin(1e-12));
+      }
+    }
+    CHECK(pushes > 100);
+  }
+  CHECK(beyond > 0);
 }

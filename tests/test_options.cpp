@@ -76,8 +76,9 @@ TEST_CASE("options: one message form for a bad value, whatever the parser", "[op
   const Json bad = Json::parse(R"({"belief": {"samples": 0}})");
   CHECK_THROWS_WITH(apply_bench_config_json(c, bad, "s.json"),
                     "s.json.belief.samples must be an integer in [1, 256] (got 0)");
-  CHECK_THROWS_WITH(apply_bench_setting(c, "belief.samples=0", "--set"),
-                    "--set belief.samples=0: belief.samples must be an integer in [1, 256] (got 0)");
+  CHECK_THROWS_WITH(
+      apply_bench_setting(c, "belief.samples=0", "--set"),
+      "--set belief.samples=0: belief.samples must be an integer in [1, 256] (got 0)");
   c.belief.samples = 0;  // a C++ caller: finalize names it the same way
   CHECK_THROWS_WITH(finalize_bench_config(c),
                     "bench.belief.samples must be an integer in [1, 256] (got 0)");
@@ -112,7 +113,6 @@ TEST_CASE("options: --set values are JSON, else strings", "[options]") {
   CHECK_FALSE(c.candidates.baseline_cover_rule);
   // and they reach the policies as the scenario file's keys do
   CHECK(bench_policy_options(c).belief.samples == 16);
-  CHECK(bench_policy_options(c).belief.reveal == 0.8);
 }
 
 TEST_CASE("options: a result's config round-trips through the tables", "[options]") {

@@ -184,6 +184,7 @@ PlanInputs read_plan_inputs(const PlanRequest& rq, const PlanSetup& setup) {
   obs.shelf = setup.shelf;
   obs.target = setup.target;
   obs.blade_thickness = setup.blade_thickness;
+  obs.reveal = setup.reveal;
   int w = 0, h = 0;
   obs.depth = read_depth_png(rq.depth, w, h);
   check_image_size(setup, rq.depth, w, h);

@@ -631,3 +631,21 @@ def test_vector_env_is_deterministic_across_threads():
     assert len({tuple(step[4]) for step in one}) > 1
     other = vector_run(threads=2, seed=4, steps=1)
     assert not np.array_equal(other[0][4], one[0][4])
+
+
+def test_belief_plans_for_the_envs_reveal(gym):
+    # the env's success threshold reaches the policy in each observation: belief's first push at
+    # reveal=0.3 differs from its push at 0.9 on some scenes, on the same images
+    differ = 0
+    for k in range(12):
+        decisions = []
+        for reveal in (0.3, 0.9):
+            env = laxray.ShelfEnv(occluders=6, reveal=reveal)
+            _, info = env.reset(options=table_scene(6, k))
+            obs = info["observation"]
+            assert obs.reveal == reveal
+            decisions.append(laxray.Policy("belief").decide(obs))
+        low, high = decisions
+        assert low["candidates"] == high["candidates"]
+        differ += low["action"] != high["action"]
+    assert differ > 0
