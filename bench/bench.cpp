@@ -176,7 +176,12 @@ RolloutResult run_bench_rollout(const BenchConfig& cfg, const std::string& polic
   OraclePerception oracle(cfg.pose_grid, cfg.occupancy, cache);
   std::unique_ptr<FcnPerception> fcn;
   if (fcn_model) fcn = std::make_unique<FcnPerception>(fcn_model);
-  TimedPerception perception(fcn ? static_cast<Perception&>(*fcn) : oracle);
+  Perception& base = fcn ? static_cast<Perception&>(*fcn) : oracle;
+  // controlled perception errors (the perception_error section), keyed by the scene's seed
+  std::unique_ptr<PerceptionWithErrors> with_errors;
+  if (cfg.perception_error.enabled())
+    with_errors = std::make_unique<PerceptionWithErrors>(base, cfg.perception_error, scene_seed);
+  TimedPerception perception(with_errors ? static_cast<Perception&>(*with_errors) : base);
   PolicyOptions po = bench_policy_options(cfg);
   // the `der.prediction = simulator` ablation: DER-n is told the true next observation
   std::unique_ptr<SimulatorPrediction> true_next;
@@ -194,6 +199,7 @@ RolloutResult run_bench_rollout(const BenchConfig& cfg, const std::string& polic
   rc.true_prediction = true_next.get();
   rc.true_belief = true_belief.get();
   RolloutResult r = run_rollout(scene, *policy, rc);
+  if (with_errors) r.perception_iou = with_errors->iou_mean();
   if (perception_seconds) *perception_seconds = perception.seconds;
   return r;
 }
@@ -208,7 +214,8 @@ RolloutRecord bench_rollout_record(const std::string& policy, int occluders, int
                        static_cast<int>(r.steps.size()),
                        r.final_visible_fraction,
                        r.termination,
-                       trace_hash(r)};
+                       trace_hash(r),
+                       r.perception_iou};
 }
 
 }  // namespace laxray

@@ -9,6 +9,7 @@
 #include "laxray/engine/generator.hpp"
 #include "laxray/engine/noise.hpp"
 #include "laxray/perception/occupancy.hpp"
+#include "laxray/perception/perception_error.hpp"
 #include "laxray/policies/belief.hpp"
 #include "laxray/policies/candidates.hpp"
 #include "laxray/policies/gupta.hpp"
@@ -43,6 +44,9 @@ struct BenchConfig {
   RandomOptions random;    // the random baseline (policies/random_pick.hpp)
   GuptaOptions gupta;      // Gupta-2013's occupancy reading (policies/gupta.hpp)
   HistoryOptions history;  // how P'_t is kept (policies/history.hpp)
+  // controlled errors on the perception's P_t (perception/perception_error.hpp; rollout key = the
+  // scene's seed); kind none: the perception as it is
+  PerceptionErrorOptions perception_error;
   // belief's samples: "observation" (drawn from what the camera sees, the policy's own) or
   // "simulator" (the true layout as the one sample: a privileged ablation,
   // privileged/true_belief.hpp)

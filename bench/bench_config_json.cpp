@@ -60,9 +60,9 @@ namespace {
 // the keys a scenario's top level holds besides its table's: lists, the shard, the simulator's
 // configurations, the sections and the file's own
 const std::set<std::string> kStructuredKeys = {
-    "format", "version",   "description", "comment", "policies",   "occluders", "horizons",
-    "shard",  "generator", "noise",       "oracle",  "candidates", "history",   "der",
-    "unveil", "belief",    "random",      "gupta",   "optimal"};
+    "format", "version",   "description", "comment", "policies",   "occluders",       "horizons",
+    "shard",  "generator", "noise",       "oracle",  "candidates", "history",         "der",
+    "unveil", "belief",    "random",      "gupta",   "optimal",    "perception_error"};
 
 }  // namespace
 
@@ -175,6 +175,7 @@ void finalize_bench_config(BenchConfig& c) {
     throw Error("bench: shard " + std::to_string(c.shard_index) + "/" +
                 std::to_string(c.shard_count) + " must satisfy 0 <= i < n");
   generator_option_table().validate(c.generator, "bench.generator");
+  validate_perception_error(c.perception_error, "bench.perception_error");
   if (c.belief_source == "simulator" && c.noise.enabled())
     throw Error("bench: belief.source \"simulator\" cannot be combined with sensor noise");
   if (c.der_prediction == "simulator" && c.noise.enabled())
@@ -199,7 +200,8 @@ Json bench_config_to_json(const BenchConfig& c) {
     if (s.name.empty()) continue;
     // written only when their policy runs, so other results keep their earlier form
     if ((s.name == "belief" && !runs("belief")) || (s.name == "random" && !runs("random")) ||
-        (s.name == "gupta" && !runs("gupta")) || (s.name == "optimal" && !runs(kOptimalName)))
+        (s.name == "gupta" && !runs("gupta")) || (s.name == "optimal" && !runs(kOptimalName)) ||
+        (s.name == "perception_error" && !c.perception_error.enabled()))
       continue;
     out[s.name] = options_to_json(*s.table, c);
   }

@@ -68,6 +68,10 @@ OptionTable<B> gupta() {
   return OptionTable<B>::of(&B::gupta, gupta_option_table());
 }
 
+OptionTable<B> perception_error() {
+  return OptionTable<B>::of(&B::perception_error, perception_error_option_table());
+}
+
 OptionTable<B> optimal() {
   OptionTable<B> t;
   t.flag("half_steps", &B::optimal_half_steps,
@@ -82,9 +86,9 @@ OptionTable<B> optimal() {
 }  // namespace
 
 const std::vector<BenchSection>& bench_sections() {
-  static const OptionTable<B> tables[] = {top_level(), oracle(), candidates(), history(),
-                                          der(),       unveil(), belief(),     random(),
-                                          gupta(),     optimal()};
+  static const OptionTable<B> tables[] = {top_level(), oracle(),  candidates(),      history(),
+                                          der(),       unveil(),  belief(),          random(),
+                                          gupta(),     optimal(), perception_error()};
   static const std::vector<BenchSection> sections = {
       {"", "the protocol", &tables[0]},
       {"oracle", "the exact perception's pose grid and tolerance", &tables[1]},
@@ -95,7 +99,11 @@ const std::vector<BenchSection>& bench_sections() {
       {"belief", "belief (docs/belief.md); run only when listed", &tables[6]},
       {"random", "the random baseline's picks; run only when listed", &tables[7]},
       {"gupta", "Gupta-2013's occupancy reading; written only when it runs", &tables[8]},
-      {"optimal", "the optimum's search (docs/optimum.md); run only when listed", &tables[9]}};
+      {"optimal", "the optimum's search (docs/optimum.md); run only when listed", &tables[9]},
+      {"perception_error",
+       "controlled errors on P_t (perception/perception_error.hpp); written only when its kind is "
+       "not none",
+       &tables[10]}};
   return sections;
 }
 

@@ -13,15 +13,17 @@
 namespace laxray {
 
 Json rollout_record_to_json(const RolloutRecord& r) {
-  return Json{{"policy", r.policy},
-              {"occluders", r.occluders},
-              {"scene", r.scene},
-              {"scene_seed", r.scene_seed},
-              {"success", r.success},
-              {"steps", r.steps},
-              {"final_visible_fraction", r.final_visible_fraction},
-              {"termination", r.termination},
-              {"trace_hash", r.trace_hash}};
+  Json j{{"policy", r.policy},
+         {"occluders", r.occluders},
+         {"scene", r.scene},
+         {"scene_seed", r.scene_seed},
+         {"success", r.success},
+         {"steps", r.steps},
+         {"final_visible_fraction", r.final_visible_fraction},
+         {"termination", r.termination},
+         {"trace_hash", r.trace_hash}};
+  if (r.perception_iou >= 0) j["perception_iou"] = r.perception_iou;
+  return j;
 }
 
 RolloutRecord rollout_record_from_json(const Json& j, const std::string& path) {
@@ -40,6 +42,7 @@ RolloutRecord rollout_record_from_json(const Json& j, const std::string& path) {
   r.final_visible_fraction = get_number(j, "final_visible_fraction", path);
   r.termination = get_string(j, "termination", path);
   r.trace_hash = get_string(j, "trace_hash", path);
+  if (j.contains("perception_iou")) r.perception_iou = get_number(j, "perception_iou", path);
   return r;
 }
 

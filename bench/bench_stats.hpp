@@ -22,6 +22,9 @@ struct RolloutRecord {
   double final_visible_fraction = 0;  // of the target, after the last action
   std::string termination;            // "revealed", "budget", "no_action"
   std::string trace_hash;             // trace_hash() of the rollout (bench/rollout.hpp)
+  // with perception errors: the mean IoU of its degraded P_t (RolloutResult::perception_iou);
+  // -1 (and absent from the JSON) otherwise
+  double perception_iou = -1;
 };
 
 Json rollout_record_to_json(const RolloutRecord& record);

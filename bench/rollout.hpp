@@ -71,6 +71,10 @@ struct RolloutResult {
   std::vector<StepRecord> steps;
   std::vector<StepFrame> frames;  // when keep_frames: one per decision, plus the final view
   double seconds = 0;
+  // with controlled perception errors (the bench's perception_error): the mean IoU of the
+  // degraded P_t against the perception's own over the rollout's observations; -1 otherwise.
+  // Not part of the trace hash.
+  double perception_iou = -1;
 };
 
 // the rollout: `policy` stepping an Env (engine/env.hpp) reset to `scene`

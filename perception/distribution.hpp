@@ -1,6 +1,7 @@
 #pragma once
 // 1D occupancy distributions over image columns (paper §IV-B): the collapse P(x), the history
 // encoding P'_t = min(P_t, P'_{t-1}) and the entropy c_t.
+#include <cstddef>
 #include <vector>
 
 namespace laxray {
@@ -31,5 +32,16 @@ double paper_entropy(const std::vector<double>& p);
 // Recorded as each decision's `entropy` (c_t's spread), and DER-n's objective with
 // `der.entropy = normalised` (this project's earlier variant, kept for the ablation).
 double entropy(const std::vector<double>& p);
+
+// The paper's IoU (after X-RAY) of a predicted map against the ground truth, each first scaled
+// so that its maximum is 1 (an all-zero map stays zero): positives are pixels above
+// `threshold`; a pixel matches when it is within `tolerance` of the ground truth; matched
+// positives are true positives, matched non-positives true negatives, and
+// IoU = TP / (pixels - TN) (every pixel that is not a true negative counts in the union);
+// 1 when every pixel is a true negative. Same definition as scripts/train_fcn.py's iou().
+double occupancy_iou(const float* predicted, const float* truth, size_t pixels,
+                     double threshold = 0.1, double tolerance = 0.2);
+double occupancy_iou(const double* predicted, const double* truth, size_t pixels,
+                     double threshold = 0.1, double tolerance = 0.2);
 
 }  // namespace laxray

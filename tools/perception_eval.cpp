@@ -10,32 +10,12 @@
 #include "laxray/base/error.hpp"
 #include "laxray/io/atomic_file.hpp"
 #include "laxray/io/npy.hpp"
+#include "laxray/perception/distribution.hpp"
 #include "laxray/perception/fcn_perception.hpp"
 #include "laxray/perception/net_input.hpp"
 #include "laxray/tools/dataset.hpp"
 
 namespace laxray {
-
-double occupancy_iou(const float* predicted, const float* truth, size_t pixels, double threshold,
-                     double tolerance) {
-  float pmax = 0, tmax = 0;
-  for (size_t i = 0; i < pixels; ++i) {
-    pmax = std::max(pmax, predicted[i]);
-    tmax = std::max(tmax, truth[i]);
-  }
-  size_t tp = 0, tn = 0;
-  for (size_t i = 0; i < pixels; ++i) {
-    const double p = pmax > 0 ? predicted[i] / pmax : predicted[i];
-    const double t = tmax > 0 ? truth[i] / tmax : truth[i];
-    const bool match = std::abs(p - t) <= tolerance;
-    if (p > threshold)
-      tp += match;
-    else
-      tn += match;
-  }
-  const size_t rest = pixels - tn;
-  return rest == 0 ? 1.0 : static_cast<double>(tp) / static_cast<double>(rest);
-}
 
 namespace {
 

@@ -6,17 +6,11 @@
 #include <vector>
 
 #include "laxray/io/json_util.hpp"
+#include "laxray/perception/distribution.hpp"
 
 namespace laxray {
 
-// The paper's IoU (after X-RAY) of a predicted map against the ground truth, each first scaled
-// so that its maximum is 1 (an all-zero map stays zero): positives are pixels above
-// `threshold`; a pixel matches when it is within `tolerance` of the ground truth; matched
-// positives are true positives, matched non-positives true negatives, and
-// IoU = TP / (pixels - TN) (every pixel that is not a true negative counts in the union);
-// 1 when every pixel is a true negative. Same definition as scripts/train_fcn.py's iou().
-double occupancy_iou(const float* predicted, const float* truth, size_t pixels,
-                     double threshold = 0.1, double tolerance = 0.2);
+// occupancy_iou, the paper's metric: perception/distribution.hpp
 
 struct PerceptionEvalOptions {
   std::string data;                       // a `laxray dataset` folder
