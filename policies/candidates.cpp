@@ -23,6 +23,43 @@ std::vector<const ObjectEstimate*> obstacles(const SceneEstimate& est, const Obj
   return out;
 }
 
+// The room of `o` pushed along `dir` read in image space (CandidateOptions::kMasks): in every
+// row of its mask, the first pixel beyond its mask in the push direction that shows another
+// object or the seen target, back-projected onto the plane of o's seen front; the nearest such
+// point over the rows bounds the room (the wall's room when no row meets one).
+double mask_room(const Observation& obs, const PinholeCamera& cam, const ObjectEstimate& o,
+                 double dir, double wall_room) {
+  const int W = obs.width(), H = obs.height();
+  // the image's x direction: whether u grows with the shelf's x at o's front
+  double a[3], b[3];
+  cam.back_project(o.u_min, 0.5 * H, 1.0, a);
+  cam.back_project(o.u_max + 1, 0.5 * H, 1.0, b);
+  const int step = ((b[0] - a[0]) * dir > 0) ? 1 : -1;
+  double room = wall_room;
+  for (int v = 0; v < H; ++v) {
+    const uint8_t* row = obs.labels.data() + static_cast<size_t>(v) * W;
+    const uint8_t* seen = obs.target_mask.data() + static_cast<size_t>(v) * W;
+    // o's last pixel in this row along the push direction
+    int edge = -1;
+    for (int u = step > 0 ? o.u_min : o.u_max; u >= o.u_min && u <= o.u_max; u += step)
+      if (row[u] == o.label) edge = u;
+    if (edge < 0) continue;
+    for (int u = edge + step; u >= 0 && u < W; u += step) {
+      if (row[u] == o.label) continue;
+      if (row[u] == kNoObject && !seen[u]) continue;
+      // the ray through the near side of that pixel, on the plane z = o's seen front
+      double d[3];
+      cam.ray_direction(step > 0 ? u - 0.5 : u + 0.5, v, d);
+      if (std::abs(d[2]) < 1e-12) break;
+      const double t = (o.z_front - cam.origin[2]) / d[2];
+      const double x = cam.origin[0] + t * d[0];
+      room = std::min(room, dir > 0 ? x - o.x_max : o.x_min - x);
+      break;
+    }
+  }
+  return std::max(0.0, room);
+}
+
 }  // namespace
 
 std::vector<PushAction> candidate_pushes(const Observation& obs, const SceneEstimate& est,
@@ -34,25 +71,35 @@ std::vector<PushAction> candidate_pushes(const Observation& obs, const SceneEsti
     const auto others = obstacles(est, o);
     for (int side : {-1, +1}) {
       const double dir = -side;  // blade on the left pushes right
-      // the blade's slot beside the object, from the opening to the object's mid-depth
-      const double slot_x0 = side < 0 ? o.x_min - blade : o.x_max;
-      const double slot_x1 = side < 0 ? o.x_min : o.x_max + blade;
+      // the blade's slot beside the object (slot_width blades wide), from the opening to the
+      // object's seen front, mid-depth or estimated back; the blade pushes at its mid-depth
+      const double width = options.slot_width * blade;
+      const double slot_x0 = side < 0 ? o.x_min - width : o.x_max;
+      const double slot_x1 = side < 0 ? o.x_min : o.x_max + width;
       const double q_z = o.mid_depth();
+      const double slot_z = options.slot_depth == CandidateOptions::SlotDepth::kFront ? o.z_front
+                            : options.slot_depth == CandidateOptions::SlotDepth::kBack ? o.z_back
+                                                                                       : q_z;
       if (slot_x0 < -wall || slot_x1 > wall) continue;
       bool blocked = false;
       for (const ObjectEstimate* b : others)
         if (overlaps(slot_x0, slot_x1, b->x_min, b->x_max) &&
-            overlaps(0.0, q_z, b->z_front, b->z_back))
+            overlaps(0.0, slot_z, b->z_front, b->z_back))
           blocked = true;
       if (blocked) continue;
       // free run along the push direction until another known box or the wall
-      double room = dir > 0 ? wall - o.x_max : o.x_min + wall;
-      for (const ObjectEstimate* b : others) {
-        if (!overlaps(o.z_front, o.z_back, b->z_front, b->z_back)) continue;
-        if (dir > 0 && b->x_min >= o.x_max - 1e-9) room = std::min(room, b->x_min - o.x_max);
-        if (dir < 0 && b->x_max <= o.x_min + 1e-9) room = std::min(room, o.x_min - b->x_max);
-        // boxes that already overlap in x (estimation error) block the push entirely
-        if (b->x_min < o.x_max - 1e-9 && b->x_max > o.x_min + 1e-9) room = 0;
+      const double wall_room = dir > 0 ? wall - o.x_max : o.x_min + wall;
+      double room = wall_room;
+      if (options.distance == CandidateOptions::Distance::kMasks) {
+        room = mask_room(obs, cam, o, dir, wall_room);
+      } else {
+        for (const ObjectEstimate* b : others) {
+          if (!overlaps(o.z_front, o.z_back, b->z_front, b->z_back)) continue;
+          if (dir > 0 && b->x_min >= o.x_max - 1e-9) room = std::min(room, b->x_min - o.x_max);
+          if (dir < 0 && b->x_max <= o.x_min + 1e-9) room = std::min(room, o.x_min - b->x_max);
+          // boxes that already overlap in x (estimation error) block the push entirely
+          if (b->x_min < o.x_max - 1e-9 && b->x_max > o.x_min + 1e-9) room = 0;
+        }
       }
       // stop a blade's width short of the obstacle so the object can still be reached later
       if (options.blade_margin) room -= blade;

@@ -28,6 +28,20 @@ struct CandidateOptions {
   // true: M-DAR and Gupta-2013 also skip pushes that would cover a partly seen target more
   // (our reading); false: only DAR does, as §IV-B states the rule for DAR
   bool baseline_cover_rule = true;
+  // How far a push may run (§IV-B: "until it collides either with another object or the
+  // shelf"): kBoxes, the gap between the estimated 3-D boxes whose depth ranges overlap (ours,
+  // the default); kMasks, the gap in the image between the pushed object's mask and the next
+  // seen mask (an object or the seen target) in the same rows, whatever its depth, measured at
+  // the pushed object's seen front (the text read in image space: what a policy sees)
+  enum class Distance { kBoxes, kMasks };
+  Distance distance = Distance::kBoxes;
+  // The blade's slot (§IV-B: "available space to both insert the blade and push the object"):
+  // how deep it must be free, from the opening to the object's seen front (kFront), its
+  // estimated mid-depth (kMid, ours, the default) or its estimated back (kBack), and how wide,
+  // in blade thicknesses
+  enum class SlotDepth { kFront, kMid, kBack };
+  SlotDepth slot_depth = SlotDepth::kMid;
+  double slot_width = 1.0;
 };
 
 // its keys (a scenario's "candidates" object, every policy's keywords, docs/options.md)
