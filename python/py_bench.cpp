@@ -150,18 +150,23 @@ BenchConfig bench_config(const py::kwargs& kw, const std::vector<std::string>& p
   return c;
 }
 
+// the command's own keywords; every option section's name is one too (bench_sections)
 const std::vector<std::string> kBenchKeys = {
-    "config", "occluders",  "scenes",     "seed",      "max_actions",
-    "reveal", "horizons",   "perception", "fcn_model", "noise",
-    "shard",  "threads",    "out",        "markdown",  "_default_fcn_model",
-    "oracle", "candidates", "der",        "unveil",    "belief",
-    "random", "gupta",      "optimal"};
+    "config", "occluders", "scenes",     "seed",      "max_actions",
+    "reveal", "horizons",  "perception", "fcn_model", "noise",
+    "shard",  "threads",   "out",        "markdown",  "_default_fcn_model"};
+
+bool bench_key(const std::string& k) {
+  if (std::find(kBenchKeys.begin(), kBenchKeys.end(), k) != kBenchKeys.end()) return true;
+  for (const BenchSection& s : bench_sections())
+    if (!s.name.empty() && s.name == k) return true;
+  return false;
+}
 
 py::object bench(py::object policies, const py::kwargs& kw) {
   for (auto item : kw) {
     const std::string k = item.first.cast<std::string>();
-    if (std::find(kBenchKeys.begin(), kBenchKeys.end(), k) == kBenchKeys.end())
-      throw Error("bench: unknown argument \"" + k + "\"");
+    if (!bench_key(k)) throw Error("bench: unknown argument \"" + k + "\"");
   }
   Registered reg;
   const std::vector<std::string> names =
@@ -200,7 +205,8 @@ void py_bind_bench(py::module_& m) {
         "PushAction | None); keywords as the command's flags: config, occluders, scenes, seed, "
         "max_actions, reveal, horizons, perception, fcn_model, noise, shard, threads, out, "
         "markdown; and the option sections as dicts: oracle, candidates, der, unveil, belief, "
-        "random, gupta, history, optimal (docs/options.md), e.g. belief={\"samples\": 16}");
+        "random, gupta, history, optimal, perception_error (docs/options.md), e.g. "
+        "belief={\"samples\": 16}");
   py::register_exception<Error>(m, "Error", PyExc_ValueError).attr("__doc__") =
       "laxray's error (a ValueError): a bad argument value, file or configuration, named in "
       "the message; the call changed nothing";

@@ -198,6 +198,18 @@ def test_bench_option_sections():
         laxray.bench(**one, oracle={"nx": 500})
     with pytest.raises(TypeError, match="bench: unveil must be a dict"):
         laxray.bench(**one, unveil=3)
+    # every section of the bench is a keyword: history and perception_error too
+    b = laxray.bench(policies=["dar"], occluders=[2], scenes=1, threads=1,
+                     history={"renormalise": True},
+                     perception_error={"kind": "missed", "strength": 0.3})
+    assert b["config"]["history"]["renormalise"] is True
+    assert b["config"]["perception_error"]["kind"] == "missed"
+    assert 0 < b["rollouts"][0]["perception_iou"] <= 1
+    with pytest.raises(laxray.Error, match=r"perception_error.strength must be in \[0, 1\]"):
+        laxray.bench(policies=["dar"], occluders=[2], scenes=1,
+                     perception_error={"kind": "missed", "strength": 3})
+    with pytest.raises(laxray.Error, match=r"Policy dar: slot_width must be a number in \[1, 4\]"):
+        laxray.Policy("dar", slot_width=9)
 
 
 def test_policy_registry_lists_every_built_in():
