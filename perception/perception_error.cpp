@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -40,10 +41,12 @@ const OptionTable<PerceptionErrorOptions>& perception_error_option_table() {
 void validate_perception_error(const PerceptionErrorOptions& o, const std::string& source) {
   perception_error_option_table().validate(o, source);
   using K = PerceptionErrorOptions::Kind;
-  if ((o.kind == K::kMissed || o.kind == K::kSpurious) && o.strength > 1)
+  if ((o.kind == K::kMissed || o.kind == K::kSpurious) && o.strength > 1) {
+    std::ostringstream got;
+    got << o.strength;
     throw Error(source + ".strength must be in [0, 1] for kind " +
-                (o.kind == K::kMissed ? "missed" : "spurious") + " (got " +
-                std::to_string(o.strength) + ")");
+                (o.kind == K::kMissed ? "missed" : "spurious") + " (got " + got.str() + ")");
+  }
 }
 
 namespace {
