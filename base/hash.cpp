@@ -4,13 +4,17 @@
 
 namespace laxray {
 
-uint64_t fnv1a(const std::string& bytes) {
-  uint64_t h = 0xcbf29ce484222325ull;
-  for (unsigned char c : bytes) {
-    h ^= c;
+uint64_t fnv1a(const void* data, size_t bytes, uint64_t h) {
+  const unsigned char* p = static_cast<const unsigned char*>(data);
+  for (size_t i = 0; i < bytes; ++i) {
+    h ^= p[i];
     h *= 0x100000001b3ull;
   }
   return h;
+}
+
+uint64_t fnv1a(const std::string& bytes) {
+  return fnv1a(bytes.data(), bytes.size());
 }
 
 std::string hex16(uint64_t v) {

@@ -1,6 +1,7 @@
 #include "laxray/base/observation.hpp"
 
 #include <cmath>
+#include <sstream>
 #include <string>
 
 #include "laxray/base/camera.hpp"
@@ -25,8 +26,11 @@ void validate_observation(const Observation& obs) {
   if (!(t.width > 0) || !(t.depth > 0) || !(t.height > 0) || !std::isfinite(t.width) ||
       !std::isfinite(t.depth) || !std::isfinite(t.height))
     throw Error("observation: the target shape must have positive finite width, depth, height");
-  if (!(obs.reveal > 0 && obs.reveal <= 1))
-    throw Error("observation: reveal must be in (0, 1] (got " + std::to_string(obs.reveal) + ")");
+  if (!(obs.reveal > 0 && obs.reveal <= 1)) {
+    std::ostringstream got;
+    got << obs.reveal;
+    throw Error("observation: reveal must be in (0, 1] (got " + got.str() + ")");
+  }
 }
 
 std::vector<float> empty_shelf_depth(const Camera& camera, const Shelf& s) {

@@ -3,12 +3,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "laxray/base/error.hpp"
+#include "laxray/base/hash.hpp"
 #include "laxray/base/rng.hpp"
 #include "laxray/perception/distribution.hpp"
 
@@ -51,18 +51,13 @@ void validate_perception_error(const PerceptionErrorOptions& o, const std::strin
 
 namespace {
 
-// 64-bit FNV-1a over the images a perception reads (depth bits, labels, target mask): the same
-// observation gives the same errors
+// FNV-1a over the images a perception reads (depth bits, labels, target mask): the same
+// observation gives the same errors. Its start value is its own (not FNV's offset), kept so that
+// the committed sweep replays.
 uint64_t images_key(const Observation& obs) {
-  uint64_t h = 1469598103934665603ull;
-  auto feed = [&](const void* data, size_t bytes) {
-    const unsigned char* p = static_cast<const unsigned char*>(data);
-    for (size_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 1099511628211ull;
-  };
-  feed(obs.depth.data(), obs.depth.size() * sizeof(float));
-  feed(obs.labels.data(), obs.labels.size());
-  feed(obs.target_mask.data(), obs.target_mask.size());
-  return h;
+  uint64_t h = fnv1a(obs.depth.data(), obs.depth.size() * sizeof(float), 1469598103934665603ull);
+  h = fnv1a(obs.labels.data(), obs.labels.size(), h);
+  return fnv1a(obs.target_mask.data(), obs.target_mask.size(), h);
 }
 
 // each row convolved with a normalised Gaussian (sigma pixels, cut at 3 sigma; the kernel is
@@ -112,9 +107,9 @@ void miss_bands(std::vector<double>& p, int W, int H, int band, double q, Rng& r
 }
 
 // a share q of the mass onto squares where the image shows the empty shelf to its back
-void add_spurious(std::vector<double>& p, const Observation& obs, int band, double q, Rng& rng) {
+void add_spurious(std::vector<double>& p, const Observation& obs, const std::vector<float>& empty,
+                  int band, double q, Rng& rng) {
   const int W = obs.width(), H = obs.height();
-  const std::vector<float> empty = empty_shelf_depth(obs.camera, obs.shelf);
   const int squares = std::max(1, (W / 64) * (H / 64));
   std::vector<char> chosen(p.size(), 0);
   size_t count = 0;
@@ -143,7 +138,7 @@ void add_spurious(std::vector<double>& p, const Observation& obs, int band, doub
 }  // namespace
 
 void degrade_occupancy(Occupancy& occ, const Observation& obs, const PerceptionErrorOptions& o,
-                       uint64_t key) {
+                       uint64_t key, const std::vector<float>* empty_depth) {
   using K = PerceptionErrorOptions::Kind;
   if (!o.enabled() || occ.p2d.empty()) return;
   const int W = occ.width, H = occ.height;
@@ -156,7 +151,11 @@ void degrade_occupancy(Occupancy& occ, const Observation& obs, const PerceptionE
   Rng rng(key);
   if (o.kind == K::kBlur) blur_rows(p, W, H, o.strength);
   if (o.kind == K::kMissed) miss_bands(p, W, H, o.band, o.strength, rng);
-  if (o.kind == K::kSpurious) add_spurious(p, obs, o.band, o.strength, rng);
+  if (o.kind == K::kSpurious) {
+    const std::vector<float> own =
+        empty_depth ? std::vector<float>{} : empty_shelf_depth(obs.camera, obs.shelf);
+    add_spurious(p, obs, empty_depth ? *empty_depth : own, o.band, o.strength, rng);
+  }
   // renormalised to the mass it had (1 for a real observation)
   double now = 0;
   for (double m : p) now += m;
@@ -183,11 +182,11 @@ Occupancy PerceptionWithErrors::predict(const Observation& obs, PredictMode mode
                            : stream_key(options_.seed, {rollout_key_, images_key(obs)});
   if (mode == PredictMode::kObserved && !occ.p2d.empty()) {
     const std::vector<double> clean = occ.p2d;
-    degrade_occupancy(occ, obs, options_, key);
+    degrade_occupancy(occ, obs, options_, key, &empty_depth_.of(obs));
     iou_sum_ += occupancy_iou(occ.p2d.data(), clean.data(), clean.size());
     ++observed_;
   } else {
-    degrade_occupancy(occ, obs, options_, key);
+    degrade_occupancy(occ, obs, options_, key, &empty_depth_.of(obs));
   }
   return occ;
 }

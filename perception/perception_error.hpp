@@ -24,7 +24,9 @@
 // null, as for the FCN, so unveil and belief weigh poses by P_t like they do with the FCN.
 #include <cstdint>
 #include <memory>
+#include <vector>
 
+#include "laxray/base/empty_depth_cache.hpp"
 #include "laxray/base/options.hpp"
 #include "laxray/perception/perception.hpp"
 
@@ -49,8 +51,10 @@ void validate_perception_error(const PerceptionErrorOptions& options, const std:
 
 // `occ` (of `obs`) degraded in place: p2d, p1d and entropy replaced, the pose flags dropped.
 // `key` keys the draws (the caller's: see above). No-op for kind none or an empty p2d.
+// `empty_depth`: empty_shelf_depth of obs's set-up, which spurious reads (null: computed here).
 void degrade_occupancy(Occupancy& occ, const Observation& obs,
-                       const PerceptionErrorOptions& options, uint64_t key);
+                       const PerceptionErrorOptions& options, uint64_t key,
+                       const std::vector<float>* empty_depth = nullptr);
 
 // A perception with errors: `inner`'s distribution degraded (every call, predictions
 // included: DER-n's predicted images meet the same imperfect perception). It records the
@@ -75,6 +79,7 @@ class PerceptionWithErrors : public Perception {
   Perception& inner_;
   PerceptionErrorOptions options_;
   uint64_t rollout_key_;
+  EmptyDepthCache empty_depth_;  // spurious errors read it at every call
   double iou_sum_ = 0;
   int observed_ = 0;
 };

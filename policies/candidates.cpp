@@ -77,7 +77,7 @@ std::vector<PushAction> candidate_pushes(const Observation& obs, const SceneEsti
       const double slot_x0 = side < 0 ? o.x_min - width : o.x_max;
       const double slot_x1 = side < 0 ? o.x_min : o.x_max + width;
       const double q_z = o.mid_depth();
-      const double slot_z = options.slot_depth == CandidateOptions::SlotDepth::kFront ? o.z_front
+      const double slot_z = options.slot_depth == CandidateOptions::SlotDepth::kFront  ? o.z_front
                             : options.slot_depth == CandidateOptions::SlotDepth::kBack ? o.z_back
                                                                                        : q_z;
       if (slot_x0 < -wall || slot_x1 > wall) continue;
@@ -123,6 +123,13 @@ std::vector<PushAction> candidate_pushes(const Observation& obs, const SceneEsti
     }
   }
   return out;
+}
+
+bool half_push(const PushAction& push, const CandidateOptions& options, PushAction& half) {
+  half = push;
+  half.distance *= 0.5;
+  half.pixel_shift /= 2;
+  return std::abs(half.distance) >= options.min_push_distance;
 }
 
 PushAction blade_push_action(const Camera& camera, uint8_t label, int side, double slot_x0,

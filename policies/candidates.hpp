@@ -59,4 +59,8 @@ PushAction blade_push_action(const Camera& camera, uint8_t label, int side, doub
 std::vector<PushAction> candidate_pushes(const Observation& obs, const SceneEstimate& est,
                                          const CandidateOptions& options = {});
 
+// `push` half as far (its image shift halved too), or false when that is shorter than
+// options.min_push_distance: belief's half pushes, and the optimum's copies of them
+bool half_push(const PushAction& push, const CandidateOptions& options, PushAction& half);
+
 }  // namespace laxray

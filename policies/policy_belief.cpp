@@ -99,12 +99,9 @@ class BeliefPolicy : public MemoryPolicy {
       add(a);
     if (options_.belief.half_pushes) {
       const size_t full = out.size();
-      for (size_t k = 0; k < full; ++k) {
-        PushAction half = out[k];
-        half.distance *= 0.5;
-        half.pixel_shift /= 2;
-        if (std::abs(half.distance) >= options_.candidates.min_push_distance) add(half);
-      }
+      PushAction half;
+      for (size_t k = 0; k < full; ++k)
+        if (half_push(out[k], options_.candidates, half)) add(half);
     }
     if (options_.belief.sampled_pushes)
       for (const PushAction& a : agreed_pushes(obs, samples)) add(a);

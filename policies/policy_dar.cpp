@@ -1,8 +1,8 @@
 // DAR, M-DAR and Gupta-2013: push the object whose move uncovers the most distribution mass.
 #include <cmath>
 
+#include "laxray/base/empty_depth_cache.hpp"
 #include "laxray/perception/distribution.hpp"
-#include "laxray/policies/empty_depth_cache.hpp"
 #include "laxray/policies/gupta.hpp"
 #include "laxray/policies/policy_common.hpp"
 

@@ -17,8 +17,8 @@
 // DAR's area reduction on P'_t.
 #include <cmath>
 
+#include "laxray/base/empty_depth_cache.hpp"
 #include "laxray/perception/distribution.hpp"
-#include "laxray/policies/empty_depth_cache.hpp"
 #include "laxray/policies/policy_common.hpp"
 #include "laxray/policies/unveil.hpp"
 

@@ -82,13 +82,9 @@ std::vector<OptimalPush> optimal_actions(const SceneModel& model, const SceneSta
   // seen object pushed either way by a push-grid distance (its sampled pushes snap onto the
   // grid, base/push_chain.hpp); the simulator runs any push of a seen object, blade slot or not
   const size_t full = out.size();
-  for (size_t k = 0; k < full; ++k) {
-    PushAction half = out[k].action;
-    half.distance *= 0.5;
-    half.pixel_shift /= 2;
-    if (std::abs(half.distance) >= candidates.min_push_distance)
-      add_push(out, half, "half-candidate");
-  }
+  PushAction half;
+  for (size_t k = 0; k < full; ++k)
+    if (half_push(out[k].action, candidates, half)) add_push(out, half, "half-candidate");
   const std::vector<double> grid =
       push_distance_grid(candidates.min_push_distance, model.shelf.width);
   for (const ObjectEstimate& o : est.objects)
@@ -220,8 +216,8 @@ class PlannerView {
     std::copy(x, x + model_.object_count(), state_.x.begin());
     return state_;
   }
-  // the state's whole image (its object band re-traced); the candidates and the objects seen in
-  // the target's rectangle
+  // the state's whole image (its object band re-traced); its actions (optimal_actions) and the
+  // objects seen in the target's rectangle
   void expand(const SceneState& s, const OptimalOptions& options, std::vector<OptimalPush>& out,
               std::vector<char>& in_front) {
     renderer_.set_state(s);
@@ -272,16 +268,6 @@ class PlannerView {
   uint8_t target_id_ = 0;
 };
 
-// the actions of a state (optimal_actions) from the view's image of it
-void state_actions(PlannerView& view, const SceneState& s, const OptimalOptions& options,
-                   std::vector<OptimalPush>& actions, std::vector<char>& in_front) {
-  view.expand(s, options, actions, in_front);
-}
-
-}  // namespace
-
-namespace {
-
 // One search's state: the view, the kept states with their visible fractions (tested, or the
 // parent's where a push could not reveal more), and the result's counters.
 struct Search {
@@ -313,7 +299,7 @@ struct Search {
     next.clear();
     for (const uint32_t node : layer) {
       SceneState s = view.state(store.x(node));
-      state_actions(view, s, options, actions, in_front);
+      view.expand(s, options, actions, in_front);
       ++result.expansions;
       for (uint32_t a = 0; a < actions.size(); ++a) {
         SceneState child = s;
@@ -360,7 +346,7 @@ struct Search {
     std::vector<OptimalPush> plan;
     for (uint32_t s : path) {
       const SceneState ps = view.state(store.x(static_cast<uint32_t>(store.parent(s))));
-      state_actions(view, ps, options, actions, in_front);
+      view.expand(ps, options, actions, in_front);
       plan.push_back(actions[store.action(s)]);
     }
     return plan;

@@ -1,6 +1,7 @@
 #pragma once
 // The empty shelf's depth image of an observation's set-up (camera and shelf), computed once per
-// set-up: the policies that read it (Unveil's search, Gupta-2013's hidden depth) keep one each.
+// set-up: whoever reads it repeatedly (Unveil's search, Gupta-2013's hidden depth, the spurious
+// perception errors) keeps one.
 #include <vector>
 
 #include "laxray/base/observation.hpp"
