@@ -112,7 +112,9 @@ add_custom_command(
   DEPENDS ${LAXRAY_REPORT_ASSET_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/tools/report_assets/embed.cmake
   COMMENT "Embedding the report page")
 laxray_layer(laxray_tools tools ${LAXRAY_REPORT_ASSETS_CPP})
-target_link_libraries(laxray_tools PUBLIC laxray_harness PRIVATE OpenMP::OpenMP_CXX)
+# CGAL (header-only; GMP and MPFR) in one translation unit: tools/random_footprints.cpp
+find_package(CGAL REQUIRED)
+target_link_libraries(laxray_tools PUBLIC laxray_harness PRIVATE OpenMP::OpenMP_CXX CGAL::CGAL)
 
 # the command-line tool: build/laxray
 file(GLOB LAXRAY_CLI_SOURCES CONFIGURE_DEPENDS tools/cli/*.cpp)

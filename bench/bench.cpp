@@ -23,6 +23,7 @@
 #include "laxray/io/atomic_file.hpp"
 #include "laxray/io/config_json.hpp"
 #include "laxray/io/options_json.hpp"
+#include "laxray/perception/distribution.hpp"
 #include "laxray/perception/fcn_perception.hpp"
 #include "laxray/perception/perception.hpp"
 #include "laxray/policies/policy.hpp"
@@ -36,15 +37,20 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// a perception that times its own calls, around the oracle or the FCN
+// a perception that times its own calls, around the oracle or the FCN. With a reference (the
+// exact oracle, when the perception is another), it also scores each real observation's
+// distribution against the reference's by the paper's IoU (occupancy_iou); the reference's
+// calls are not timed and change nothing the policy sees.
 class TimedPerception : public Perception {
  public:
-  explicit TimedPerception(Perception& inner) : inner_(inner) {}
+  explicit TimedPerception(Perception& inner, Perception* reference = nullptr)
+      : inner_(inner), reference_(reference) {}
   const char* name() const override { return inner_.name(); }
   Occupancy predict(const Observation& obs, PredictMode mode = PredictMode::kObserved) override {
     const auto t0 = Clock::now();
     Occupancy o = inner_.predict(obs, mode);
     seconds += seconds_since(t0);
+    score(obs, o, mode);
     return o;
   }
   Occupancy predict_update(const Observation& obs, const Observation& parent,
@@ -53,6 +59,7 @@ class TimedPerception : public Perception {
     const auto t0 = Clock::now();
     Occupancy o = inner_.predict_update(obs, parent, parent_occ, changed, mode);
     seconds += seconds_since(t0);
+    score(obs, o, mode);
     return o;
   }
   std::vector<Occupancy> predict_batch(const std::vector<const Observation*>& obs,
@@ -60,16 +67,29 @@ class TimedPerception : public Perception {
     const auto t0 = Clock::now();
     std::vector<Occupancy> o = inner_.predict_batch(obs, mode);
     seconds += seconds_since(t0);
+    for (size_t i = 0; i < obs.size(); ++i) score(*obs[i], o[i], mode);
     return o;
   }
   bool batches() const override { return inner_.batches(); }
   std::shared_ptr<const SilhouetteCache> silhouettes() const override {
     return inner_.silhouettes();
   }
+  // mean IoU against the reference over the real observations scored (-1 when none)
+  double iou_mean() const { return scored_ > 0 ? iou_sum_ / scored_ : -1.0; }
   double seconds = 0;
 
  private:
+  void score(const Observation& obs, const Occupancy& o, PredictMode mode) {
+    if (!reference_ || mode != PredictMode::kObserved || o.p2d.empty()) return;
+    const Occupancy ref = reference_->predict(obs, mode);
+    if (ref.p2d.size() != o.p2d.size()) return;
+    iou_sum_ += occupancy_iou(o.p2d.data(), ref.p2d.data(), o.p2d.size());
+    ++scored_;
+  }
   Perception& inner_;
+  Perception* reference_;
+  double iou_sum_ = 0;
+  int scored_ = 0;
 };
 
 }  // namespace
@@ -181,7 +201,9 @@ RolloutResult run_bench_rollout(const BenchConfig& cfg, const std::string& polic
   std::unique_ptr<PerceptionWithErrors> with_errors;
   if (cfg.perception_error.enabled())
     with_errors = std::make_unique<PerceptionWithErrors>(base, cfg.perception_error, scene_seed);
-  TimedPerception perception(with_errors ? static_cast<Perception&>(*with_errors) : base);
+  // the FCN's rollouts score what the policy sees against the exact oracle's P_t
+  TimedPerception perception(with_errors ? static_cast<Perception&>(*with_errors) : base,
+                             fcn ? &oracle : nullptr);
   PolicyOptions po = bench_policy_options(cfg);
   // the `der.prediction = simulator` ablation: DER-n is told the true next observation
   std::unique_ptr<SimulatorPrediction> true_next;
@@ -199,7 +221,10 @@ RolloutResult run_bench_rollout(const BenchConfig& cfg, const std::string& polic
   rc.true_prediction = true_next.get();
   rc.true_belief = true_belief.get();
   RolloutResult r = run_rollout(scene, *policy, rc);
-  if (with_errors) r.perception_iou = with_errors->iou_mean();
+  if (fcn)
+    r.perception_iou = perception.iou_mean();
+  else if (with_errors)
+    r.perception_iou = with_errors->iou_mean();
   if (perception_seconds) *perception_seconds = perception.seconds;
   return r;
 }

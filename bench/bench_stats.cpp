@@ -353,6 +353,40 @@ std::string timing_markdown(const Json& t) {
 
 }  // namespace
 
+// the mean recorded perception IoU per policy and occluder count (none when no rollout has
+// one: the exact oracle's own runs)
+std::string perception_iou_markdown(const Json& result, const std::vector<std::string>& policies,
+                                    const Json& occluders) {
+  std::map<std::pair<std::string, long>, std::pair<double, int>> sums;
+  for (const Json& r : result.value("rollouts", Json::array()))
+    if (r.contains("perception_iou")) {
+      auto& s = sums[{r.at("policy").get<std::string>(), r.at("occluders").get<long>()}];
+      s.first += r.at("perception_iou").get<double>();
+      ++s.second;
+    }
+  if (sums.empty()) return "";
+  std::string md =
+      "\n### Perception quality: the paper's IoU of the policy's P_t against the exact oracle's\n\n"
+      "Mean over rollouts of each rollout's mean over its observations (`perception_iou`).\n\n"
+      "| Occluders |";
+  for (const std::string& p : policies) md += " " + policy_display_name(p) + " |";
+  md += "\n|---|";
+  for (size_t i = 0; i < policies.size(); ++i) md += "---:|";
+  md += "\n";
+  for (const Json& o : occluders) {
+    md += "| " + std::to_string(o.get<long>()) + " |";
+    for (const std::string& p : policies) {
+      const auto it = sums.find({p, o.get<long>()});
+      md += " " +
+            (it == sums.end() ? std::string("—")
+                              : fmt("%.3f", it->second.first / it->second.second)) +
+            " |";
+    }
+    md += "\n";
+  }
+  return md;
+}
+
 std::string bench_markdown(const Json& result) {
   const Json& config = result.at("config");
   std::vector<std::string> policies;
@@ -405,6 +439,7 @@ std::string bench_markdown(const Json& result) {
   md += "\n";
 
   md += paired_markdown(result.at("paired"), occluders);
+  md += perception_iou_markdown(result, policies, occluders);
   md += timing_markdown(result.value("timing", Json::object()));
   return md;
 }

@@ -58,9 +58,13 @@ struct Placer {
   Rng& rng;
   std::vector<Vec2> world;  // world footprints of the placed objects, flat
 
-  bool fits(const std::vector<Vec2>& fp, double x, double z, std::vector<Vec2>& out) const {
+  // true when the pieces, translated by (x, z), lie inside the interior (the blade thickness
+  // from the side walls) and min_gap from every placed object; `out` gets them, flat
+  bool fits(const std::vector<std::vector<Vec2>>& pieces, double x, double z,
+            std::vector<Vec2>& out) const {
     out.clear();
-    for (const Vec2& p : fp) out.push_back({x + p.x, z + p.z});
+    for (const auto& fp : pieces)
+      for (const Vec2& p : fp) out.push_back({x + p.x, z + p.z});
     const Box2 b = polygon_bounds({out.data(), out.size()});
     const Box2 in = shelf_interior(config.shelf);
     const double side = config.blade_thickness;
@@ -68,22 +72,31 @@ struct Placer {
         b.max_z > in.max_z)
       return false;
     const SceneModel& m = scene.model;
-    for (size_t i = 0; i < m.object_count(); ++i) {
-      const PolygonView other{world.data() + m.footprint_offset[i], m.footprint_count[i]};
-      if (polygons_separation({out.data(), out.size()}, other) < config.min_gap + 1e-9)
-        return false;
+    size_t offset = 0;
+    for (const auto& fp : pieces) {
+      const PolygonView piece{out.data() + offset, fp.size()};
+      offset += fp.size();
+      for (size_t i = 0; i < m.object_count(); ++i) {
+        const PolygonView other{world.data() + m.footprint_offset[i], m.footprint_count[i]};
+        if (polygons_separation(piece, other) < config.min_gap + 1e-9) return false;
+      }
     }
     return true;
   }
 
-  // try to place a footprint; the x range is either the whole interior or the target's cone
-  bool place(ObjectKind kind, std::vector<Vec2> fp, double height, std::array<uint8_t, 3> color,
-             bool in_cone) {
+  // try to place a shape (its pieces by one translation); the x range is either the whole
+  // interior or the target's cone. Each piece becomes an object, its footprint centred on its
+  // vertex mean and its pose the shape's translation plus that centre.
+  bool place(ObjectKind kind, std::vector<std::vector<Vec2>> pieces, double height,
+             std::array<uint8_t, 3> color, bool in_cone) {
     if (config.random_yaw) {
       const double a = rng.uniform(0, 2 * M_PI), c = std::cos(a), s = std::sin(a);
-      for (Vec2& p : fp) p = {c * p.x - s * p.z, s * p.x + c * p.z};
+      for (auto& fp : pieces)
+        for (Vec2& p : fp) p = {c * p.x - s * p.z, s * p.x + c * p.z};
     }
-    const Box2 fb = polygon_bounds({fp.data(), fp.size()});
+    std::vector<Vec2> all;
+    for (const auto& fp : pieces) all.insert(all.end(), fp.begin(), fp.end());
+    const Box2 fb = polygon_bounds({all.data(), all.size()});
     const Box2 in = shelf_interior(config.shelf);
     std::vector<Vec2> out;
     for (int t = 0; t < config.max_tries_per_object; ++t) {
@@ -102,13 +115,23 @@ struct Placer {
         x = rng.uniform(in.min_x - fb.min_x, in.max_x - fb.max_x);
         z = rng.uniform(in.min_z - fb.min_z, in.max_z - fb.max_z);
       }
-      if (!fits(fp, x, z, out)) continue;
-      scene.model.add_object(kind, fp, height, color);
-      scene.state.x.push_back(x);
-      scene.state.z.push_back(z);
-      scene.state.yaw.push_back(0.0);
-      // footprints are stored already rotated, so the pose keeps yaw 0
-      for (const Vec2& p : fp) world.push_back({x + p.x, z + p.z});
+      if (!fits(pieces, x, z, out)) continue;
+      for (const auto& fp : pieces) {
+        // one piece: its own frame is the shape's, as the paper's families are centred already
+        Vec2 centre{0, 0};
+        if (pieces.size() > 1) {
+          for (const Vec2& p : fp) centre = {centre.x + p.x, centre.z + p.z};
+          centre = {centre.x / fp.size(), centre.z / fp.size()};
+        }
+        std::vector<Vec2> local;
+        for (const Vec2& p : fp) local.push_back({p.x - centre.x, p.z - centre.z});
+        scene.model.add_object(kind, local, height, color);
+        scene.state.x.push_back(x + centre.x);
+        scene.state.z.push_back(z + centre.z);
+        scene.state.yaw.push_back(0.0);
+        // footprints are stored already rotated, so the pose keeps yaw 0
+        for (const Vec2& p : local) world.push_back({x + centre.x + p.x, z + centre.z + p.z});
+      }
       return true;
     }
     return false;
@@ -117,7 +140,29 @@ struct Placer {
 
 }  // namespace
 
+OccluderShape draw_paper_occluder(const GeneratorConfig& config, Rng& rng) {
+  OccluderShape shape;
+  if (rng.uniform() < config.objects.cylinder_probability) {
+    const double r =
+        rng.uniform(config.objects.cylinder_radius_min, config.objects.cylinder_radius_max);
+    shape.height =
+        rng.uniform(config.objects.cylinder_height_min, config.objects.cylinder_height_max);
+    shape.kind = ObjectKind::kCylinder;
+    shape.pieces.push_back(regular_polygon_footprint(r, config.objects.cylinder_sides));
+  } else {
+    const double a = rng.uniform(config.objects.cuboid_side_min, config.objects.cuboid_side_max);
+    shape.kind = ObjectKind::kCuboid;
+    shape.height = config.objects.cuboid_height;
+    shape.pieces.push_back(box_footprint(a, a));
+  }
+  return shape;
+}
+
 Scene generate_scene(const GeneratorConfig& config, uint64_t seed) {
+  return generate_scene(config, seed, draw_paper_occluder);
+}
+
+Scene generate_scene(const GeneratorConfig& config, uint64_t seed, const OccluderDraw& draw) {
   check_config(config);
   const TargetShape target = target_for_aspect_ratio(config.target_aspect_ratio);
   for (int attempt = 0; attempt < config.max_attempts; ++attempt) {
@@ -128,25 +173,15 @@ Scene generate_scene(const GeneratorConfig& config, uint64_t seed) {
     scene.model.blade_thickness = config.blade_thickness;
     scene.model.target_contact = config.target_contact;
     Placer placer{config, scene, rng, {}};
-    bool ok = placer.place(ObjectKind::kTarget, box_footprint(target.width, target.depth),
+    bool ok = placer.place(ObjectKind::kTarget, {box_footprint(target.width, target.depth)},
                            target.height, kTargetColor, false);
     for (int i = 0; ok && i < config.occluders; ++i) {
       const bool cone = rng.uniform() < config.view_cone_probability;
       const auto color = kPalette[rng.uniform_int(0, 9)];
-      if (rng.uniform() < config.objects.cylinder_probability) {
-        const double r =
-            rng.uniform(config.objects.cylinder_radius_min, config.objects.cylinder_radius_max);
-        const double h =
-            rng.uniform(config.objects.cylinder_height_min, config.objects.cylinder_height_max);
-        ok = placer.place(ObjectKind::kCylinder,
-                          regular_polygon_footprint(r, config.objects.cylinder_sides), h, color,
-                          cone);
-      } else {
-        const double a =
-            rng.uniform(config.objects.cuboid_side_min, config.objects.cuboid_side_max);
-        ok = placer.place(ObjectKind::kCuboid, box_footprint(a, a), config.objects.cuboid_height,
-                          color, cone);
-      }
+      OccluderShape shape = draw(config, rng);
+      if (shape.pieces.empty() || !(shape.height > 0))
+        throw Error("generator: an occluder draw returned no pieces or a non-positive height");
+      ok = placer.place(shape.kind, std::move(shape.pieces), shape.height, color, cone);
     }
     if (!ok) continue;
     validate_scene(scene);

@@ -4,10 +4,13 @@
 // least the blade thickness from the side walls. By default the target must start fully hidden
 // from the camera; a whole scene is redrawn (bounded attempts) until it is.
 #include <cstdint>
+#include <functional>
 #include <string>
+#include <vector>
 
 #include "laxray/base/object_prior.hpp"
 #include "laxray/base/options.hpp"
+#include "laxray/base/rng.hpp"
 #include "laxray/engine/scene.hpp"
 
 namespace laxray {
@@ -46,8 +49,29 @@ struct GeneratorConfig {
 // the camera are objects of their own, io/scene_io.hpp); generate_scene validates through it
 const OptionTable<GeneratorConfig>& generator_option_table();
 
+// One occluder as a draw makes it: one or more convex pieces (footprints in a common frame,
+// CCW) extruded to one height, placed together by one translation (and one yaw), touching where
+// they share edges. One piece is a convex object; several make a non-convex one (a convex
+// partition: each piece is its own object of the scene, of one colour, and a push moves only
+// the pieces its chain meets).
+struct OccluderShape {
+  ObjectKind kind = ObjectKind::kCuboid;
+  std::vector<std::vector<Vec2>> pieces;
+  double height = 0;
+};
+// Draws one occluder's shape from the generator's stream (the default: config.objects, the
+// paper's cuboids and cylinders). A draw must consume the stream deterministically.
+using OccluderDraw = std::function<OccluderShape(const GeneratorConfig&, Rng&)>;
+
+// the paper's families (§V): a cylinder (regular n-gon) with config.objects.cylinder_probability,
+// else a square cuboid
+OccluderShape draw_paper_occluder(const GeneratorConfig& config, Rng& rng);
+
 // Generate a scene from (config, seed). Deterministic: the same inputs give the same scene on
 // any machine. Throws laxray::Error when the request cannot be met within max_attempts.
 Scene generate_scene(const GeneratorConfig& config, uint64_t seed);
+// the same with occluders of another family (tools/random_footprints.hpp: random extruded
+// convex and non-convex footprints); draw_paper_occluder gives generate_scene's scenes exactly
+Scene generate_scene(const GeneratorConfig& config, uint64_t seed, const OccluderDraw& draw);
 
 }  // namespace laxray

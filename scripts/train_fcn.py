@@ -7,8 +7,8 @@ each block in metres (0 = missing), channel 1 the target mask -- to one occupanc
 target aspect ratio (0.5, 1, 2, 3, 4: X-RAY's one channel per ratio), each in [0, 1] after a
 sigmoid and compared with the oracle's distribution scaled to a maximum of 1.
 
-Writes models/fcn.onnx (static 1 x 2 x H x W input, as OpenCV DNN needs), models/fcn.json
-(the model card) and tests/data/fcn_vectors/*.npy (inputs and PyTorch outputs the C++ test
+Writes models/NAME.onnx (static 1 x 2 x H x W input, as OpenCV DNN needs), models/NAME.json
+(the model card) and tests/data/NAME_vectors/*.npy (inputs and PyTorch outputs the C++ test
 compares against). Run through scripts/train_fcn, which sets the CPU fixes of FIELD_NOTES.
 Reads the dataset with numpy alone: DIR/<split>/{depth,mask,label}.npy and meta.json.
 """
@@ -120,8 +120,10 @@ def calibrate_zero(peaks, zero, min_precision=0.9):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", required=True, help="laxray dataset folder")
-    ap.add_argument("--out", default="models", help="folder for fcn.onnx and fcn.json")
-    ap.add_argument("--vectors", default="tests/data/fcn_vectors", help="test vector folder")
+    ap.add_argument("--out", default="models", help="folder for NAME.onnx and NAME.json")
+    ap.add_argument("--name", default="fcn", help="file stem of the model and its card")
+    ap.add_argument("--vectors", default=None,
+                    help="test vector folder (default tests/data/NAME_vectors)")
     ap.add_argument("--epochs", type=float, default=10.0)
     ap.add_argument("--widths", default="24,48,96,128", help="channels of the four stages")
     ap.add_argument("--batch", type=int, default=32)
@@ -131,6 +133,8 @@ def main():
     ap.add_argument("--limit", type=int, default=None, help="use only the first N tuples per split")
     ap.add_argument("--eval-limit", type=int, default=2000, help="validation tuples per epoch")
     args = ap.parse_args()
+    if args.vectors is None:
+        args.vectors = os.path.join("tests", "data", args.name + "_vectors")
 
     torch.set_num_threads(args.threads)
     torch.manual_seed(args.seed)
@@ -231,8 +235,8 @@ def main():
     # PyTorch state dict (not committed) so that test vectors can be regenerated
     model.eval()
     os.makedirs(args.out, exist_ok=True)
-    torch.save(model.state_dict(), os.path.join(args.out, "fcn.pt"))
-    onnx_path = os.path.join(args.out, "fcn.onnx")
+    torch.save(model.state_dict(), os.path.join(args.out, args.name + ".pt"))
+    onnx_path = os.path.join(args.out, args.name + ".onnx")
     dummy = torch.zeros(1, 2, height, width)
     torch.onnx.export(model, dummy, onnx_path + ".tmp", input_names=["input"],
                       output_names=["occupancy"], opset_version=11, do_constant_folding=True)
@@ -243,7 +247,7 @@ def main():
 
     card = {
         "format": "laxray.model/1",
-        "file": "fcn.onnx",
+        "file": args.name + ".onnx",
         "architecture": "ResNet-BasicBlock FCN, U-Net skips, sigmoid output",
         "widths": list(widths),
         "parameters": params,
@@ -253,13 +257,16 @@ def main():
                     "test_scenes": meta["test_scenes"], "counts": meta["counts"],
                     "views": meta["views"],
                     "predicted_per_view": meta.get("predicted_per_view", 0),
-                    "version": meta["version"]},
+                    "version": meta["version"],
+                    "family": meta.get("family", "paper"),
+                    "test_family": meta.get("test_family", "paper")},
         "training": {"epochs": args.epochs, "steps": steps, "batch": args.batch,
                      "optimizer": "AdamW, one-cycle lr", "max_lr": args.lr,
                      "loss": "binary cross-entropy against the oracle map scaled to max 1",
                      "augmentation": "left-right mirror", "threads": args.threads,
                      "seed": args.seed, "seconds": round(train_seconds, 1),
-                     "torch": torch.__version__, "history": history},
+                     "torch": torch.__version__, "history": history,
+                     "command": "scripts/train_fcn " + " ".join(sys.argv[1:])},
         "iou": {"definition": "paper VI-A: positives > 0.1 of max, match within 0.2",
                 "val": val_iou, "val_per_ratio": val_per,
                 "test": test_iou, "test_per_ratio": test_per},
@@ -270,10 +277,11 @@ def main():
     card["floor"] = 0.1
     if hypothetical is not None:
         card["hypothetical"] = hypothetical
-    with open(os.path.join(args.out, "fcn.json.tmp"), "w") as f:
+    card_path = os.path.join(args.out, args.name + ".json")
+    with open(card_path + ".tmp", "w") as f:
         json.dump(card, f, indent=2)
         f.write("\n")
-    os.replace(os.path.join(args.out, "fcn.json.tmp"), os.path.join(args.out, "fcn.json"))
+    os.replace(card_path + ".tmp", card_path)
     print(f"wrote {onnx_path} ({os.path.getsize(onnx_path)} bytes) in {train_seconds:.0f} s")
 
 

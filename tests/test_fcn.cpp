@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "laxray/base/error.hpp"
+#include "laxray/bench/bench.hpp"
 #include "laxray/engine/generator.hpp"
 #include "laxray/engine/observe.hpp"
 #include "laxray/engine/renderer.hpp"
@@ -34,7 +35,6 @@ namespace {
 
 const std::string kModel = std::string(LAXRAY_SOURCE_DIR) + "/models/fcn.onnx";
 const std::string kCard = std::string(LAXRAY_SOURCE_DIR) + "/models/fcn.json";
-const std::string kVectors = std::string(LAXRAY_SOURCE_DIR) + "/tests/data/fcn_vectors";
 
 std::shared_ptr<const FcnModel> committed_model() {
   static const auto model = std::make_shared<const FcnModel>(kModel);
@@ -73,9 +73,15 @@ struct ModelDir {
 }  // namespace
 
 TEST_CASE("OpenCV DNN matches PyTorch on the committed test vectors", "[fcn]") {
-  const auto model = committed_model();
-  const NpyArray in = read_npy(kVectors + "/input.npy");
-  const NpyArray out = read_npy(kVectors + "/output.npy");
+  // each committed network: the first (Table I's families) and the one trained on random
+  // footprints (models/fcn_rf.*, scenarios/table1_fcn.json)
+  const std::string name = GENERATE(as<std::string>{}, "fcn", "fcn_rf");
+  INFO("models/" << name << ".onnx");
+  const std::string root = std::string(LAXRAY_SOURCE_DIR);
+  const auto model = std::make_shared<const FcnModel>(root + "/models/" + name + ".onnx");
+  const std::string vectors = root + "/tests/data/" + name + "_vectors";
+  const NpyArray in = read_npy(vectors + "/input.npy");
+  const NpyArray out = read_npy(vectors + "/output.npy");
   const int w = model->width(), h = model->height();
   const size_t k = model->aspect_ratios().size();
   REQUIRE(in.shape == std::vector<int64_t>{in.shape[0], 2, h, w});
@@ -265,4 +271,39 @@ TEST_CASE("the CLI reports a missing model on one line and writes nothing", "[fc
   CHECK(std::count(err.begin(), err.end(), '\n') == 1);
   CHECK_FALSE(fs::exists(dir + "/out"));
   fs::remove_all(dir);
+}
+
+TEST_CASE("the FCN's bench rollouts record their IoU against the exact oracle", "[fcn]") {
+  BenchConfig c;
+  c.policies = {"scan", "dar"};
+  c.occluders = {4};
+  c.scenes = 2;
+  c.perception = "fcn";
+  c.fcn_model = kModel;
+  finalize_bench_config(c);
+  BenchRunOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  const BenchResult a = run_bench(c, one), b = run_bench(c, two);
+  REQUIRE(a.rollouts.size() == 4);
+  for (size_t i = 0; i < a.rollouts.size(); ++i) {
+    CHECK(a.rollouts[i].perception_iou == b.rollouts[i].perception_iou);
+    CHECK(a.rollouts[i].perception_iou > 0);
+    CHECK(a.rollouts[i].perception_iou <= 1);
+  }
+  // one decision: the recorded IoU is the first observation's, computed here by hand
+  c.max_actions = 1;
+  c.policies = {"scan"};
+  c.scenes = 1;
+  const BenchResult one_step = run_bench(c, one);
+  const Scene scene = generate_bench_scene(c, 4, bench_scene_seed(c.seed, 4, 0));
+  const Observation obs = test::observe(scene);
+  FcnPerception fcn(committed_model());
+  OraclePerception oracle;
+  const Occupancy f = fcn.predict(obs), o = oracle.predict(obs);
+  CHECK(one_step.rollouts.at(0).perception_iou ==
+        Approx(occupancy_iou(f.p2d.data(), o.p2d.data(), f.p2d.size())));
+  // the oracle's own rollouts record none
+  c.perception = "oracle";
+  CHECK(run_bench(c, one).rollouts.at(0).perception_iou == -1);
 }

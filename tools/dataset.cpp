@@ -163,7 +163,10 @@ DrawnScene draw_scene(const SceneTask& task) {
   gen.max_attempts = 40;
   for (;;) {
     try {
-      d.scene = generate_scene(gen, d.seed);
+      const OccluderFamily family = task.split == kTest ? config.test_family : config.family;
+      d.scene = family == OccluderFamily::kRandomFootprints
+                    ? generate_scene(gen, d.seed, random_footprint_draw(config.random_footprints))
+                    : generate_scene(gen, d.seed);
       break;
     } catch (const Error&) {
       if (gen.occluders <= config.min_occluders / 2) throw;
@@ -429,6 +432,17 @@ Json summary_json(const DatasetConfig& config, const SplitCounts& counts, const 
         {"pitch_deg", {r.pitch_min, r.pitch_max}}}},
       {"generator", generator_config_to_json(config.generator)},
       {"test_generator", generator_config_to_json(config.test_generator)},
+      {"family", occluder_family_name(config.family)},
+      {"test_family", occluder_family_name(config.test_family)},
+      {"random_footprints",
+       {{"convex_probability", config.random_footprints.convex_probability},
+        {"diameter",
+         {config.random_footprints.diameter_min, config.random_footprints.diameter_max}},
+        {"height", {config.random_footprints.height_min, config.random_footprints.height_max}},
+        {"vertices",
+         {config.random_footprints.vertices_min, config.random_footprints.vertices_max}},
+        {"star_inner", config.random_footprints.star_inner},
+        {"partition", "CGAL optimal_convex_partition_2; each piece an object"}}},
       {"files",
        {{"depth.npy", "(N, H, W) uint16 nearest depth per block, mm, 0 = missing"},
         {"mask.npy", "(N, H, W) uint8 1 = target seen"},
@@ -453,9 +467,31 @@ DatasetConfig default_dataset_config() {
   return c;
 }
 
+const char* occluder_family_name(OccluderFamily family) {
+  return family == OccluderFamily::kRandomFootprints ? "random_footprints" : "paper";
+}
+
+OccluderFamily parse_occluder_family(const std::string& name, const std::string& field) {
+  if (name == "paper") return OccluderFamily::kPaper;
+  if (name == "random_footprints") return OccluderFamily::kRandomFootprints;
+  throw Error(field + ": unknown occluder family \"" + name +
+              "\" (known: paper, random_footprints)");
+}
+
+DatasetConfig dataset_config_for_family(const std::string& family, const std::string& field) {
+  DatasetConfig c = default_dataset_config();
+  if (parse_occluder_family(family, field) == OccluderFamily::kRandomFootprints) {
+    c.family = OccluderFamily::kRandomFootprints;
+    c.test_family = OccluderFamily::kPaper;
+    c.test_generator = c.generator;  // Table I's cuboids and cylinders, as the bench draws them
+  }
+  return c;
+}
+
 void write_dataset(const DatasetConfig& config, const std::string& dir,
                    const std::function<void(int, int)>& progress) {
   check_config(config);
+  validate_random_footprint_prior(config.random_footprints);
   ensure_output_dir(dir);
   const int val_scenes = config.scenes / 5;
   const SplitCounts counts = {config.scenes - val_scenes, val_scenes, config.test_scenes};

@@ -34,6 +34,7 @@
 #include <string>
 
 #include "laxray/engine/generator.hpp"
+#include "laxray/tools/random_footprints.hpp"
 
 namespace laxray {
 
@@ -46,6 +47,14 @@ struct CameraRange {
   double yaw_min = -4, yaw_max = 4;      // degrees
   double pitch_min = -3, pitch_max = 6;  // degrees (positive looks down)
 };
+
+// where a split's occluders come from: the generator's families (the paper's cuboids and
+// cylinders, sized by GeneratorConfig::objects) or random extruded convex and non-convex
+// footprints (tools/random_footprints.hpp)
+enum class OccluderFamily { kPaper, kRandomFootprints };
+const char* occluder_family_name(OccluderFamily family);
+// "paper" or "random_footprints"; anything else: laxray::Error naming `field`
+OccluderFamily parse_occluder_family(const std::string& name, const std::string& field);
 
 struct DatasetConfig {
   int scenes = 6000;       // train + validation scenes
@@ -60,11 +69,19 @@ struct DatasetConfig {
   CameraRange cameras;
   GeneratorConfig generator;       // train/val families; occluders, aspect ratio set per scene
   GeneratorConfig test_generator;  // test families (set by default_dataset_config)
+  OccluderFamily family = OccluderFamily::kPaper;       // train/val occluders
+  OccluderFamily test_family = OccluderFamily::kPaper;  // test occluders
+  RandomFootprintPrior random_footprints;               // the kRandomFootprints family's shapes
 };
 
 // the documented defaults: bench camera and shelf, the paper's families for train/val, and for
 // test pentagonal prisms and taller, wider cuboids (families and sizes not in training)
 DatasetConfig default_dataset_config();
+// the configuration of a training family: "paper" is default_dataset_config(); with
+// "random_footprints" train and validation draw random footprints and the test split is Table
+// I's own occluders (the bench generator's cuboids and cylinders, unseen in training), so its
+// IoU is the network's on Table I's shapes. Error naming `field` for another name.
+DatasetConfig dataset_config_for_family(const std::string& family, const std::string& field);
 
 // progress(done scenes, total scenes); called from one thread at a time
 void write_dataset(const DatasetConfig& config, const std::string& dir,

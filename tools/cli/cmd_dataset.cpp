@@ -14,6 +14,7 @@ Run add_dataset_command(CLI::App& app) {
     std::string out;
     int test_scenes = -1;
     bool quiet = false;
+    std::string family = "paper";
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
@@ -28,9 +29,20 @@ Run add_dataset_command(CLI::App& app) {
                   "predicted-observation tuples (after 1-2 random pushes) per view");
   sub->add_option("--size", opt->config.net_width, "network input width = height (pixels)");
   sub->add_option("--threads", opt->config.threads, "worker threads (0 = all cores)");
+  sub->add_option("--family", opt->family,
+                  "training occluders: paper (cuboids, cylinders; test: other sizes and "
+                  "pentagons) or random_footprints (random convex and non-convex extrusions; "
+                  "test: Table I's occluders)");
   sub->add_flag("--quiet", opt->quiet, "no progress lines");
   return [opt] {
     DatasetConfig& c = opt->config;
+    {
+      // the family fixes the generators; the counts and sizes given on the command line stay
+      const DatasetConfig f = dataset_config_for_family(opt->family, "--family");
+      c.family = f.family;
+      c.test_family = f.test_family;
+      c.test_generator = f.test_generator;
+    }
     c.net_height = c.net_width;
     c.test_scenes = opt->test_scenes >= 0 ? opt->test_scenes : c.scenes / 3;
     const auto t0 = std::chrono::steady_clock::now();
