@@ -180,6 +180,12 @@ void finalize_bench_config(BenchConfig& c) {
     throw Error("bench: belief.source \"simulator\" cannot be combined with sensor noise");
   if (c.der_prediction == "simulator" && c.noise.enabled())
     throw Error("bench: der.prediction \"simulator\" cannot be combined with sensor noise");
+  // pose counts need the oracle's pose set, which the FCN and a degraded P_t do not have
+  if (c.history.values == HistoryOptions::Values::kPoseCounts &&
+      (c.perception != "oracle" || c.perception_error.enabled()))
+    throw Error(
+        "bench: history.values \"pose_counts\" needs the exact oracle's target poses "
+        "(perception \"oracle\", no perception_error)");
 }
 
 Json bench_config_to_json(const BenchConfig& c) {

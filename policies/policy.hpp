@@ -37,6 +37,9 @@ struct Decision {
   std::vector<double> history_after;   // P'_t
   double entropy = 0;                  // c_t of P'_t
   int consistent_poses = 0;            // of the perception's distribution (-1 when none used)
+  // the target poses P_t is spread over (Occupancy::consistent's flags: the best-explaining
+  // ones when none is exactly consistent); 0 for a perception without poses (the FCN)
+  int distribution_poses = 0;
 };
 
 // A policy owns its memory of one search (search_memory.hpp holds the paper's policies' part):

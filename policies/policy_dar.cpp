@@ -33,7 +33,11 @@ class AreaReductionPolicy : public MemoryPolicy {
           obs, options_.gupta,
           options_.gupta.occupancy == "hidden_depth" ? empty_depth_.of(obs) : kNone);
       d.consistent_poses = -1;
-      record_history(d, memory_, history_, options_.history);
+      // Gupta-2013's occupancy has no target poses: pose counts do not apply to it, and its
+      // minimum stays over its own normalised P(x) (history.values, policies/history.hpp)
+      HistoryOptions own = options_.history;
+      own.values = HistoryOptions::Values::kDistribution;
+      record_history(d, memory_, history_, own);
     }
     const CandidateSet set = policy_candidates(obs, memory_, options_.candidates);
     const SceneEstimate& est = set.estimate;

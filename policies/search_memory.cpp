@@ -104,6 +104,34 @@ void record_history(Decision& d, SearchMemory& memory, bool use_history,
                     const HistoryOptions& history) {
   d.history_before = memory.history;
   d.history_after = use_history ? history_update(memory.history, d.p1d) : d.p1d;
+  if (use_history && history.values == HistoryOptions::Values::kPoseCounts) {
+    // the minimum over counts: memory keeps P'_t n_t; the policy gets it on P_t's scale
+    double mass = 0;
+    for (double v : d.p1d) mass += v;
+    const int n = d.distribution_poses;
+    if (n <= 0 && mass > 0)
+      throw Error(
+          "history.values = pose_counts needs a perception with target poses (the "
+          "exact oracle); this one reports none");
+    std::vector<double> counts(d.p1d.size(), 0.0);
+    for (size_t i = 0; n > 0 && i < counts.size(); ++i) counts[i] = d.p1d[i] * n;
+    const std::vector<double> kept = history_update(memory.history, counts);
+    d.history_before = memory.history;
+    d.history_after = kept;
+    for (size_t i = 0; n > 0 && i < kept.size(); ++i) {
+      if (i < d.history_before.size()) d.history_before[i] /= n;
+      d.history_after[i] /= n;
+    }
+    if (history.renormalise) {
+      double m = 0;
+      for (double v : d.history_after) m += v;
+      if (m > 0)
+        for (double& v : d.history_after) v /= m;
+    }
+    d.entropy = entropy(d.history_after);
+    memory.history = kept;
+    return;
+  }
   if (use_history && history.renormalise) {
     double mass = 0;
     for (double v : d.history_after) mass += v;
@@ -199,6 +227,7 @@ Decision perceive(Perception& perception, const Observation& obs, SearchMemory& 
   Occupancy occ = perception.predict(obs);
   d.p1d = occ.p1d;
   d.consistent_poses = occ.consistent_poses;
+  for (uint8_t f : occ.consistent) d.distribution_poses += f ? 1 : 0;
   record_history(d, memory, use_history, history);
   if (occupancy) *occupancy = std::move(occ);
   return d;

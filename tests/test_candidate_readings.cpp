@@ -1,13 +1,17 @@
 // The readings of §IV-B's candidate rules beyond our default (CandidateOptions): push distances
 // from the image (distance = masks) and the blade slot's depth and width, each on a hand-made
-// scene whose answer follows from its geometry.
+// scene whose answer follows from its geometry; and the history readings (HistoryOptions) on a
+// hand-computed pair of steps.
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <optional>
 
 #include "hand_scenes.hpp"
+#include "laxray/bench/bench_config.hpp"
 #include "laxray/perception/objects.hpp"
 #include "laxray/policies/candidates.hpp"
+#include "laxray/policies/history.hpp"
+#include "laxray/policies/search_memory.hpp"
 
 using namespace laxray;
 using namespace laxray::test;
@@ -116,4 +120,52 @@ TEST_CASE("candidate readings: the blade slot's depth and width", "[policies]") 
   REQUIRE(right.has_value());
   REQUIRE(plain.has_value());
   CHECK(*right == *plain);
+}
+
+TEST_CASE("history readings: the minimum over P_t, renormalised, or over pose counts",
+          "[history][readings]") {
+  // two observations of a 3-column P(x): 4 poses spread evenly, then 2 of them ruled out
+  auto step = [](const std::vector<double>& p1d, int poses) {
+    Decision d;
+    d.p1d = p1d;
+    d.distribution_poses = poses;
+    d.consistent_poses = poses;
+    return d;
+  };
+  const std::vector<double> first = {0.25, 0.5, 0.25}, second = {0.5, 0.5, 0.0};
+  SearchMemory plain, renorm, counts;
+  HistoryOptions h_plain, h_renorm, h_counts;
+  h_renorm.renormalise = true;
+  h_counts.values = HistoryOptions::Values::kPoseCounts;
+  Decision a = step(first, 4), b = step(first, 4), c = step(first, 4);
+  record_history(a, plain, true, h_plain);
+  record_history(b, renorm, true, h_renorm);
+  record_history(c, counts, true, h_counts);
+  // the first step is P_t itself under every reading
+  CHECK(a.history_after == first);
+  CHECK(b.history_after == first);
+  CHECK(c.history_after == first);
+  a = step(second, 2), b = step(second, 2), c = step(second, 2);
+  record_history(a, plain, true, h_plain);
+  record_history(b, renorm, true, h_renorm);
+  record_history(c, counts, true, h_counts);
+  // the default: min(0.5, 0.25), min(0.5, 0.5), min(0, 0.25)
+  CHECK(a.history_after == std::vector<double>{0.25, 0.5, 0.0});
+  // renormalised: the same divided by 0.75
+  CHECK(b.history_after[0] == Approx(1.0 / 3));
+  CHECK(b.history_after[1] == Approx(2.0 / 3));
+  CHECK(b.history_after[2] == 0.0);
+  // pose counts: min(0.5 * 2, 0.25 * 4) = 1, min(1, 2) = 1, min(0, 1) = 0 poses, then over the
+  // 2 poses of now: column 0 does not keep its old, smaller share
+  CHECK(c.history_after == std::vector<double>{0.5, 0.5, 0.0});
+  CHECK(counts.history == std::vector<double>{1.0, 1.0, 0.0});
+  // a perception without poses cannot give counts
+  Decision fcn = step(second, 0);
+  CHECK_THROWS_WITH(record_history(fcn, counts, true, h_counts),
+                    Catch::Contains("history.values = pose_counts"));
+  // and the bench refuses the combination up front
+  BenchConfig bc;
+  bc.history.values = HistoryOptions::Values::kPoseCounts;
+  bc.perception = "fcn";
+  CHECK_THROWS_WITH(finalize_bench_config(bc), Catch::Contains("history.values \"pose_counts\""));
 }
