@@ -89,11 +89,36 @@ struct SeenShape {
   std::vector<Vec2> footprint;
   double height = 0;
   uint8_t label = kNoObject;
+  double z_back = 0;  // clip_depths' back (est.z_back)
+  // occluded_sides: how far (m, at the object's front) it may continue hidden to the left and
+  // to the right, behind a nearer object next to its mask (0: its side is seen or open)
+  double hidden_left = 0, hidden_right = 0;
 };
 
-std::vector<SeenShape> seen_shapes(const Observation& obs, const SceneEstimate& est) {
+// the columns next to an object's mask (from column `from`, stepping `step`) whose pixels on
+// the object's rows all lie nearer than its front (another object in front): how many
+int occluded_run(const Observation& obs, int from, int step, int v0, int v1, double front_depth,
+                 uint8_t label) {
+  const int W = obs.width();
+  int n = 0;
+  for (int u = from; u >= 0 && u < W; u += step, ++n) {
+    int nearer = 0, rows = 0;
+    for (int v = v0; v <= v1; ++v) {
+      const size_t p = static_cast<size_t>(v) * W + u;
+      if (obs.labels[p] == label) return n;  // the object itself again
+      ++rows;
+      nearer += obs.depth[p] > 0 && obs.depth[p] < front_depth - 0.005 ? 1 : 0;
+    }
+    if (rows == 0 || nearer * 2 < rows) break;
+  }
+  return n;
+}
+
+std::vector<SeenShape> seen_shapes(const Observation& obs, const SceneEstimate& est,
+                                   double largest_width) {
   const int W = obs.width(), H = obs.height();
   const PinholeCamera cam(obs.camera);
+  std::vector<int> row_min(est.objects.size(), H), row_max(est.objects.size(), -1);
   // per object, per column: the nearest seen point (x, z)
   std::vector<int> index_of(256, -1);
   for (size_t k = 0; k < est.objects.size(); ++k)
@@ -104,6 +129,8 @@ std::vector<SeenShape> seen_shapes(const Observation& obs, const SceneEstimate& 
       const size_t p = static_cast<size_t>(v) * W + u;
       const int k = index_of[obs.labels[p]];
       if (k < 0 || !(obs.depth[p] > 0)) continue;
+      row_min[k] = std::min(row_min[k], v);
+      row_max[k] = std::max(row_max[k], v);
       double w[3];
       cam.back_project(u, v, obs.depth[p], w);
       Vec2& best = nearest[static_cast<size_t>(k) * W + u];
@@ -146,6 +173,22 @@ std::vector<SeenShape> seen_shapes(const Observation& obs, const SceneEstimate& 
     s.footprint = std::move(hull);
     s.height = std::max(o.y_max, 0.01);
     s.label = o.label;
+    s.z_back = o.z_back;
+    if (largest_width > width && row_max[k] >= row_min[k]) {
+      // the lateral size of a column at the object's front depth
+      double a[3], b[3];
+      const int vm = (row_min[k] + row_max[k]) / 2;
+      cam.back_project(o.u_min, vm, o.z_front_depth, a);
+      cam.back_project(o.u_max + 1, vm, o.z_front_depth, b);
+      const double per_column = std::abs(b[0] - a[0]) / (o.u_max + 1 - o.u_min);
+      const double room = largest_width - width;
+      s.hidden_left =
+          std::min(room, per_column * occluded_run(obs, o.u_min - 1, -1, row_min[k], row_max[k],
+                                                   o.z_front_depth, o.label));
+      s.hidden_right =
+          std::min(room, per_column * occluded_run(obs, o.u_max + 1, 1, row_min[k], row_max[k],
+                                                   o.z_front_depth, o.label));
+    }
     out.push_back(std::move(s));
   }
   // seen objects whose estimates overlap: the one with the nearer front is squashed back
@@ -165,13 +208,38 @@ std::vector<SeenShape> seen_shapes(const Observation& obs, const SceneEstimate& 
   return out;
 }
 
+// occluded_sides: a seen footprint continued behind the nearer objects beside it, `left` and
+// `right` m further, and as much deeper (the families' objects are as deep as wide): an
+// affine stretch (convex stays convex), clipped at clip_depths' back, and undone when it would
+// overlap an object already placed in the sample
+void widen_hidden_sides(std::vector<Vec2>& f, const SeenShape& s, double left, double right,
+                        const std::vector<std::vector<Vec2>>& placed) {
+  const Box2 b = polygon_bounds({f.data(), f.size()});
+  const double w = std::max(b.max_x - b.min_x, 1e-6), d = std::max(b.max_z - b.min_z, 1e-6);
+  std::vector<Vec2> g = f;
+  for (Vec2& p : g) {
+    p.x = b.min_x - left + (p.x - b.min_x) * (w + left + right) / w;
+    p.z = b.min_z + (p.z - b.min_z) * (d + left + right) / d;
+  }
+  const double zmax = b.min_z + d + left + right;
+  const double back = std::min(zmax, std::max(s.z_back, b.min_z + 0.005));
+  if (zmax > back) squash_back(g.data(), g.size(), (back - b.min_z) / (zmax - b.min_z));
+  for (const std::vector<Vec2>& q : placed)
+    if (polygons_overlap({g.data(), g.size()}, {q.data(), q.size()})) return;
+  f = std::move(g);
+}
+
 }  // namespace
 
 std::vector<BeliefSample> sample_shelves(const Observation& obs, const SceneEstimate& est,
                                          const SilhouetteCache& cache,
                                          const std::vector<double>& pose_weights,
                                          const BeliefOptions& options) {
-  const std::vector<SeenShape> seen = seen_shapes(obs, est);
+  const double largest_width =
+      options.occluded_sides
+          ? std::max(options.prior.cuboid_side_max, 2 * options.prior.cylinder_radius_max)
+          : 0.0;
+  const std::vector<SeenShape> seen = seen_shapes(obs, est, largest_width);
   // the poses' cumulative weights
   std::vector<double> cumulative(pose_weights.size());
   double total = 0;
@@ -204,6 +272,9 @@ std::vector<BeliefSample> sample_shelves(const Observation& obs, const SceneEsti
       bool ok = true;
       for (const SeenShape& s : seen) {
         std::vector<Vec2> f = s.footprint;
+        if (options.occluded_sides && (s.hidden_left > 0 || s.hidden_right > 0))
+          widen_hidden_sides(f, s, rng.uniform(0, s.hidden_left), rng.uniform(0, s.hidden_right),
+                             polys);
         for (int squash = 0; squash < 6 && polygons_overlap({f.data(), f.size()}, pt); ++squash)
           squash_back(f.data(), f.size(), 0.6);
         if (polygons_overlap({f.data(), f.size()}, pt)) {

@@ -58,6 +58,9 @@ struct BeliefOptions {
   // choose by votes (the share of samples on which a push is fastest; ties: the mean) instead
   // of the mean estimated pushes
   bool vote = false;
+  // each sample continues a seen object behind a nearer object beside its mask, by U(0, what
+  // the image hides and the prior's largest width allows) on each such side (policies/belief.cpp)
+  bool occluded_sides = false;
   uint64_t seed = 0;               // base seed of the sample draws
   double depth_tolerance = 0.005;  // m; the oracle's
   int placement_tries = 40;        // positions tried per hidden occluder

@@ -118,6 +118,9 @@ const OptionTable<BeliefOptions>& belief_option_table() {
         .flag("sampled_pushes", &B::sampled_pushes,
               "the first push may also be a blade push the samples agree on")
         .flag("vote", &B::vote, "choose by the share of samples a push is fastest on")
+        .flag("occluded_sides", &B::occluded_sides,
+              "samples continue a seen object behind a nearer one beside it (U(0, the hidden "
+              "room), as much deeper)")
         .seed("seed", &B::seed, "base seed of the sample draws")
         .real("depth_tolerance", &B::depth_tolerance, at_least(0), "m; the oracle's")
         .integer("placement_tries", &B::placement_tries, closed(1, 10000),

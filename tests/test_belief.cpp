@@ -352,3 +352,62 @@ TEST_CASE("belief: the push grid its sampled pushes snap onto", "[belief]") {
   for (double d : {0.013, 0.2, 0.33, -0.11})
     CHECK(std::count(grid.begin(), grid.end(), std::abs(snap_push_distance(d, 0.01))) == 1);
 }
+
+TEST_CASE("belief: occluded_sides continues a seen object behind the nearer one beside it",
+          "[belief]") {
+  // a box at the back whose right half is hidden by a nearer box, and the target behind both
+  Scene scene;
+  const TargetShape t = target_for_aspect_ratio(1.0);
+  auto add = [&](ObjectKind kind, std::vector<Vec2> fp, double h, double x, double z) {
+    scene.model.add_object(kind, fp, h, {90, 90, 90});
+    scene.state.x.push_back(x);
+    scene.state.z.push_back(z);
+    scene.state.yaw.push_back(0);
+  };
+  add(ObjectKind::kTarget, box_footprint(t.width, t.depth), t.height, 0.0, 0.45);
+  add(ObjectKind::kCuboid, box_footprint(0.08, 0.08), 0.10, 0.0, 0.25);    // the back box
+  add(ObjectKind::kCuboid, box_footprint(0.06, 0.06), 0.10, 0.035, 0.10);  // the nearer one
+  validate_scene(scene);
+  const Observation obs = observe(scene);
+  OraclePerception oracle(PoseGrid{}, OccupancyOptions{}, shared_cache());
+  SceneEstimate est = estimate_objects(obs);
+  clip_depths(est);
+  REQUIRE(est.objects.size() == 2);
+  // the back box: the estimate with the farther front
+  const uint8_t back =
+      est.objects[0].z_front > est.objects[1].z_front ? est.objects[0].label : est.objects[1].label;
+  const std::vector<double> weights = uniform_weights(oracle.predict(obs));
+  BeliefOptions off, on;
+  off.samples = on.samples = 8;
+  on.occluded_sides = true;
+  const std::vector<BeliefSample> a = sample_shelves(obs, est, *shared_cache(), weights, off);
+  const std::vector<BeliefSample> b = sample_shelves(obs, est, *shared_cache(), weights, on);
+  REQUIRE(!a.empty());
+  REQUIRE(!b.empty());
+  auto right_edge = [&](const BeliefSample& s) {
+    const int i = s.object_of_label(back);
+    REQUIRE(i >= 0);
+    return polygon_bounds(s.polygon(static_cast<size_t>(i))).max_x;
+  };
+  // off: every sample has the one seen shape; on: some continue it to the right, behind the
+  // nearer box, and never past the 0.10 m the prior allows in all
+  double widest = -1;
+  for (const BeliefSample& s : a) CHECK(right_edge(s) == Approx(right_edge(a[0])));
+  for (const BeliefSample& s : b) {
+    widest = std::max(widest, right_edge(s));
+    const int i = s.object_of_label(back);
+    const Box2 box = polygon_bounds(s.polygon(static_cast<size_t>(i)));
+    CHECK(box.max_x - box.min_x <= 0.10 + 1e-6);
+    // the sample still renders to the observation (the widened part lies behind the nearer box)
+    const Frame f = render(scene_of_sample(obs, s));
+    size_t object_pixels = 0, matched = 0;
+    for (size_t p = 0; p < obs.pixels(); ++p) {
+      if (obs.labels[p] == kNoObject) continue;
+      ++object_pixels;
+      const int j = object_of_label(f.seg[p]);
+      matched += j >= 0 && j != s.target && std::abs(f.depth[p] - obs.depth[p]) < 0.01f;
+    }
+    CHECK(matched >= 0.9 * static_cast<double>(object_pixels));
+  }
+  CHECK(widest > right_edge(a[0]) + 0.01);
+}
