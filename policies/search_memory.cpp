@@ -103,34 +103,25 @@ void SearchMemory::restore(const PolicyState& state, const std::string& source) 
 void record_history(Decision& d, SearchMemory& memory, bool use_history,
                     const HistoryOptions& history) {
   d.history_before = memory.history;
-  d.history_after = use_history ? history_update(memory.history, d.p1d) : d.p1d;
-  if (use_history && history.values == HistoryOptions::Values::kPoseCounts) {
-    // the minimum over counts: memory keeps P'_t n_t; the policy gets it on P_t's scale
+  // pose counts: the minimum is over P_t n_t, which memory keeps; the policy gets it on P_t's
+  // scale (divided by n_t)
+  const bool counts = use_history && history.values == HistoryOptions::Values::kPoseCounts;
+  const int n = d.distribution_poses;
+  std::vector<double> present = d.p1d;
+  if (counts) {
     double mass = 0;
-    for (double v : d.p1d) mass += v;
-    const int n = d.distribution_poses;
+    for (double v : present) mass += v;
     if (n <= 0 && mass > 0)
       throw Error(
           "history.values = pose_counts needs a perception with target poses (the "
           "exact oracle); this one reports none");
-    std::vector<double> counts(d.p1d.size(), 0.0);
-    for (size_t i = 0; n > 0 && i < counts.size(); ++i) counts[i] = d.p1d[i] * n;
-    const std::vector<double> kept = history_update(memory.history, counts);
-    d.history_before = memory.history;
-    d.history_after = kept;
-    for (size_t i = 0; n > 0 && i < kept.size(); ++i) {
-      if (i < d.history_before.size()) d.history_before[i] /= n;
-      d.history_after[i] /= n;
-    }
-    if (history.renormalise) {
-      double m = 0;
-      for (double v : d.history_after) m += v;
-      if (m > 0)
-        for (double& v : d.history_after) v /= m;
-    }
-    d.entropy = entropy(d.history_after);
-    memory.history = kept;
-    return;
+    for (double& v : present) v *= std::max(n, 0);
+  }
+  const std::vector<double> kept = use_history ? history_update(memory.history, present) : present;
+  d.history_after = kept;
+  if (counts && n > 0) {
+    for (double& v : d.history_before) v /= n;
+    for (double& v : d.history_after) v /= n;
   }
   if (use_history && history.renormalise) {
     double mass = 0;
@@ -139,7 +130,7 @@ void record_history(Decision& d, SearchMemory& memory, bool use_history,
       for (double& v : d.history_after) v /= mass;
   }
   d.entropy = entropy(d.history_after);
-  memory.history = d.history_after;
+  memory.history = counts ? kept : d.history_after;
 }
 
 CandidateSet policy_candidates(const Observation& obs, SearchMemory& memory,

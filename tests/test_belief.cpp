@@ -59,6 +59,20 @@ Scene table1_scene(int occluders, int index) {
   return generate_bench_scene(cfg, occluders, bench_scene_seed(cfg.seed, occluders, index));
 }
 
+// the share of the observation's object pixels that a sample renders as one of its (non-target)
+// objects at nearly the observed depth
+double rendered_object_match(const Observation& obs, const BeliefSample& s) {
+  const Frame f = render(scene_of_sample(obs, s));
+  size_t object_pixels = 0, matched = 0;
+  for (size_t p = 0; p < obs.pixels(); ++p) {
+    if (obs.labels[p] == kNoObject) continue;
+    ++object_pixels;
+    const int i = object_of_label(f.seg[p]);
+    matched += i >= 0 && i != s.target && std::abs(f.depth[p] - obs.depth[p]) < 0.01f;
+  }
+  return object_pixels ? static_cast<double>(matched) / object_pixels : 1.0;
+}
+
 std::vector<double> uniform_weights(const Occupancy& occ) {
   std::vector<double> w(occ.consistent.size());
   for (size_t i = 0; i < w.size(); ++i) w[i] = occ.consistent[i] ? 1.0 : 0.0;
@@ -126,18 +140,8 @@ TEST_CASE("belief: a sample's seen objects render where the observation sees the
   const std::vector<BeliefSample> samples =
       sample_shelves(obs, est, *shared_cache(), uniform_weights(oracle.predict(obs)), o);
   REQUIRE(!samples.empty());
-  for (const BeliefSample& s : samples) {
-    const Frame f = render(scene_of_sample(obs, s));
-    // an observed object pixel is an object pixel of the sample, at nearly the observed depth
-    size_t object_pixels = 0, matched = 0;
-    for (size_t p = 0; p < obs.pixels(); ++p) {
-      if (obs.labels[p] == kNoObject) continue;
-      ++object_pixels;
-      const int i = object_of_label(f.seg[p]);
-      matched += i >= 0 && i != s.target && std::abs(f.depth[p] - obs.depth[p]) < 0.01f;
-    }
-    CHECK(matched >= 0.9 * static_cast<double>(object_pixels));
-  }
+  // an observed object pixel is an object pixel of the sample, at nearly the observed depth
+  for (const BeliefSample& s : samples) CHECK(rendered_object_match(obs, s) >= 0.9);
 }
 
 TEST_CASE("belief: the sampled visibility agrees with the renderer's", "[belief]") {
@@ -399,15 +403,7 @@ TEST_CASE("belief: occluded_sides continues a seen object behind the nearer one 
     const Box2 box = polygon_bounds(s.polygon(static_cast<size_t>(i)));
     CHECK(box.max_x - box.min_x <= 0.10 + 1e-6);
     // the sample still renders to the observation (the widened part lies behind the nearer box)
-    const Frame f = render(scene_of_sample(obs, s));
-    size_t object_pixels = 0, matched = 0;
-    for (size_t p = 0; p < obs.pixels(); ++p) {
-      if (obs.labels[p] == kNoObject) continue;
-      ++object_pixels;
-      const int j = object_of_label(f.seg[p]);
-      matched += j >= 0 && j != s.target && std::abs(f.depth[p] - obs.depth[p]) < 0.01f;
-    }
-    CHECK(matched >= 0.9 * static_cast<double>(object_pixels));
+    CHECK(rendered_object_match(obs, s) >= 0.9);
   }
   CHECK(widest > right_edge(a[0]) + 0.01);
 }
