@@ -18,4 +18,5 @@ PYBIND11_MODULE(_core, m) {
   laxray::py_bind_env(m);
   laxray::py_bind_policies(m);
   laxray::py_bind_bench(m);
+  laxray::py_bind_compare(m);
 }

@@ -12,6 +12,10 @@ target_include_directories(laxray_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(laxray_tests PRIVATE LAXRAY_CLI="$<TARGET_FILE:laxray>"
                                                 LAXRAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(laxray_tests laxray)
+# the sanitizer build runs a subset of the CI protocol (tests/ci_protocol.hpp)
+if(LAXRAY_SANITIZE)
+  target_compile_definitions(laxray_tests PRIVATE LAXRAY_TEST_SANITIZED=1)
+endif()
 # --warn NoTests: a CTest entry whose name matches no test case fails instead of passing empty
 # (CTest splits a name at ';', so such a test never ran and still "passed")
 catch_discover_tests(laxray_tests EXTRA_ARGS --warn NoTests)

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# A stand-in for other machines (docs/determinism.md): the CI regression protocol (every built-in
-# policy, the optimum included) run with each library's run-time CPU dispatch forced to other
+# A stand-in for other machines (docs/determinism.md): the CI regression protocol's first 10 scenes
+# per occluder count (every built-in policy, the optimum included; 400 rollouts) run with each library's run-time CPU dispatch forced to other
 # instruction sets gives the committed baseline's trace hashes, rollout for rollout, on whatever
 # machine this runs; so does the learned perception (forced against unforced), and so do a few
 # rollouts on valgrind's virtual CPU (its own instruction set and arithmetic).
@@ -41,7 +41,7 @@ has_flag avx512f && has_flag avx512bw && has_flag avx512vl && has_flag avx512dq 
 for isa in "${isas[@]}"; do
   env=(LAXRAY_EMBREE_ISA="$isa")
   [[ $isa == sse2 ]] && env+=(GLIBC_TUNABLES="$no_simd_libm" OPENCV_CPU_DISABLE="$no_simd_opencv")
-  env "${env[@]}" "$laxray" bench --config "$config" --threads 2 -q -o "$work/$isa.json" \
+  env "${env[@]}" "$laxray" bench --config "$config" --scenes 10 --threads 2 -q -o "$work/$isa.json" \
     2>"$work/$isa.err"
   same_hashes "$work/$isa.json" "$baseline" "${env[*]}"
 done

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <string>
 
+#include "ci_protocol.hpp"
 #include "file_helpers.hpp"
 #include "laxray/base/error.hpp"
 #include "laxray/bench/bench.hpp"
@@ -315,27 +316,27 @@ TEST_CASE("bench library: checkpoints resume to the same result, with progress l
   CHECK(checkpoints.empty());
 }
 
-TEST_CASE("CI regression: the reduced protocol matches tests/baselines/ci_regression.json",
+TEST_CASE("CI regression: the protocol's trace hashes match tests/baselines/ci_regression.json",
           "[bench][regression]") {
   const std::string root = LAXRAY_SOURCE_DIR;
   const std::string baseline_path = root + "/tests/baselines/ci_regression.json";
   if (!fs::exists(baseline_path))
     FAIL("no baseline: run scripts/update-baselines to create " << baseline_path);
   const Json baseline = read_json_file(baseline_path);
-  BenchConfig config;
-  apply_bench_config_json(config, read_json_file(root + "/scenarios/ci_regression.json"),
-                          "scenarios/ci_regression.json");
+  // the whole protocol; its first scenes only in the sanitizer build (tests/ci_protocol.hpp)
+  const BenchConfig config = test::ci_protocol();
   const BenchResult run = run_bench(config);
   const Json now = bench_result_json(run);
 
   const std::string advice =
-      "\nIf the change is intended, run scripts/update-baselines and commit "
-      "tests/baselines/ci_regression.json (.md).";
+      "\nIf the change is intended, run scripts/update-baselines (it gates the new baseline on "
+      "success rates) and commit tests/baselines/ci_regression.json (.md).";
   Json c0 = baseline.at("config"), c1 = now.at("config");
   c0.erase("version");
   c1.erase("version");
+  if (test::kCiSubset) c1["scenes"] = c0["scenes"];
   if (c0 != c1)
-    FAIL("the reduced protocol's configuration differs from the baseline's:\n  baseline "
+    FAIL("the CI protocol's configuration differs from the baseline's:\n  baseline "
          << c0.dump() << "\n  now      " << c1.dump() << advice);
 
   std::map<BenchTaskKey, Json> expected;
@@ -360,17 +361,23 @@ TEST_CASE("CI regression: the reduced protocol matches tests/baselines/ci_regres
              << "\n";
     }
   }
-  for (size_t i = 0; i < now.at("cells").size() && i < baseline.at("cells").size(); ++i) {
-    const Json &e = baseline["cells"][i], &c = now["cells"][i];
-    if (e != c)
-      diff << "  cell " << c.at("policy").get<std::string>() << " / " << c.at("occluders")
-           << " occluders: success " << e.at("success_rate") << " -> " << c.at("success_rate")
-           << ", steps " << e.at("steps_mean") << " -> " << c.at("steps_mean") << "\n";
+  // the cells too (a subset's cells are its own)
+  if (!test::kCiSubset) {
+    for (size_t i = 0; i < now.at("cells").size() && i < baseline.at("cells").size(); ++i) {
+      const Json &e = baseline["cells"][i], &c = now["cells"][i];
+      if (e != c)
+        diff << "  cell " << c.at("policy").get<std::string>() << " / " << c.at("occluders")
+             << " occluders: success " << e.at("success_rate") << " -> " << c.at("success_rate")
+             << ", steps " << e.at("steps_mean") << " -> " << c.at("steps_mean") << "\n";
+    }
+    if (baseline.at("cells").size() != now.at("cells").size()) diff << "  cell count differs\n";
   }
-  if (baseline.at("cells").size() != now.at("cells").size()) diff << "  cell count differs\n";
   if (differing > 40) diff << "  ... " << differing - 40 << " more rollouts differ\n";
   if (!diff.str().empty())
     FAIL(differing << " of " << now.at("rollouts").size() << " rollouts differ from the baseline:\n"
                    << diff.str() << advice);
-  CHECK(now.at("rollouts").size() == baseline.at("rollouts").size());
+  const size_t expected_count =
+      test::kCiSubset ? config.policies.size() * config.occluders.size() * test::kCiSubsetScenes
+                      : baseline.at("rollouts").size();
+  CHECK(now.at("rollouts").size() == expected_count);
 }

@@ -7,6 +7,7 @@
 #include <functional>
 #include <map>
 
+#include "ci_protocol.hpp"
 #include "hand_scenes.hpp"
 #include "laxray/bench/bench.hpp"
 #include "laxray/bench/bench_result.hpp"
@@ -261,11 +262,9 @@ TEST_CASE("optimal: a rollout replays the plan, budget 0 and unsolvable scenes",
 
 TEST_CASE("optimal: no policy beats it on the CI protocol", "[optimal][regression]") {
   // the policies' rollouts are the baseline's (the regression test checks they are current)
-  const std::string root = LAXRAY_SOURCE_DIR;
-  const Json baseline = read_json_file(root + "/tests/baselines/ci_regression.json");
-  BenchConfig config;
-  apply_bench_config_json(config, read_json_file(root + "/scenarios/ci_regression.json"),
-                          "scenarios/ci_regression.json");
+  // (the first scenes only in the sanitizer build, tests/ci_protocol.hpp)
+  const Json baseline = test::ci_baseline();
+  BenchConfig config = test::ci_protocol();
   config.policies = {"optimal"};
   finalize_bench_config(config);
   const BenchResult run = run_bench(config);
@@ -277,6 +276,7 @@ TEST_CASE("optimal: no policy beats it on the CI protocol", "[optimal][regressio
   int compared = 0;
   for (const Json& j : baseline.at("rollouts")) {
     const RolloutRecord p = rollout_record_from_json(j, "baseline");
+    if (p.scene >= config.scenes) continue;
     const RolloutRecord& o = *optimum.at({p.occluders, p.scene});
     INFO(p.policy << ", " << p.occluders << " occluders, scene " << p.scene);
     if (p.success) {

@@ -13,6 +13,10 @@ struct RolloutResult;
 namespace laxray::cli {
 
 using Run = std::function<void()>;
+// thrown by a command to end with this exit status once its output is written (compare's 1 and 2)
+struct ExitStatus {
+  int code = 0;
+};
 
 Run add_scene_command(CLI::App& app);
 Run add_render_command(CLI::App& app);
@@ -21,6 +25,7 @@ Run add_occupancy_command(CLI::App& app);
 Run add_rollout_command(CLI::App& app);
 Run add_bench_command(CLI::App& app);
 Run add_merge_command(CLI::App& app);
+Run add_compare_command(CLI::App& app);
 Run add_dataset_command(CLI::App& app);
 Run add_plan_command(CLI::App& app);
 Run add_eval_perception_command(CLI::App& app);

@@ -1,5 +1,6 @@
 // laxray: batch simulation and benchmarking for mechanical search on shelves.
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include "laxray/base/error.hpp"
@@ -23,6 +24,7 @@ int main(int argc, char** argv) {
   add(laxray::cli::add_rollout_command);
   add(laxray::cli::add_bench_command);
   add(laxray::cli::add_merge_command);
+  add(laxray::cli::add_compare_command);
   add(laxray::cli::add_dataset_command);
   add(laxray::cli::add_plan_command);
   add(laxray::cli::add_eval_perception_command);
@@ -33,11 +35,16 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    const int code = app.exit(e);
+    // the gate's exit statuses are 0, 1 (regressed) and 2 (bad input or usage)
+    const bool compare = argc > 1 && std::string(argv[1]) == "compare";
+    return compare && code != 0 ? 2 : code;
   }
   try {
     for (auto& [sub, run] : commands)
       if (sub->parsed()) run();
+  } catch (const laxray::cli::ExitStatus& e) {
+    return e.code;
   } catch (const laxray::Error& e) {
     std::fprintf(stderr, "laxray: error: %s\n", e.what());
     return 1;
