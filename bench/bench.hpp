@@ -66,8 +66,9 @@ OptimalOptions optimal_options(const BenchConfig& config);
 // generator's (one ObjectPrior: the scene's families are belief's prior); the run's reveal
 // reaches it through each observation (Observation::reveal)
 BeliefOptions belief_options(const BenchConfig& config);
-// every policy's options of a run: candidates, der, unveil and belief_options (the horizon is
-// the policy name's; the privileged ablations' models are plugged in by run_bench_rollout)
+// every policy's options of a run: each PolicyOptions section copied from the config's section
+// of the same name (belief through belief_options; the horizon is the policy name's; the
+// privileged ablations' models are plugged in by run_bench_rollout)
 PolicyOptions bench_policy_options(const BenchConfig& config);
 // the index in `caches` of the silhouette cache for the scene's camera / shelf / target set-up,
 // built and appended when none matches (not thread-safe: call before the parallel part)

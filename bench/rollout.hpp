@@ -71,9 +71,10 @@ struct RolloutResult {
   std::vector<StepRecord> steps;
   std::vector<StepFrame> frames;  // when keep_frames: one per decision, plus the final view
   double seconds = 0;
-  // with controlled perception errors (the bench's perception_error): the mean IoU of the
-  // degraded P_t against the perception's own over the rollout's observations; -1 otherwise.
-  // Not part of the trace hash.
+  // the mean over the rollout's observations of the paper's IoU of the P_t the policy got: with
+  // the FCN against the exact oracle's, with controlled perception errors (the bench's
+  // perception_error) the degraded P_t against the perception's own; -1 for the exact oracle
+  // without errors (run_bench_rollout sets it). Not part of the trace hash.
   double perception_iou = -1;
 };
 

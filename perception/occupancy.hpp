@@ -16,14 +16,14 @@
 // consistent poses. When no pose is consistent (sensor noise, segmentation errors) it falls
 // back to all grid poses and reports consistent_poses = 0.
 //
-// Against the reference (engine/observe.hpp: render the whole scene with the target moved to
-// each pose, compare every pixel), which decides the same thing from renders: the silhouettes
-// here come from the analytic ray/prism intersection (double, rounded to float), the
-// reference's from Embree's float triangle meshes, so a pixel whose centre lies within ~1e-6 px
-// of a silhouette edge, or a depth difference within ~1e-6 m of the tolerance, may be decided
-// differently: a tie within the depth tolerance. None occurs in the tests, which require the
-// same poses. Missing depth cannot differ on rendered scenes: the shelf encloses every pose, so
-// no silhouette pixel is a no-return pixel of a render.
+// Against the reference (privileged/reference_oracle.hpp: render the whole scene with the
+// target moved to each pose, compare every pixel), which decides the same thing from renders:
+// the silhouettes here come from the analytic ray/prism intersection (double, rounded to
+// float), the reference's from Embree's float triangle meshes, so a pixel whose centre lies
+// within ~1e-6 px of a silhouette edge, or a depth difference within ~1e-6 m of the tolerance,
+// may be decided differently: a tie within the depth tolerance. None occurs in the tests, which
+// require the same poses. Missing depth cannot differ on rendered scenes: the shelf encloses
+// every pose, so no silhouette pixel is a no-return pixel of a render.
 //
 // The parts, one file each: pose_grid.hpp (the poses and their silhouettes), consistency.hpp
 // (the per-pose test), consistency_update.hpp (its incremental update), column_coverage.hpp

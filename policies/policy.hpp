@@ -106,14 +106,15 @@ struct PolicyInfo {
   std::function<std::unique_ptr<Policy>(Perception&, const PolicyOptions&)> make;
 };
 const std::vector<PolicyInfo>& built_in_policies();
-// the names the bench accepts by default order: scan, gupta, mdar, dar, der1, der2, der3, unveil,
-// belief, optimal, then the registered ones
+// the names the bench accepts: the built-in table's rows in its order (`der` as der1, der2,
+// der3), then the registered ones; `laxray policies` (docs/policies.md) prints the table
 std::vector<std::string> policy_names();
 // "scan, gupta, ..., derN, ..." for help texts and errors
 std::string policy_names_text();
 
-// The options of a policy as a table over PolicyOptions: "candidates", "der", "unveil" or
-// "belief" (the scenario file's sections; laxray.Policy's keywords)
+// The options of a policy as a table over PolicyOptions, one per section of PolicyOptions (the
+// scenario file's sections, laxray.Policy's keywords; each policy's sections are its
+// PolicyInfo::sections; `laxray options`, docs/options.md, lists every key)
 const OptionTable<PolicyOptions>& policy_option_table(const std::string& section);
 // set `key` = `value` for policy `name`: looked up in its own sections, then in "candidates";
 // laxray::Error naming the policy and the key otherwise

@@ -1,6 +1,6 @@
 #pragma once
-// The reference occupancy oracle: it reads the hidden scene, so it sits in the harness (tests,
-// `laxray occupancy --reference`, the oracle benchmark), never behind a policy.
+// The reference occupancy oracle: it reads the hidden scene, so it sits in privileged/ (used by
+// tests, `laxray occupancy --reference` and the oracle benchmark), which no policy can link.
 #include <cstdint>
 #include <vector>
 

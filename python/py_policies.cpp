@@ -230,7 +230,7 @@ py::tuple decide_batch(std::vector<PyPolicy*> policies, py::list observations, p
 
 void bind_policy(py::module_& m) {
   py::class_<PyPolicy>(m, "Policy",
-                       "a built-in policy (scan, gupta, mdar, dar, derN, unveil, belief) with its "
+                       "a built-in policy (laxray.policies() lists them) with its "
                        "perception and its memory of one search. Call reset() between "
                        "episodes; one thread at a time; one perception per policy.")
       .def(py::init([](py::object name, std::shared_ptr<Perception> perception,

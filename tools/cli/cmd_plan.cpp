@@ -24,7 +24,7 @@ Run add_plan_command(CLI::App& app) {
                   "edge detector");
   sub->add_option("--target-label", rq->target_label, "with --labels: the target's id");
   sub->add_option("--policy", rq->policy,
-                  "scan, gupta, mdar, dar, der, der1, der2, der3, ..., unveil")
+                  "a policy `laxray policies` lists (der with --horizon, or derN)")
       ->required();
   sub->add_option("--horizon", rq->horizon, "DER-n horizon n (with --policy der)");
   sub->add_option("--state", rq->state,
