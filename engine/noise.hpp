@@ -1,7 +1,7 @@
 #pragma once
-// Sensor noise in the simulator's observation model (issue 8): what a real RGB-D camera and a
-// real segmentation get wrong, applied to the observation a policy sees (never to the
-// simulator's truth: success is still measured on the noise-free render).
+// Sensor noise in the simulator's observation model (beyond the paper): what a real RGB-D
+// camera and a real segmentation get wrong, applied to the observation a policy sees (never to
+// the simulator's truth: success is still measured on the noise-free render).
 //
 //   depth      Gaussian, sigma(z) = depth_sigma_base + depth_sigma_quadratic * z^2 (m), as
 //              structured-light sensors do; applied to every pixel with depth

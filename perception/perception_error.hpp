@@ -1,5 +1,5 @@
 #pragma once
-// Controlled perception errors (beyond the paper, issue 30): any perception's distribution
+// Controlled perception errors (beyond the paper): any perception's distribution
 // degraded in one named way, so that what an imperfect P_t does to each policy can be measured
 // at a known quality. The paper's FCN scored IoU 0.79 (validation) and 0.53 (unseen objects)
 // against its ground truth; the oracle is exact, and our FCN nearly so on Table I's shapes.

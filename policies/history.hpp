@@ -8,7 +8,7 @@ namespace laxray {
 // the minimum): as the minimum itself (our default: it sums to at most 1 and shrinks as
 // evidence accumulates), or renormalised to sum 1 after each minimum (`renormalise`).
 //
-// `values` is what the minimum is taken over (issue 30's normalisation reading): the normalised
+// `values` is what the minimum is taken over (a reading of §IV-B's normalisation): the normalised
 // P_t (the default), or pose counts, P_t times the number of consistent target poses: the
 // minimum is kept as counts (so a column does not rise when other poses are ruled out) and
 // handed to the policy on the present observation's scale, P'_t = min_t' (P_t' n_t') / n_t.

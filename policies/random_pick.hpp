@@ -1,6 +1,6 @@
 #pragma once
-// Random (a baseline of ours, issue 30): a seeded uniform pick among the pushes DAR chooses from
-// (its candidates less those that would cover a partly seen target more), or, with
+// Random (a baseline of ours, not the paper's): a seeded uniform pick among the pushes DAR
+// chooses from (its candidates less those that would cover a partly seen target more), or, with
 // `uncovering_only`, among those whose area reduction on P'_t is positive. DAR against it
 // measures what DAR's choice among the same candidates is worth. The draw is keyed by (seed, the
 // observation's key): the same observation gives the same pick on any thread.

@@ -242,8 +242,8 @@ def fmt_p(p):
     return f"{p:.2g}" if p >= 1e-4 else f"{p:.1e}"
 
 
-# The claims' contrasts (issue 21): the paper's better policy minus the other, per scene; a
-# group (DER-n) counts as the mean of its policies' successes on the scene; `many` restricts the
+# The claims' contrasts (what judges a protocol or an ablation): the paper's better policy
+# minus the other, per scene; a group (DER-n) counts as the mean of its policies' successes on the scene; `many` restricts the
 # contrast to the scenes with 6 or more occluders (claim 4's setting).
 CONTRASTS = [
     {"id": "dar_mdar", "label": "DAR − M-DAR", "better": ["dar"], "worse": ["mdar"]},

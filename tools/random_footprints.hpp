@@ -1,5 +1,5 @@
 #pragma once
-// A family of occluders unlike the paper's (issue 30): random extruded footprints, convex and
+// A family of occluders unlike the paper's: random extruded footprints, convex and
 // non-convex, of varied sizes and heights, for training the learned perception away from
 // Table I's cuboids and cylinders (the paper's network met FOSS's shapes out of its training
 // distribution).

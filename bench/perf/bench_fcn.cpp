@@ -1,8 +1,8 @@
 // Learned perception benchmarks (Google Benchmark, one thread): FcnPerception::predict on
 // rendered observations (input reduction, OpenCV DNN forward, expansion and normalisation) and
 // the network forward alone, with the committed model (models/fcn.onnx), next to the exact
-// oracle on the same observations (LAXRAY_FCN_MODEL=path runs another model). Goal (issue 6): <= 10
-// ms per observation on one core. Results: results/bench_fcn.md.
+// oracle on the same observations (LAXRAY_FCN_MODEL=path runs another model). Goal: <= 10 ms per
+// observation on one core (met: 5.4-5.6 ms, docs/perception.md). Results: results/bench_fcn.md.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
