@@ -69,6 +69,13 @@ if(EXISTS /usr/bin/python3)
   add_test(NAME doc_links COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/doc_links_test.py
                                   ${PROJECT_SOURCE_DIR})
 endif()
+# every figure README.md quotes from results/ (Table I's cells, the prose's headline numbers)
+if(EXISTS /usr/bin/python3)
+  add_test(NAME readme_figures
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme_figures_test.py
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(readme_figures PROPERTIES PASS_REGULAR_EXPRESSION "readme_figures ok")
+endif()
 # every ```python snippet of README.md and docs/*.md runs as written (the built package; not in
 # the sanitizer build, whose module needs the ASan runtime preloaded)
 if(LAXRAY_PYTHON AND NOT LAXRAY_SANITIZE)
