@@ -263,7 +263,8 @@ prose(r"\(DAR (\d+) of (\d+); our protocol (\d+\.\d) %\)",
 prose(r"\(DAR (\d+) against (\d+)\): (\d+) % of the blocked pushes repeat",
       (diag("paper", "dar", "blocked"), PD), (diag("ours", "dar", "blocked"), PD),
       (100 * diag("paper", "dar", "repeats") / moved_nothing("paper", "dar"), PD))
-prose(r"(\d+) of DAR's 400 rollouts at 6–8 occluders spend", (diag("paper", "dar", "budget_loops"), PD))
+prose(r"(\d+) of DAR's 400 rollouts at 6–8 occluders spend",
+      (diag("paper", "dar", "budget_loops"), PD))
 prose(r"by a wall \(DAR (\d+) of (\d+):",
       (diag("paper", "dar", "blocked.wall"), PD), (diag("paper", "dar", "blocked"), PD))
 prose(r"seldom by a seen or unseen object \((\d+) and (\d+); Scan (\d+) and (\d+)\)",
@@ -316,7 +317,8 @@ def contrast(run, cid):
 missed_05 = next(r for r in runs if r["name"] == "missed_0.5")
 prose(r"at IoU (\d\.\d+) down to (\d\.\d+)\.", (max(r["iou"] for r in runs), PS),
       (min(r["iou"] for r in runs), PS))
-prose(r"At no level does DAR − M-DAR rise above \+(\d+\.\d) or DAR − Gupta-2013 above \+(\d+\.\d)\.",
+prose(r"At no level does DAR − M-DAR rise above \+(\d+\.\d) or DAR − Gupta-2013 above "
+      r"\+(\d+\.\d)\.",
       (max(pct(contrast(r, "dar_mdar")) for r in runs), PS),
       (max(pct(contrast(r, "dar_gupta")) for r in runs), PS))
 prose(r"\(−(\d+\.\d) at IoU (\d\.\d+)\): the minimum keeps every miss",
@@ -325,8 +327,8 @@ prose(r"\(−(\d+\.\d) at IoU (\d\.\d+)\): the minimum keeps every miss",
 PF = "results/protocol_fit.json"
 fit = result("protocol_fit")
 prose(r"every p ≤ (\d\.\d+) in a 16-run", (max(r["p"] for r in fit["runs"]), PF))
-prose(r"reproduces history \(\+(\d+\.\d)\), the shape prior \(\+(\d+\.\d)\) and the occluder trend, "
-      r"but χ² still gives p = (\d\.\d+)\.",
+prose(r"reproduces history \(\+(\d+\.\d)\), the shape prior \(\+(\d+\.\d)\) and the occluder "
+      r"trend, but χ² still gives p = (\d\.\d+)\.",
       (pct(contrast(fit["fresh"], "dar_mdar")), PF), (pct(contrast(fit["fresh"], "dar_gupta")), PF),
       (fit["fresh"]["p"], PF))
 
@@ -338,8 +340,8 @@ def claim_test(cid, name):
     return next(t["diff"] for t in claims[cid]["tests"] if t["name"] == name)
 
 
-prose(r"history \(DAR − M-DAR \+(\d+\.\d)\) and the shape prior \(DAR − Gupta-2013 \+(\d+\.\d)\) are "
-      r"not reproduced, DER-2 is below DAR at 6–8 occluders \(−(\d+\.\d), reversed\), success "
+prose(r"history \(DAR − M-DAR \+(\d+\.\d)\) and the shape prior \(DAR − Gupta-2013 "
+      r"\+(\d+\.\d)\) are not reproduced, DER-2 is below DAR at 6–8 occluders \(−(\d+\.\d), reversed\), success "
       r"falls with occluders \(reproduced\), and Scan is below DAR \(\+(\d+\.\d)\)",
       (pct(claim_test("history", "DAR vs M-DAR")), CL),
       (pct(claim_test("shape_prior", "DAR vs Gupta-2013")), CL),
