@@ -342,7 +342,8 @@ def claim_test(cid, name):
 
 prose(r"history \(DAR − M-DAR \+(\d+\.\d)\) and the shape prior \(DAR − Gupta-2013 "
       r"\+(\d+\.\d)\) are not reproduced, DER-2 is below DAR at 6–8 occluders "
-      r"\(−(\d+\.\d), reversed\), success falls with occluders \(reproduced\), and Scan is below DAR \(\+(\d+\.\d)\)",
+      r"\(−(\d+\.\d), reversed\), success falls with occluders \(reproduced\), and Scan is "
+      r"below DAR \(\+(\d+\.\d)\)",
       (pct(claim_test("history", "DAR vs M-DAR")), CL),
       (pct(claim_test("shape_prior", "DAR vs Gupta-2013")), CL),
       (-pct(claim_test("der2", "DER-2 vs DAR at 6,8 occluders")), CL),
