@@ -18,6 +18,7 @@ namespace laxray {
 
 class Renderer;
 struct Frame;
+struct EnvSnapshot;  // engine/env_snapshot.hpp (privileged)
 
 struct EnvConfig {
   int max_actions = 10;            // pushes before done() (Table I: 10)
@@ -108,6 +109,9 @@ class Env {
   double visible_ = 0;
   friend const Scene& env_scene(const Env& env);
   friend const SceneState& env_state(const Env& env);
+  // the whole state, saved and restored for planners (engine/env_snapshot.hpp, privileged)
+  friend EnvSnapshot save_env_snapshot(const Env& env);
+  friend void restore_env_snapshot(Env& env, const EnvSnapshot& snapshot);
   int target_alone_ = 0;  // pixels of the target rendered alone at state_
   int traced_tiles_ = 0;
   int steps_ = 0;

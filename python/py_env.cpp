@@ -11,6 +11,7 @@
 #include "laxray/engine/batch_env.hpp"
 #include "laxray/engine/env.hpp"
 #include "laxray/engine/env_privileged.hpp"
+#include "laxray/engine/env_snapshot.hpp"
 #include "laxray/engine/renderer.hpp"
 #include "laxray/io/config_json.hpp"
 #include "py_args.hpp"
@@ -143,7 +144,49 @@ py::array_t<uint8_t> render_rgb(Env& e) {
   return out;
 }
 
+// privileged save / restore (engine/env_snapshot.hpp): the snapshot is immutable, so one saved
+// state can be restored any number of times, into this env or another of its configuration
+EnvSnapshot save_snapshot(Env& e) {
+  InUse use({&e}, "this Env");
+  py::gil_scoped_release release;
+  return save_env_snapshot(e);
+}
+
+void restore_snapshot(Env& e, py::object snapshot) {
+  if (!py::isinstance<EnvSnapshot>(snapshot))
+    throw py::type_error(
+        "Env.restore_state_privileged: snapshot must be a laxray.EnvSnapshot (from "
+        "save_state_privileged()), not " +
+        py::str(py::type::handle_of(snapshot).attr("__name__")).cast<std::string>());
+  const EnvSnapshot& s = snapshot.cast<const EnvSnapshot&>();
+  const std::string differs = env_config_difference(e.config(), s.config);
+  if (!differs.empty())
+    throw Error(
+        "Env.restore_state_privileged: snapshot was saved from an env of another "
+        "configuration (" +
+        differs + " differs)");
+  InUse use({&e}, "this Env");
+  py::gil_scoped_release release;
+  restore_env_snapshot(e, s);
+}
+
+void bind_snapshot(py::module_& m) {
+  py::class_<EnvSnapshot>(m, "EnvSnapshot",
+                          "privileged: an Env's whole state (scene, true poses, frame, noise "
+                          "keys and counters), from Env.save_state_privileged(); immutable, "
+                          "restored by Env.restore_state_privileged(). For planners and tools, "
+                          "never a policy. Does not pickle.")
+      .def_property_readonly(
+          "ready", [](const EnvSnapshot& s) { return s.ready; }, "the env had been reset")
+      .def_property_readonly(
+          "steps", [](const EnvSnapshot& s) { return s.steps; }, "pushes executed in its episode")
+      .def_property_readonly(
+          "episode", [](const EnvSnapshot& s) { return s.episode; },
+          "its episode id (Observation.episode)");
+}
+
 void bind_env(py::module_& m) {
+  bind_snapshot(m);
   py::class_<Env>(m, "Env",
                   "one simulated shelf the caller steps: reset(seed, occluders), observe(), "
                   "step(push). One thread at a time (another thread gets laxray.Error).")
@@ -199,6 +242,13 @@ void bind_env(py::module_& m) {
           "observation does not show.")
       .def("state", &state_dict,
            "the hidden state {x, z, yaw, target} (privileged: tools only, never a policy)")
+      .def("save_state_privileged", &save_snapshot,
+           "privileged: a copy of the env's whole state (a laxray.EnvSnapshot: the scene, the "
+           "true poses, the frame, the noise keys and counters), for a planner to go back to")
+      .def("restore_state_privileged", &restore_snapshot, py::arg("snapshot"),
+           "privileged: the env as it was when `snapshot` was saved (from it, or from another "
+           "env of the same configuration: laxray.Error naming the field otherwise, nothing "
+           "changes); then the same pushes give the same observations and steps, bit for bit")
       .def("render_rgb", &render_rgb,
            "a shaded colour picture of the shelf now, from the camera: (height x width x 3) "
            "uint8, a new array (the picture `laxray render` writes as rgb.png; what "
