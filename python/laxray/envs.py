@@ -10,9 +10,11 @@ With gymnasium importable, `ShelfEnv` is a `gymnasium.Env` registered as `ENV_ID
 ("laxray/Shelf-v0") and the spaces are gymnasium's; without it, a plain class with the same
 methods and attributes over `laxray.spaces`. `REWARDS` names the reward definitions.
 """
+import copy
 import functools
 import operator
 import threading
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -48,6 +50,30 @@ def _occluder_counts(occluders):
     return tuple(_integer("occluders", c, 1) for c in counts)
 
 
+def _seed(name, value):
+    # gymnasium's seed: a non-negative integer (np.integer too; bool never), or None
+    return None if value is None else _integer(name, value, 0)
+
+
+def _options(value):
+    # gymnasium's options: a dict, or None for none
+    if value is None:
+        return {}
+    if not isinstance(value, dict):
+        raise TypeError(f"options must be a dict or None (got {value!r})")
+    return value
+
+
+def _render_mode(value, modes):
+    # gymnasium's constructor convention: None, or one of metadata["render_modes"]
+    if value is not None and not isinstance(value, str):
+        raise TypeError(f"render_mode must be None or a str (got {value!r})")
+    if value is not None and value not in modes:
+        allowed = " or ".join(["None"] + [repr(m) for m in modes])
+        raise _core.Error(f"render_mode must be {allowed} (got {value!r})")
+    return value
+
+
 def _text(name, value):
     if not isinstance(value, str):
         raise TypeError(f"{name} must be a str (a file path, or \"\" for none; got {value!r})")
@@ -80,6 +106,44 @@ class _Settings:
         if self.reward == "success":
             return np.where(terminated, 1.0, 0.0)
         return after - before
+
+
+@dataclass(frozen=True)
+class ShelfEnvState:
+    """Privileged: a ShelfEnv's whole state, from `ShelfEnv.save_state_privileged()`. Opaque:
+    restore it with `restore_state_privileged`; it does not pickle (the core's snapshot does
+    not)."""
+
+    settings: tuple
+    core: object  # laxray.EnvSnapshot
+    np_random: object
+    np_random_seed: object
+    observation: object
+    scene_seed: object
+    scene_occluders: object
+    pushes: int
+    ended: bool
+
+
+@dataclass(frozen=True)
+class VectorShelfEnvState:
+    """Privileged: a VectorShelfEnv's whole state, from
+    `VectorShelfEnv.save_state_privileged()`. Opaque: restore it with
+    `restore_state_privileged`; it does not pickle."""
+
+    settings: tuple
+    cores: tuple  # laxray.EnvSnapshot per env
+    seeds: tuple
+    observations: tuple
+    arrays: dict
+
+
+def _same_configuration(who, mine, saved):
+    # a state restores into an env of the same arguments only: the first that differs is named
+    for (name, value), (_, saved_value) in zip(mine, saved):
+        if value != saved_value:
+            raise _core.Error(f"{who}.restore_state_privileged: state was saved from an env "
+                              f"with another {name} ({saved_value!r}, this env: {value!r})")
 
 
 def _camera_size(env, occluders, scenario):
@@ -157,6 +221,7 @@ class _PlainEnv:
     render_mode = None
     spec = None
     _np_random = None
+    _np_random_seed = None
 
     @property
     def np_random(self):
@@ -165,10 +230,16 @@ class _PlainEnv:
             self._np_random = np.random.default_rng()
         return self._np_random
 
+    @property
+    def np_random_seed(self):
+        """The seed of the last reset(seed=...), -1 when np_random came from entropy."""
+        return -1 if self._np_random_seed is None else self._np_random_seed
+
     def reset(self, *, seed=None, options=None):
         """With `seed`, a new Generator: PCG64 over SeedSequence(seed), as gymnasium's."""
         if seed is not None:
             self._np_random = np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed)))
+            self._np_random_seed = seed
 
     def close(self):
         """Nothing to release."""
@@ -214,9 +285,7 @@ class ShelfEnv(_Uncopyable, _gymnasium.Env if _gymnasium else _PlainEnv):
 
     def __init__(self, occluders=8, max_actions=10, reveal=0.9, noise="", scenario="",
                  reward="visibility", render_mode=None):
-        if render_mode not in (None, "rgb_array"):
-            raise _core.Error(f"render_mode must be None or 'rgb_array' (got {render_mode!r})")
-        self.render_mode = render_mode
+        self.render_mode = _render_mode(render_mode, self.metadata["render_modes"])
         self._occluders = _occluder_counts(occluders)
         self._settings = _Settings(max_actions, reveal, noise, scenario, reward)
         self._env = _core.Env(max_actions, reveal, noise)
@@ -240,8 +309,10 @@ class ShelfEnv(_Uncopyable, _gymnasium.Env if _gymnasium else _PlainEnv):
         Returns (observation, info); info: visible_fraction, scene_seed, occluders,
         observation (the laxray.Observation, for the built-in policies), action_mask,
         candidates, pushes."""
+        # checked before anything changes (gymnasium's own seed check takes True as 1)
+        seed, named = _seed("seed", seed), self._named_scene(_options(options))
         super().reset(seed=seed)
-        occluders, scene_seed = self._scene(options or {})
+        occluders, scene_seed = self._scene(named)
         self._env.reset(scene_seed, occluders, self._settings.scenario)
         self._scene_occluders, self._scene_seed = occluders, scene_seed
         self._pushes = 0
@@ -249,20 +320,26 @@ class ShelfEnv(_Uncopyable, _gymnasium.Env if _gymnasium else _PlainEnv):
         self._look()
         return self._obs(), self._info()
 
-    def _scene(self, options):
+    def _named_scene(self, options):
+        # the scene `options` names (checked before the reset seeds anything)
         unknown = set(options) - {"scene_seed", "occluders"}
         if unknown:
             raise _core.Error(f"options: unknown keys {sorted(unknown)} "
                               f"(known: scene_seed, occluders)")
+        named = {}
+        if "occluders" in options:
+            named["occluders"] = _integer("options occluders", options["occluders"], 1,
+                                          max(self._occluders))
+        if "scene_seed" in options:
+            named["scene_seed"] = _integer("options scene_seed", options["scene_seed"], 0,
+                                           2**64 - 1)
+        return named
+
+    def _scene(self, named):
         # the draws come first, so that a named scene leaves np_random as it would be
         occluders = self._occluders[self.np_random.integers(len(self._occluders))]
         scene_seed = int(self.np_random.integers(_SEED_RANGE))
-        if "occluders" in options:
-            occluders = _integer("options occluders", options["occluders"], 1,
-                                 max(self._occluders))
-        if "scene_seed" in options:
-            scene_seed = _integer("options scene_seed", options["scene_seed"], 0, 2**64 - 1)
-        return occluders, scene_seed
+        return named.get("occluders", occluders), named.get("scene_seed", scene_seed)
 
     @_claimed
     def step(self, action):
@@ -304,6 +381,43 @@ class ShelfEnv(_Uncopyable, _gymnasium.Env if _gymnasium else _PlainEnv):
         if self._observation is None:
             raise _core.Error("ShelfEnv.render: reset() first")
         return self._env.render_rgb()
+
+    @_claimed
+    def save_state_privileged(self):
+        """Privileged (a planner's or a tool's, never a policy's: it holds the hidden scene):
+        the env's whole state as a `ShelfEnvState`, the core env's (`laxray.EnvSnapshot`: scene,
+        true poses, frame, noise keys and counters) with the episode's and `np_random`'s.
+        `restore_state_privileged(state)` goes back to it, any number of times."""
+        return ShelfEnvState(
+            settings=self._configuration(), core=self._env.save_state_privileged(),
+            np_random=copy.deepcopy(self._np_random), np_random_seed=self._np_random_seed,
+            observation=self._observation, scene_seed=self._scene_seed,
+            scene_occluders=self._scene_occluders, pushes=self._pushes, ended=self._ended)
+
+    @_claimed
+    def restore_state_privileged(self, state):
+        """Privileged: the env as it was when `state` (from `save_state_privileged()`, of this
+        env or of another ShelfEnv of the same arguments) was saved; then the same actions give
+        the same observations, rewards and infos, bit for bit. TypeError for anything but a
+        ShelfEnvState; laxray.Error naming the argument that differs (nothing changes)."""
+        if not isinstance(state, ShelfEnvState):
+            raise TypeError(f"ShelfEnv.restore_state_privileged: state must be a ShelfEnvState "
+                            f"(from save_state_privileged()), not {type(state).__name__}")
+        _same_configuration("ShelfEnv", self._configuration(), state.settings)
+        self._env.restore_state_privileged(state.core)
+        # copies again: the saved state stays as it was, for the next restore
+        self._np_random = copy.deepcopy(state.np_random)
+        self._np_random_seed = state.np_random_seed
+        self._observation = state.observation
+        self._candidates = ([] if state.observation is None
+                            else _core.candidate_pushes(state.observation))
+        self._scene_seed, self._scene_occluders = state.scene_seed, state.scene_occluders
+        self._pushes, self._ended = state.pushes, state.ended
+
+    def _configuration(self):
+        # what a restored state must match: the constructor's arguments but render_mode
+        return (("occluders", self._occluders),) + tuple(
+            (f.name, getattr(self._settings, f.name)) for f in dataclasses.fields(_Settings))
 
     def _push_of(self, action):
         # the PushAction to execute, None for an index beyond the candidates
@@ -383,17 +497,22 @@ class VectorShelfEnv(_Uncopyable, _gymnasium.vector.VectorEnv if _gymnasium else
 
     metadata = {"autoreset_mode": (_gymnasium.vector.AutoresetMode.NEXT_STEP if _gymnasium
                                    else "NextStep"),
-                "render_modes": []}
+                "render_modes": ["rgb_array"], "render_fps": 2}
     render_mode = None
     spec = None
     closed = False
 
     def __init__(self, num_envs, occluders=8, threads=0, max_actions=10, reveal=0.9, noise="",
-                 scenario="", reward="visibility", seed=0, render_mode=None):
-        if render_mode is not None:
-            raise _core.Error(f"render_mode: VectorShelfEnv renders nothing (got {render_mode!r})")
+                 scenario="", reward="visibility", seed=0, render_mode=None,
+                 max_episode_steps=None):
+        self.render_mode = _render_mode(render_mode, self.metadata["render_modes"])
         self.num_envs = n = _integer("num_envs", num_envs, 1)
-        self._seed = _integer("seed", seed, 0)
+        # each env's base seed (reset(seed=[...]) gives each its own)
+        self._seeds = [_integer("seed", seed, 0)] * n
+        # gymnasium's time limit (make_vec passes a registered one): None, or truncation after
+        # that many steps, as well as after max_actions
+        self._max_episode_steps = (None if max_episode_steps is None else
+                                   _integer("max_episode_steps", max_episode_steps, 1))
         self._occluders = _occluder_counts(occluders)
         self._settings = _Settings(max_actions, reveal, noise, scenario, reward)
         self._batch = _core.BatchEnv(n, _integer("threads", threads, 0), max_actions, reveal,
@@ -430,19 +549,73 @@ class VectorShelfEnv(_Uncopyable, _gymnasium.vector.VectorEnv if _gymnasium else
     @_claimed
     def reset(self, seed=None, env_id=None, options=None):
         """Start a new episode in the envs of `env_id` (default all); returns (observation,
-        info) for them. `seed`: a new base seed (every env's episode count restarts).
-        `options` may name their scenes: {"scene_seeds": (n_sel) ints, "occluders": (n_sel)
-        ints}; what it leaves out is drawn from the seed sequence."""
+        info) for them. `seed` (gymnasium's forms): None (the seed sequences go on), an int (a
+        new base seed for every env; every env's episode count restarts), or a list of
+        num_envs ints or None (env i's own base seed, its episode count restarted; None leaves
+        env i's sequence as it is; an env not reset takes None). `options` may name their
+        scenes: {"scene_seeds": (n_sel) ints, "occluders": (n_sel) ints}; what it leaves out
+        is drawn from the seed sequence. gymnasium's {"reset_mask": (num_envs) bool array}
+        resets the envs it marks instead of `env_id`, and returns every env's row, the info
+        masks (`_key`) marking the reset ones."""
         # every argument checked before anything changes
-        ids = self._ids(env_id)
-        named = self._named(options or {}, len(ids))
-        if seed is not None:
-            self._seed = _integer("seed", seed, 0)
-            self._episodes[:] = 0
+        options = dict(_options(options))
+        mask = self._reset_mask(options.pop("reset_mask"), env_id) if "reset_mask" in options \
+            else None
+        ids = np.flatnonzero(mask).astype(np.int32) if mask is not None else self._ids(env_id)
+        named = self._named(options, len(ids))
+        reseed = self._reseeding(seed, ids)
+        for i, base in reseed.items():
+            self._seeds[i] = base
+            self._episodes[i] = 0
         seeds, occluders = self._draw(ids)
         self._restart(ids, named.get("scene_seeds", seeds), named.get("occluders", occluders))
         self._observe(ids)
-        return self._obs(ids), self._info(ids)
+        if mask is None:
+            return self._obs(ids), self._info(ids)
+        # gymnasium's partial reset: every env's row, the masks marking the reset ones
+        every = np.arange(self.num_envs, dtype=np.int32)
+        info = self._info(every)
+        for key in list(info):
+            if key.startswith("_"):
+                info[key] = mask.copy()
+        return self._obs(every), info
+
+    def _reset_mask(self, mask, env_id):
+        # gymnasium's options["reset_mask"]: a (num_envs) bool array with at least one True
+        if env_id is not None:
+            raise _core.Error("options reset_mask and env_id name the envs to reset both; "
+                              "give one")
+        if not isinstance(mask, np.ndarray) or mask.dtype != np.bool_:
+            raise TypeError(f"options reset_mask must be a NumPy bool array (got {mask!r})")
+        if mask.shape != (self.num_envs,):
+            raise _core.Error(f"options reset_mask must have shape ({self.num_envs},) "
+                              f"(got {mask.shape})")
+        if not mask.any():
+            raise _core.Error("options reset_mask must mark at least one env")
+        return mask.copy()
+
+    def _reseeding(self, seed, ids):
+        # {env: its new base seed} for the reset's `seed`: an int reseeds every env (the
+        # episode counts of all restart), a list env by env
+        if seed is None:
+            return {}
+        if isinstance(seed, np.ndarray) and seed.ndim != 1:
+            raise TypeError(f"seed must be an int, None or a list of num_envs ints or None "
+                            f"(got a {seed.ndim}-D array)")
+        if not isinstance(seed, (list, tuple, np.ndarray)):
+            return dict.fromkeys(range(self.num_envs), _integer("seed", seed, 0))
+        if len(seed) != self.num_envs:
+            raise _core.Error(f"seed: a list of seeds must have num_envs={self.num_envs} "
+                              f"entries (got {len(seed)})")
+        reset = set(int(i) for i in ids)
+        out = {}
+        for i, value in enumerate(seed):
+            if value is None:
+                continue
+            out[i] = _integer(f"seed[{i}]", value, 0)
+            if i not in reset:
+                raise _core.Error(f"seed[{i}]: env {i} is not reset by this call (give None)")
+        return out
 
     @_claimed
     def step(self, actions, env_id=None):
@@ -468,8 +641,10 @@ class VectorShelfEnv(_Uncopyable, _gymnasium.vector.VectorEnv if _gymnasium else
         after = self._visible[ids]
         terminated = ~restart & (after >= self._settings.reveal)
         no_push_left = np.array([not self._candidates[i] for i in ids], bool)
-        truncated = ~restart & ~terminated & (
-            (self._elapsed[ids] >= self._settings.max_actions) | no_push_left)
+        limit = self._settings.max_actions
+        if self._max_episode_steps is not None:
+            limit = min(limit, self._max_episode_steps)
+        truncated = ~restart & ~terminated & ((self._elapsed[ids] >= limit) | no_push_left)
         self._ended[ids] = terminated | truncated
         reward = np.where(restart, 0.0, self._settings.reward_of(before, after, terminated))
         info = self._info(ids)
@@ -477,9 +652,67 @@ class VectorShelfEnv(_Uncopyable, _gymnasium.vector.VectorEnv if _gymnasium else
                                      carried=self._carried[ids], action_valid=valid)))
         return self._obs(ids), reward, terminated, truncated, info
 
+    @_claimed
+    def render(self):
+        """With render_mode "rgb_array": a tuple of every env's shaded colour picture now,
+        (height x width x 3) uint8 each (ShelfEnv.render's; laxray.Error before every env was
+        reset); with render_mode None: None."""
+        if self.render_mode is None:
+            return None
+        if not self._ready.all():
+            raise _core.Error("VectorShelfEnv.render: reset() every env first")
+        return tuple(self._batch.env(i).render_rgb() for i in range(self.num_envs))
+
     def close(self, **kwargs):
         """Nothing to release."""
         self.closed = True
+
+    # what save_state_privileged copies besides the core envs: every per-env array
+    _STATE_ARRAYS = ("_visible", "_scene_seeds", "_scene_occluders", "_episodes", "_elapsed",
+                     "_ended", "_ready", "_object", "_actual", "_carried", "_stepped_visible",
+                     "_done")
+
+    @_claimed
+    def save_state_privileged(self):
+        """Privileged (a planner's or a tool's, never a policy's): every env's whole state as a
+        `VectorShelfEnvState` (each core env's `laxray.EnvSnapshot`, the seed sequences, the
+        episodes, the image buffers). `restore_state_privileged(state)` goes back to it."""
+        arrays = {name: getattr(self, name).copy() for name in self._STATE_ARRAYS}
+        arrays.update({"image_" + k: v.copy() for k, v in self._images.items()})
+        return VectorShelfEnvState(
+            settings=self._configuration(),
+            cores=tuple(self._batch.env(i).save_state_privileged() for i in range(self.num_envs)),
+            seeds=tuple(self._seeds), observations=tuple(self._observations), arrays=arrays)
+
+    @_claimed
+    def restore_state_privileged(self, state):
+        """Privileged: every env as it was when `state` (from `save_state_privileged()`, of
+        this env or of another VectorShelfEnv of the same arguments but threads) was saved;
+        then the same actions give the same observations, rewards and infos, bit for bit.
+        TypeError for anything but a VectorShelfEnvState; laxray.Error naming the argument
+        that differs (nothing changes)."""
+        if not isinstance(state, VectorShelfEnvState):
+            raise TypeError(f"VectorShelfEnv.restore_state_privileged: state must be a "
+                            f"VectorShelfEnvState (from save_state_privileged()), not "
+                            f"{type(state).__name__}")
+        _same_configuration("VectorShelfEnv", self._configuration(), state.settings)
+        for i, core in enumerate(state.cores):
+            self._batch.env(i).restore_state_privileged(core)
+        for name in self._STATE_ARRAYS:
+            getattr(self, name)[:] = state.arrays[name]
+        for key, image in self._images.items():
+            image[:] = state.arrays["image_" + key]
+        self._seeds = list(state.seeds)
+        self._observations = list(state.observations)
+        self._candidates = [[] if o is None else _core.candidate_pushes(o)
+                            for o in self._observations]
+
+    def _configuration(self):
+        # what a restored state must match: the constructor's arguments but threads and
+        # render_mode (results do not depend on them)
+        return (("num_envs", self.num_envs), ("occluders", self._occluders)) + tuple(
+            (f.name, getattr(self._settings, f.name)) for f in dataclasses.fields(_Settings)) + (
+            ("max_episode_steps", self._max_episode_steps),)
 
     def _ids(self, env_id):
         if env_id is None:
@@ -500,7 +733,7 @@ class VectorShelfEnv(_Uncopyable, _gymnasium.vector.VectorEnv if _gymnasium else
         occluders = np.zeros(len(ids), np.int32)
         for row, i in enumerate(ids):
             key = (int(i), int(self._episodes[i]))
-            rng = np.random.default_rng(np.random.SeedSequence(self._seed, spawn_key=key))
+            rng = np.random.default_rng(np.random.SeedSequence(self._seeds[i], spawn_key=key))
             occluders[row] = self._occluders[rng.integers(len(self._occluders))]
             seeds[row] = rng.integers(_SEED_RANGE)
         return seeds, occluders
