@@ -1,5 +1,6 @@
 # Type stubs of the package laxray: the compiled core's names (laxray._core, re-exported) and the
-# package's own. python/tests/test_misuse.py checks that they name exactly the public names.
+# package's own. python/tests/test_stub.py checks them against the module: the same names, class
+# members and parameters, so a change to one without the other fails.
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
