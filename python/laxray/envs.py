@@ -11,10 +11,10 @@ With gymnasium importable, `ShelfEnv` is a `gymnasium.Env` registered as `ENV_ID
 methods and attributes over `laxray.spaces`. `REWARDS` names the reward definitions.
 """
 import copy
+import dataclasses
 import functools
 import operator
 import threading
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -278,7 +278,12 @@ class ShelfEnv(_Uncopyable, _gymnasium.Env if _gymnasium else _PlainEnv):
     `truncated` when not, but the budget is spent or no candidate push is left.
 
     A ShelfEnv drives one core env: it cannot be copied or pickled (a copy would share it); make
-    another ShelfEnv with the same arguments and reset it with the same seed instead.
+    another ShelfEnv with the same arguments and reset it with the same seed instead. A planner
+    goes back to a state with the privileged `save_state_privileged()` /
+    `restore_state_privileged(state)`.
+
+    `reset(*, seed=None, options=None)` takes gymnasium's forms: seed None or an int >= 0,
+    options None or a dict; `render_mode` None or one of metadata["render_modes"].
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 2}
@@ -492,7 +497,13 @@ class VectorShelfEnv(_Uncopyable, _gymnasium.vector.VectorEnv if _gymnasium else
     whose episode ended is reset on its next step (its action ignored), which returns its new
     first observation with reward 0, terminated and truncated False. Every info key has
     gymnasium's `_key` mask beside it (True for each row returned). Like ShelfEnv, it cannot be
-    copied or pickled.
+    copied or pickled; `save_state_privileged()` / `restore_state_privileged(state)` save and
+    restore every env (privileged).
+
+    `reset` takes gymnasium's SyncVectorEnv forms (seed None, an int, a list of num_envs ints or
+    None; options["reset_mask"]). `render_mode="rgb_array"`: `render()` returns every env's
+    picture. `max_episode_steps` (make_vec passes a registered one) truncates an episode after
+    that many steps too.
     """
 
     metadata = {"autoreset_mode": (_gymnasium.vector.AutoresetMode.NEXT_STEP if _gymnasium
