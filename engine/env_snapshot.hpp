@@ -6,6 +6,7 @@
 // keyed by the reset's key and the step), so the keys and counters saved here are its whole RNG:
 // restored, the same pushes give the same observations and steps bit for bit.
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "laxray/engine/env.hpp"
