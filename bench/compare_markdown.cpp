@@ -77,7 +77,7 @@ std::string compare_markdown(const Json& r) {
         format("%g", r["alpha"].get<double>()) + " with Holm's adjustment over the " +
         std::to_string(r["policies"].size()) + " policies (the gate) and, apart, over the " +
         std::to_string(r["cells"].size()) + " cells; " + format("%g", level) +
-        " % Newcombe intervals of the paired difference";
+        " % Bonett–Price intervals of the paired difference";
   if (!r["margin"].is_null())
     md += "; non-inferiority margin " + format("%g", r["margin"].get<double>()) + " points";
   md += r["gate_cells"].get<bool>() ? "; cells gate too.\n\n" : ".\n\n";

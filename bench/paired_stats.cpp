@@ -14,24 +14,11 @@ Interval paired_difference_interval(long a, long b, long c, long d, double z) {
     throw Error("paired_difference_interval: counts must be >= 0");
   const long n = a + b + c + d;
   if (n == 0) return {0, 0};
-  const double nn = static_cast<double>(n);
-  const double p1 = static_cast<double>(a + b) / nn, p2 = static_cast<double>(a + c) / nn;
-  const Interval w1 = wilson_interval(a + b, n, z), w2 = wilson_interval(a + c, n, z);
-  // phi of the 2x2 table; 0 where a margin is empty (Newcombe's convention)
-  const double margins = static_cast<double>(a + b) * static_cast<double>(c + d) *
-                         static_cast<double>(a + c) * static_cast<double>(b + d);
-  const double phi = margins > 0 ? (static_cast<double>(a) * static_cast<double>(d) -
-                                    static_cast<double>(b) * static_cast<double>(c)) /
-                                       std::sqrt(margins)
-                                 : 0.0;
-  // Newcombe's delta and epsilon for p1 - p2, then mirrored for p2 - p1
-  auto root = [phi](double x, double y) {
-    return std::sqrt(std::max(0.0, x * x - 2 * phi * x * y + y * y));
-  };
-  const double delta = root(p1 - w1.lo, w2.hi - p2);
-  const double epsilon = root(w1.hi - p1, p2 - w2.lo);
-  const double diff = p2 - p1;
-  return {std::max(-1.0, diff - epsilon), std::min(1.0, diff + delta)};
+  const double m = static_cast<double>(n) + 2;
+  const double bt = (static_cast<double>(b) + 1) / m, ct = (static_cast<double>(c) + 1) / m;
+  const double centre = ct - bt;
+  const double half = z * std::sqrt((bt + ct - centre * centre) / m);
+  return {std::max(-1.0, centre - half), std::min(1.0, centre + half)};
 }
 
 double normal_quantile(double p) {

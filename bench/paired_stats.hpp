@@ -9,10 +9,12 @@
 
 namespace laxray {
 
-// Newcombe's hybrid score interval (Newcombe 1998, method 10) of p2 - p1 for paired binary
-// outcomes on n = a + b + c + d units: a = both succeeded, b = the first only, c = the second only,
-// d = neither. Built from the Wilson intervals of p1 = (a + b) / n and p2 = (a + c) / n at z and
-// the phi correlation of the 2x2 table; [0, 0] when n = 0.
+// The Wald interval with Bonett and Price's adjustment (Bonett & Price 2012) of p2 - p1 for paired
+// binary outcomes on n = a + b + c + d units: a = both succeeded, b = the first only, c = the
+// second only, d = neither. With b~ = (b + 1) / (n + 2) and c~ = (c + 1) / (n + 2): centre c~ - b~,
+// half-width z sqrt((b~ + c~ - (c~ - b~)^2) / (n + 2)), clamped to [-1, 1]. It depends on the
+// discordant pairs only, so an identical rerun's interval narrows as n grows (Newcombe's hybrid
+// interval does not). [0, 0] when n = 0.
 Interval paired_difference_interval(long a, long b, long c, long d, double z = kZ95);
 
 // the standard normal quantile Phi^-1(p) for p in (0, 1) (bisection on erfc to full precision)

@@ -76,7 +76,7 @@ std::string markdown(py::handle report) {
 }  // namespace
 
 void py_bind_compare(py::module_& m) {
-  m.def("compare", &compare, py::arg("baseline"), py::arg("candidate"), py::kw_only(),
+  m.def("compare", &compare, py::arg("baseline"), py::arg("candidate"),
         py::arg("alpha") = 0.05, py::arg("margin") = py::none(), py::arg("gate_cells") = false,
         "the success-rate gate, as `laxray compare`: pair two bench results (paths or the dicts "
         "laxray.bench returns) scene by scene and return the report JSON (a dict; its "

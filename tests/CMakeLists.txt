@@ -63,6 +63,16 @@ if(EXISTS /usr/bin/python3)
                        PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION "cross_machine ok")
 endif()
 
+# docs/regression.md's CI recipe: its commands and workflow steps run as written, a planted
+# regression fails the gate
+if(EXISTS /usr/bin/python3)
+  add_test(NAME regression_recipe
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/regression_recipe_test.py
+                   $<TARGET_FILE:laxray> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(regression_recipe PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION
+                                                    "regression_recipe ok")
+endif()
+
 # docs/options.md and docs/policies.md are `laxray options` / `laxray policies` (the tables)
 add_test(NAME generated_docs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/generated_docs.sh
                                      $<TARGET_FILE:laxray> ${PROJECT_SOURCE_DIR})

@@ -70,30 +70,28 @@ const Json& policy_entry(const Json& report, const std::string& name) {
 
 }  // namespace
 
-TEST_CASE("Newcombe's paired interval: a hand-computed table", "[compare][stats]") {
-  // a = 5, b = 3, c = 1, d = 1 (n = 10): p1 = 0.8, p2 = 0.6, difference p2 - p1 = -0.2.
-  // Wilson 95 %: 8/10 -> [0.4901625, 0.9433178], 6/10 -> [0.3126738, 0.8318197].
-  // phi = (5 - 3) / sqrt(8 * 2 * 6 * 4) = 2 / 19.595918 = 0.1020621.
-  // delta = sqrt(0.3098375^2 - 2 phi 0.3098375 0.2318197 + 0.2318197^2) = 0.3675298
-  // epsilon = sqrt(0.1433178^2 - 2 phi 0.1433178 0.2873262 + 0.2873262^2) = 0.3077186
-  // p2 - p1 in [-0.2 - epsilon, -0.2 + delta] = [-0.5077186, 0.1675298]
+TEST_CASE("Bonett-Price paired interval: a hand-computed table", "[compare][stats]") {
+  // a = 5, b = 3, c = 1, d = 1 (n = 10): b~ = 4 / 12, c~ = 2 / 12, centre -1/6;
+  // half = 1.959964 sqrt((6 / 12 - 1 / 36) / 12) = 1.959964 x 0.1983729 = 0.3888040
+  // -> [-0.5554706, 0.2221373]
   const Interval ci = paired_difference_interval(5, 3, 1, 1);
-  CHECK(ci.lo == Approx(-0.5077186).epsilon(1e-6));
-  CHECK(ci.hi == Approx(0.1675298).epsilon(1e-6));
-  // no discordance: an interval around 0 that shrinks as n grows
-  const Interval same10 = paired_difference_interval(8, 0, 0, 2),
-                 same100 = paired_difference_interval(80, 0, 0, 20);
-  CHECK(same10.lo < 0);
-  CHECK(same10.hi > 0);
-  CHECK(same100.hi - same100.lo < same10.hi - same10.lo);
+  CHECK(ci.lo == Approx(-0.5554706).epsilon(1e-6));
+  CHECK(ci.hi == Approx(0.2221373).epsilon(1e-6));
+  // no discordance: around 0, +-z sqrt(2 / (n + 2)) / (n + 2): n = 320 -> +-0.0086
+  const Interval same = paired_difference_interval(240, 0, 0, 80);
+  CHECK(same.lo == Approx(-kZ95 * std::sqrt(2.0) / 322).epsilon(1e-9));
+  CHECK(same.hi == Approx(kZ95 * std::sqrt(2.0) / 322).epsilon(1e-9));
+  // it depends on the discordant pairs and n only
+  const Interval moved = paired_difference_interval(0, 0, 0, 320);
+  CHECK(moved.lo == Approx(same.lo).epsilon(1e-12));
   // swapping the two runs mirrors the interval
   const Interval mirrored = paired_difference_interval(5, 1, 3, 1);
   CHECK(mirrored.lo == Approx(-ci.hi).epsilon(1e-12));
   CHECK(mirrored.hi == Approx(-ci.lo).epsilon(1e-12));
-  // every pair lost: the interval stays within [-1, 0]
+  // every pair lost: clamped into [-1, 1], below 0
   const Interval lost = paired_difference_interval(0, 20, 0, 0);
   CHECK(lost.lo >= -1.0);
-  CHECK(lost.hi <= 0.0 + 1e-12);
+  CHECK(lost.hi < 0.0);
   CHECK_THROWS_AS(paired_difference_interval(-1, 0, 0, 0), Error);
 }
 
@@ -193,7 +191,7 @@ TEST_CASE("compare: identical results pass, a planted regression is caught", "[c
 TEST_CASE("compare: the margin fails a small drop that is not significant", "[compare]") {
   const BenchConfig c = small_config();
   const Json base = result_with(c, base_fails);
-  // DAR loses 2 of 60: p = 0.5, not significant; its drop may be up to ~10 points
+  // DAR loses 2 of 60: p = 0.5, not significant; its drop may be up to ~9 points
   const Json slightly = result_with(c, [](const std::string& p, int occ, int scene) {
     return base_fails(p, occ, scene) || (p == "dar" && occ == 2 && scene < 2);
   });
@@ -206,7 +204,10 @@ TEST_CASE("compare: the margin fails a small drop that is not significant", "[co
   CHECK(gated.at("regressed") == true);
   CHECK(policy_entry(gated, "dar").at("within_margin") == false);
   CHECK(policy_entry(gated, "dar").at("drop_upper_points").get<double>() > 2);
-  CHECK(policy_entry(gated, "mdar").at("within_margin") == false);  // 60 pairs cannot show < 2
+  // no discordance in 60 pairs: the drop's bound is z sqrt(2) / 62 = 4.5 points, over 2
+  CHECK(policy_entry(gated, "mdar").at("within_margin") == false);
+  CHECK(policy_entry(gated, "mdar").at("drop_upper_points").get<double>() ==
+        Approx(100 * kZ95 * std::sqrt(2.0) / 62));
   // a margin wide enough passes both
   CompareOptions loose;
   loose.margin = 30;

@@ -167,3 +167,46 @@ def test_envs_leave_the_callers_float_mode():
                 np.array([4, 4], dtype=np.int32))
     batch.observe(np.ones(2, dtype=np.uint8))
     assert math.ulp(0.0) == smallest and np.finfo(np.float64).smallest_subnormal * 1.0 > 0.0
+
+
+def test_compare_gate(tmp_path):
+    # the same scenes twice (a dict and a file), then a planted regression
+    protocol = dict(policies=["dar", "mdar"], occluders=[2, 6], scenes=40, threads=2)
+    base_path = tmp_path / "base.json"
+    base = laxray.bench(**protocol, out=str(base_path))
+    again = laxray.bench(**protocol)
+    report = laxray.compare(base_path, again)
+    assert report["format"] == "laxray.compare/1" and report["regressed"] is False
+    assert [p["policy"] for p in report["policies"]] == ["dar", "mdar"]
+    assert all(p["b"] == 0 and p["c"] == 0 for p in report["policies"])
+    # the report equals the command's JSON for the same files
+    (tmp_path / "again.json").write_text(json.dumps(again))
+    cli_json = tmp_path / "cli.json"
+    subprocess.run([CLI, "compare", str(base_path), str(tmp_path / "again.json"), "-q",
+                    "--json", str(cli_json)], check=True, capture_output=True)
+    cli = json.loads(cli_json.read_text())
+    via_paths = laxray.compare(str(base_path), str(tmp_path / "again.json"))
+    assert via_paths == cli
+    planted = laxray.bench(**protocol, perception_error={"kind": "spurious", "strength": 1.0})
+    bad = laxray.compare(base, planted)
+    assert bad["regressed"] is True and "dar" in bad["regressed_policies"]
+    assert bad["baseline"]["source"] == "baseline" and bad["candidate"]["source"] == "candidate"
+    assert laxray.compare_markdown(bad).startswith("## laxray compare: **regressed**")
+    # a margin fails what is not significant on its own
+    assert laxray.compare(base, again, margin=0.5)["regressed"] is True
+    # bad input: one laxray.Error naming the file or key, a TypeError for a wrong type
+    with pytest.raises(laxray.Error, match="same file"):
+        laxray.compare(base_path, base_path)
+    other = laxray.bench(**dict(protocol, scenes=41))
+    with pytest.raises(laxray.Error, match="scenes 40 vs 41"):
+        laxray.compare(base, other)
+    with pytest.raises(laxray.Error, match="has no rollouts"):
+        laxray.compare(base, dict(again, rollouts=[]))
+    with pytest.raises(laxray.Error, match="alpha"):
+        laxray.compare(base, again, alpha=2.0)
+    with pytest.raises(laxray.Error, match="margin"):
+        laxray.compare(base, again, margin=-1)
+    with pytest.raises(TypeError, match="baseline"):
+        laxray.compare(42, again)
+    with pytest.raises(TypeError, match="alpha"):
+        laxray.compare(base, again, alpha="0.05")
