@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -114,6 +115,16 @@ PolicyOptions bench_policy_options(const BenchConfig& c) {
 
 uint64_t bench_scene_seed(uint64_t seed, int occluders, int scene) {
   return stream_key(seed, {static_cast<uint64_t>(occluders), static_cast<uint64_t>(scene)});
+}
+
+void check_protocol_size(const BenchConfig& c, size_t rollouts, const std::string& source) {
+  const double protocol = static_cast<double>(c.policies.size()) *
+                          static_cast<double>(c.occluders.size()) * static_cast<double>(c.scenes) /
+                          static_cast<double>(c.shard_count);
+  if (protocol > 1e6 && protocol > 100.0 * static_cast<double>(rollouts))
+    throw Error(source + ": its configuration asks for " + std::to_string(std::llround(protocol)) +
+                " rollouts, far more than the " + std::to_string(rollouts) +
+                " it holds (is config.scenes right?)");
 }
 
 std::vector<BenchTask> bench_tasks(const BenchConfig& c) {

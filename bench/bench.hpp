@@ -49,6 +49,11 @@ struct BenchTask {
   uint64_t scene_seed = 0;
 };
 std::vector<BenchTask> bench_tasks(const BenchConfig& config);
+// Throws unless a file holding `rollouts` rollouts could be (part of) its configuration's
+// protocol: a configuration asking for over 10^6 rollouts and 100 times those held (a corrupt or
+// hand-edited `scenes`) is refused before bench_tasks would allocate them all. `source` names
+// the file.
+void check_protocol_size(const BenchConfig& config, size_t rollouts, const std::string& source);
 // a rollout's key (policy, occluders, scene), the task index of each key, and its description
 // for errors: "rollout (dar, 4 occluders, scene 7)"
 using BenchTaskKey = std::tuple<std::string, int, int>;

@@ -46,6 +46,7 @@ CompareInput check_input(const Json& result, const std::string& src) {
   in.config_json = bench_config_to_json(in.config);
   in.rollouts = bench_rollouts_from_result(result, src);
   if (in.rollouts.empty()) throw Error(src + " has no rollouts");
+  check_protocol_size(in.config, in.rollouts.size(), src);
   // every rollout of the protocol exactly once, on the protocol's scene
   const std::vector<BenchTask> tasks = bench_tasks(in.config);
   const std::map<BenchTaskKey, size_t> index = bench_task_index(in.config, tasks);

@@ -63,6 +63,11 @@ Json merge_bench_results(const std::vector<Json>& parts, const std::vector<std::
   }
   cfg.shard_index = 0;
   cfg.shard_count = 1;
+  size_t held = 0;
+  for (size_t i = 0; i < parts.size(); ++i)
+    if (parts[i].is_object() && parts[i].contains("rollouts") && parts[i]["rollouts"].is_array())
+      held += parts[i]["rollouts"].size();
+  check_protocol_size(cfg, held, "merge: " + sources[0]);
   const std::vector<BenchTask> tasks = bench_tasks(cfg);
   const std::map<BenchTaskKey, size_t> index = bench_task_index(cfg, tasks);
   std::vector<RolloutRecord> records(tasks.size());

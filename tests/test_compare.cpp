@@ -320,3 +320,15 @@ TEST_CASE("compare: bad inputs are one error each", "[compare][bad_input]") {
   bad_alpha.alpha = 1.5;
   CHECK(error_of(good, good, bad_alpha).find("--alpha") != std::string::npos);
 }
+
+TEST_CASE("compare, merge: a configuration far larger than its rollouts is refused at once",
+          "[compare][bad_input]") {
+  const BenchConfig c = small_config();
+  Json huge = result_with(c, base_fails);
+  // a corrupt scene count would have every loader allocate 2 x 2 x 2^31 tasks
+  huge["config"]["scenes"] = 2147483647;
+  const std::string e = error_of(result_with(c, base_fails), huge);
+  CHECK(e.find("cand.json: its configuration asks for 8589934588 rollouts") != std::string::npos);
+  CHECK_THROWS_WITH(merge_bench_results({huge}, {"huge.json"}),
+                    Catch::Contains("far more than the 120 it holds"));
+}

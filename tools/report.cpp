@@ -369,6 +369,7 @@ ReportSummary write_report(const Json& result, const std::string& source,
   const BenchConfig cfg = load_bench_config(result, source);
   const std::vector<RolloutRecord> records = bench_rollouts_from_result(result, source);
   if (records.empty()) throw Error(source + ": no rollouts to report");
+  check_protocol_size(cfg, records.size(), source);
   const std::vector<BenchTask> tasks = bench_tasks(cfg);
   const std::vector<size_t> task_of = match_records_to_tasks(cfg, tasks, records, source);
   check_report_dir(out_dir);
