@@ -193,7 +193,7 @@ std::string p_text(double p) {
 Json compare_bench_results(const Json& baseline, const std::string& base_src, const Json& candidate,
                            const std::string& cand_src, const CompareOptions& opt) {
   if (!(opt.alpha > 0 && opt.alpha < 1))
-    throw Error("compare: --alpha must be in (0, 1) (got " + fixed(opt.alpha, 6) + ")");
+    throw Error("compare: --alpha must be in (0, 1) (got " + Json(opt.alpha).dump() + ")");
   if (!std::isfinite(opt.margin) || opt.margin > 100)
     throw Error("compare: --margin must be a number of points in [0, 100]");
   if (!(opt.power > 0 && opt.power < 1)) throw Error("compare: power must be in (0, 1)");
