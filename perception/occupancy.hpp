@@ -37,7 +37,6 @@
 #include "laxray/base/shelf.hpp"
 #include "laxray/perception/column_coverage.hpp"
 #include "laxray/perception/consistency.hpp"
-#include "laxray/perception/consistency_update.hpp"
 #include "laxray/perception/pose_grid.hpp"
 
 namespace laxray {

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "laxray/perception/consistency_detail.hpp"
+#include "laxray/perception/consistency_update.hpp"
 #include "laxray/perception/pose_fit.hpp"
 
 namespace laxray {

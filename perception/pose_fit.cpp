@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "laxray/perception/consistency_update.hpp"
+
 namespace laxray {
 
 std::vector<int> pose_violations(const Observation& obs, const SilhouetteCache& cache,

@@ -15,8 +15,8 @@
 //   - a push predicted twice from the same node is predicted once;
 //   - a subtree stops as soon as one sequence reaches entropy 0 (no value is lower);
 //   - the distribution of a predicted observation is recomputed only for the poses whose
-//     silhouettes meet the pixels the push changed (consistent_poses_update, occupancy.hpp),
-//     when the perception is the exact oracle;
+//     silhouettes meet the pixels the push changed (consistent_poses_update,
+//     consistency_update.hpp), when the perception is the exact oracle;
 //   - a leaf's predicted observation (needed only for its distribution) is written into one
 //     scratch image and undone, not copied;
 //   - with a perception that batches() (the FCN), a node's children go through it together,

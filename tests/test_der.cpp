@@ -14,6 +14,7 @@
 #include "laxray/engine/generator.hpp"
 #include "laxray/engine/observe.hpp"
 #include "laxray/engine/push.hpp"
+#include "laxray/perception/consistency_update.hpp"
 #include "laxray/perception/distribution.hpp"
 #include "laxray/perception/objects.hpp"
 #include "laxray/perception/perception.hpp"
