@@ -14,6 +14,7 @@
 #include "laxray/bench/bench_result.hpp"
 #include "laxray/bench/machine_context.hpp"
 #include "laxray/io/atomic_file.hpp"
+#include "laxray/io/fcn_model_card.hpp"
 #include "laxray/perception/fcn_perception.hpp"
 
 namespace laxray {
@@ -120,7 +121,7 @@ void generate_scenes(BenchRun& b) {
 // the learned perception's model, loaded (and checked) once, and one silhouette cache per
 // distinct camera / shelf / target set-up: all shared read-only
 void load_shared(BenchRun& b) {
-  if (b.cfg.perception == "fcn") b.fcn_model = std::make_shared<const FcnModel>(b.cfg.fcn_model);
+  if (b.cfg.perception == "fcn") b.fcn_model = load_fcn_model(b.cfg.fcn_model);
   const auto t_cache = Clock::now();
   b.cache_of.resize(b.scenes.size());
   for (size_t u = 0; u < b.scenes.size(); ++u)

@@ -6,7 +6,6 @@
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
-#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/dnn.hpp>
@@ -57,14 +56,6 @@ std::string one_line(const cv::Exception& e) {
   return m;
 }
 
-// the card beside the model: models/fcn.onnx -> models/fcn.json
-std::string card_path(const std::string& onnx) {
-  const size_t dot = onnx.rfind('.');
-  const size_t slash = onnx.rfind('/');
-  const bool has_ext = dot != std::string::npos && (slash == std::string::npos || dot > slash);
-  return (has_ext ? onnx.substr(0, dot) : onnx) + ".json";
-}
-
 // one network per thread, rebuilt when the thread switches to another model
 struct ThreadNet {
   unsigned long serial = 0;
@@ -98,7 +89,20 @@ std::vector<float> forward(cv::dnn::Net& net, const float* input, int n, int wid
 
 }  // namespace
 
-FcnModel::FcnModel(const std::string& onnx_path) : path_(onnx_path) {
+std::string fcn_card_path(const std::string& onnx) {
+  const size_t dot = onnx.rfind('.');
+  const size_t slash = onnx.rfind('/');
+  const bool has_ext = dot != std::string::npos && (slash == std::string::npos || dot > slash);
+  return (has_ext ? onnx.substr(0, dot) : onnx) + ".json";
+}
+
+FcnModel::FcnModel(const std::string& onnx_path, const FcnModelCard& card)
+    : path_(onnx_path),
+      width_(card.width),
+      height_(card.height),
+      ratios_(card.aspect_ratios),
+      zero_below_(card.zero_below),
+      floor_(card.floor) {
   // one OpenCV thread per network: callers parallelise over rollouts (OpenMP) instead; OpenCV
   // logs nothing (its failures are reported once, as our error)
   cv::setNumThreads(1);
@@ -107,36 +111,19 @@ FcnModel::FcnModel(const std::string& onnx_path) : path_(onnx_path) {
   // convolutions sum in another order, so the same model gave other outputs, and other
   // decisions, on another machine (docs/determinism.md; the cost in results/bench_fcn.md)
   cv::setUseOptimized(fcn_cpu_dispatch());
-  // the card: input size and the aspect ratio of each output channel
-  const std::string card = card_path(onnx_path);
-  std::ifstream card_in(card);
-  if (!card_in) throw Error(card + ": cannot open the model card (the .json beside the model)");
-  nlohmann::json j;
-  try {
-    card_in >> j;
-    const auto shape = j.at("input").at("shape").get<std::vector<int>>();
-    if (shape.size() != 4 || shape[0] != 1 || shape[1] != kNetInputChannels || shape[2] < 8 ||
-        shape[3] < 8 || shape[2] > 4096 || shape[3] > 4096)
-      throw Error("");
-    height_ = shape[2];
-    width_ = shape[3];
-    ratios_ = j.at("output").at("aspect_ratios").get<std::vector<double>>();
-    if (j.contains("hypothetical")) zero_below_ = j["hypothetical"].at("zero_below").get<double>();
-    if (j.contains("floor")) floor_ = j["floor"].get<double>();
-  } catch (const std::exception&) {
-    throw Error(
-        card +
-        ": not a model card (needs input.shape = [1, 2, H, W] with 8 <= H, W <= "
-        "4096 and output.aspect_ratios; hypothetical.zero_below and floor numbers if present)");
-  }
+  // the card's values (read by io's read_fcn_model_card, which already refuses a shape out of
+  // these bounds with its own message; a card built by hand meets the check here)
+  const std::string& card_file = card.path;
+  if (width_ < 8 || height_ < 8 || width_ > 4096 || height_ > 4096)
+    throw Error(card_file + ": input.shape must be [1, 2, H, W] with 8 <= H, W <= 4096");
   if (!(zero_below_ >= 0 && zero_below_ < 1))
-    throw Error(card + ": hypothetical.zero_below must be in [0, 1)");
-  if (!(floor_ >= 0 && floor_ < 1)) throw Error(card + ": floor must be in [0, 1)");
+    throw Error(card_file + ": hypothetical.zero_below must be in [0, 1)");
+  if (!(floor_ >= 0 && floor_ < 1)) throw Error(card_file + ": floor must be in [0, 1)");
   if (ratios_.empty() || ratios_.size() > 64)
-    throw Error(card + ": output.aspect_ratios must list 1 to 64 ratios");
+    throw Error(card_file + ": output.aspect_ratios must list 1 to 64 ratios");
   for (double r : ratios_)
     if (!(r > 0) || !std::isfinite(r))
-      throw Error(card + ": output.aspect_ratios must be positive numbers");
+      throw Error(card_file + ": output.aspect_ratios must be positive numbers");
 
   std::ifstream in(onnx_path, std::ios::binary);
   if (!in) throw Error(onnx_path + ": cannot open the ONNX model");

@@ -24,14 +24,28 @@ std::string opencv_version();
 void set_fcn_cpu_dispatch(bool on);
 bool fcn_cpu_dispatch();
 
-// A loaded model: the ONNX bytes and the shapes from its model card (the .json beside the
-// .onnx: input.shape = [1, 2, H, W], output.aspect_ratios). Checked on load by running it once.
-// Throws laxray::Error naming the file when the model or its card is missing, unreadable or
-// corrupt, or the network does not map a 1x2xHxW input to a 1xKxHxW output with K = the card's
-// aspect ratios. Immutable: share one between threads.
+// A model card's contents (the .json beside the .onnx: input.shape = [1, 2, H, W],
+// output.aspect_ratios, hypothetical.zero_below, floor), as plain values: the card is read by
+// io/fcn_model_card.hpp (load_fcn_model), perception parses no JSON (docs/architecture.md).
+struct FcnModelCard {
+  std::string path;  // the card's file: errors about its values name it
+  int width = 0, height = 0;
+  std::vector<double> aspect_ratios;  // one per output channel
+  double zero_below = 0;              // hypothetical.zero_below (0 when absent)
+  double floor = 0;                   // floor (0 when absent)
+};
+
+// the card beside a model: models/fcn.onnx -> models/fcn.json
+std::string fcn_card_path(const std::string& onnx_path);
+
+// A loaded model: the ONNX bytes and the shapes from its model card. Checked on load by running
+// it once. Throws laxray::Error naming the file when a card value is out of range, the model is
+// missing, unreadable or corrupt, or the network does not map a 1x2xHxW input to a 1xKxHxW output
+// with K = the card's aspect ratios. Immutable: share one between threads. From a path (the card
+// read beside it): load_fcn_model in io/fcn_model_card.hpp.
 class FcnModel {
  public:
-  explicit FcnModel(const std::string& onnx_path);
+  FcnModel(const std::string& onnx_path, const FcnModelCard& card);
   ~FcnModel();
   const std::string& path() const { return path_; }
   int width() const { return width_; }

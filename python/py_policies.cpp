@@ -15,6 +15,7 @@
 #include "laxray/bench/rollout.hpp"
 #include "laxray/engine/env.hpp"
 #include "laxray/engine/env_privileged.hpp"
+#include "laxray/io/fcn_model_card.hpp"
 #include "laxray/perception/fcn_perception.hpp"
 #include "laxray/perception/objects.hpp"
 #include "laxray/perception/perception.hpp"
@@ -106,8 +107,7 @@ const Observation& observation_arg(py::handle o, const std::string& who) {
 
 std::shared_ptr<Perception> make_perception(const std::string& kind, const std::string& model) {
   if (kind == "oracle") return std::make_shared<OraclePerception>();
-  if (kind == "fcn")
-    return std::make_shared<FcnPerception>(std::make_shared<const FcnModel>(model));
+  if (kind == "fcn") return std::make_shared<FcnPerception>(load_fcn_model(model));
   throw Error("unknown perception \"" + kind + "\" (oracle, fcn)");
 }
 

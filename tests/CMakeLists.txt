@@ -118,3 +118,9 @@ if(NOT LAXRAY_SANITIZE AND NOT LAXRAY_FUZZ)
 endif()
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/layering.cmake)
+# JSON only in io/ and above: no layer below includes nlohmann
+add_test(NAME layering_json_only_in_io_and_above
+         COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR} -P
+                 ${CMAKE_CURRENT_SOURCE_DIR}/json_rule.cmake)
+set_tests_properties(layering_json_only_in_io_and_above PROPERTIES PASS_REGULAR_EXPRESSION
+                                                                   "json_rule ok")

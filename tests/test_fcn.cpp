@@ -17,6 +17,7 @@
 #include "laxray/engine/generator.hpp"
 #include "laxray/engine/observe.hpp"
 #include "laxray/engine/renderer.hpp"
+#include "laxray/io/fcn_model_card.hpp"
 #include "laxray/io/json_util.hpp"
 #include "laxray/io/npy.hpp"
 #include "laxray/io/scene_io.hpp"
@@ -37,7 +38,7 @@ const std::string kModel = std::string(LAXRAY_SOURCE_DIR) + "/models/fcn.onnx";
 const std::string kCard = std::string(LAXRAY_SOURCE_DIR) + "/models/fcn.json";
 
 std::shared_ptr<const FcnModel> committed_model() {
-  static const auto model = std::make_shared<const FcnModel>(kModel);
+  static const auto model = load_fcn_model(kModel);
   return model;
 }
 
@@ -78,7 +79,7 @@ TEST_CASE("OpenCV DNN matches PyTorch on the committed test vectors", "[fcn]") {
   const std::string name = GENERATE(as<std::string>{}, "fcn", "fcn_rf");
   INFO("models/" << name << ".onnx");
   const std::string root = std::string(LAXRAY_SOURCE_DIR);
-  const auto model = std::make_shared<const FcnModel>(root + "/models/" + name + ".onnx");
+  const auto model = load_fcn_model(root + "/models/" + name + ".onnx");
   const std::string vectors = root + "/tests/data/" + name + "_vectors";
   const NpyArray in = read_npy(vectors + "/input.npy");
   const NpyArray out = read_npy(vectors + "/output.npy");
@@ -125,7 +126,7 @@ TEST_CASE("the card's hypothetical.zero_below empties predicted images only", "[
   Json card = read_json_file(kCard);
 
   // the channel's maximum as the network gives it
-  const auto plain = std::make_shared<const FcnModel>(kModel);
+  const auto plain = load_fcn_model(kModel);
   const std::vector<float> out = plain->run(net_input(obs, plain->width(), plain->height()));
   const size_t plane = static_cast<size_t>(plain->width()) * plain->height();
   const size_t ch = static_cast<size_t>(plain->channel_for(obs.target.height / obs.target.width));
@@ -136,7 +137,7 @@ TEST_CASE("the card's hypothetical.zero_below empties predicted images only", "[
   // a threshold above the peak: a predicted image gets no mass, a real one keeps its own
   card["hypothetical"] = Json{{"zero_below", peak + 0.01}};
   dir.write_card(card);
-  FcnPerception above(std::make_shared<const FcnModel>(dir.model()));
+  FcnPerception above(load_fcn_model(dir.model()));
   const Occupancy hyp = above.predict(obs, PredictMode::kHypothetical);
   CHECK(std::all_of(hyp.p1d.begin(), hyp.p1d.end(), [](double v) { return v == 0; }));
   CHECK(hyp.entropy == 0);
@@ -145,13 +146,13 @@ TEST_CASE("the card's hypothetical.zero_below empties predicted images only", "[
   // below the peak both modes give the same distribution
   card["hypothetical"] = Json{{"zero_below", peak - 0.01}};
   dir.write_card(card);
-  FcnPerception below(std::make_shared<const FcnModel>(dir.model()));
+  FcnPerception below(load_fcn_model(dir.model()));
   CHECK(below.predict(obs, PredictMode::kHypothetical).p2d == real.p2d);
   // the floor: output below that fraction of the peak carries no mass, the rest keeps its ratios
   card["hypothetical"] = Json{{"zero_below", 0}};
   card["floor"] = 0.5;
   dir.write_card(card);
-  FcnPerception floored(std::make_shared<const FcnModel>(dir.model()));
+  FcnPerception floored(load_fcn_model(dir.model()));
   const Occupancy fl = floored.predict(obs, PredictMode::kObserved);
   CHECK(std::accumulate(fl.p2d.begin(), fl.p2d.end(), 0.0) == Approx(1.0));
   const std::vector<double> ref =
@@ -172,15 +173,15 @@ TEST_CASE("the card's hypothetical.zero_below empties predicted images only", "[
   CHECK(kept < ref.size());
   card["floor"] = -0.1;
   dir.write_card(card);
-  CHECK_THROWS_WITH(FcnModel(dir.model()), Catch::Contains("floor must be in [0, 1)"));
+  CHECK_THROWS_WITH(load_fcn_model(dir.model()), Catch::Contains("floor must be in [0, 1)"));
   card.erase("floor");
   // a threshold that is not a number in [0, 1) is a card error
   card["hypothetical"] = Json{{"zero_below", 1.5}};
   dir.write_card(card);
-  CHECK_THROWS_WITH(FcnModel(dir.model()), Catch::Contains("hypothetical.zero_below"));
+  CHECK_THROWS_WITH(load_fcn_model(dir.model()), Catch::Contains("hypothetical.zero_below"));
   card["hypothetical"] = Json{{"zero_below", "high"}};
   dir.write_card(card);
-  CHECK_THROWS_WITH(FcnModel(dir.model()), Catch::Contains("m.json: not a model card"));
+  CHECK_THROWS_WITH(load_fcn_model(dir.model()), Catch::Contains("m.json: not a model card"));
 }
 
 TEST_CASE("the output channel is the nearest aspect ratio in log ratio", "[fcn]") {
@@ -196,6 +197,26 @@ TEST_CASE("the output channel is the nearest aspect ratio in log ratio", "[fcn]"
   CHECK(model->channel_for(40) == 4);
 }
 
+// the card is read by io (read_fcn_model_card) into a plain struct; a card built by hand gets
+// FcnModel's range checks, naming the card's path
+TEST_CASE("a model card as a plain struct", "[fcn]") {
+  const FcnModelCard card = read_fcn_model_card(fcn_card_path(kModel));
+  CHECK(card.path == kCard);
+  CHECK(card.width == committed_model()->width());
+  CHECK(card.height == committed_model()->height());
+  CHECK(card.aspect_ratios == committed_model()->aspect_ratios());
+  const FcnModel same(kModel, card);
+  CHECK(same.floor() == committed_model()->floor());
+  FcnModelCard small = card;
+  small.path = "by-hand.json";
+  small.width = 4;
+  CHECK_THROWS_WITH(FcnModel(kModel, small),
+                    Catch::Contains("by-hand.json: input.shape must be [1, 2, H, W]"));
+  FcnModelCard no_ratios = card;
+  no_ratios.aspect_ratios.clear();
+  CHECK_THROWS_WITH(FcnModel(kModel, no_ratios), Catch::Contains("1 to 64 ratios"));
+}
+
 TEST_CASE("bad model files are errors naming the file", "[fcn]") {
   const Json card = read_json_file(kCard);
   ModelDir dir("bad");
@@ -204,46 +225,51 @@ TEST_CASE("bad model files are errors naming the file", "[fcn]") {
       [](const std::string& m) { return m.find('\n') == std::string::npos; }, "one line");
   auto load_error = [&] {
     try {
-      FcnModel m(dir.model());
+      (void)load_fcn_model(dir.model());
     } catch (const Error& e) {
       return std::string(e.what());
     }
     return std::string();
   };
   // missing card, missing model
-  CHECK_THROWS_WITH(FcnModel(dir.model()), Catch::Contains("m.json: cannot open the model card"));
+  CHECK_THROWS_WITH(load_fcn_model(dir.model()),
+                    Catch::Contains("m.json: cannot open the model card"));
   dir.write_card(card);
-  CHECK_THROWS_WITH(FcnModel(dir.model()), Catch::Contains("m.onnx: cannot open the ONNX model"));
+  CHECK_THROWS_WITH(load_fcn_model(dir.model()),
+                    Catch::Contains("m.onnx: cannot open the ONNX model"));
   // empty, garbage and truncated model files
   dir.write_model("");
-  CHECK_THROWS_WITH(FcnModel(dir.model()), Catch::Contains("m.onnx") && Catch::Contains("empty"));
+  CHECK_THROWS_WITH(load_fcn_model(dir.model()),
+                    Catch::Contains("m.onnx") && Catch::Contains("empty"));
   dir.write_model("this is not an ONNX protobuf");
-  CHECK_THROWS_WITH(FcnModel(dir.model()), Catch::Contains("m.onnx: not a usable ONNX model"));
+  CHECK_THROWS_WITH(load_fcn_model(dir.model()),
+                    Catch::Contains("m.onnx: not a usable ONNX model"));
   CHECK_THAT(load_error(), one_line);
   const std::string real = slurp(kModel);
   dir.write_model(real.substr(0, real.size() / 2));
-  CHECK_THROWS_WITH(FcnModel(dir.model()), Catch::Contains("m.onnx: not a usable ONNX model"));
+  CHECK_THROWS_WITH(load_fcn_model(dir.model()),
+                    Catch::Contains("m.onnx: not a usable ONNX model"));
   // the real network with cards that do not describe it
   dir.write_model(real);
   Json bad = card;
   bad["input"]["shape"] = {1, 3, 128, 128};
   dir.write_card(bad);
-  CHECK_THROWS_WITH(FcnModel(dir.model()), Catch::Contains("m.json: not a model card"));
+  CHECK_THROWS_WITH(load_fcn_model(dir.model()), Catch::Contains("m.json: not a model card"));
   bad = card;
   bad["output"]["aspect_ratios"] = {1, 2, 3};
   dir.write_card(bad);
-  CHECK_THROWS_WITH(FcnModel(dir.model()), Catch::Contains("output is not 1x3x"));
+  CHECK_THROWS_WITH(load_fcn_model(dir.model()), Catch::Contains("output is not 1x3x"));
   // an input size the network cannot take (its skips need multiples of 16)
   bad = card;
   bad["input"]["shape"] = {1, 2, 100, 100};
   dir.write_card(bad);
-  CHECK_THROWS_WITH(FcnModel(dir.model()),
+  CHECK_THROWS_WITH(load_fcn_model(dir.model()),
                     Catch::Contains("m.onnx: not a usable ONNX model for a 1x2x100x100 input"));
   CHECK_THAT(load_error(), one_line);
   bad = card;
   bad["output"]["aspect_ratios"] = {1, -2, 3, 4, 5};
   dir.write_card(bad);
-  CHECK_THROWS_WITH(FcnModel(dir.model()), Catch::Contains("positive"));
+  CHECK_THROWS_WITH(load_fcn_model(dir.model()), Catch::Contains("positive"));
   // an observation smaller than the network's input
   Observation tiny;
   tiny.camera.width = tiny.camera.height = 64;

@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 
+#include "laxray/io/fcn_model_card.hpp"
 #include "laxray/io/npy.hpp"
 #include "laxray/perception/fcn_perception.hpp"
 #include "laxray/tools/dataset.hpp"
@@ -67,7 +68,7 @@ TEST_CASE("eval-perception scores real tuples with the paper's IoU, predicted on
 
   // the validation IoU is tuple 0's (the real view) mean IoU over the five channels, recomputed
   // here from the files
-  const FcnModel model(o.model);
+  const auto model = load_fcn_model(o.model);
   const NpyArray depth = read_npy(dir + "/val/depth.npy"), mask = read_npy(dir + "/val/mask.npy");
   const NpyArray label = read_npy(dir + "/val/label.npy");
   const size_t plane = 128 * 128;
@@ -77,7 +78,7 @@ TEST_CASE("eval-perception scores real tuples with the paper's IoU, predicted on
     input[p] = mm[p] / 1000.0f;
     input[plane + p] = mask.bytes[p] ? 1.0f : 0.0f;
   }
-  const std::vector<float> out = model.run(input);
+  const std::vector<float> out = model->run(input);
   double sum = 0;
   for (size_t k = 0; k < 5; ++k) {
     for (size_t p = 0; p < plane; ++p) truth[p] = label.bytes[k * plane + p] / 255.0f;

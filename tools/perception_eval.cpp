@@ -9,6 +9,7 @@
 
 #include "laxray/base/error.hpp"
 #include "laxray/io/atomic_file.hpp"
+#include "laxray/io/fcn_model_card.hpp"
 #include "laxray/io/npy.hpp"
 #include "laxray/perception/distribution.hpp"
 #include "laxray/perception/fcn_perception.hpp"
@@ -264,7 +265,7 @@ Json perception_json(const PerceptionEvalOptions& options, const Json& summary, 
 
 Json evaluate_perception(const PerceptionEvalOptions& options) {
   const Json summary = read_dataset_summary(options.data);
-  const auto model = std::make_shared<const FcnModel>(options.model);
+  const auto model = load_fcn_model(options.model);
   const std::vector<double> ratios = check_dataset_fits_model(options.data, summary, *model);
   const int w = model->width(), h = model->height();
   const size_t k = ratios.size(), plane = static_cast<size_t>(w) * h;

@@ -12,6 +12,7 @@
 #include "laxray/base/error.hpp"
 #include "laxray/bench/bench_result.hpp"
 #include "laxray/io/atomic_file.hpp"
+#include "laxray/io/fcn_model_card.hpp"
 #include "laxray/perception/fcn_perception.hpp"
 #include "laxray/tools/filmstrip.hpp"
 #include "laxray/tools/report_assets.hpp"
@@ -377,7 +378,7 @@ ReportSummary write_report(const Json& result, const std::string& source,
 
   const ReportScenes scenes = build_report_scenes(cfg, tasks, task_of, threads);
   std::shared_ptr<const FcnModel> fcn_model;
-  if (cfg.perception == "fcn") fcn_model = std::make_shared<const FcnModel>(cfg.fcn_model);
+  if (cfg.perception == "fcn") fcn_model = load_fcn_model(cfg.fcn_model);
 
   // the temporary folder beside out_dir, removed on any error
   TempDir tmp;

@@ -16,6 +16,7 @@
 #include "laxray/engine/generator.hpp"
 #include "laxray/engine/observe.hpp"
 #include "laxray/engine/renderer.hpp"
+#include "laxray/io/fcn_model_card.hpp"
 #include "laxray/perception/fcn_perception.hpp"
 #include "laxray/perception/net_input.hpp"
 
@@ -47,7 +48,7 @@ const std::vector<laxray::Observation>& observations() {
 }
 
 std::shared_ptr<const laxray::FcnModel> model() {
-  static const auto m = std::make_shared<const laxray::FcnModel>(model_path());
+  static const auto m = laxray::load_fcn_model(model_path());
   return m;
 }
 
@@ -72,11 +73,11 @@ BENCHMARK(BM_FcnForwardOnly)->Unit(benchmark::kMillisecond);
 // machine) and on (1: the CPU's best kernels), each on a model loaded under that setting
 void BM_FcnForwardDispatch(benchmark::State& state) {
   laxray::set_fcn_cpu_dispatch(state.range(0) != 0);
-  const laxray::FcnModel m(model_path());
+  const auto m = laxray::load_fcn_model(model_path());
   laxray::set_fcn_cpu_dispatch(false);
-  const std::vector<float> input = laxray::net_input(observations()[0], m.width(), m.height());
-  (void)m.run(input);
-  for (auto _ : state) benchmark::DoNotOptimize(m.run(input));
+  const std::vector<float> input = laxray::net_input(observations()[0], m->width(), m->height());
+  (void)m->run(input);
+  for (auto _ : state) benchmark::DoNotOptimize(m->run(input));
 }
 BENCHMARK(BM_FcnForwardDispatch)
     ->ArgName("dispatch")

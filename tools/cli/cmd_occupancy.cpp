@@ -5,11 +5,12 @@
 #include <memory>
 
 #include "laxray/base/error.hpp"
-#include "laxray/privileged/reference_oracle.hpp"
 #include "laxray/engine/observe.hpp"
 #include "laxray/io/atomic_file.hpp"
+#include "laxray/io/fcn_model_card.hpp"
 #include "laxray/io/scene_io.hpp"
 #include "laxray/perception/fcn_perception.hpp"
+#include "laxray/privileged/reference_oracle.hpp"
 #include "laxray/tools/cli/commands.hpp"
 #include "laxray/tools/plot.hpp"
 
@@ -73,7 +74,7 @@ Run add_occupancy_command(CLI::App& app) {
       throw Error("--reference is the oracle's; it cannot be combined with --perception fcn");
     std::unique_ptr<FcnPerception> fcn;
     if (opt->perception == "fcn")
-      fcn = std::make_unique<FcnPerception>(std::make_shared<const FcnModel>(opt->fcn_model));
+      fcn = std::make_unique<FcnPerception>(load_fcn_model(opt->fcn_model));
     ensure_output_dir(opt->out);
     Renderer renderer(scene.model);
     renderer.set_state(scene.state);

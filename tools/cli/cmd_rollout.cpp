@@ -8,12 +8,13 @@
 #include "laxray/base/camera.hpp"
 #include "laxray/base/error.hpp"
 #include "laxray/bench/bench.hpp"
-#include "laxray/privileged/optimal.hpp"
 #include "laxray/bench/rollout.hpp"
 #include "laxray/io/atomic_file.hpp"
 #include "laxray/io/config_json.hpp"
+#include "laxray/io/fcn_model_card.hpp"
 #include "laxray/io/scene_io.hpp"
 #include "laxray/perception/fcn_perception.hpp"
+#include "laxray/privileged/optimal.hpp"
 #include "laxray/tools/cli/commands.hpp"
 #include "laxray/tools/filmstrip.hpp"
 #include "laxray/tools/plot.hpp"
@@ -73,7 +74,7 @@ void replay_bench_rollout(const std::string& config_path, const std::string& pol
   std::vector<std::shared_ptr<const SilhouetteCache>> caches;
   const size_t c = bench_silhouette_cache(caches, scene, cfg.pose_grid);
   std::shared_ptr<const FcnModel> fcn_model;
-  if (cfg.perception == "fcn") fcn_model = std::make_shared<const FcnModel>(cfg.fcn_model);
+  if (cfg.perception == "fcn") fcn_model = load_fcn_model(cfg.fcn_model);
   ensure_output_dir(out);
   const RolloutResult r = run_bench_rollout(cfg, policy, scene, seed, caches[c], fcn_model, true);
   write_file_atomic(out + "/scene.json", scene_to_json(scene).dump(2) + "\n");
@@ -136,8 +137,7 @@ void rollout_on_scene_file(const Options& opt) {
     throw Error("--perception must be oracle or fcn (got \"" + opt.perception + "\")");
   OraclePerception oracle;
   std::unique_ptr<FcnPerception> fcn;
-  if (opt.perception == "fcn")
-    fcn = std::make_unique<FcnPerception>(std::make_shared<const FcnModel>(opt.fcn_model));
+  if (opt.perception == "fcn") fcn = std::make_unique<FcnPerception>(load_fcn_model(opt.fcn_model));
   Perception& perception = fcn ? static_cast<Perception&>(*fcn) : oracle;
   // the options as a bench protocol holds them (the same tables, the same checks)
   BenchConfig protocol;
