@@ -32,7 +32,10 @@ class Rng {
   // uniform integer in [lo, hi], inclusive (multiply-shift; bias below 2^-32 for small ranges)
   int64_t uniform_int(int64_t lo, int64_t hi) {
     const uint64_t span = static_cast<uint64_t>(hi - lo) + 1;
-    const unsigned __int128 product = static_cast<unsigned __int128>(next_u64()) * span;
+    // unsigned __int128 is a GCC / Clang extension: marked so, so that a user's -Wpedantic
+    // (the installed header on a plain -I path, not a system one) does not flag it
+    __extension__ typedef unsigned __int128 u128;
+    const u128 product = static_cast<u128>(next_u64()) * span;
     return lo + static_cast<int64_t>(product >> 64);
   }
 

@@ -115,6 +115,13 @@ if(NOT LAXRAY_SANITIZE AND NOT LAXRAY_FUZZ)
                    -DWORK=${PROJECT_BINARY_DIR}/example_cpp_policy -DCXX=${CMAKE_CXX_COMPILER}
                    ${python_args} -P ${CMAKE_CURRENT_SOURCE_DIR}/example_cpp_policy.cmake)
   set_tests_properties(example_cpp_policy PROPERTIES TIMEOUT 300 RESOURCE_LOCK build_tree)
+  # an internal header (perception/net_input.hpp, ...) included from the install is not found
+  add_test(NAME install_internal_headers
+           COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR}
+                   -DWORK=${PROJECT_BINARY_DIR}/install_probe -DCXX=${CMAKE_CXX_COMPILER}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/install_probe.cmake)
+  set_tests_properties(install_internal_headers PROPERTIES TIMEOUT 120 RESOURCE_LOCK build_tree
+                                                           PASS_REGULAR_EXPRESSION "install_probe ok")
 endif()
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/layering.cmake)

@@ -1,8 +1,11 @@
-# The installed package: install laxray into a scratch prefix; check that no installed header
-# reaches a third-party header (nlohmann, CLI11, Embree, OpenCV); configure and build the
-# outside project examples/cpp_policy against it with find_package(laxray) under strict
-# warnings; run its Table I (2 scenes per count) with its policy beside DAR and check the
-# result file; run its engine-only loop; import the installed Python package. Run by CTest:
+# The installed package: install laxray into a scratch prefix; check that exactly the listed
+# headers are installed (cmake/laxray_install.cmake's list, build/installed_headers.txt), that
+# each compiles alone against the prefix under strict warnings (so every header it includes is
+# installed too) and reaches no third-party header (nlohmann, CLI11, Embree, OpenCV); configure
+# and build the outside project examples/cpp_policy against it with find_package(laxray) under
+# strict warnings; run its Table I (2 scenes per count) with its policy beside DAR and check the
+# result file; run its engine-only loop and its perceptions (the installed FCN); import the
+# installed Python package. Run by CTest:
 #   cmake -DBUILD=<build> -DSOURCE=<source> -DWORK=<scratch> -DCXX=<compiler> [-DPYTHON=<python3>
 #         -DPYTHON_DIR=<the package's install dir under the prefix>] -P this file
 foreach(v BUILD SOURCE WORK CXX)
@@ -23,17 +26,33 @@ endfunction()
 
 step("install" ${CMAKE_COMMAND} --install ${BUILD} --prefix ${WORK}/prefix)
 
-# every installed header, alone, with the installed include folder: its dependencies (-MM
-# would hide the system ones) must not include a third-party header
-file(GLOB_RECURSE headers RELATIVE ${WORK}/prefix/include ${WORK}/prefix/include/laxray/*.hpp)
-list(LENGTH headers header_count)
-if(header_count LESS 30)
-  message(FATAL_ERROR "example_cpp_policy: only ${header_count} headers installed")
+# the installed headers are the list, no more, no fewer (an internal header left in the tree
+# by a broad install rule shows up here)
+file(GLOB_RECURSE headers RELATIVE ${WORK}/prefix/include/laxray ${WORK}/prefix/include/laxray/*)
+list(SORT headers)
+file(STRINGS ${BUILD}/installed_headers.txt expected)
+list(SORT expected)
+if(NOT headers STREQUAL expected)
+  set(extra ${headers})
+  list(REMOVE_ITEM extra ${expected})
+  set(missing ${expected})
+  list(REMOVE_ITEM missing ${headers})
+  message(FATAL_ERROR "example_cpp_policy: installed headers differ from the list: "
+                      "not listed: ${extra}; not installed: ${missing}")
 endif()
+
+# every installed header, alone, in a one-line file compiled with only the installed include
+# folder and the example's strict warnings: it must compile (whatever it includes is installed,
+# and it includes what it uses), and its dependencies must not include a third-party header
+# (-MD lists the system ones too)
+set(strict -Wall -Wextra -Wpedantic -Wshadow -Werror)
 foreach(h ${headers})
-  step("header ${h}" ${CXX} -std=c++17 -M -I${WORK}/prefix/include -x c++
-       ${WORK}/prefix/include/${h})
-  if(step_out MATCHES "(nlohmann|/CLI/|embree|opencv)[^ ]*")
+  string(MAKE_C_IDENTIFIER "${h}" id)
+  file(WRITE ${WORK}/alone/${id}.cpp "#include <laxray/${h}>\n")
+  step("header ${h} alone" ${CXX} -std=c++17 ${strict} -fsyntax-only -MD -MF
+       ${WORK}/alone/${id}.d -I${WORK}/prefix/include ${WORK}/alone/${id}.cpp)
+  file(READ ${WORK}/alone/${id}.d deps)
+  if(deps MATCHES "(nlohmann|/CLI/|embree|opencv)[^ ]*")
     message(FATAL_ERROR "example_cpp_policy: installed ${h} includes ${CMAKE_MATCH_0}")
   endif()
 endforeach()
@@ -44,6 +63,14 @@ step("env_loop" ${WORK}/build/env_loop 11)
 if(NOT step_out MATCHES "after [0-9]+ pushes")
   message(FATAL_ERROR "example_cpp_policy: env_loop printed:\n${step_out}")
 endif()
+# the three perceptions on one observation, the FCN from the installed model and card
+step("perceive" ${WORK}/build/perceive 11)
+message("${step_out}")
+foreach(who oracle fcn oracle\\+blur)
+  if(NOT step_out MATCHES "(^|\n)${who}: entropy [0-9.]+, mass [0-9.]+, [0-9]+ columns")
+    message(FATAL_ERROR "example_cpp_policy: perceive printed:\n${step_out}")
+  endif()
+endforeach()
 step("run" ${WORK}/build/table1_nearest_first 2 ${WORK}/result.json)
 message("${step_out}")
 
