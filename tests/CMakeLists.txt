@@ -115,6 +115,19 @@ if(NOT LAXRAY_SANITIZE AND NOT LAXRAY_FUZZ)
                    -DWORK=${PROJECT_BINARY_DIR}/example_cpp_policy -DCXX=${CMAKE_CXX_COMPILER}
                    ${python_args} -P ${CMAKE_CURRENT_SOURCE_DIR}/example_cpp_policy.cmake)
   set_tests_properties(example_cpp_policy PROPERTIES TIMEOUT 300 RESOURCE_LOCK build_tree)
+  # an internal header (perception/net_input.hpp, ...) included from the install is not found
+  add_test(NAME install_internal_headers
+           COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR}
+                   -DWORK=${PROJECT_BINARY_DIR}/install_probe -DCXX=${CMAKE_CXX_COMPILER}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/install_probe.cmake)
+  set_tests_properties(install_internal_headers PROPERTIES TIMEOUT 120 RESOURCE_LOCK build_tree
+                                                           PASS_REGULAR_EXPRESSION "install_probe ok")
 endif()
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/layering.cmake)
+# JSON only in io/ and above: no layer below includes nlohmann
+add_test(NAME layering_json_only_in_io_and_above
+         COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR} -P
+                 ${CMAKE_CURRENT_SOURCE_DIR}/json_rule.cmake)
+set_tests_properties(layering_json_only_in_io_and_above PROPERTIES PASS_REGULAR_EXPRESSION
+                                                                   "json_rule ok")
