@@ -17,6 +17,8 @@ constexpr uint8_t kNoObject = 0;
 // the seen share of the target that counts as revealed: the paper's protocol (§VI-A), the
 // default of every struct that has one
 constexpr double kDefaultReveal = 0.9;
+// the pushes a search may make before it fails: the paper's Table I budget, likewise
+constexpr int kDefaultMaxActions = 10;
 
 struct Observation {
   Camera camera;

@@ -56,14 +56,18 @@ std::string range_text(const OptionRange& r) {
 
 }  // namespace
 
+std::string OptionRange::text() const {
+  return range_text(*this);
+}
+
 std::string OptionSpec::allowed() const {
   switch (kind) {
     case OptionKind::kFlag:
       return "true or false";
     case OptionKind::kInt:
-      return "an integer " + range_text(range);
+      return "an integer " + range.text();
     case OptionKind::kReal:
-      return "a number " + range_text(range);
+      return "a number " + range.text();
     case OptionKind::kSeed:
       return "a non-negative integer";
     case OptionKind::kText:

@@ -33,6 +33,8 @@ struct OptionRange {
   double lo = -INFINITY, hi = INFINITY;
   bool lo_open = false, hi_open = false;
   bool contains(double v) const;
+  // "in (0, 1]", ">= 0", "< 5": what OptionSpec::allowed() says after the kind
+  std::string text() const;
 };
 OptionRange closed(double lo, double hi);       // [lo, hi]
 OptionRange open_closed(double lo, double hi);  // (lo, hi]

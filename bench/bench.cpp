@@ -96,20 +96,14 @@ class TimedPerception : public Perception {
 }  // namespace
 
 BeliefOptions belief_options(const BenchConfig& c) {
-  BeliefOptions b = c.belief;
+  BeliefOptions b = c.policy.belief;
   b.prior = c.generator.objects;
   return b;
 }
 
 PolicyOptions bench_policy_options(const BenchConfig& c) {
-  PolicyOptions po;
-  po.candidates = c.candidates;
-  po.der = c.der;
-  po.unveil = c.unveil;
+  PolicyOptions po = c.policy;
   po.belief = belief_options(c);
-  po.random = c.random;
-  po.gupta = c.gupta;
-  po.history = c.history;
   return po;
 }
 
@@ -160,11 +154,8 @@ std::map<BenchTaskKey, size_t> bench_task_index(const BenchConfig& c,
 }
 
 OptimalOptions optimal_options(const BenchConfig& config) {
-  OptimalOptions o;
-  o.candidates = config.candidates;
-  o.half_steps = config.optimal_half_steps;
-  o.max_states = config.optimal_max_states;
-  o.beam_width = config.optimal_beam_width;
+  OptimalOptions o = config.optimal;
+  o.candidates = config.policy.candidates;
   return o;
 }
 

@@ -27,9 +27,9 @@ class FcnModel;  // perception/fcn_perception.hpp
 // (BenchConfig, bench_scene_seed, parse_shard, finalize_bench_config: bench/bench_config.hpp)
 
 // Apply the keys of a scenario file (or of a result's "config"): policies (array or comma
-// string), occluders, horizons, shard ("i/n" or {index, count}), generator and noise
-// (io/config_json.hpp; noise is written back only when it is not all zero), and the option
-// tables' keys and sections (bench/bench_options.hpp, docs/options.md); "format", "version",
+// string), occluders, horizons, shard ("i/n" or {index, count}), and the option tables' keys and
+// sections (bench/bench_options.hpp, docs/options.md; generator and noise among them,
+// io/config_json.hpp; noise is written back only when it is not all zero); "format", "version",
 // "description" and "comment" are ignored. Unknown keys and bad values are errors naming them,
 // prefixed by `source`.
 void apply_bench_config_json(BenchConfig& config, const Json& json, const std::string& source);
@@ -37,6 +37,10 @@ void apply_bench_config_json(BenchConfig& config, const Json& json, const std::s
 // as a string), as from `laxray bench --set`; errors name `source` and the setting
 void apply_bench_setting(BenchConfig& config, const std::string& setting,
                          const std::string& source);
+// a top-level key's value as a command-line flag gives it (`flag`, e.g. "--reveal", names a value
+// of the wrong kind); its range is finalize_bench_config's to check ("bench.reveal must be ...")
+void apply_bench_flag(BenchConfig& config, const std::string& key, const std::string& text,
+                      const std::string& flag);
 // everything needed to rerun (with the program version); no horizons (already folded in)
 Json bench_config_to_json(const BenchConfig& config);
 
@@ -67,8 +71,8 @@ std::string describe_rollout(const BenchTaskKey& key);
 Scene generate_bench_scene(const BenchConfig& config, int occluders, uint64_t scene_seed);
 // the optimum's search options of a protocol (its candidates are the policies')
 OptimalOptions optimal_options(const BenchConfig& config);
-// the belief planner's options of a run: config.belief with, as the hidden occluders' prior, the
-// generator's (one ObjectPrior: the scene's families are belief's prior); the run's reveal
+// the belief planner's options of a run: config.policy.belief with, as the hidden occluders' prior,
+// the generator's (one ObjectPrior: the scene's families are belief's prior); the run's reveal
 // reaches it through each observation (Observation::reveal)
 BeliefOptions belief_options(const BenchConfig& config);
 // every policy's options of a run: each PolicyOptions section copied from the config's section

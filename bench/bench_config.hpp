@@ -10,13 +10,8 @@
 #include "laxray/engine/noise.hpp"
 #include "laxray/perception/occupancy.hpp"
 #include "laxray/perception/perception_error.hpp"
-#include "laxray/policies/belief.hpp"
-#include "laxray/policies/candidates.hpp"
-#include "laxray/policies/gupta.hpp"
-#include "laxray/policies/history.hpp"
-#include "laxray/policies/lookahead.hpp"
-#include "laxray/policies/random_pick.hpp"
-#include "laxray/policies/unveil.hpp"
+#include "laxray/policies/policy.hpp"
+#include "laxray/policies/policy_optimal.hpp"
 
 namespace laxray {
 
@@ -27,7 +22,7 @@ struct BenchConfig {
   std::vector<int> occluders = {2, 4, 6, 8};
   int scenes = 50;  // per occluder count
   uint64_t seed = 0;
-  int max_actions = 10;
+  int max_actions = kDefaultMaxActions;
   double reveal = kDefaultReveal;
   std::vector<int> horizons;          // DER sweep: adds der<h>; folded into policies by finalize
   std::string perception = "oracle";  // oracle | fcn
@@ -35,15 +30,9 @@ struct BenchConfig {
   GeneratorConfig generator;                  // its `occluders` is set per scene
   PoseGrid pose_grid;
   OccupancyOptions occupancy;
-  CandidateOptions candidates;
-  DerOptions der;        // DER-n's variant (policies/lookahead.hpp)
-  UnveilOptions unveil;  // our policy's options (policies/unveil.hpp)
-  // the belief planner's options (policies/belief.hpp); its reveal is `reveal` above and its
-  // hidden occluders' prior the generator's families (belief_options, bench.hpp)
-  BeliefOptions belief;
-  RandomOptions random;    // the random baseline (policies/random_pick.hpp)
-  GuptaOptions gupta;      // Gupta-2013's occupancy reading (policies/gupta.hpp)
-  HistoryOptions history;  // how P'_t is kept (policies/history.hpp)
+  // the policies' options, one member per section of their registry
+  // (policies/option_sections.hpp); belief's prior is the generator's (belief_options, bench.hpp)
+  PolicyOptions policy;
   // controlled errors on the perception's P_t (perception/perception_error.hpp; rollout key = the
   // scene's seed); kind none: the perception as it is
   PerceptionErrorOptions perception_error;
@@ -55,10 +44,8 @@ struct BenchConfig {
   // (the true next observation, rendered from the hidden state: an ablation that separates
   // prediction error from the objective; privileged/true_prediction.hpp)
   std::string der_prediction = "image";
-  // the `optimal` column's search (privileged/optimal.hpp): its candidates are `candidates` above
-  bool optimal_half_steps = true;
-  long optimal_max_states = 400000;
-  int optimal_beam_width = 2000;
+  // the `optimal` column's search (privileged/optimal.hpp): its candidates are policy.candidates
+  OptimalOptions optimal;
   int shard_index = 0, shard_count = 1;
   NoiseModel noise;  // sensor noise (engine/noise.hpp); rollout key = the scene's seed
 };

@@ -57,26 +57,36 @@ void parse_shard(const std::string& text, int& index, int& count) {
 
 namespace {
 
-// the keys a scenario's top level holds besides its table's: lists, the shard, the simulator's
-// configurations, the sections and the file's own
-const std::set<std::string> kStructuredKeys = {
-    "format", "version",   "description", "comment", "policies",   "occluders",       "horizons",
-    "shard",  "generator", "noise",       "oracle",  "candidates", "history",         "der",
-    "unveil", "belief",    "random",      "gupta",   "optimal",    "perception_error"};
+// the keys a scenario's top level holds besides its table's: the file's own, lists, the shard
+// and the sections (bench_sections: the components' and the simulator's)
+const std::set<std::string>& structured_keys() {
+  static const std::set<std::string> keys = [] {
+    std::set<std::string> k = {"format",   "version",   "description", "comment",
+                               "policies", "occluders", "horizons",    "shard"};
+    for (const BenchSection& s : bench_sections())
+      if (!s.name.empty()) k.insert(s.name);
+    return k;
+  }();
+  return keys;
+}
 
 }  // namespace
 
 void apply_bench_config_json(BenchConfig& c, const Json& j, const std::string& src) {
   if (!j.is_object()) throw Error(src + " must be a JSON object");
   const BenchSection& top = bench_section("", src);
+  const std::set<std::string>& structured = structured_keys();
   for (auto it = j.begin(); it != j.end(); ++it)
-    if (!kStructuredKeys.count(it.key()) && !top.table->find(it.key()))
+    if (!structured.count(it.key()) && !top.table->find(it.key()))
       throw Error(src + ": unknown bench key \"" + it.key() + "\"");
-  apply_options_json(*top.table, c, j, src, "bench", kStructuredKeys);
-  for (const BenchSection& s : bench_sections())
-    if (!s.name.empty() && j.contains(s.name))
+  apply_options_json(*top.table, c, j, src, "bench", structured);
+  for (const BenchSection& s : bench_sections()) {
+    if (s.name.empty() || !j.contains(s.name)) continue;
+    if (s.read)
+      s.read(c, j[s.name], src + "." + s.name);
+    else
       apply_options_json(*s.table, c, j[s.name], src + "." + s.name, s.name);
-  if (j.contains("noise")) c.noise = noise_model_from_json(j["noise"], src + ".noise");
+  }
   if (j.contains("policies")) {
     const Json& p = j["policies"];
     if (p.is_string()) {
@@ -104,8 +114,27 @@ void apply_bench_config_json(BenchConfig& c, const Json& j, const std::string& s
       c.shard_count = get_int(s, "count", src + ".shard");
     }
   }
-  if (j.contains("generator"))
-    c.generator = generator_config_from_json(j["generator"], src + ".generator");
+}
+
+namespace {
+
+// a setting's value as JSON (16, true, 0.5), else as a string (normalised)
+Json setting_value(const std::string& text) {
+  try {
+    return Json::parse(text);
+  } catch (const Json::exception&) {
+    return text;
+  }
+}
+
+}  // namespace
+
+void apply_bench_flag(BenchConfig& c, const std::string& key, const std::string& text,
+                      const std::string& flag) {
+  const auto& row = bench_section("", flag).table->row(key, flag, "bench");
+  // a string option takes the text as it is (a path such as "1.json" or "7")
+  const bool text_kind = row.spec.kind == OptionKind::kText || row.spec.kind == OptionKind::kChoice;
+  row.set(c, option_value_from_json(row.spec, text_kind ? Json(text) : setting_value(text), flag));
 }
 
 void apply_bench_setting(BenchConfig& c, const std::string& setting, const std::string& source) {
@@ -117,13 +146,7 @@ void apply_bench_setting(BenchConfig& c, const std::string& setting, const std::
   const size_t dot = path.find('.');
   const std::string section = dot == std::string::npos ? "" : path.substr(0, dot);
   const std::string key = dot == std::string::npos ? path : path.substr(dot + 1);
-  // the value as JSON (16, true, 0.5), else as a string (normalised)
-  Json value;
-  try {
-    value = Json::parse(text);
-  } catch (const Json::exception&) {
-    value = text;
-  }
+  const Json value = setting_value(text);
   Json j = Json::object();
   if (section.empty()) {
     j[key] = value;
@@ -174,14 +197,13 @@ void finalize_bench_config(BenchConfig& c) {
   if (c.shard_count < 1 || c.shard_index < 0 || c.shard_index >= c.shard_count)
     throw Error("bench: shard " + std::to_string(c.shard_index) + "/" +
                 std::to_string(c.shard_count) + " must satisfy 0 <= i < n");
-  generator_option_table().validate(c.generator, "bench.generator");
   validate_perception_error(c.perception_error, "bench.perception_error");
   if (c.belief_source == "simulator" && c.noise.enabled())
     throw Error("bench: belief.source \"simulator\" cannot be combined with sensor noise");
   if (c.der_prediction == "simulator" && c.noise.enabled())
     throw Error("bench: der.prediction \"simulator\" cannot be combined with sensor noise");
   // pose counts need the oracle's pose set, which the FCN and a degraded P_t do not have
-  if (c.history.values == HistoryOptions::Values::kPoseCounts &&
+  if (c.policy.history.values == HistoryOptions::Values::kPoseCounts &&
       (c.perception != "oracle" || c.perception_error.enabled()))
     throw Error(
         "bench: history.values \"pose_counts\" needs the exact oracle's target poses "
@@ -189,28 +211,16 @@ void finalize_bench_config(BenchConfig& c) {
 }
 
 Json bench_config_to_json(const BenchConfig& c) {
-  Json gen = generator_config_to_json(c.generator);
-  gen.erase("occluders");  // set per scene from "occluders"
   Json out = options_to_json(*bench_section("", "bench").table, c);
   if (c.perception != "fcn") out.erase("fcn_model");
   out["version"] = LAXRAY_VERSION;
   out["policies"] = c.policies;
   out["occluders"] = c.occluders;
   out["shard"] = {{"index", c.shard_index}, {"count", c.shard_count}};
-  out["generator"] = gen;
-  if (c.noise.enabled()) out["noise"] = noise_model_to_json(c.noise);
-  auto runs = [&](const char* policy) {
-    return std::find(c.policies.begin(), c.policies.end(), policy) != c.policies.end();
-  };
-  for (const BenchSection& s : bench_sections()) {
-    if (s.name.empty()) continue;
-    // written only when their policy runs, so other results keep their earlier form
-    if ((s.name == "belief" && !runs("belief")) || (s.name == "random" && !runs("random")) ||
-        (s.name == "gupta" && !runs("gupta")) || (s.name == "optimal" && !runs(kOptimalName)) ||
-        (s.name == "perception_error" && !c.perception_error.enabled()))
-      continue;
-    out[s.name] = options_to_json(*s.table, c);
-  }
+  // the sections their registry says are written (bench_options.hpp)
+  for (const BenchSection& s : bench_sections())
+    if (!s.name.empty() && s.written(c))
+      out[s.name] = s.write ? s.write(c) : options_to_json(*s.table, c);
   return out;
 }
 

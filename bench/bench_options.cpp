@@ -1,9 +1,13 @@
 // The bench's option tables (bench_options.hpp).
 #include "laxray/bench/bench_options.hpp"
 
+#include <algorithm>
 #include <climits>
+#include <deque>
 
+#include "laxray/io/config_json.hpp"
 #include "laxray/perception/occupancy.hpp"
+#include "laxray/policies/option_sections.hpp"
 
 namespace laxray {
 
@@ -30,80 +34,78 @@ OptionTable<B> oracle() {
   return t;
 }
 
-OptionTable<B> candidates() {
-  return OptionTable<B>::of(&B::candidates, candidate_option_table());
+// the bench's own rows of a registry section: the privileged ablations it plugs in
+void add_bench_rows(const std::string& section, OptionTable<B>& t) {
+  if (section == "der")
+    t.choice("prediction", &B::der_prediction, {"image", "simulator"},
+             "DER-n's next observation: the paper's image prediction, or the true one (a "
+             "privileged ablation)");
+  if (section == "belief")
+    t.choice("source", &B::belief_source, {"observation", "simulator"},
+             "belief's samples: drawn from the observation, or the true layout (a privileged "
+             "ablation)");
 }
 
-OptionTable<B> der() {
-  OptionTable<B> t;
-  t.include(&B::der, der_option_table())
-      .choice("prediction", &B::der_prediction, {"image", "simulator"},
-              "DER-n's next observation: the paper's image prediction, or the true one (a "
-              "privileged ablation)");
-  return t;
-}
-
-OptionTable<B> unveil() {
-  return OptionTable<B>::of(&B::unveil, unveil_option_table());
-}
-
-OptionTable<B> belief() {
-  OptionTable<B> t;
-  t.include(&B::belief, belief_option_table())
-      .choice("source", &B::belief_source, {"observation", "simulator"},
-              "belief's samples: drawn from the observation, or the true layout (a privileged "
-              "ablation)");
-  return t;
-}
-
-OptionTable<B> random() {
-  return OptionTable<B>::of(&B::random, random_option_table());
-}
-
-OptionTable<B> history() {
-  return OptionTable<B>::of(&B::history, history_option_table());
-}
-
-OptionTable<B> gupta() {
-  return OptionTable<B>::of(&B::gupta, gupta_option_table());
-}
-
-OptionTable<B> perception_error() {
-  return OptionTable<B>::of(&B::perception_error, perception_error_option_table());
-}
-
-OptionTable<B> optimal() {
-  OptionTable<B> t;
-  t.flag("half_steps", &B::optimal_half_steps,
-         "the search's pushes include half the way to contact")
-      .integer("max_states", &B::optimal_max_states, closed(1, INT_MAX),
-               "states expanded before the search gives up (a lower bound then)")
-      .integer("beam_width", &B::optimal_beam_width, closed(0, INT_MAX),
-               "states kept per depth (0: all)");
-  return t;
+// a registry section over BenchConfig: its table through `policy` (or `optimal`), written when
+// the registry says
+BenchSection registry_section(const OptionSection& s, std::deque<OptionTable<B>>& tables) {
+  OptionTable<B>& t = tables.emplace_back();
+  if (s.table) t.include(&B::policy, *s.table);
+  if (s.optimal) t.include(&B::optimal, *s.optimal);
+  add_bench_rows(s.name, t);
+  auto written = [s](const B& c) {
+    return s.always_written || std::any_of(c.policies.begin(), c.policies.end(),
+                                           [&](const std::string& p) { return s.read_by(p); });
+  };
+  return {s.name, s.doc, &t, written, "", nullptr, nullptr};
 }
 
 }  // namespace
 
 const std::vector<BenchSection>& bench_sections() {
-  static const OptionTable<B> tables[] = {top_level(), oracle(),  candidates(),      history(),
-                                          der(),       unveil(),  belief(),          random(),
-                                          gupta(),     optimal(), perception_error()};
-  static const std::vector<BenchSection> sections = {
-      {"", "the protocol", &tables[0]},
-      {"oracle", "the exact perception's pose grid and tolerance", &tables[1]},
-      {"candidates", "candidate pushes, every policy's", &tables[2]},
-      {"history", "how P'_t is kept, every policy's that keeps it", &tables[3]},
-      {"der", "DER-n's variant", &tables[4]},
-      {"unveil", "Unveil (docs/unveil.md)", &tables[5]},
-      {"belief", "belief (docs/belief.md); run only when listed", &tables[6]},
-      {"random", "the random baseline's picks; run only when listed", &tables[7]},
-      {"gupta", "Gupta-2013's occupancy reading; written only when it runs", &tables[8]},
-      {"optimal", "the optimum's search (docs/optimum.md); run only when listed", &tables[9]},
-      {"perception_error",
-       "controlled errors on P_t (perception/perception_error.hpp); written only when its kind is "
-       "not none",
-       &tables[10]}};
+  // the tables outlive the sections that point at them (a deque never moves its elements)
+  static std::deque<OptionTable<B>> tables;
+  static const std::vector<BenchSection> sections = [] {
+    auto always = [](const B&) { return true; };
+    std::vector<BenchSection> out = {
+        {"", "the protocol", &tables.emplace_back(top_level()), always,
+         "Also: `policies` (`laxray policies`), `occluders`, `horizons`, `shard`, `generator`, "
+         "`noise` and the sections below.",
+         nullptr, nullptr},
+        {"oracle", "the exact perception's pose grid and tolerance", &tables.emplace_back(oracle()),
+         always, "", nullptr, nullptr}};
+    for (const OptionSection& s : option_sections()) out.push_back(registry_section(s, tables));
+    out.push_back(
+        {"perception_error",
+         "controlled errors on P_t (perception/perception_error.hpp); written only when its kind "
+         "is not none",
+         &tables.emplace_back(
+             OptionTable<B>::of(&B::perception_error, perception_error_option_table())),
+         [](const B& c) { return c.perception_error.enabled(); }, "", nullptr, nullptr});
+    // the simulator's configurations: their JSON holds more than their tables (io/config_json)
+    out.push_back(
+        {"generator", "the scenes (engine/generator.hpp)",
+         &tables.emplace_back(OptionTable<B>::of(&B::generator, generator_option_table())), always,
+         "Also `shelf` and `camera` (objects, io/scene_io.hpp).",
+         [](B& c, const Json& j, const std::string& path) {
+           apply_generator_config_json(c.generator, j, path);
+         },
+         [](const B& c) {
+           Json gen = generator_config_to_json(c.generator);
+           gen.erase("occluders");  // set per scene from "occluders"
+           return gen;
+         }});
+    out.push_back(
+        {"noise", "the sensor model (engine/noise.hpp, docs/noise.md)",
+         &tables.emplace_back(OptionTable<B>::of(&B::noise, noise_option_table())),
+         [](const B& c) { return c.noise.enabled(); },
+         "A noise file's keys; its `format`, `description` and `comment` are the file's own.",
+         [](B& c, const Json& j, const std::string& path) {
+           apply_noise_model_json(c.noise, j, path);
+         },
+         [](const B& c) { return noise_model_to_json(c.noise); }});
+    return out;
+  }();
   return sections;
 }
 

@@ -19,7 +19,7 @@
 namespace laxray {
 
 struct RolloutConfig {
-  int max_actions = 10;
+  int max_actions = kDefaultMaxActions;
   double reveal = kDefaultReveal;  // visible fraction that counts as revealed
   bool keep_frames = false;        // keep each step's images and distributions (for filmstrips)
   // sensor noise on what the policy sees (engine/noise.hpp); null or all zero: none. With noise

@@ -21,8 +21,8 @@ struct Frame;
 struct EnvSnapshot;  // engine/env_snapshot.hpp (privileged)
 
 struct EnvConfig {
-  int max_actions = 10;            // pushes before done() (Table I: 10)
-  double reveal = kDefaultReveal;  // visible fraction that counts as revealed
+  int max_actions = kDefaultMaxActions;  // pushes before done() (Table I: 10)
+  double reveal = kDefaultReveal;        // visible fraction that counts as revealed
   NoiseModel noise;    // sensor noise on observe() (all zero: none); key = the reset's key
   bool shade = false;  // shade the rendered frame (colour pictures; not needed to observe)
   // after a push, re-trace only the pixels it can have changed (the moved objects' old and new

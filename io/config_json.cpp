@@ -15,23 +15,31 @@ Json generator_config_to_json(const GeneratorConfig& c) {
   return out;
 }
 
-GeneratorConfig generator_config_from_json(const Json& j, const std::string& src) {
+void apply_generator_config_json(GeneratorConfig& c, const Json& j, const std::string& src) {
   if (!j.is_object()) throw Error(src + ": generator config must be a JSON object");
-  GeneratorConfig c;
   if (j.contains("shelf")) c.shelf = shelf_from_json(j["shelf"], src + ".shelf");
   if (j.contains("camera")) c.camera = camera_from_json(j["camera"], src + ".camera");
   apply_options_json(generator_option_table(), c, j, src, "generator", {"shelf", "camera"});
+}
+
+GeneratorConfig generator_config_from_json(const Json& j, const std::string& src) {
+  GeneratorConfig c;
+  apply_generator_config_json(c, j, src);
   return c;
 }
 
-NoiseModel noise_model_from_json(const Json& j, const std::string& src) {
+void apply_noise_model_json(NoiseModel& m, const Json& j, const std::string& src) {
   if (!j.is_object()) throw Error(src + " must be a JSON object");
   if (j.contains("format") && j["format"] != kNoiseFormat)
     throw Error(src + ": unknown format " + j["format"].dump() + " (expected " + kNoiseFormat +
                 ")");
-  NoiseModel m;
   apply_options_json(noise_option_table(), m, j, src, "noise",
                      {"format", "description", "comment"});
+}
+
+NoiseModel noise_model_from_json(const Json& j, const std::string& src) {
+  NoiseModel m;
+  apply_noise_model_json(m, j, src);
   return m;
 }
 

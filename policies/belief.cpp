@@ -12,11 +12,6 @@
 
 namespace laxray {
 
-void validate_belief_options(const BeliefOptions& o, const std::string& source) {
-  belief_option_table().validate(o, source);
-  object_prior_table().validate(o.prior, source + ".prior");
-}
-
 int BeliefSample::object_of_label(uint8_t l) const {
   if (l == kNoObject) return -1;
   for (size_t i = 0; i < label.size(); ++i)

@@ -41,41 +41,9 @@
 #include "laxray/base/options.hpp"
 #include "laxray/perception/objects.hpp"
 #include "laxray/perception/pose_grid.hpp"
+#include "laxray/policies/policy_belief.hpp"
 
 namespace laxray {
-
-struct BeliefOptions {
-  int samples = 8;         // K shelves sampled per decision, [1, 256]
-  int horizon = 2;         // pushes planned on each sample, the first included, [1, 4]
-  int hidden_max = 1;      // hidden occluders per sample, drawn uniformly from [0, hidden_max]
-  int ray_stride = 2;      // the target's silhouette rays: every ray_stride-th pixel, [1, 8]
-  bool half_steps = true;  // the follow-up pushes include half the way to contact
-  // the first push may also be any candidate push half as far (policy_belief.cpp)
-  bool half_pushes = true;
-  // the first push may also be a blade push of a seen object the samples agree on
-  // (policy_belief.cpp)
-  bool sampled_pushes = true;
-  // choose by votes (the share of samples on which a push is fastest; ties: the mean) instead
-  // of the mean estimated pushes
-  bool vote = false;
-  // each sample continues a seen object behind a nearer object beside its mask, by U(0, what
-  // the image hides and the prior's largest width allows) on each such side (policies/belief.cpp)
-  bool occluded_sides = false;
-  uint64_t seed = 0;               // base seed of the sample draws
-  double depth_tolerance = 0.005;  // m; the oracle's
-  int placement_tries = 40;        // positions tried per hidden occluder
-  // Not an option of the table below: the run's own. The bench sets it from its protocol
-  // (belief_options, bench/bench.hpp): its generator's prior. (The success threshold it plans
-  // for is the observation's: Observation::reveal.)
-  ObjectPrior prior;  // the hidden occluders' families
-};
-
-// the options above that a scenario's "belief" object, laxray.Policy("belief", **options) and
-// --set belief.key=value set (docs/options.md)
-const OptionTable<BeliefOptions>& belief_option_table();
-
-// the table's ranges and the prior's (errors name `source` and the field)
-void validate_belief_options(const BeliefOptions& options, const std::string& source);
 
 // One hypothesised shelf: every object as a world footprint (flat, CCW) and a height.
 struct BeliefSample {

@@ -7,6 +7,39 @@
 
 namespace laxray {
 
+const OptionTable<CandidateOptions>& candidate_option_table() {
+  using C = CandidateOptions;
+  static const OptionTable<C> table = [] {
+    OptionTable<C> t;
+    t.real("blade_height", &C::blade_height, above(0),
+           "m above the floor: low, so objects slide, not topple")
+        .real("min_push_distance", &C::min_push_distance, at_least(0),
+              "m; shorter pushes are within estimation error")
+        .flag("blade_margin", &C::blade_margin,
+              "stop a push one blade short of the next known object or wall (false: up to "
+              "contact, the paper's)")
+        .flag("futile_memory", &C::futile_memory,
+              "drop pushes that moved nothing before (false: the paper's)")
+        .flag("baseline_cover_rule", &C::baseline_cover_rule,
+              "M-DAR and Gupta-2013 keep DAR's cover rule too (false: DAR only, as §IV-B states "
+              "it)")
+        .choice("distance", &C::distance,
+                {{"boxes", C::Distance::kBoxes}, {"masks", C::Distance::kMasks}},
+                "a push runs to the next estimated 3-D box (ours) or to the next seen mask in "
+                "the image, at the pushed object's depth")
+        .choice("slot_depth", &C::slot_depth,
+                {{"front", C::SlotDepth::kFront},
+                 {"mid", C::SlotDepth::kMid},
+                 {"back", C::SlotDepth::kBack}},
+                "the blade's slot must be free from the opening to the object's seen front, "
+                "its estimated mid-depth (ours) or its estimated back")
+        .real("slot_width", &C::slot_width, closed(1, 4),
+              "the blade's slot width, in blade thicknesses");
+    return t;
+  }();
+  return table;
+}
+
 namespace {
 
 // do the z ranges [a0, a1] and [b0, b1] overlap (strictly)?

@@ -13,49 +13,6 @@
 
 namespace laxray {
 
-namespace {
-
-// one of a two-valued option's names, or an error naming the field and both names
-template <class E>
-E parse_choice(const std::string& text, const std::string& field, const char* first, E first_value,
-               const char* second, E second_value) {
-  if (text == first) return first_value;
-  if (text == second) return second_value;
-  throw Error(field + " must be \"" + first + "\" or \"" + second + "\" (got \"" + text + "\")");
-}
-
-}  // namespace
-
-const char* der_entropy_name(DerOptions::Entropy e) {
-  return e == DerOptions::Entropy::kPaper ? "paper" : "normalised";
-}
-const char* der_lookahead_name(DerOptions::Lookahead l) {
-  return l == DerOptions::Lookahead::kTree ? "tree" : "greedy";
-}
-const char* der_tie_break_name(DerOptions::TieBreak t) {
-  return t == DerOptions::TieBreak::kAreaReduction ? "area" : "first";
-}
-const char* der_cover_rule_name(DerOptions::CoverRule c) {
-  return c == DerOptions::CoverRule::kDar ? "dar" : "none";
-}
-
-DerOptions::Entropy parse_der_entropy(const std::string& text, const std::string& field) {
-  return parse_choice(text, field, "paper", DerOptions::Entropy::kPaper, "normalised",
-                      DerOptions::Entropy::kNormalised);
-}
-DerOptions::Lookahead parse_der_lookahead(const std::string& text, const std::string& field) {
-  return parse_choice(text, field, "tree", DerOptions::Lookahead::kTree, "greedy",
-                      DerOptions::Lookahead::kGreedy);
-}
-DerOptions::TieBreak parse_der_tie_break(const std::string& text, const std::string& field) {
-  return parse_choice(text, field, "area", DerOptions::TieBreak::kAreaReduction, "first",
-                      DerOptions::TieBreak::kFirst);
-}
-DerOptions::CoverRule parse_der_cover_rule(const std::string& text, const std::string& field) {
-  return parse_choice(text, field, "dar", DerOptions::CoverRule::kDar, "none",
-                      DerOptions::CoverRule::kNone);
-}
-
 const std::vector<float>& ImagePrediction::empty_depth_for(const Observation& obs) {
   // the empty shelf's depth depends only on the set-up: computed once per set-up
   if (empty_depth_.empty() || !(obs.camera == camera_) || !(obs.shelf == shelf_)) {

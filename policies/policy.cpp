@@ -1,11 +1,12 @@
 // Policy's defaults, the built-in policies' shared memory handling, make_policy and the policies'
-// option tables over PolicyOptions.
+// options by key (their tables: option_sections.cpp).
 #include "laxray/policies/policy.hpp"
 
 #include <cctype>
 #include <set>
 
 #include "laxray/base/error.hpp"
+#include "laxray/policies/option_sections.hpp"
 #include "laxray/policies/policy_common.hpp"
 
 namespace laxray {
@@ -46,15 +47,14 @@ int der_horizon(const std::string& name) {
   return std::stoi(name.substr(3));
 }
 
-// the built-in row of `name` ("derN" -> "der"), or null
-const PolicyInfo* built_in(const std::string& name) {
+}  // namespace
+
+const PolicyInfo* built_in_policy(const std::string& name) {
   const std::string key = der_horizon(name) > 0 ? "der" : name;
   for (const PolicyInfo& p : built_in_policies())
     if (p.name == key) return &p;
   return nullptr;
 }
-
-}  // namespace
 
 std::string canonical_policy_name(const std::string& name, int horizon) {
   if (name == "der") return "der" + std::to_string(horizon);
@@ -63,7 +63,7 @@ std::string canonical_policy_name(const std::string& name, int horizon) {
 
 std::unique_ptr<Policy> make_policy(const std::string& name, Perception& perception,
                                     PolicyOptions options) {
-  if (const PolicyInfo* p = built_in(name)) {
+  if (const PolicyInfo* p = built_in_policy(name)) {
     if (p->privileged)
       throw Error("policy " + name + ": " + p->summary + "; the bench runs it, it is no Policy");
     if (p->name == "der") {
@@ -101,24 +101,13 @@ std::vector<std::string> policy_names() {
 }
 
 const OptionTable<PolicyOptions>& policy_option_table(const std::string& section) {
-  using P = PolicyOptions;
-  static const OptionTable<P> candidates =
-      OptionTable<P>::of(&P::candidates, candidate_option_table());
-  static const OptionTable<P> der = OptionTable<P>::of(&P::der, der_option_table());
-  static const OptionTable<P> unveil = OptionTable<P>::of(&P::unveil, unveil_option_table());
-  static const OptionTable<P> belief = OptionTable<P>::of(&P::belief, belief_option_table());
-  static const OptionTable<P> random = OptionTable<P>::of(&P::random, random_option_table());
-  static const OptionTable<P> gupta = OptionTable<P>::of(&P::gupta, gupta_option_table());
-  static const OptionTable<P> history = OptionTable<P>::of(&P::history, history_option_table());
-  if (section == "candidates") return candidates;
-  if (section == "der") return der;
-  if (section == "unveil") return unveil;
-  if (section == "belief") return belief;
-  if (section == "random") return random;
-  if (section == "gupta") return gupta;
-  if (section == "history") return history;
-  throw Error("policy options: unknown section \"" + section +
-              "\" (candidates, history, der, unveil, belief, random, gupta)");
+  std::string known;
+  for (const OptionSection& s : option_sections()) {
+    if (!s.table) continue;
+    if (s.name == section) return *s.table;
+    known += (known.empty() ? "" : ", ") + s.name;
+  }
+  throw Error("policy options: unknown section \"" + section + "\" (" + known + ")");
 }
 
 namespace {
@@ -126,12 +115,12 @@ namespace {
 // the table of policy `name` that holds `key` (its own sections first, then candidates)
 const OptionTable<PolicyOptions>& table_of(const std::string& name, const std::string& key,
                                            const std::string& source) {
-  std::vector<std::string> sections;
-  if (const PolicyInfo* p = built_in(name)) sections = p->sections;
-  sections.push_back("history");
-  sections.push_back("candidates");
+  // its own sections first, then history's and candidates' (PolicyInfo::sections backwards)
+  std::vector<std::string> sections = {"candidates", "history"};
+  if (const PolicyInfo* p = built_in_policy(name); p && !p->privileged) sections = p->sections;
   std::string known;
-  for (const std::string& s : sections) {
+  for (auto it = sections.rbegin(); it != sections.rend(); ++it) {
+    const std::string& s = *it;
     const OptionTable<PolicyOptions>& t = policy_option_table(s);
     if (t.find(key)) return t;
     for (const std::string& k : t.keys()) known += (known.empty() ? "" : ", ") + k;

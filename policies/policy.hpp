@@ -14,10 +14,10 @@
 #include "laxray/perception/perception.hpp"
 #include "laxray/policies/belief.hpp"
 #include "laxray/policies/candidates.hpp"
-#include "laxray/policies/gupta.hpp"
 #include "laxray/policies/history.hpp"
 #include "laxray/policies/lookahead.hpp"
-#include "laxray/policies/random_pick.hpp"
+#include "laxray/policies/policy_gupta.hpp"
+#include "laxray/policies/policy_random.hpp"
 #include "laxray/policies/unveil.hpp"
 
 namespace laxray {
@@ -61,11 +61,11 @@ class Policy {
 struct PolicyOptions {
   CandidateOptions candidates;
   int horizon = 1;         // DER-n's n
-  DerOptions der;          // DER-n's objective, lookahead and tie-break (lookahead.hpp)
-  UnveilOptions unveil;    // Unveil's horizon and pose values (unveil.hpp)
-  BeliefOptions belief;    // Belief's samples and search (belief.hpp)
-  RandomOptions random;    // the random baseline's seed (random_pick.hpp)
-  GuptaOptions gupta;      // Gupta-2013's occupancy reading (gupta.hpp)
+  DerOptions der;          // DER-n's objective, lookahead and tie-break (policy_der.hpp)
+  UnveilOptions unveil;    // Unveil's horizon and pose values (policy_unveil.hpp)
+  BeliefOptions belief;    // Belief's samples and search (policy_belief.hpp)
+  RandomOptions random;    // the random baseline's seed (policy_random.hpp)
+  GuptaOptions gupta;      // Gupta-2013's occupancy reading (policy_gupta.hpp)
   HistoryOptions history;  // how P'_t is kept (history.hpp), every policy that keeps it
   // DER-n's model of the next observation; null: predicted from the image (predict.hpp).
   // Not owned. The bench's `der.prediction = simulator` ablation plugs in the simulator.
@@ -99,24 +99,27 @@ std::vector<std::string> registered_policies();
 struct PolicyInfo {
   std::string name;     // "der" stands for der1 .. der10
   std::string summary;  // one line
-  // the option sections it reads besides "candidates" (policy_option_table)
+  // the option sections it reads, from their registry (option_sections.hpp): the every-policy
+  // ones (candidates, history), then those that name it; the optimum's: optimal
   std::vector<std::string> sections;
   // the bench's own search on the true state (the optimum): no Policy, bench only
   bool privileged = false;
   std::function<std::unique_ptr<Policy>(Perception&, const PolicyOptions&)> make;
 };
 const std::vector<PolicyInfo>& built_in_policies();
+// the built-in row of `name` ("derN" -> "der"), or null
+const PolicyInfo* built_in_policy(const std::string& name);
 // the names the bench accepts: the built-in table's rows in its order (`der` as der1, der2,
 // der3), then the registered ones; `laxray policies` (docs/policies.md) prints the table
 std::vector<std::string> policy_names();
 // "scan, gupta, ..., derN, ..." for help texts and errors
 std::string policy_names_text();
 
-// The options of a policy as a table over PolicyOptions, one per section of PolicyOptions (the
-// scenario file's sections, laxray.Policy's keywords; each policy's sections are its
-// PolicyInfo::sections; `laxray options`, docs/options.md, lists every key)
+// The table over PolicyOptions of a policy section of the registry (option_sections.hpp;
+// laxray::Error listing them otherwise)
 const OptionTable<PolicyOptions>& policy_option_table(const std::string& section);
-// set `key` = `value` for policy `name`: looked up in its own sections, then in "candidates";
+// set `key` = `value` for policy `name`: looked up in its own sections, then in "history" and
+// "candidates";
 // laxray::Error naming the policy and the key otherwise
 void set_policy_option(const std::string& name, PolicyOptions& options, const std::string& key,
                        const OptionValue& value, const std::string& source);

@@ -6,6 +6,8 @@
 // `belief.samples` sampled shelves, and the push with the fewest expected pushes to reveal.
 // Ties: the larger mean visible fraction after the push, then candidate order. When no shelf
 // could be sampled (no pose leaves room for the seen objects), DAR's area reduction decides.
+#include "laxray/policies/policy_belief.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -20,12 +22,45 @@
 
 namespace laxray {
 
+const OptionTable<BeliefOptions>& belief_option_table() {
+  using B = BeliefOptions;
+  static const OptionTable<B> table = [] {
+    OptionTable<B> t;
+    t.integer("samples", &B::samples, closed(1, 256), "shelves sampled per decision")
+        .integer("horizon", &B::horizon, closed(1, 4),
+                 "pushes planned on each sample, the first included")
+        .integer("hidden_max", &B::hidden_max, closed(0, 8),
+                 "hidden occluders per sample, drawn from [0, hidden_max]")
+        .integer("ray_stride", &B::ray_stride, closed(1, 8),
+                 "the target's silhouette rays: every ray_stride-th pixel")
+        .flag("half_steps", &B::half_steps, "follow-up pushes include half the way to contact")
+        .flag("half_pushes", &B::half_pushes, "the first push may also be a candidate half as far")
+        .flag("sampled_pushes", &B::sampled_pushes,
+              "the first push may also be a blade push the samples agree on")
+        .flag("vote", &B::vote, "choose by the share of samples a push is fastest on")
+        .flag("occluded_sides", &B::occluded_sides,
+              "samples continue a seen object behind a nearer one beside it (U(0, the hidden "
+              "room), as much deeper)")
+        .seed("seed", &B::seed, "base seed of the sample draws")
+        .real("depth_tolerance", &B::depth_tolerance, at_least(0), "m; the oracle's")
+        .integer("placement_tries", &B::placement_tries, closed(1, 10000),
+                 "positions tried per hidden occluder");
+    return t;
+  }();
+  return table;
+}
+
+void validate_belief_options(const BeliefOptions& o, const std::string& source) {
+  belief_option_table().validate(o, source);
+  object_prior_table().validate(o.prior, source + ".prior");
+}
+
 namespace {
 
 class BeliefPolicy : public MemoryPolicy {
  public:
   BeliefPolicy(Perception& perception, PolicyOptions options)
-      : perception_(perception), options_(options) {
+      : MemoryPolicy(perception, std::move(options)) {
     options_.candidates.futile_memory = true;
   }
   std::string name() const override { return "belief"; }
@@ -181,8 +216,6 @@ class BeliefPolicy : public MemoryPolicy {
     return w;
   }
 
-  Perception& perception_;
-  PolicyOptions options_;
   std::shared_ptr<const SilhouetteCache> own_cache_;
 };
 

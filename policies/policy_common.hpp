@@ -4,6 +4,7 @@
 // and their factories (registered in registry.cpp).
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "laxray/policies/policy.hpp"
@@ -13,8 +14,11 @@ namespace laxray {
 
 // A policy whose memory is a SearchMemory plus its own integers (Scan's side, Unveil's sweep):
 // reset() clears both, the state holds both.
+// It also holds what every built-in policy is made from: its perception and its options.
 class MemoryPolicy : public Policy {
  public:
+  MemoryPolicy(Perception& perception, PolicyOptions options)
+      : perception_(perception), options_(std::move(options)) {}
   void reset() override {
     memory_ = SearchMemory{};
     reset_own();
@@ -28,11 +32,21 @@ class MemoryPolicy : public Policy {
   virtual std::vector<std::string> own_keys() const { return {}; }
   virtual void save_own(PolicyState&) const {}
   virtual void restore_own(const PolicyState&, const std::string&) {}
+  Perception& perception_;
+  PolicyOptions options_;
   SearchMemory memory_;
 };
 
-std::unique_ptr<Policy> make_area_reduction_policy(const std::string& which, Perception& perception,
-                                                   PolicyOptions options);
+// DAR's choice (policy_dar.cpp), Gupta-2013's too: among the candidate pushes of `obs`, the one
+// that uncovers the most mass of d.history_after (with `cover_rule`, none that covers a partly
+// seen target more); fills d's candidates, action and score and remembers the push
+void choose_by_area_reduction(const Observation& obs, SearchMemory& memory,
+                              const CandidateOptions& options, bool cover_rule, Decision& d);
+
+// one per policy_<name>.cpp
+std::unique_ptr<Policy> make_dar_policy(Perception& perception, PolicyOptions options);
+std::unique_ptr<Policy> make_mdar_policy(Perception& perception, PolicyOptions options);
+std::unique_ptr<Policy> make_gupta_policy(Perception& perception, PolicyOptions options);
 std::unique_ptr<Policy> make_scan_policy(Perception& perception, PolicyOptions options);
 std::unique_ptr<Policy> make_der_policy(Perception& perception, PolicyOptions options);
 std::unique_ptr<Policy> make_unveil_policy(Perception& perception, PolicyOptions options);

@@ -1,23 +1,91 @@
-// DER-n (paper §IV-B): choose the push that is predicted to produce the smallest entropy
-// ĉ(t+n) of the history-encoded distribution n steps ahead, assuming the best pushes after it
-// (lookahead.hpp: the tree of n-push sequences, the paper's unnormalised entropy, no restart on
-// predicted observations). First pushes whose ĉ(t+n) tie (within 1e-9: the prediction sees no
-// difference) are ranked by DAR's area reduction on P'_t (our choice, `der.tie_break`). Like
-// DAR, DER-n never covers a partly seen target more (our choice, `der.cover_rule`).
+// DER-n (policy_der.hpp): its option table and names, and the policy (paper §IV-B): choose the push
+// that is predicted to produce the smallest entropy ĉ(t+n) of the history-encoded distribution n
+// steps ahead, assuming the best pushes after it (lookahead.hpp: the tree of n-push sequences, the
+// paper's unnormalised entropy, no restart on predicted observations). First pushes whose ĉ(t+n)
+// tie (within 1e-9: the prediction sees no difference) are ranked by DAR's area reduction on P'_t
+// (our choice, `der.tie_break`). Like DAR, DER-n never covers a partly seen target more (our
+// choice, `der.cover_rule`).
+#include "laxray/policies/policy_der.hpp"
+
 #include <cmath>
 
+#include "laxray/base/error.hpp"
 #include "laxray/perception/distribution.hpp"
 #include "laxray/policies/lookahead.hpp"
 #include "laxray/policies/policy_common.hpp"
 
 namespace laxray {
 
+const OptionTable<DerOptions>& der_option_table() {
+  using D = DerOptions;
+  static const OptionTable<D> table = [] {
+    OptionTable<D> t;
+    t.choice("entropy", &D::entropy,
+             {{"paper", D::Entropy::kPaper}, {"normalised", D::Entropy::kNormalised}},
+             "the paper's c on the unnormalised P' (no restart on predictions), or normalised "
+             "entropy with restarts")
+        .choice("lookahead", &D::lookahead,
+                {{"tree", D::Lookahead::kTree}, {"greedy", D::Lookahead::kGreedy}},
+                "every n-push sequence, or one greedy continuation")
+        .choice("tie_break", &D::tie_break,
+                {{"area", D::TieBreak::kAreaReduction}, {"first", D::TieBreak::kFirst}},
+                "first pushes whose c tie: DAR's area reduction, or candidate order")
+        .choice("cover_rule", &D::cover_rule,
+                {{"dar", D::CoverRule::kDar}, {"none", D::CoverRule::kNone}},
+                "DAR's rule (never cover a partly seen target more) for DER-n too, or not");
+    return t;
+  }();
+  return table;
+}
+
+namespace {
+
+// one of a two-valued option's names, or an error naming the field and both names
+template <class E>
+E parse_choice(const std::string& text, const std::string& field, const char* first, E first_value,
+               const char* second, E second_value) {
+  if (text == first) return first_value;
+  if (text == second) return second_value;
+  throw Error(field + " must be \"" + first + "\" or \"" + second + "\" (got \"" + text + "\")");
+}
+
+}  // namespace
+
+const char* der_entropy_name(DerOptions::Entropy e) {
+  return e == DerOptions::Entropy::kPaper ? "paper" : "normalised";
+}
+const char* der_lookahead_name(DerOptions::Lookahead l) {
+  return l == DerOptions::Lookahead::kTree ? "tree" : "greedy";
+}
+const char* der_tie_break_name(DerOptions::TieBreak t) {
+  return t == DerOptions::TieBreak::kAreaReduction ? "area" : "first";
+}
+const char* der_cover_rule_name(DerOptions::CoverRule c) {
+  return c == DerOptions::CoverRule::kDar ? "dar" : "none";
+}
+
+DerOptions::Entropy parse_der_entropy(const std::string& text, const std::string& field) {
+  return parse_choice(text, field, "paper", DerOptions::Entropy::kPaper, "normalised",
+                      DerOptions::Entropy::kNormalised);
+}
+DerOptions::Lookahead parse_der_lookahead(const std::string& text, const std::string& field) {
+  return parse_choice(text, field, "tree", DerOptions::Lookahead::kTree, "greedy",
+                      DerOptions::Lookahead::kGreedy);
+}
+DerOptions::TieBreak parse_der_tie_break(const std::string& text, const std::string& field) {
+  return parse_choice(text, field, "area", DerOptions::TieBreak::kAreaReduction, "first",
+                      DerOptions::TieBreak::kFirst);
+}
+DerOptions::CoverRule parse_der_cover_rule(const std::string& text, const std::string& field) {
+  return parse_choice(text, field, "dar", DerOptions::CoverRule::kDar, "none",
+                      DerOptions::CoverRule::kNone);
+}
+
 namespace {
 
 class DerPolicy : public MemoryPolicy {
  public:
-  DerPolicy(Perception& perception, PolicyOptions options)
-      : perception_(perception), options_(options) {}
+  using MemoryPolicy::MemoryPolicy;
   std::string name() const override { return "der" + std::to_string(options_.horizon); }
 
   Decision decide(const Observation& obs) override {
@@ -55,8 +123,6 @@ class DerPolicy : public MemoryPolicy {
   }
 
  private:
-  Perception& perception_;
-  PolicyOptions options_;
   ImagePrediction image_prediction_;  // the paper's prediction, unless options say otherwise
 };
 

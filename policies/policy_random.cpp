@@ -1,8 +1,10 @@
-// Random: a seeded pick among DAR's candidates (random_pick.hpp).
+// Random (policy_random.hpp): its option table, and the policy: a seeded pick among DAR's
+// candidates.
+#include "laxray/policies/policy_random.hpp"
+
 #include "laxray/base/rng.hpp"
 #include "laxray/policies/lookahead.hpp"
 #include "laxray/policies/policy_common.hpp"
-#include "laxray/policies/random_pick.hpp"
 
 namespace laxray {
 
@@ -21,8 +23,7 @@ namespace {
 
 class RandomPolicy : public MemoryPolicy {
  public:
-  RandomPolicy(Perception& perception, PolicyOptions options)
-      : perception_(perception), options_(options) {}
+  using MemoryPolicy::MemoryPolicy;
   std::string name() const override { return "random"; }
 
   Decision decide(const Observation& obs) override {
@@ -50,10 +51,6 @@ class RandomPolicy : public MemoryPolicy {
     remember_push(memory_, d, set.estimate);
     return d;
   }
-
- private:
-  Perception& perception_;
-  PolicyOptions options_;
 };
 
 }  // namespace

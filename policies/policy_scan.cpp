@@ -12,8 +12,7 @@ namespace {
 
 class ScanPolicy : public MemoryPolicy {
  public:
-  ScanPolicy(Perception& perception, PolicyOptions options)
-      : perception_(perception), options_(options) {}
+  using MemoryPolicy::MemoryPolicy;
   std::string name() const override { return "scan"; }
 
   Decision decide(const Observation& obs) override {
@@ -67,8 +66,6 @@ class ScanPolicy : public MemoryPolicy {
     return right <= left ? +1 : -1;
   }
 
-  Perception& perception_;
-  PolicyOptions options_;
   int direction_ = 0;      // +1 / -1 once chosen at t = 0
   bool reversed_ = false;  // already switched to the second direction
 };

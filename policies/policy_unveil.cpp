@@ -15,6 +15,8 @@
 // candidates.futile_memory says: that option is about the paper's policies). With a perception that
 // has no poses (the FCN's distribution is an image), or with `unveil.pose_gain` false, the gain is
 // DAR's area reduction on P'_t.
+#include "laxray/policies/policy_unveil.hpp"
+
 #include <cmath>
 
 #include "laxray/base/empty_depth_cache.hpp"
@@ -24,12 +26,39 @@
 
 namespace laxray {
 
+const OptionTable<UnveilOptions>& unveil_option_table() {
+  using U = UnveilOptions;
+  static const OptionTable<U> table = [] {
+    OptionTable<U> t;
+    t.integer("horizon", &U::horizon, closed(1, 4), "pushes looked ahead")
+        .real("visible", &U::visible, open_closed(0, 1),
+              "seen share of a pose's silhouette that counts as revealed")
+        .real("object_weight", &U::object_weight, open_range(0, 1),
+              "value factor per object in the way")
+        .real("discount", &U::discount, open_closed(0, 1), "per step of a predicted sequence")
+        .real("depth_tolerance", &U::depth_tolerance, at_least(0), "m; the oracle's")
+        .flag("clip_depths", &U::clip_depths,
+              "clip an object's estimated back at a seen surface behind it")
+        .flag("movable_only", &U::movable_only,
+              "pixels of objects with no candidate push count as never uncovered")
+        .flag("sweep", &U::sweep, "push objects towards one side while that helps")
+        .flag("pose_gain", &U::pose_gain,
+              "a push's gain from the pose values (false: DAR's area reduction)");
+    return t;
+  }();
+  return table;
+}
+
+void validate_unveil_options(const UnveilOptions& o, const std::string& source) {
+  unveil_option_table().validate(o, source);
+}
+
 namespace {
 
 class UnveilPolicy : public MemoryPolicy {
  public:
   UnveilPolicy(Perception& perception, PolicyOptions options)
-      : perception_(perception), options_(options) {
+      : MemoryPolicy(perception, std::move(options)) {
     options_.candidates.futile_memory = true;
   }
   std::string name() const override { return "unveil"; }
@@ -139,8 +168,6 @@ class UnveilPolicy : public MemoryPolicy {
     return best;
   }
 
-  Perception& perception_;
-  PolicyOptions options_;
   int sweep_ = 0;                // the side objects are pushed to (+1 / -1), once chosen
   EmptyDepthCache empty_depth_;  // the set-up's empty shelf
 };

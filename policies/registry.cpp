@@ -1,9 +1,11 @@
 // The policies' registry: the built-in policies' table (one row per policy) and the outside
 // policies' name -> factory map (register_policy, policy.hpp) that make_policy consults after it.
+#include <algorithm>
 #include <map>
 #include <mutex>
 
 #include "laxray/base/error.hpp"
+#include "laxray/policies/option_sections.hpp"
 #include "laxray/policies/policy.hpp"
 #include "laxray/policies/policy_common.hpp"
 
@@ -43,46 +45,56 @@ bool valid_name(const std::string& name) {
 }  // namespace
 
 const std::vector<PolicyInfo>& built_in_policies() {
-  auto area = [](const char* which) {
-    return [which](Perception& p, const PolicyOptions& o) {
-      return make_area_reduction_policy(which, p, o);
+  // name, summary, sections (filled in below from the sections' registry), privileged, factory
+  static const std::vector<PolicyInfo> table = [] {
+    std::vector<PolicyInfo> t = {
+        {"scan",
+         "Scan: push everything to one side, then to the other",
+         {},
+         false,
+         make_scan_policy},
+        {"gupta",
+         "Gupta-2013: DAR on the seen occluders alone (no target-shape prior)",
+         {},
+         false,
+         make_gupta_policy},
+        {"mdar", "M-DAR: DAR without history (P'_t = P_t)", {}, false, make_mdar_policy},
+        {"dar", "DAR: the push that uncovers the most mass of P'_t", {}, false, make_dar_policy},
+        {"der",
+         "DER-n: the push with the lowest predicted entropy n pushes ahead (der1, der2, ...)",
+         {},
+         false,
+         make_der_policy},
+        {"unveil",
+         "Unveil (ours): the push that brings the possible poses closest to revealed",
+         {},
+         false,
+         make_unveil_policy},
+        {"belief",
+         "belief (ours): plan on shelves sampled from the observation",
+         {},
+         false,
+         make_belief_policy},
+        {"random",
+         "random (ours): a seeded pick among DAR's candidates, what DAR's choice is worth",
+         {},
+         false,
+         make_random_policy},
+        {"optimal",
+         "the optimum: a search on the true state (a bound, bench only)",
+         {},
+         true,
+         nullptr},
     };
-  };
-  static const std::vector<PolicyInfo> table = {
-      {"scan", "Scan: push everything to one side, then to the other", {}, false, make_scan_policy},
-      {"gupta",
-       "Gupta-2013: DAR on the seen occluders alone (no target-shape prior)",
-       {"gupta"},
-       false,
-       area("gupta")},
-      {"mdar", "M-DAR: DAR without history (P'_t = P_t)", {}, false, area("mdar")},
-      {"dar", "DAR: the push that uncovers the most mass of P'_t", {}, false, area("dar")},
-      {"der",
-       "DER-n: the push with the lowest predicted entropy n pushes ahead (der1, der2, ...)",
-       {"der"},
-       false,
-       make_der_policy},
-      {"unveil",
-       "Unveil (ours): the push that brings the possible poses closest to revealed",
-       {"unveil"},
-       false,
-       make_unveil_policy},
-      {"belief",
-       "belief (ours): plan on shelves sampled from the observation",
-       {"belief"},
-       false,
-       make_belief_policy},
-      {"random",
-       "random (ours): a seeded pick among DAR's candidates, what DAR's choice is worth",
-       {"random"},
-       false,
-       make_random_policy},
-      {"optimal",
-       "the optimum: a search on the true state (a bound, bench only)",
-       {},
-       true,
-       nullptr},
-  };
+    // each policy's sections: the every-policy ones, then its own (the optimum: its own only)
+    for (PolicyInfo& p : t)
+      for (const OptionSection& s : option_sections())
+        if (s.policies.empty()
+                ? !p.privileged
+                : std::find(s.policies.begin(), s.policies.end(), p.name) != s.policies.end())
+          p.sections.push_back(s.name);
+    return t;
+  }();
   return table;
 }
 

@@ -11,10 +11,6 @@
 
 namespace laxray {
 
-void validate_unveil_options(const UnveilOptions& o, const std::string& source) {
-  unveil_option_table().validate(o, source);
-}
-
 void clip_depths(SceneEstimate& est) {
   std::vector<const ObjectEstimate*> behind;
   for (const ObjectEstimate& o : est.objects) behind.push_back(&o);

@@ -27,25 +27,9 @@
 #include "laxray/perception/objects.hpp"
 #include "laxray/perception/occupancy.hpp"
 #include "laxray/policies/candidates.hpp"
+#include "laxray/policies/policy_unveil.hpp"
 
 namespace laxray {
-
-struct UnveilOptions {
-  int horizon = 1;                  // pushes looked ahead, [1, 4]
-  double visible = kDefaultReveal;  // seen share of a pose's silhouette that counts as revealed
-  double object_weight = 0.5;       // value factor per object in the way, (0, 1)
-  double discount = 0.95;           // per step of the sequence, (0, 1]
-  double depth_tolerance = 0.005;   // m; the oracle's: a pixel shows the target at a pose when
-                                    // its depth is beyond the pose's depth + tolerance
-  // clip each object's estimated back at the front of a seen object behind it (clip_depths)
-  bool clip_depths = true;
-  // pixels covered by an object with no candidate push count as never uncovered (movable_only)
-  bool movable_only = true;
-  // the sweep rule (policy_unveil.cpp): push objects towards one side while that helps
-  bool sweep = true;
-  // a push's gain from the pose values above; false: DAR's area reduction on P'_t instead
-  bool pose_gain = true;
-};
 
 // The paper's estimate lets an object extend back as far as it is wide (objects.hpp); where a
 // farther seen surface (another object's, or the seen target's) overlaps it laterally, the
@@ -53,11 +37,6 @@ struct UnveilOptions {
 // this, an object with another one seen behind it often has no candidate push at all (their
 // estimated boxes overlap, which candidates.cpp treats as blocked in both directions).
 void clip_depths(SceneEstimate& est);
-
-// its keys (a scenario's "unveil" object, laxray.Policy("unveil", **options), docs/options.md)
-const OptionTable<UnveilOptions>& unveil_option_table();
-// throws laxray::Error naming `source` and the field when an option is out of range
-void validate_unveil_options(const UnveilOptions& options, const std::string& source);
 
 constexpr int kUnreachable = 1 << 20;  // a pose's cost when no push can reveal it
 

@@ -41,17 +41,9 @@
 #include "laxray/base/observation.hpp"
 #include "laxray/engine/scene.hpp"
 #include "laxray/policies/candidates.hpp"
+#include "laxray/policies/policy_optimal.hpp"
 
 namespace laxray {
-
-struct OptimalOptions {
-  CandidateOptions candidates;  // the candidate pushes the policies use (the bench's)
-  bool half_steps = true;       // also push half the distance to contact
-  long max_states = 400000;     // distinct states to keep before giving up (status kLimit)
-  // after giving up, a beam search over the deeper levels keeps this many of the most visible
-  // states per level (0: none); a plan it finds is status kBound
-  int beam_width = 2000;
-};
 
 enum class OptimalStatus {
   kSolved,      // a shortest plan was found (zero pushes when the target is already revealed)

@@ -8,12 +8,16 @@
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
+#include "laxray/base/observation.hpp"
 
 PYBIND11_MODULE(_core, m) {
   m.doc() =
       "laxray's compiled core: the engine, perceptions, policies and bench (use the package "
       "`laxray`, which re-exports every name)";
   m.attr("__version__") = LAXRAY_VERSION;
+  // the protocol's defaults (base/observation.hpp), for the Python environments' signatures
+  m.attr("DEFAULT_MAX_ACTIONS") = laxray::kDefaultMaxActions;
+  m.attr("DEFAULT_REVEAL") = laxray::kDefaultReveal;
   laxray::py_bind_types(m);
   laxray::py_bind_env(m);
   laxray::py_bind_policies(m);

@@ -130,36 +130,40 @@ BenchConfig bench_config(const py::kwargs& kw, const std::vector<std::string>& p
   }
   if (!policies.empty()) c.policies = policies;
   if (given("occluders")) c.occluders = int_list(kw["occluders"], "bench: occluders", 0, 1000);
-  if (given("scenes")) c.scenes = int_arg(kw["scenes"], "bench: scenes", 1, INT32_MAX);
-  if (given("seed")) c.seed = seed_arg(kw["seed"], "bench: seed");
-  if (given("max_actions"))
-    c.max_actions = int_arg(kw["max_actions"], "bench: max_actions", 0, 1000000);
-  if (given("reveal")) c.reveal = real_arg(kw["reveal"], "bench: reveal");
   if (given("horizons")) c.horizons = int_list(kw["horizons"], "bench: horizons", 1, 100);
-  if (given("perception")) c.perception = text("perception");
-  if (given("fcn_model")) c.fcn_model = text("fcn_model");
-  if (given("noise")) {
+  // a noise model file (a path, as --noise), or the noise section as a dict (below)
+  if (given("noise") && py::isinstance<py::str>(kw["noise"])) {
     const std::string path = text("noise");
     c.noise = noise_model_from_json(read_json_file(path), path);
   }
   if (given("shard")) parse_shard(text("shard"), c.shard_index, c.shard_count);
-  // the option sections, as dicts (a scenario file's sections, docs/options.md)
-  for (const BenchSection& s : bench_sections())
-    if (!s.name.empty() && given(s.name.c_str()))
+  for (const BenchSection& s : bench_sections()) {
+    if (s.name.empty()) {
+      // the protocol's keys (scenes, seed, max_actions, reveal, ...) through their rows
+      for (const auto& row : s.table->rows()) {
+        const std::string& k = row.spec.key;
+        if (given(k.c_str()))
+          s.table->set(c, k, option_arg(row.spec, kw[k.c_str()], "bench: " + k), "bench", "bench");
+      }
+    } else if (given(s.name.c_str()) &&
+               !(s.name == "noise" && py::isinstance<py::str>(kw["noise"]))) {
+      // the option sections, as dicts (a scenario file's sections, docs/options.md)
       apply_options_dict(*s.table, c, kw[s.name.c_str()], "bench: " + s.name, s.name);
+    }
+  }
   return c;
 }
 
-// the command's own keywords; every option section's name is one too (bench_sections)
-const std::vector<std::string> kBenchKeys = {
-    "config", "occluders", "scenes",     "seed",      "max_actions",
-    "reveal", "horizons",  "perception", "fcn_model", "noise",
-    "shard",  "threads",   "out",        "markdown",  "_default_fcn_model"};
+// the command's own keywords; every key of the protocol's rows and every option section's name
+// is one too (bench_sections)
+const std::vector<std::string> kBenchKeys = {"config", "occluders", "horizons",
+                                             "noise",  "shard",     "threads",
+                                             "out",    "markdown",  "_default_fcn_model"};
 
 bool bench_key(const std::string& k) {
   if (std::find(kBenchKeys.begin(), kBenchKeys.end(), k) != kBenchKeys.end()) return true;
   for (const BenchSection& s : bench_sections())
-    if (!s.name.empty() && s.name == k) return true;
+    if (s.name.empty() ? s.table->find(k) != nullptr : s.name == k) return true;
   return false;
 }
 
@@ -199,14 +203,18 @@ py::object bench(py::object policies, const py::kwargs& kw) {
 }  // namespace
 
 void py_bind_bench(py::module_& m) {
+  // the option sections' names from their registry (bench_sections), as laxray options lists them
+  std::string sections;
+  for (const BenchSection& s : bench_sections())
+    if (!s.name.empty()) sections += (sections.empty() ? "" : ", ") + s.name;
   m.def("bench", &bench, py::arg("policies") = py::none(),
-        "run the Table I protocol like `laxray bench` and return its result JSON (a dict); "
-        "policies: names and Python policy objects (name, decide(observation, memory) -> "
-        "PushAction | None); keywords as the command's flags: config, occluders, scenes, seed, "
-        "max_actions, reveal, horizons, perception, fcn_model, noise, shard, threads, out, "
-        "markdown; and the option sections as dicts: oracle, candidates, der, unveil, belief, "
-        "random, gupta, history, optimal, perception_error (docs/options.md), e.g. "
-        "belief={\"samples\": 16}");
+        ("run the Table I protocol like `laxray bench` and return its result JSON (a dict); "
+         "policies: names and Python policy objects (name, decide(observation, memory) -> "
+         "PushAction | None); keywords as the command's flags: config, occluders, scenes, seed, "
+         "max_actions, reveal, horizons, perception, fcn_model, noise, shard, threads, out, "
+         "markdown; and the option sections as dicts: " +
+         sections + " (docs/options.md), e.g. belief={\"samples\": 16}")
+            .c_str());
   py::register_exception<Error>(m, "Error", PyExc_ValueError).attr("__doc__") =
       "laxray's error (a ValueError): a bad argument value, file or configuration, named in "
       "the message; the call changed nothing";

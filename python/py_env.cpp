@@ -8,6 +8,7 @@
 
 #include "bindings.hpp"
 #include "laxray/base/error.hpp"
+#include "laxray/bench/bench_options.hpp"
 #include "laxray/engine/batch_env.hpp"
 #include "laxray/engine/env.hpp"
 #include "laxray/engine/env_privileged.hpp"
@@ -22,12 +23,20 @@ namespace laxray {
 
 namespace {
 
+// the range of the protocol's row `key` (bench_options.hpp): the bench's and the envs' one
+const OptionRange& protocol_range(const char* key) {
+  return bench_section("", "protocol").table->row(key, "protocol", "bench").spec.range;
+}
+
 EnvConfig env_config(const std::string& who, py::handle max_actions, py::handle reveal,
                      py::handle noise) {
   EnvConfig c;
-  c.max_actions = int_arg(max_actions, who + ": max_actions", 0, 1000000);
+  const OptionRange& actions = protocol_range("max_actions");
+  c.max_actions = int_arg(max_actions, who + ": max_actions", static_cast<int>(actions.lo),
+                          static_cast<int>(actions.hi));
   c.reveal = real_arg(reveal, who + ": reveal");
-  if (!(c.reveal > 0 && c.reveal <= 1)) throw Error(who + ": reveal must be in (0, 1]");
+  if (!protocol_range("reveal").contains(c.reveal))
+    throw Error(who + ": reveal must be " + protocol_range("reveal").text());
   const std::string noise_json = str_arg(noise, who + ": noise");
   if (!noise_json.empty()) c.noise = noise_model_from_json(read_json_file(noise_json), noise_json);
   return c;
@@ -193,7 +202,8 @@ void bind_env(py::module_& m) {
       .def(py::init([](py::object max_actions, py::object reveal, py::object noise) {
              return std::make_unique<Env>(env_config("Env", max_actions, reveal, noise));
            }),
-           py::arg("max_actions") = 10, py::arg("reveal") = 0.9, py::arg("noise") = "",
+           py::arg("max_actions") = kDefaultMaxActions, py::arg("reveal") = kDefaultReveal,
+           py::arg("noise") = "",
            "max_actions: the push budget (Table I: 10); reveal: the visible fraction that counts "
            "as revealed, in (0, 1]; noise: a noise model JSON file ('' = none)")
       .def(
@@ -353,7 +363,8 @@ void bind_batch_env(py::module_& m) {
                        "N environments stepped in parallel (OpenMP, GIL released); results "
                        "are the same for any thread count. One thread at a time.")
       .def(py::init(&new_batch_env), py::arg("n"), py::arg("threads") = 0,
-           py::arg("max_actions") = 10, py::arg("reveal") = 0.9, py::arg("noise") = "",
+           py::arg("max_actions") = kDefaultMaxActions, py::arg("reveal") = kDefaultReveal,
+           py::arg("noise") = "",
            "n >= 1 environments; threads >= 0 (0: all cores); the rest as Env")
       .def_property_readonly("size", &BatchEnv::size, "the number of environments")
       .def_property_readonly("threads", &BatchEnv::threads, "the threads a batched call uses")

@@ -337,9 +337,7 @@ void py_bind_policies(py::module_& m) {
           py::dict d;
           d["name"] = p.name == "der" ? std::string("derN") : p.name;
           d["summary"] = p.summary;
-          std::vector<std::string> sections = {"candidates", "history"};
-          for (const std::string& s : p.sections) sections.push_back(s);
-          d["sections"] = p.privileged ? std::vector<std::string>{"optimal"} : sections;
+          d["sections"] = p.sections;
           d["bench_only"] = p.privileged;
           out.append(d);
         }

@@ -236,7 +236,7 @@ TEST_CASE("belief: a name make_policy, the registry and bench options know", "[b
   c.policies = {"belief"};
   apply_bench_config_json(c, Json::parse(R"({"belief": {"samples": 4, "horizon": 3, "seed": 9}})"),
                           "s");
-  CHECK(c.belief.samples == 4);
+  CHECK(c.policy.belief.samples == 4);
   CHECK(bench_config_to_json(c)["belief"]["horizon"] == 3);
   CHECK(bench_config_to_json(c)["belief"]["seed"] == 9);
   c.reveal = 0.8;

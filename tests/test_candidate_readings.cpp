@@ -165,7 +165,7 @@ TEST_CASE("history readings: the minimum over P_t, renormalised, or over pose co
                     Catch::Contains("history.values = pose_counts"));
   // and the bench refuses the combination up front
   BenchConfig bc;
-  bc.history.values = HistoryOptions::Values::kPoseCounts;
+  bc.policy.history.values = HistoryOptions::Values::kPoseCounts;
   bc.perception = "fcn";
   CHECK_THROWS_WITH(finalize_bench_config(bc), Catch::Contains("history.values \"pose_counts\""));
 }

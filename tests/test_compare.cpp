@@ -224,7 +224,7 @@ TEST_CASE("compare: unpaired policies are reported, the change under test is lis
   const Json base = result_with(c, base_fails);
   BenchConfig d = c;
   d.policies = {"dar", "scan"};
-  d.candidates.futile_memory = true;
+  d.policy.candidates.futile_memory = true;
   finalize_bench_config(d);
   const Json cand = result_with(d, base_fails);
   const Json r = compare_bench_results(base, "base.json", cand, "cand.json");

@@ -64,9 +64,9 @@ void lockstep_rollout(const BenchConfig& cfg, const std::string& policy_name, co
   full.reset(scene, key);
   OraclePerception perception(cfg.pose_grid, cfg.occupancy, cache);
   PolicyOptions po;
-  po.candidates = cfg.candidates;
-  po.der = cfg.der;
-  po.unveil = cfg.unveil;
+  po.candidates = cfg.policy.candidates;
+  po.der = cfg.policy.der;
+  po.unveil = cfg.policy.unveil;
   std::unique_ptr<Policy> policy = make_policy(policy_name, perception, po);
   while (!inc.done()) {
     const Observation obs = inc.observe();

@@ -322,8 +322,8 @@ TEST_CASE("optimal: every built-in policy's action is in its action set", "[opti
     BenchConfig config;
     apply_bench_config_json(config, read_json_file(root + "/scenarios/table1.json"),
                             "scenarios/table1.json");
-    config.candidates.blade_margin = earlier;
-    config.candidates.futile_memory = earlier;
+    config.policy.candidates.blade_margin = earlier;
+    config.policy.candidates.futile_memory = earlier;
     config.policies.clear();
     for (const std::string& name : policy_names())
       if (name != kOptimalName) config.policies.push_back(name);

@@ -79,7 +79,7 @@ TEST_CASE("options: one message form for a bad value, whatever the parser", "[op
   CHECK_THROWS_WITH(
       apply_bench_setting(c, "belief.samples=0", "--set"),
       "--set belief.samples=0: belief.samples must be an integer in [1, 256] (got 0)");
-  c.belief.samples = 0;  // a C++ caller: finalize names it the same way
+  c.policy.belief.samples = 0;  // a C++ caller: finalize names it the same way
   CHECK_THROWS_WITH(finalize_bench_config(c),
                     "bench.belief.samples must be an integer in [1, 256] (got 0)");
   CHECK_THROWS_WITH(apply_bench_config_json(c, Json::parse(R"({"der": {"entropy": "x"}})"), "f"),
@@ -106,11 +106,11 @@ TEST_CASE("options: --set values are JSON, else strings", "[options]") {
   apply_bench_setting(c, "unveil.sweep=false", "--set");
   apply_bench_setting(c, "reveal=0.8", "--set");
   apply_bench_setting(c, "candidates.baseline_cover_rule=false", "--set");
-  CHECK(c.belief.samples == 16);
-  CHECK(c.der.entropy == DerOptions::Entropy::kNormalised);
-  CHECK_FALSE(c.unveil.sweep);
+  CHECK(c.policy.belief.samples == 16);
+  CHECK(c.policy.der.entropy == DerOptions::Entropy::kNormalised);
+  CHECK_FALSE(c.policy.unveil.sweep);
   CHECK(c.reveal == 0.8);
-  CHECK_FALSE(c.candidates.baseline_cover_rule);
+  CHECK_FALSE(c.policy.candidates.baseline_cover_rule);
   // and they reach the policies as the scenario file's keys do
   CHECK(bench_policy_options(c).belief.samples == 16);
 }
@@ -128,8 +128,8 @@ TEST_CASE("options: a result's config round-trips through the tables", "[options
   apply_bench_config_json(back, j, "config");
   finalize_bench_config(back);
   CHECK(bench_config_to_json(back) == j);
-  CHECK(back.belief.hidden_max == 3);
-  CHECK(back.optimal_beam_width == 50);
+  CHECK(back.policy.belief.hidden_max == 3);
+  CHECK(back.optimal.beam_width == 50);
   // belief's and the optimum's sections only when they run (other results keep their form)
   BenchConfig plain;
   finalize_bench_config(plain);

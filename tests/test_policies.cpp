@@ -348,9 +348,9 @@ TEST_CASE("candidates: only futile_memory drops a push that moved nothing", "[po
   }
 }
 
-// Gupta-2013's two readings (policies/gupta.hpp): both put mass only in occluder columns and sum
-// to 1; the hidden-depth reading weighs a column by the depth hidden behind its occluder, so a box
-// near the back wall counts for much less than the same box near the front, more so than its
+// Gupta-2013's two readings (policies/policy_gupta.hpp): both put mass only in occluder columns and
+// sum to 1; the hidden-depth reading weighs a column by the depth hidden behind its occluder, so a
+// box near the back wall counts for much less than the same box near the front, more so than its
 // smaller image does under the pixel reading
 TEST_CASE("gupta: pixel and hidden-depth occupancies", "[policies]") {
   Builder b;

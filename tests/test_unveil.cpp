@@ -13,9 +13,9 @@
 #include "laxray/bench/bench_result.hpp"
 #include "laxray/engine/observe.hpp"
 #include "laxray/perception/perception.hpp"
+#include "laxray/perception/predict.hpp"
 #include "laxray/policies/policy.hpp"
 #include "laxray/policies/policy_common.hpp"
-#include "laxray/perception/predict.hpp"
 #include "laxray/policies/unveil.hpp"
 #include "tests/hand_scenes.hpp"
 
@@ -192,9 +192,9 @@ TEST_CASE("unveil: a name make_policy, the registry and bench options know", "[u
   BenchConfig c;
   apply_bench_config_json(
       c, Json::parse(R"({"unveil": {"horizon": 2, "sweep": false, "pose_gain": false}})"), "s");
-  CHECK(c.unveil.horizon == 2);
-  CHECK_FALSE(c.unveil.sweep);
-  CHECK_FALSE(c.unveil.pose_gain);
+  CHECK(c.policy.unveil.horizon == 2);
+  CHECK_FALSE(c.policy.unveil.sweep);
+  CHECK_FALSE(c.policy.unveil.pose_gain);
   CHECK(bench_config_to_json(c)["unveil"]["pose_gain"] == false);
   CHECK(bench_config_to_json(c)["unveil"]["horizon"] == 2);
   CHECK_THROWS_WITH(apply_bench_config_json(c, Json::parse(R"({"unveil": {"nope": 1}})"), "s"),

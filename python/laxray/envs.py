@@ -91,11 +91,9 @@ class _Settings:
     reward: str
 
     def __post_init__(self):
+        # an episode needs a push (the core's range, the protocol's row, allows 0); reveal's
+        # range is the core's alone (_core.Env checks it)
         _integer("max_actions", self.max_actions, 1)
-        if isinstance(self.reveal, bool) or not isinstance(self.reveal, (int, float, np.number)):
-            raise TypeError(f"reveal must be a number (got {self.reveal!r})")
-        if not 0 < self.reveal <= 1:
-            raise _core.Error(f"reveal must be in (0, 1] (got {self.reveal})")
         _text("noise", self.noise)
         _text("scenario", self.scenario)
         if self.reward not in REWARDS:
@@ -288,7 +286,8 @@ class ShelfEnv(_Uncopyable, _gymnasium.Env if _gymnasium else _PlainEnv):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 2}
 
-    def __init__(self, occluders=8, max_actions=10, reveal=0.9, noise="", scenario="",
+    def __init__(self, occluders=8, max_actions=_core.DEFAULT_MAX_ACTIONS,
+                 reveal=_core.DEFAULT_REVEAL, noise="", scenario="",
                  reward="visibility", render_mode=None):
         self.render_mode = _render_mode(render_mode, self.metadata["render_modes"])
         self._occluders = _occluder_counts(occluders)
@@ -513,7 +512,8 @@ class VectorShelfEnv(_Uncopyable, _gymnasium.vector.VectorEnv if _gymnasium else
     spec = None
     closed = False
 
-    def __init__(self, num_envs, occluders=8, threads=0, max_actions=10, reveal=0.9, noise="",
+    def __init__(self, num_envs, occluders=8, threads=0, max_actions=_core.DEFAULT_MAX_ACTIONS,
+                 reveal=_core.DEFAULT_REVEAL, noise="",
                  scenario="", reward="visibility", seed=0, render_mode=None,
                  max_episode_steps=None):
         self.render_mode = _render_mode(render_mode, self.metadata["render_modes"])

@@ -6,10 +6,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <memory>
+#include <sstream>
+#include <utility>
 
 #include "laxray/base/error.hpp"
 #include "laxray/bench/bench.hpp"
+#include "laxray/bench/bench_options.hpp"
 #include "laxray/bench/bench_result.hpp"
 #include "laxray/io/atomic_file.hpp"
 #include "laxray/io/config_json.hpp"
@@ -32,39 +36,51 @@ extern "C" void request_stop(int) {
 struct Options {
   std::vector<std::string> policies, settings;
   std::vector<int> occluders, horizons;
-  int scenes = 50, threads = 0, max_actions = 10;
-  uint64_t seed = 0;
-  double reveal = kDefaultReveal, checkpoint_seconds = 30;
-  std::string perception = "oracle", fcn_model, config, shard, out, markdown, noise, traces;
+  int threads = 0;
+  double checkpoint_seconds = 30;
+  // the protocol's scalar flags as given (--scenes, --max-actions, ...), by their row's key
+  std::map<std::string, std::string> protocol;
+  std::string config, shard, out, markdown, noise, traces;
   bool resume = false, quiet = false;
 };
 
 // the flags that override a scenario file's keys: applied only when given
 struct Overrides {
-  CLI::Option *policies, *occluders, *scenes, *seed, *max_actions, *reveal, *horizons, *perception,
-      *fcn_model, *shard;
+  CLI::Option *policies, *occluders, *horizons, *shard;
+  std::vector<std::pair<std::string, CLI::Option*>> protocol;  // row key, its flag
 };
 
-// the protocol's flags (those a scenario file may also set)
+// the protocol's flags (those a scenario file may also set); one per row of the top-level table
+// (bench_options.hpp), which names its default and is applied through it
 Overrides add_protocol_options(CLI::App* sub, Options& opt) {
   Overrides o;
+  // the defaults are BenchConfig's
+  const BenchConfig defaults;
+  auto commas = [](const auto& items) {
+    std::string t;
+    for (const auto& x : items) {
+      std::ostringstream item;
+      item << x;
+      t += (t.empty() ? "" : ",") + item.str();
+    }
+    return t;
+  };
   o.policies = sub->add_option("--policies", opt.policies,
-                               "comma list (default scan,gupta,mdar,dar,der1,der2,der3; any of " +
+                               "comma list (default " + commas(defaults.policies) + "; any of " +
                                    policy_names_text() + "; `laxray policies`)")
                    ->delimiter(',');
-  o.occluders = sub->add_option("--occluders", opt.occluders, "occluder counts (default 2,4,6,8)")
+  o.occluders = sub->add_option("--occluders", opt.occluders,
+                                "occluder counts (default " + commas(defaults.occluders) + ")")
                     ->delimiter(',');
-  o.scenes = sub->add_option("--scenes", opt.scenes, "scenes per occluder count (default 50)");
-  o.seed = sub->add_option("--seed", opt.seed, "base seed (default 0)");
-  o.max_actions = sub->add_option("--max-actions", opt.max_actions, "action budget (default 10)");
-  o.reveal = sub->add_option("--reveal", opt.reveal,
-                             "visible fraction that counts as revealed (default 0.9)");
+  for (const auto& row : bench_section("", "bench").table->rows()) {
+    std::string flag = "--" + row.spec.key;
+    std::replace(flag.begin(), flag.end(), '_', '-');
+    const std::string help = row.spec.doc + " (default " + row.spec.format(row.get(defaults)) + ")";
+    o.protocol.push_back({row.spec.key, sub->add_option(flag, opt.protocol[row.spec.key], help)});
+  }
   o.horizons =
       sub->add_option("--horizons", opt.horizons, "DER sweep: adds der<h> for each h, e.g. 1,2,3")
           ->delimiter(',');
-  o.perception = sub->add_option("--perception", opt.perception, "oracle | fcn (default oracle)");
-  o.fcn_model = sub->add_option("--fcn-model", opt.fcn_model,
-                                "ONNX model for --perception fcn (default models/fcn.onnx)");
   o.shard = sub->add_option("--shard", opt.shard, "run shard i of n (0-based), e.g. 0/4");
   sub->add_option("--config", opt.config,
                   "scenario JSON (scenarios/*.json) with any of these options and a \"generator\" "
@@ -99,13 +115,9 @@ BenchConfig bench_config_of(const Options& opt, const Overrides& o) {
   if (!opt.config.empty()) apply_bench_config_json(config, read_json_file(opt.config), opt.config);
   if (o.policies->count()) config.policies = opt.policies;
   if (o.occluders->count()) config.occluders = opt.occluders;
-  if (o.scenes->count()) config.scenes = opt.scenes;
-  if (o.seed->count()) config.seed = opt.seed;
-  if (o.max_actions->count()) config.max_actions = opt.max_actions;
-  if (o.reveal->count()) config.reveal = opt.reveal;
+  for (const auto& [key, flag] : o.protocol)
+    if (flag->count()) apply_bench_flag(config, key, opt.protocol.at(key), flag->get_name());
   if (o.horizons->count()) config.horizons = opt.horizons;
-  if (o.perception->count()) config.perception = opt.perception;
-  if (o.fcn_model->count()) config.fcn_model = opt.fcn_model;
   if (!opt.noise.empty())
     config.noise = noise_model_from_json(read_json_file(opt.noise), opt.noise);
   if (o.shard->count()) parse_shard(opt.shard, config.shard_index, config.shard_count);

@@ -46,7 +46,7 @@ Json plan_json(const OptimalResult& r, const std::string& scene_path, int max_ac
 Run add_optimal_command(CLI::App& app) {
   struct Options {
     std::string scene, out;
-    int max_actions = 10;
+    int max_actions = kDefaultMaxActions;
     double reveal = kDefaultReveal;
     long max_states = OptimalOptions{}.max_states;
     int beam_width = OptimalOptions{}.beam_width;

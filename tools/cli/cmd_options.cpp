@@ -6,8 +6,6 @@
 #include <string>
 
 #include "laxray/bench/bench_options.hpp"
-#include "laxray/engine/generator.hpp"
-#include "laxray/engine/noise.hpp"
 #include "laxray/policies/policy.hpp"
 #include "laxray/tools/cli/commands.hpp"
 
@@ -30,22 +28,13 @@ std::string options_markdown() {
       "samples=16)`) accept. This page is the output of `laxray options`, generated from the "
       "option tables the parsers read (base/options.hpp); a test compares the two. Adding an "
       "option: docs/architecture.md.\n";
+  const BenchConfig defaults;
   for (const BenchSection& sec : bench_sections()) {
-    if (sec.name.empty()) {
-      s += "\n## The protocol (a scenario file's top level)\n\nAlso: `policies` (`laxray "
-           "policies`), `occluders`, `horizons`, `shard`, `generator`, `noise` and the sections "
-           "below.\n\n";
-    } else {
-      s += "\n## `" + sec.name + "`: " + sec.doc + "\n\n";
-    }
-    s += table_markdown(sec.table->docs(BenchConfig{}));
+    s += sec.name.empty() ? "\n## The protocol (a scenario file's top level)\n\n"
+                          : "\n## `" + sec.name + "`: " + sec.doc + "\n\n";
+    if (!sec.note.empty()) s += sec.note + "\n\n";
+    s += table_markdown(sec.table->docs(defaults));
   }
-  s += "\n## `generator`: the scenes (engine/generator.hpp)\n\nAlso `shelf` and `camera` "
-       "(objects, io/scene_io.hpp).\n\n";
-  s += table_markdown(generator_option_table().docs());
-  s += "\n## `noise`: the sensor model (engine/noise.hpp, docs/noise.md)\n\nA noise file's "
-       "keys; its `format`, `description` and `comment` are the file's own.\n\n";
-  s += table_markdown(noise_option_table().docs());
   return s;
 }
 
@@ -58,8 +47,8 @@ std::string policies_markdown() {
       "takes "
       "their keys.\n\n| policy | options | what it does |\n|---|---|---|\n";
   for (const PolicyInfo& p : built_in_policies()) {
-    std::string sections = p.privileged ? "optimal" : "candidates, history";
-    for (const std::string& sec : p.sections) sections += ", " + sec;
+    std::string sections;
+    for (const std::string& sec : p.sections) sections += (sections.empty() ? "" : ", ") + sec;
     s += "| `" + (p.name == "der" ? std::string("derN") : p.name) + "` | " + sections + " | " +
          p.summary + " |\n";
   }

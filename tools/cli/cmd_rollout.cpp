@@ -8,12 +8,12 @@
 #include "laxray/base/camera.hpp"
 #include "laxray/base/error.hpp"
 #include "laxray/bench/bench.hpp"
-#include "laxray/privileged/optimal.hpp"
 #include "laxray/bench/rollout.hpp"
 #include "laxray/io/atomic_file.hpp"
 #include "laxray/io/config_json.hpp"
 #include "laxray/io/scene_io.hpp"
 #include "laxray/perception/fcn_perception.hpp"
+#include "laxray/privileged/optimal.hpp"
 #include "laxray/tools/cli/commands.hpp"
 #include "laxray/tools/filmstrip.hpp"
 #include "laxray/tools/plot.hpp"
@@ -97,7 +97,7 @@ namespace {
 struct Options {
   std::string scene, policy, out, config;
   int occluders = -1, scene_index = -1;
-  int horizon = 1, max_actions = 10;
+  int horizon = 1, max_actions = kDefaultMaxActions;
   double reveal = kDefaultReveal;
   std::string perception = "oracle", fcn_model = "models/fcn.onnx";
   // section.key=value over the protocol's defaults (--set, and the --der-* / --unveil-* flags)
