@@ -10,6 +10,7 @@
 #include "laxray/base/error.hpp"
 #include "laxray/bench/bench.hpp"
 #include "laxray/bench/bench_options.hpp"
+#include "laxray/engine/env.hpp"
 #include "laxray/engine/generator.hpp"
 #include "laxray/engine/noise.hpp"
 #include "laxray/io/config_json.hpp"
@@ -113,6 +114,59 @@ TEST_CASE("options: --set values are JSON, else strings", "[options]") {
   CHECK_FALSE(c.policy.candidates.baseline_cover_rule);
   // and they reach the policies as the scenario file's keys do
   CHECK(bench_policy_options(c).belief.samples == 16);
+}
+
+TEST_CASE("options: --set reaches the generator and the noise model", "[options]") {
+  BenchConfig c;
+  // a scenario file's generator first: --set changes one key and keeps the others
+  apply_bench_config_json(c, Json::parse(R"({"generator": {"min_gap": 0.002}})"), "s.json");
+  apply_bench_setting(c, "generator.max_attempts=5", "--set");
+  CHECK(c.generator.max_attempts == 5);
+  CHECK(c.generator.min_gap == 0.002);
+  apply_bench_setting(c, "generator.cuboid_side_max=0.09", "--set");
+  CHECK(c.generator.objects.cuboid_side_max == 0.09);
+  apply_bench_setting(c, "noise.depth_sigma_base=0.001", "--set");
+  apply_bench_setting(c, "noise.seed=7", "--set");
+  CHECK(c.noise.depth_sigma_base == 0.001);
+  CHECK(c.noise.seed == 7);
+  finalize_bench_config(c);
+  const Json j = bench_config_to_json(c);
+  CHECK(j["generator"]["max_attempts"] == 5);
+  CHECK_FALSE(j["generator"].contains("occluders"));  // set per scene
+  CHECK(j["noise"]["depth_sigma_base"] == 0.001);
+  CHECK(j["noise"]["format"] == kNoiseFormat);
+  // bad values name the setting and the field, one form
+  CHECK_THROWS_WITH(apply_bench_setting(c, "generator.max_attempts=0", "--set"),
+                    "--set generator.max_attempts=0: generator.max_attempts must be an integer in "
+                    "[1, 2147483647] (got 0)");
+  CHECK_THROWS_WITH(apply_bench_setting(c, "noise.dropout_probability=2", "--set"),
+                    Catch::StartsWith("--set noise.dropout_probability=2: "
+                                      "noise.dropout_probability must be"));
+  CHECK_THROWS_WITH(apply_bench_setting(c, "generator.nope=1", "--set"),
+                    Catch::Contains("unknown generator key \"nope\""));
+  // the noise model's sensor-free default is not written
+  BenchConfig plain;
+  finalize_bench_config(plain);
+  CHECK_FALSE(bench_config_to_json(plain).contains("noise"));
+}
+
+TEST_CASE("options: the protocol's flags go through its rows", "[options]") {
+  BenchConfig c;
+  apply_bench_flag(c, "reveal", "0.8", "--reveal");
+  apply_bench_flag(c, "max_actions", "7", "--max-actions");
+  apply_bench_flag(c, "fcn_model", "7", "--fcn-model");  // a path, as it is
+  CHECK(c.reveal == 0.8);
+  CHECK(c.max_actions == 7);
+  CHECK(c.fcn_model == "7");
+  CHECK_THROWS_WITH(apply_bench_flag(c, "scenes", "1.5", "--scenes"),
+                    Catch::StartsWith("--scenes must be an integer"));
+  // the range is finalize's, naming the key as for a scenario file
+  apply_bench_flag(c, "reveal", "2", "--reveal");
+  CHECK_THROWS_WITH(finalize_bench_config(c), "bench.reveal must be a number in (0, 1] (got 2)");
+  // one default for each: the bench's, the env's and the rollout's
+  CHECK(BenchConfig{}.reveal == kDefaultReveal);
+  CHECK(BenchConfig{}.max_actions == kDefaultMaxActions);
+  CHECK(EnvConfig{}.max_actions == kDefaultMaxActions);
 }
 
 TEST_CASE("options: a result's config round-trips through the tables", "[options]") {

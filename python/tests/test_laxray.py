@@ -210,3 +210,16 @@ def test_compare_gate(tmp_path):
         laxray.compare(42, again)
     with pytest.raises(TypeError, match="alpha"):
         laxray.compare(base, again, alpha="0.05")
+
+
+def test_bench_generator_and_noise_sections():
+    # the generator and the noise model are option sections like the others (a dict each;
+    # noise may also name a file, as --noise)
+    r = laxray.bench(["dar"], occluders=[2], scenes=1, threads=1,
+                     generator={"max_attempts": 500}, noise={"depth_sigma_base": 0.001})
+    assert r["config"]["generator"]["max_attempts"] == 500
+    assert r["config"]["noise"]["depth_sigma_base"] == 0.001
+    with pytest.raises(laxray.Error, match=r"bench: generator\.max_attempts must be an integer"):
+        laxray.bench(["dar"], occluders=[2], scenes=1, generator={"max_attempts": 0})
+    with pytest.raises(laxray.Error, match=r"bench: reveal must be a number in \(0, 1\]"):
+        laxray.bench(["dar"], occluders=[2], scenes=1, reveal=2.0)
