@@ -98,7 +98,7 @@ namespace {
 struct Options {
   std::string scene, policy, out, config;
   int occluders = -1, scene_index = -1;
-  int horizon = 1, max_actions = 10;
+  int horizon = 1, max_actions = kDefaultMaxActions;
   double reveal = kDefaultReveal;
   std::string perception = "oracle", fcn_model = "models/fcn.onnx";
   // section.key=value over the protocol's defaults (--set, and the --der-* / --unveil-* flags)
