@@ -32,8 +32,9 @@ set(LAXRAY_SUPPORT_HEADERS
     engine/generator.hpp engine/noise.hpp engine/push.hpp engine/scene.hpp
     perception/column_coverage.hpp perception/consistency.hpp perception/objects.hpp
     perception/occupancy.hpp perception/pose_grid.hpp
-    policies/belief.hpp policies/candidates.hpp policies/gupta.hpp policies/history.hpp
-    policies/lookahead.hpp policies/random_pick.hpp policies/unveil.hpp)
+    policies/belief.hpp policies/candidates.hpp policies/policy_gupta.hpp policies/history.hpp
+    policies/lookahead.hpp policies/policy_random.hpp policies/policy_optimal.hpp
+    policies/unveil.hpp policies/policy_belief.hpp policies/policy_der.hpp policies/policy_unveil.hpp)
 set(LAXRAY_INSTALLED_HEADERS ${LAXRAY_PUBLIC_HEADERS} ${LAXRAY_SUPPORT_HEADERS})
 # the set is closed: an installed header that includes a project header which is not installed
 # would not compile in an outside project, so configuring stops here naming both (the

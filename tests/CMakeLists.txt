@@ -49,23 +49,29 @@ if(EXISTS /usr/bin/python3)
                                                 "bench_sigterm ok")
 endif()
 
+# The checks that read the source tree, compile include probes or force the libraries' CPU
+# dispatch test nothing the sanitizers instrument: they run in the normal build only
+# (LAXRAY_SOURCE_CHECKS), which keeps the sanitizer stage of CI short (docs/performance.md).
+if(LAXRAY_SANITIZE)
+  set(LAXRAY_SOURCE_CHECKS OFF)
+else()
+  set(LAXRAY_SOURCE_CHECKS ON)
+endif()
+
 # a stand-in for other machines: every library's CPU dispatch forced to other instruction sets,
-# and valgrind's virtual CPU (not under the sanitizers), give the CI baseline's trace hashes
-if(EXISTS /usr/bin/python3)
-  set(cross_machine_args)
-  if(LAXRAY_SANITIZE)
-    set(cross_machine_args --no-valgrind)
-  endif()
+# and valgrind's virtual CPU, give the CI baseline's trace hashes (Embree, OpenCV and glibc's
+# dispatch are not instrumented: not in the sanitizer build)
+if(EXISTS /usr/bin/python3 AND LAXRAY_SOURCE_CHECKS)
   add_test(NAME cross_machine_determinism
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cross_machine.sh $<TARGET_FILE:laxray>
-                   /usr/bin/python3 ${PROJECT_SOURCE_DIR} ${cross_machine_args})
+                   /usr/bin/python3 ${PROJECT_SOURCE_DIR})
   set_tests_properties(cross_machine_determinism
                        PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION "cross_machine ok")
 endif()
 
 # docs/regression.md's CI recipe: its commands and workflow steps run as written, a planted
 # regression fails the gate
-if(EXISTS /usr/bin/python3)
+if(EXISTS /usr/bin/python3 AND LAXRAY_SOURCE_CHECKS)
   add_test(NAME regression_recipe
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/regression_recipe_test.py
                    $<TARGET_FILE:laxray> ${PROJECT_SOURCE_DIR})
@@ -79,12 +85,12 @@ add_test(NAME generated_docs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/generated_
 set_tests_properties(generated_docs PROPERTIES PASS_REGULAR_EXPRESSION "generated_docs ok")
 
 # every relative link of README.md and docs/*.md resolves (files and heading anchors)
-if(EXISTS /usr/bin/python3)
+if(EXISTS /usr/bin/python3 AND LAXRAY_SOURCE_CHECKS)
   add_test(NAME doc_links COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/doc_links_test.py
                                   ${PROJECT_SOURCE_DIR})
 endif()
 # every figure README.md quotes from results/ (Table I's cells, the prose's headline numbers)
-if(EXISTS /usr/bin/python3)
+if(EXISTS /usr/bin/python3 AND LAXRAY_SOURCE_CHECKS)
   add_test(NAME readme_figures
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme_figures_test.py
                    ${PROJECT_SOURCE_DIR})
@@ -97,7 +103,7 @@ if(LAXRAY_PYTHON AND NOT LAXRAY_SANITIZE)
                                      ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/python)
   set_tests_properties(doc_snippets PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION "doc_snippets ok")
 endif()
-if(EXISTS /usr/bin/python3)
+if(EXISTS /usr/bin/python3 AND LAXRAY_SOURCE_CHECKS)
   add_test(NAME figures COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/figures_test.py
                                 ${PROJECT_SOURCE_DIR})
   set_tests_properties(figures PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
@@ -124,10 +130,12 @@ if(NOT LAXRAY_SANITIZE AND NOT LAXRAY_FUZZ)
                                                            PASS_REGULAR_EXPRESSION "install_probe ok")
 endif()
 
-include(${CMAKE_CURRENT_SOURCE_DIR}/layering.cmake)
-# JSON only in io/ and above: no layer below includes nlohmann
-add_test(NAME layering_json_only_in_io_and_above
-         COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR} -P
-                 ${CMAKE_CURRENT_SOURCE_DIR}/json_rule.cmake)
-set_tests_properties(layering_json_only_in_io_and_above PROPERTIES PASS_REGULAR_EXPRESSION
-                                                                   "json_rule ok")
+if(LAXRAY_SOURCE_CHECKS)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/layering.cmake)
+  # JSON only in io/ and above: no layer below includes nlohmann
+  add_test(NAME layering_json_only_in_io_and_above
+           COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR} -P
+                   ${CMAKE_CURRENT_SOURCE_DIR}/json_rule.cmake)
+  set_tests_properties(layering_json_only_in_io_and_above PROPERTIES PASS_REGULAR_EXPRESSION
+                                                                     "json_rule ok")
+endif()

@@ -33,6 +33,21 @@ Json dar_run(int threads, bool planted) {
   return bench_result_json(run_bench(config, run));
 }
 
+// a smaller protocol for the command's tests: DAR at {2, 6} x 40 scenes, planted = every P_t's
+// mass moved where nothing can hide (about 20 points fewer)
+Json small_run(bool planted) {
+  BenchConfig config;
+  config.policies = {"dar"};
+  config.occluders = {2, 6};
+  config.scenes = 40;
+  if (planted) {
+    config.perception_error.kind = PerceptionErrorOptions::Kind::kSpurious;
+    config.perception_error.strength = 1.0;
+  }
+  finalize_bench_config(config);
+  return bench_result_json(run_bench(config));
+}
+
 const Json& dar_entry(const Json& report) {
   REQUIRE(report.at("policies").size() == 1);
   const Json& p = report.at("policies")[0];
@@ -82,10 +97,10 @@ TEST_CASE("gate: a planted regression is caught, identical and neutral reruns pa
 TEST_CASE("gate: laxray compare's exit status, outputs and accepted regressions",
           "[regression][gate][cli]") {
   test::Scratch s("laxray_test_gate");
-  const Json baseline = dar_run(2, false);
+  const Json baseline = small_run(false);
   test::write_text(s("base.json"), baseline.dump(2) + "\n");
-  test::write_text(s("again.json"), dar_run(2, false).dump(2) + "\n");
-  test::write_text(s("planted.json"), dar_run(2, true).dump(2) + "\n");
+  test::write_text(s("again.json"), small_run(false).dump(2) + "\n");
+  test::write_text(s("planted.json"), small_run(true).dump(2) + "\n");
 
   // 0: no regression; the Markdown on stdout, one summary line on stderr
   const std::string pair = "'" + s("base.json") + "' '" + s("again.json") + "'";
