@@ -193,7 +193,9 @@ std::string compare_summary_line(const Json& r) {
         "no regression in " + std::to_string(k) + " policies (" + std::to_string(pairs) + " pairs";
     if (k > 0)
       line +=
-          "; smallest detectable drop " + format("%.1f", lo) + "-" + format("%.1f", hi) + " points";
+          "; smallest detectable drop " + format("%.1f", lo) +
+          (format("%.1f", hi) != format("%.1f", lo) ? "-" + format("%.1f", hi) : std::string()) +
+          " points";
     line += ")";
   }
   const Json& un = r["unpaired"];
