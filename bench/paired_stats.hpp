@@ -13,8 +13,9 @@ namespace laxray {
 // binary outcomes on n = a + b + c + d units: a = both succeeded, b = the first only, c = the
 // second only, d = neither. With b~ = (b + 1) / (n + 2) and c~ = (c + 1) / (n + 2): centre c~ - b~,
 // half-width z sqrt((b~ + c~ - (c~ - b~)^2) / (n + 2)), clamped to [-1, 1]. It depends on the
-// discordant pairs only, so an identical rerun's interval narrows as n grows (Newcombe's hybrid
-// interval does not). [0, 0] when n = 0.
+// discordant pairs and n only, so an identical rerun's interval narrows as n grows; Newcombe's
+// hybrid interval, with no discordant pairs, is as wide as the Wilson intervals' asymmetry,
+// which depends on the success rate instead ([0, 0] at 50 %). [0, 0] when n = 0.
 Interval paired_difference_interval(long a, long b, long c, long d, double z = kZ95);
 
 // the standard normal quantile Phi^-1(p) for p in (0, 1) (bisection on erfc to full precision)
