@@ -70,14 +70,20 @@ std::string markdown(py::handle report) {
       py::module_::import("json").attr("dumps")(report).cast<std::string>(), "compare_markdown");
   if (j.value("format", "") != kCompareFormat)
     throw Error(std::string("compare_markdown: report is not a ") + kCompareFormat + " report");
-  return compare_markdown(j);
+  // a dict with the format but not the report's fields (or of other types) is bad input too
+  try {
+    return compare_markdown(j);
+  } catch (const Json::exception& e) {
+    throw Error(std::string("compare_markdown: report is not a whole laxray.compare report (") +
+                e.what() + ")");
+  }
 }
 
 }  // namespace
 
 void py_bind_compare(py::module_& m) {
-  m.def("compare", &compare, py::arg("baseline"), py::arg("candidate"),
-        py::arg("alpha") = 0.05, py::arg("margin") = py::none(), py::arg("gate_cells") = false,
+  m.def("compare", &compare, py::arg("baseline"), py::arg("candidate"), py::arg("alpha") = 0.05,
+        py::arg("margin") = py::none(), py::arg("gate_cells") = false,
         "the success-rate gate, as `laxray compare`: pair two bench results (paths or the dicts "
         "laxray.bench returns) scene by scene and return the report JSON (a dict; its "
         "'regressed' is the gate's verdict). alpha: family-wise error rate (Holm); margin: "

@@ -210,6 +210,9 @@ def test_compare_gate(tmp_path):
         laxray.compare(42, again)
     with pytest.raises(TypeError, match="alpha"):
         laxray.compare(base, again, alpha="0.05")
+    # a report cut short is one laxray.Error, not the JSON library's exception
+    with pytest.raises(laxray.Error, match="not a whole laxray.compare report"):
+        laxray.compare_markdown({"format": "laxray.compare/1"})
 
 
 def test_bench_generator_and_noise_sections():
