@@ -53,7 +53,8 @@ Run add_compare_command(CLI::App& app) {
         throw Error(
             "compare: --accept-regression needs --write-baseline (the file it is recorded in)");
       opt->compare.margin = opt->margin;
-      candidate = read_json_file(opt->candidate);
+      // the candidate is read again only to be written as the new baseline
+      if (!opt->write_baseline.empty()) candidate = read_json_file(opt->candidate);
       report = compare_bench_files(opt->baseline, opt->candidate, opt->compare);
       const bool regressed = report["regressed"].get<bool>();
       const bool accepted = regressed && !opt->accept_reason.empty();
