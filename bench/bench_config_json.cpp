@@ -208,6 +208,11 @@ void finalize_bench_config(BenchConfig& c) {
     throw Error(
         "bench: history.values \"pose_counts\" needs the exact oracle's target poses "
         "(perception \"oracle\", no perception_error)");
+  if (c.policy.der.values == DerOptions::Values::kPoseCounts &&
+      (c.perception != "oracle" || c.perception_error.enabled()))
+    throw Error(
+        "bench: der.values \"pose_counts\" needs the exact oracle's target poses "
+        "(perception \"oracle\", no perception_error)");
 }
 
 Json bench_config_to_json(const BenchConfig& c) {

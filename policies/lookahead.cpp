@@ -60,6 +60,12 @@ bool no_mass(const std::vector<double>& p) {
   return true;
 }
 
+int flagged(const std::vector<uint8_t>& flags) {
+  int n = 0;
+  for (uint8_t f : flags) n += f ? 1 : 0;
+  return n;
+}
+
 }  // namespace
 
 ObservationKey observation_key(const Observation& obs) {
@@ -199,6 +205,7 @@ int Lookahead::add_node(const ObservationKey& key, Occupancy occ) {
   n.key = key;
   n.occ = std::move(occ);
   n.occ.p2d.clear();  // P(x) is all the lookahead reads
+  if (options_.values == DerOptions::Values::kPoseCounts) n.poses = flagged(n.occ.consistent);
   nodes_.push_back(std::move(n));
   ++stats_.nodes;
   const int c = static_cast<int>(nodes_.size()) - 1;
@@ -257,6 +264,16 @@ void Lookahead::predict_children(int node, bool keep_observation) {
   }
 }
 
+std::vector<double> Lookahead::encode_child(const std::vector<double>& history, int c) const {
+  const Node& n = nodes_[static_cast<size_t>(c)];
+  if (options_.values == DerOptions::Values::kDistribution) return encode(history, n.occ.p1d);
+  // P̂ n̂ / n_t: the child's pose counts on the decision's scale (no root poses: no mass to keep)
+  std::vector<double> scaled = n.occ.p1d;
+  const double factor = root_poses_ > 0 ? static_cast<double>(n.poses) / root_poses_ : 0.0;
+  for (double& v : scaled) v *= factor;
+  return encode(history, scaled);
+}
+
 double Lookahead::best_after(int node, const std::vector<double>& history, int levels) {
   const double here = objective(history);
   if (levels == 0) return here;
@@ -272,7 +289,7 @@ double Lookahead::best_after(int node, const std::vector<double>& history, int l
     std::vector<double> best_history;
     for (size_t k = 0; k < count; ++k) {
       const int c = child(node, k, levels > 1);
-      std::vector<double> h = encode(history, nodes_[static_cast<size_t>(c)].occ.p1d);
+      std::vector<double> h = encode_child(history, c);
       const double e = objective(h);
       if (e < best - 1e-12) {
         best = e;
@@ -285,8 +302,7 @@ double Lookahead::best_after(int node, const std::vector<double>& history, int l
   double best = INFINITY;
   for (size_t k = 0; k < count && best > 0; ++k) {
     const int c = child(node, k, levels > 1);
-    best = std::min(
-        best, best_after(c, encode(history, nodes_[static_cast<size_t>(c)].occ.p1d), levels - 1));
+    best = std::min(best, best_after(c, encode_child(history, c), levels - 1));
   }
   return best;
 }
@@ -299,6 +315,13 @@ std::vector<double> Lookahead::scores(const Observation& root, const Occupancy& 
   index_.clear();
   stats_ = {};
   scratch_of_ = -1;
+  if (options_.values == DerOptions::Values::kPoseCounts) {
+    root_poses_ = flagged(root_occ.consistent);
+    if (root_poses_ == 0 && !no_mass(root_occ.p1d))
+      throw Error(
+          "der.values = pose_counts needs a perception with target poses (the exact oracle); "
+          "this one reports none");
+  }
   // the root's candidates are the policy's (futile pushes already dropped)
   Node r;
   r.obs = std::make_shared<const Observation>(root);
@@ -313,7 +336,7 @@ std::vector<double> Lookahead::scores(const Observation& root, const Occupancy& 
   out.reserve(first.size());
   for (size_t k = 0; k < first.size(); ++k) {
     const int c = child(0, k, n > 1);
-    out.push_back(best_after(c, encode(history, nodes_[static_cast<size_t>(c)].occ.p1d), n - 1));
+    out.push_back(best_after(c, encode_child(history, c), n - 1));
   }
   return out;
 }

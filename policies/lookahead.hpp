@@ -110,6 +110,7 @@ class Lookahead {
     std::vector<PushAction> candidates;
     std::vector<int> children;     // node of each candidate, -1 until predicted
     std::vector<PixelRect> boxes;  // (256) label_box(*obs, label), found on first use
+    int poses = 0;                 // the poses occ's P̂ is spread over (der.values pose_counts)
   };
   struct KeyHash {
     size_t operator()(const ObservationKey& k) const { return static_cast<size_t>(k.a ^ k.b); }
@@ -124,6 +125,9 @@ class Lookahead {
   int add_node(const ObservationKey& key, Occupancy occ);
   const std::vector<PushAction>& candidates_of(int node);
   double best_after(int node, const std::vector<double>& history, int levels);
+  // the history after the step to node `c`: encode(history, c's P̂), with der.values pose_counts
+  // P̂ first put on the decision's scale (times c's poses over the root's)
+  std::vector<double> encode_child(const std::vector<double>& history, int c) const;
 
   Perception& perception_;
   NextObservationModel& model_;
@@ -136,6 +140,7 @@ class Lookahead {
   // between predictions) instead of into a new copy
   Observation scratch_;
   int scratch_of_ = -1;
+  int root_poses_ = 0;  // the poses of the decision's P_t (der.values pose_counts)
 };
 
 }  // namespace laxray

@@ -32,7 +32,12 @@ const OptionTable<DerOptions>& der_option_table() {
                 "first pushes whose c tie: DAR's area reduction, or candidate order")
         .choice("cover_rule", &D::cover_rule,
                 {{"dar", D::CoverRule::kDar}, {"none", D::CoverRule::kNone}},
-                "DAR's rule (never cover a partly seen target more) for DER-n too, or not");
+                "DAR's rule (never cover a partly seen target more) for DER-n too, or not")
+        .choice(
+            "values", &D::values,
+            {{"distribution", D::Values::kDistribution}, {"pose_counts", D::Values::kPoseCounts}},
+            "a predicted step's minimum over the normalised P-hat, or over pose counts on the "
+            "decision's scale");
     return t;
   }();
   return table;
@@ -62,6 +67,10 @@ const char* der_tie_break_name(DerOptions::TieBreak t) {
 }
 const char* der_cover_rule_name(DerOptions::CoverRule c) {
   return c == DerOptions::CoverRule::kDar ? "dar" : "none";
+}
+
+const char* der_values_name(DerOptions::Values v) {
+  return v == DerOptions::Values::kDistribution ? "distribution" : "pose_counts";
 }
 
 DerOptions::Entropy parse_der_entropy(const std::string& text, const std::string& field) {

@@ -25,6 +25,13 @@ struct DerOptions {
   // spreads P̂ over more poses, which lowers the minimum's entropy), so without the rule DER-n
   // can uncover and re-cover a target until its budget ends.
   enum class CoverRule { kDar, kNone } cover_rule = CoverRule::kDar;
+  // what a predicted step's history minimum is taken over: the predicted observation's
+  // normalised P̂ (the paper's "normalized sum", the default), or pose counts, P̂ times the poses
+  // it is spread over, put on the decision's scale (divided by the poses of P_t): a column keeps
+  // the count of poses still possible in it, so a push that creates new hiding places (two
+  // occluders pushed into contact) no longer lowers the columns still possible by spreading P̂
+  // over poses the history has ruled out. Needs a perception with poses (the exact oracle).
+  enum class Values { kDistribution, kPoseCounts } values = Values::kDistribution;
 };
 
 // its keys (a scenario's "der" object, laxray.Policy("derN", **options), docs/options.md)
@@ -40,5 +47,6 @@ DerOptions::Lookahead parse_der_lookahead(const std::string& text, const std::st
 DerOptions::TieBreak parse_der_tie_break(const std::string& text, const std::string& field);
 const char* der_cover_rule_name(DerOptions::CoverRule c);
 DerOptions::CoverRule parse_der_cover_rule(const std::string& text, const std::string& field);
+const char* der_values_name(DerOptions::Values v);
 
 }  // namespace laxray

@@ -504,3 +504,51 @@ TEST_CASE("predict: into a scratch copy equals a fresh prediction and undoes exa
   CHECK(changed.empty());
   CHECK(scratch.labels == obs.labels);
 }
+
+// der.values pose_counts: a predicted step's minimum over P̂ n̂ / n_t (pose counts on the
+// decision's scale), against that computed by hand from the prediction and the full oracle; some
+// pushes create poses the root did not have (two occluders pushed into contact), and the
+// reading's scores differ from the default's
+TEST_CASE("der-1 pose counts: the minimum over pose counts, by hand", "[der]") {
+  auto poses = [](const Occupancy& o) {
+    int n = 0;
+    for (uint8_t f : o.consistent) n += f ? 1 : 0;
+    return n;
+  };
+  int checked = 0, creates_poses = 0, differs = 0;
+  for (int occluders : {2, 3})
+    for (int k = 0; k < 4; ++k) {
+      const Scene scene = generated(occluders, 20 + k);
+      const Observation obs = observe(scene);
+      OraclePerception brute(PoseGrid{}, OccupancyOptions{}, shared_cache());
+      const Occupancy root = brute.predict(obs);
+      const std::vector<double>& history = root.p1d;  // P'_0 = P_0
+      const std::vector<float> empty = empty_shelf_depth(obs.camera, obs.shelf);
+      const std::vector<PushAction> first = candidate_pushes(obs, estimate_objects(obs));
+      OraclePerception fast(PoseGrid{}, OccupancyOptions{}, shared_cache());
+      ImagePrediction model;
+      DerOptions counts;
+      counts.values = DerOptions::Values::kPoseCounts;
+      Lookahead by_counts(fast, model, CandidateOptions{}, counts);
+      Lookahead by_distribution(fast, model, CandidateOptions{}, DerOptions{});
+      const std::vector<double> got = by_counts.scores(obs, fast.predict(obs), first, history, 1);
+      const std::vector<double> paper =
+          by_distribution.scores(obs, fast.predict(obs), first, history, 1);
+      for (size_t i = 0; i < first.size(); ++i) {
+        const Occupancy next =
+            brute.predict(predict_after_push(obs, empty, first[i]), PredictMode::kHypothetical);
+        std::vector<double> scaled = next.p1d;
+        for (double& v : scaled) v *= static_cast<double>(poses(next)) / poses(root);
+        CHECK(got[i] == Approx(paper_entropy(history_min(history, scaled))).margin(1e-12));
+        bool new_pose = false;
+        for (size_t p = 0; p < next.consistent.size(); ++p)
+          new_pose = new_pose || (next.consistent[p] && !root.consistent[p]);
+        creates_poses += new_pose ? 1 : 0;
+        differs += std::abs(got[i] - paper[i]) > 1e-9 ? 1 : 0;
+        ++checked;
+      }
+    }
+  CHECK(checked >= 10);
+  CHECK(creates_poses > 0);
+  CHECK(differs > 0);
+}
