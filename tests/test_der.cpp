@@ -551,4 +551,9 @@ TEST_CASE("der-1 pose counts: the minimum over pose counts, by hand", "[der]") {
   CHECK(checked >= 10);
   CHECK(creates_poses > 0);
   CHECK(differs > 0);
+  // the bench refuses it with a perception without poses
+  BenchConfig bc;
+  bc.policy.der.values = DerOptions::Values::kPoseCounts;
+  bc.perception = "fcn";
+  CHECK_THROWS_WITH(finalize_bench_config(bc), Catch::Contains("der.values \"pose_counts\""));
 }
