@@ -187,6 +187,7 @@ RolloutResult run_bench_rollout(const BenchConfig& cfg, const std::string& polic
   RolloutConfig rc;
   rc.max_actions = cfg.max_actions;
   rc.reveal = cfg.reveal;
+  rc.threshold = cfg.counting.threshold;
   rc.noise = &cfg.noise;
   rc.noise_key = scene_seed;
   rc.keep_frames = keep_frames;
@@ -232,13 +233,14 @@ RolloutResult run_bench_rollout(const BenchConfig& cfg, const std::string& polic
 }
 
 RolloutRecord bench_rollout_record(const std::string& policy, int occluders, int scene,
-                                   uint64_t scene_seed, const RolloutResult& r) {
+                                   uint64_t scene_seed, const RolloutResult& r,
+                                   const StepCounting& counting) {
   return RolloutRecord{policy,
                        occluders,
                        scene,
                        scene_seed,
                        r.success,
-                       static_cast<int>(r.steps.size()),
+                       counted_steps(r, counting),
                        r.final_visible_fraction,
                        r.termination,
                        trace_hash(r),

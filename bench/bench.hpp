@@ -90,9 +90,10 @@ RolloutResult run_bench_rollout(const BenchConfig& config, const std::string& po
                                 const std::shared_ptr<const SilhouetteCache>& cache,
                                 const std::shared_ptr<const FcnModel>& fcn_model, bool keep_frames,
                                 double* perception_seconds = nullptr);
-// the result file's record of a rollout
+// the result file's record of a rollout, its steps counted by `counting` (step_counting.hpp)
 RolloutRecord bench_rollout_record(const std::string& policy, int occluders, int scene,
-                                   uint64_t scene_seed, const RolloutResult& result);
+                                   uint64_t scene_seed, const RolloutResult& result,
+                                   const StepCounting& counting = {});
 
 struct BenchRunOptions {
   int threads = 0;                    // 0: the OpenMP default

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "laxray/bench/step_counting.hpp"
 #include "laxray/engine/generator.hpp"
 #include "laxray/engine/noise.hpp"
 #include "laxray/perception/occupancy.hpp"
@@ -24,6 +25,8 @@ struct BenchConfig {
   uint64_t seed = 0;
   int max_actions = kDefaultMaxActions;
   double reveal = kDefaultReveal;
+  // how the reported steps are counted and when the threshold is tested (step_counting.hpp)
+  StepCounting counting;
   std::vector<int> horizons;          // DER sweep: adds der<h>; folded into policies by finalize
   std::string perception = "oracle";  // oracle | fcn
   std::string fcn_model = "models/fcn.onnx";  // with perception fcn (its card beside it)

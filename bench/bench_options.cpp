@@ -15,6 +15,22 @@ namespace {
 
 using B = BenchConfig;
 
+// the readings of how Table I counts steps (step_counting.hpp), as top-level keys
+OptionTable<StepCounting> step_counting_table() {
+  using S = StepCounting;
+  OptionTable<S> t;
+  t.flag("count_final_observation", &S::final_observation,
+         "the observation that ends a rollout counts as a step too (false: a step is a push)")
+      .flag("count_futile_pushes", &S::futile_pushes,
+            "a push that moved nothing counts as a step (true: every executed push does)")
+      .choice(
+          "threshold_check", &S::threshold,
+          {{"after_push", S::Threshold::kAfterPush}, {"before_push", S::Threshold::kBeforePush}},
+          "the reveal test on each push's new observation, the last allowed push's included, "
+          "or only on those a decision is made on (a reveal by the budget's last push fails)");
+  return t;
+}
+
 OptionTable<B> top_level() {
   OptionTable<B> t;
   t.integer("scenes", &B::scenes, closed(1, INT_MAX), "scenes per occluder count")
@@ -22,6 +38,7 @@ OptionTable<B> top_level() {
       .integer("max_actions", &B::max_actions, closed(0, 1000000), "pushes before a rollout fails")
       .real("reveal", &B::reveal, open_closed(0, 1),
             "visible fraction of the target that counts as revealed")
+      .include(&B::counting, step_counting_table())
       .choice("perception", &B::perception, {"oracle", "fcn"},
               "the exact oracle or the learned FCN (fcn_model)")
       .text("fcn_model", &B::fcn_model, "ONNX model of perception fcn (its card beside it)");

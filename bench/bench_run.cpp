@@ -252,7 +252,8 @@ void run_rollouts(BenchRun& b) {
       const RolloutResult r =
           run_bench_rollout(b.cfg, policy, b.scenes[u], t.scene_seed, b.caches[b.cache_of[u]],
                             b.fcn_model, false, &perception_seconds);
-      RolloutRecord rec = bench_rollout_record(policy, b.occluders_of(t), t.scene, t.scene_seed, r);
+      RolloutRecord rec =
+          bench_rollout_record(policy, b.occluders_of(t), t.scene, t.scene_seed, r, b.cfg.counting);
       if (!b.options.traces_dir.empty()) {
         Json trace = rollout_to_json(r, true);
         trace["occluders"] = b.occluders_of(t);

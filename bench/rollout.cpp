@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 
@@ -65,6 +66,11 @@ RolloutResult run_rollout(const Scene& scene, Policy& policy, const RolloutConfi
   r.initial_visible_fraction = env.visible_fraction();
   r.termination = "budget";
   while (true) {
+    // the threshold tested only before a decision: the budget ends the rollout first, so the
+    // observation after its last push is not tested
+    if (config.threshold == StepCounting::Threshold::kBeforePush &&
+        env.steps() >= config.max_actions)
+      break;
     if (env.revealed()) {
       r.termination = "revealed";
       break;
@@ -106,6 +112,13 @@ RolloutResult run_rollout(const Scene& scene, Policy& policy, const RolloutConfi
   r.success = r.termination == "revealed";
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
+}
+
+int counted_steps(const RolloutResult& r, const StepCounting& counting) {
+  int n = counting.final_observation ? 1 : 0;
+  for (const StepRecord& s : r.steps)
+    if (counting.futile_pushes || std::abs(s.actual_distance) >= kFutilePushDistance) ++n;
+  return n;
 }
 
 Json rollout_to_json(const RolloutResult& r, bool with_timing) {

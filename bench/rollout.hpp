@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "laxray/bench/step_counting.hpp"
 #include "laxray/engine/env.hpp"
 #include "laxray/engine/noise.hpp"
 #include "laxray/engine/scene.hpp"
@@ -21,7 +22,10 @@ namespace laxray {
 struct RolloutConfig {
   int max_actions = kDefaultMaxActions;
   double reveal = kDefaultReveal;  // visible fraction that counts as revealed
-  bool keep_frames = false;        // keep each step's images and distributions (for filmstrips)
+  // when the reveal threshold is tested (step_counting.hpp; the default tests every push's new
+  // observation, the last allowed push's included)
+  StepCounting::Threshold threshold = StepCounting::Threshold::kAfterPush;
+  bool keep_frames = false;  // keep each step's images and distributions (for filmstrips)
   // sensor noise on what the policy sees (engine/noise.hpp); null or all zero: none. With noise
   // a chosen mask is mapped to the object most of its pixels truly show (-1: none, no push).
   const NoiseModel* noise = nullptr;
@@ -80,6 +84,9 @@ struct RolloutResult {
 
 // the rollout: `policy` stepping an Env (engine/env.hpp) reset to `scene`
 RolloutResult run_rollout(const Scene& scene, Policy& policy, const RolloutConfig& config);
+// the steps a bench reports for `result` (step_counting.hpp): its pushes, less those that moved
+// nothing unless counted, plus the final observation when counted
+int counted_steps(const RolloutResult& result, const StepCounting& counting);
 // the trace's record of one step: the decision and what its push did
 StepRecord step_record(const Decision& decision, const EnvStep& step, double decision_seconds);
 // the Env a rollout steps (max_actions, reveal, noise, shaded frames with keep_frames)

@@ -34,7 +34,17 @@ const OptionTable<CandidateOptions>& candidate_option_table() {
                 "the blade's slot must be free from the opening to the object's seen front, "
                 "its estimated mid-depth (ours) or its estimated back")
         .real("slot_width", &C::slot_width, closed(1, 4),
-              "the blade's slot width, in blade thicknesses");
+              "the blade's slot width, in blade thicknesses")
+        .choice("area_ties", &C::area_ties, {{"first", C::Ties::kFirst}, {"last", C::Ties::kLast}},
+                "DAR's, M-DAR's and Gupta-2013's ties of area reduction: the first push in "
+                "candidate order (ours) or the last")
+        .choice("scan_ties", &C::scan_ties, {{"first", C::Ties::kFirst}, {"last", C::Ties::kLast}},
+                "Scan's ties (equal distances; equal object pixels in both image halves): the "
+                "first in candidate order, +x first (ours), or the last")
+        .choice("mdar_undo", &C::mdar_undo,
+                {{"allow", C::MdarUndo::kAllow}, {"next_best", C::MdarUndo::kNextBest}},
+                "M-DAR's best push undoing its last (the same object back): take it (ours) or "
+                "the best other push");
     return t;
   }();
   return table;

@@ -42,6 +42,19 @@ struct CandidateOptions {
   enum class SlotDepth { kFront, kMid, kBack };
   SlotDepth slot_depth = SlotDepth::kMid;
   double slot_width = 1.0;
+  // Ties (the paper names none): among pushes whose scores agree within 1e-12, the first in
+  // candidate order (label order, and for each object the push to +x before the push to -x:
+  // ours) or the last. area_ties is DAR's, M-DAR's and Gupta-2013's (their area reduction);
+  // scan_ties is Scan's, for its pushes of equal distance and for its first side when both
+  // halves of the image show as many object pixels (first: towards +x)
+  enum class Ties { kFirst, kLast };
+  Ties area_ties = Ties::kFirst;
+  Ties scan_ties = Ties::kFirst;
+  // M-DAR when its best push undoes its last (the same object pushed back the other way; the
+  // paper gives M-DAR no memory and says nothing of it): kAllow takes it (ours), kNextBest the
+  // best other push (the undo only when it is the one push left)
+  enum class MdarUndo { kAllow, kNextBest };
+  MdarUndo mdar_undo = MdarUndo::kAllow;
 };
 
 // its keys (a scenario's "candidates" object, every policy's keywords, docs/options.md)

@@ -291,6 +291,41 @@ double Lookahead::best_after(int node, const std::vector<double>& history, int l
   return best;
 }
 
+std::vector<PushAction> Lookahead::continuation(size_t k, const std::vector<double>& history,
+                                                int n) {
+  std::vector<PushAction> out;
+  int node = child(0, k, n > 1);
+  std::vector<double> h = encode(history, nodes_[static_cast<size_t>(node)].occ.p1d);
+  const bool greedy = options_.lookahead == DerOptions::Lookahead::kGreedy;
+  // each level: the push whose best value below (greedy: whose own entropy) is lowest, as
+  // best_after chose it
+  for (int levels = n - 1; levels > 0; --levels) {
+    if (options_.entropy == DerOptions::Entropy::kPaper && no_mass(h)) break;
+    const size_t count = candidates_of(node).size();
+    if (count == 0) break;
+    if (perception_.batches()) predict_children(node, levels > 1);
+    double best = INFINITY;
+    size_t best_k = 0;
+    int best_child = -1;
+    std::vector<double> best_history;
+    for (size_t j = 0; j < count; ++j) {
+      const int c = child(node, j, levels > 1);
+      std::vector<double> hj = encode(h, nodes_[static_cast<size_t>(c)].occ.p1d);
+      const double v = greedy ? objective(hj) : best_after(c, hj, levels - 1);
+      if (v < best - (greedy ? 1e-12 : 0.0)) {
+        best = v;
+        best_k = j;
+        best_child = c;
+        best_history = std::move(hj);
+      }
+    }
+    out.push_back(nodes_[static_cast<size_t>(node)].candidates[best_k]);
+    node = best_child;
+    h = std::move(best_history);
+  }
+  return out;
+}
+
 std::vector<double> Lookahead::scores(const Observation& root, const Occupancy& root_occ,
                                       const std::vector<PushAction>& first,
                                       const std::vector<double>& history, int n) {

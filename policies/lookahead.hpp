@@ -89,6 +89,11 @@ class Lookahead {
                              const std::vector<PushAction>& first,
                              const std::vector<double>& history, int n);
 
+  // after scores(): the pushes that follow first[k] in its best sequence (the first of equals at
+  // each level; with the greedy lookahead its greedy continuation), at most n - 1 of them (fewer
+  // where a branch runs out of pushes or reaches entropy 0 with the paper's encoding)
+  std::vector<PushAction> continuation(size_t k, const std::vector<double>& history, int n);
+
   // the objective and the history encoding of the chosen variant
   double objective(const std::vector<double>& history) const;
   std::vector<double> encode(const std::vector<double>& history,

@@ -32,7 +32,11 @@ const OptionTable<DerOptions>& der_option_table() {
                 "first pushes whose c tie: DAR's area reduction, or candidate order")
         .choice("cover_rule", &D::cover_rule,
                 {{"dar", D::CoverRule::kDar}, {"none", D::CoverRule::kNone}},
-                "DAR's rule (never cover a partly seen target more) for DER-n too, or not");
+                "DAR's rule (never cover a partly seen target more) for DER-n too, or not")
+        .choice("execute", &D::execute,
+                {{"first", D::Execute::kFirst}, {"sequence", D::Execute::kSequence}},
+                "a decision's first push, then a new plan (ours), or its whole planned n-push "
+                "sequence, one push per observation, before planning again");
     return t;
   }();
   return table;
@@ -98,6 +102,20 @@ class DerPolicy : public MemoryPolicy {
           !covers_seen_target_more(set.estimate, *set.estimate.find(a.label), a))
         cands.push_back(a);
     d.candidates = static_cast<int>(cands.size());
+    // der.execute sequence: the plan's next push while it is still a candidate
+    if (!plan_.empty()) {
+      const PushAction next = plan_.front();
+      plan_.erase(plan_.begin());
+      for (const PushAction& a : cands)
+        if (a.label == next.label && a.side == next.side) {
+          d.action = a;
+          d.has_action = true;
+          d.score = plan_score_;
+          remember_push(memory_, d, set.estimate);
+          return d;
+        }
+      plan_.clear();
+    }
     NextObservationModel& model =
         options_.next_observation ? *options_.next_observation : image_prediction_;
     Lookahead lookahead(perception_, model, options_.candidates, options_.der);
@@ -105,6 +123,7 @@ class DerPolicy : public MemoryPolicy {
         lookahead.scores(obs, occ, cands, d.history_after, options_.horizon);
     const bool by_area = options_.der.tie_break == DerOptions::TieBreak::kAreaReduction;
     double best = INFINITY, best_reduction = -INFINITY;
+    size_t chosen = 0;
     for (size_t k = 0; k < cands.size(); ++k) {
       const PushAction& a = cands[k];
       const double score = scores[k];
@@ -116,14 +135,56 @@ class DerPolicy : public MemoryPolicy {
         d.action = a;
         d.has_action = true;
         d.score = score;
+        chosen = k;
       }
+    }
+    if (d.has_action && options_.der.execute == DerOptions::Execute::kSequence) {
+      plan_ = lookahead.continuation(chosen, d.history_after, options_.horizon);
+      plan_score_ = d.score;
     }
     remember_push(memory_, d, set.estimate);
     return d;
   }
 
+ protected:
+  // the rest of a planned sequence (der.execute sequence), saved only while there is one
+  void reset_own() override { plan_.clear(); }
+  std::vector<std::string> own_keys() const override { return {"der_plan", "der_plan_score"}; }
+  void save_own(PolicyState& s) const override {
+    if (plan_.empty()) return;
+    std::vector<double>& v = s["der_plan"];
+    for (const PushAction& a : plan_)
+      v.insert(v.end(), {static_cast<double>(a.label), static_cast<double>(a.side)});
+    s["der_plan_score"] = {plan_score_};
+  }
+  void restore_own(const PolicyState& s, const std::string& source) override {
+    plan_.clear();
+    auto it = s.find("der_plan");
+    if (it == s.end()) return;
+    const std::vector<double>& v = it->second;
+    if (v.size() % 2 != 0)
+      throw Error(source + ".der_plan must hold 2 numbers per push (label, side)");
+    for (size_t i = 0; i < v.size(); i += 2) {
+      if (!(v[i] >= 1 && v[i] <= 255 && v[i] == std::floor(v[i])))
+        throw Error(source + ".der_plan[" + std::to_string(i / 2) +
+                    "].label must be an integer in [1, 255]");
+      if (v[i + 1] != -1 && v[i + 1] != 1)
+        throw Error(source + ".der_plan[" + std::to_string(i / 2) + "].side must be -1 or 1");
+      PushAction a;
+      a.label = static_cast<uint8_t>(v[i]);
+      a.side = static_cast<int>(v[i + 1]);
+      plan_.push_back(a);
+    }
+    auto score = s.find("der_plan_score");
+    if (score == s.end() || score->second.size() != 1 || !std::isfinite(score->second[0]))
+      throw Error(source + ".der_plan_score must be one finite number (with der_plan)");
+    plan_score_ = score->second[0];
+  }
+
  private:
   ImagePrediction image_prediction_;  // the paper's prediction, unless options say otherwise
+  std::vector<PushAction> plan_;      // the planned pushes still to execute (object and side)
+  double plan_score_ = 0;             // the plan's ĉ(t+n)
 };
 
 }  // namespace

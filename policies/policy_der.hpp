@@ -25,6 +25,13 @@ struct DerOptions {
   // spreads P̂ over more poses, which lowers the minimum's entropy), so without the rule DER-n
   // can uncover and re-cover a target until its budget ends.
   enum class CoverRule { kDar, kNone } cover_rule = CoverRule::kDar;
+  // What a decision executes: its first push, then a new plan on the next observation (§IV-B
+  // "chooses the action it predicts will produce the smallest entropy": ours), or the whole
+  // planned sequence, one push per observation, before planning again. A planned push is
+  // executed as the present observation's candidate of the same object and blade side (its
+  // distance the paper's rule on what is seen now); when that push is no candidate any more
+  // (its object out of view, no room, the cover rule) the plan is dropped and a new one made.
+  enum class Execute { kFirst, kSequence } execute = Execute::kFirst;
 };
 
 // its keys (a scenario's "der" object, laxray.Policy("derN", **options), docs/options.md)

@@ -17,14 +17,17 @@ class ScanPolicy : public MemoryPolicy {
 
   Decision decide(const Observation& obs) override {
     Decision d = perceive(perception_, obs, memory_, true, nullptr, options_.history);
-    if (direction_ == 0) direction_ = less_occluded_side(obs);
+    // ties (candidates.scan_ties): the first in candidate order (+x first) or the last
+    const bool last_of_ties = options_.candidates.scan_ties == CandidateOptions::Ties::kLast;
+    if (direction_ == 0) direction_ = less_occluded_side(obs, last_of_ties);
     const CandidateSet set = policy_candidates(obs, memory_, options_.candidates);
     const std::vector<PushAction>& cands = set.pushes;
     d.candidates = static_cast<int>(cands.size());
     for (int pass = 0; pass < 2 && !d.has_action; ++pass) {
       for (const PushAction& a : cands)
         if ((a.distance > 0 ? 1 : -1) == direction_ &&
-            (!d.has_action || std::abs(a.distance) > std::abs(d.action.distance) + 1e-12)) {
+            (!d.has_action || std::abs(a.distance) > std::abs(d.action.distance) + 1e-12 ||
+             (last_of_ties && std::abs(a.distance) >= std::abs(d.action.distance) - 1e-12))) {
           d.action = a;
           d.has_action = true;
           d.score = std::abs(a.distance);
@@ -57,13 +60,15 @@ class ScanPolicy : public MemoryPolicy {
   }
 
  private:
-  // +1 (push right) when the right half shows fewer object pixels than the left
-  static int less_occluded_side(const Observation& obs) {
+  // +1 (push right) when the right half shows fewer object pixels than the left; as many:
+  // +1, or -1 with `last_of_ties`
+  static int less_occluded_side(const Observation& obs, bool last_of_ties) {
     const int W = obs.width();
     long left = 0, right = 0;
     for (size_t i = 0; i < obs.pixels(); ++i)
       if (obs.labels[i] != kNoObject) (static_cast<int>(i % W) < W / 2 ? left : right) += 1;
-    return right <= left ? +1 : -1;
+    if (right == left) return last_of_ties ? -1 : +1;
+    return right < left ? +1 : -1;
   }
 
   int direction_ = 0;      // +1 / -1 once chosen at t = 0
