@@ -56,6 +56,15 @@ def load_successes(path):
     return table, result["config"]
 
 
+def load_steps(path):
+    """{(policy, occluders, scene): steps} of a bench result file's successful rollouts (the
+    steps as the run counted them: the bench's count_* options)."""
+    with open(path) as f:
+        result = json.load(f)
+    return {(r["policy"], r["occluders"], r["scene"]): r["steps"]
+            for r in result["rollouts"] if r["success"]}
+
+
 def binom_two_sided(k, n):
     """Exact two-sided binomial test of k successes in n at p = 1/2 (McNemar's exact test)."""
     if n == 0:
@@ -324,6 +333,32 @@ PAPER_SUCCESS = {
     "der1": {2: 98, 4: 92, 6: 79, 8: 63}, "der2": {2: 97, 4: 92, 6: 89, 8: 71},
     "der3": {2: 94, 4: 89, 6: 85, 8: 66},
 }
+
+
+# The paper's Table I step means over successful rollouts ("Step Avg"), with their SD
+PAPER_STEPS = {
+    "scan": {2: (1.53, 0.95), 4: (3.24, 2.42), 6: (3.06, 2.56), 8: (3.59, 2.30)},
+    "gupta": {2: (1.34, 0.56), 4: (2.27, 1.48), 6: (2.99, 2.21), 8: (3.61, 2.75)},
+    "mdar": {2: (1.37, 0.72), 4: (2.13, 1.52), 6: (2.58, 2.00), 8: (2.44, 1.68)},
+    "dar": {2: (1.36, 0.77), 4: (2.33, 1.78), 6: (2.79, 2.06), 8: (3.40, 2.47)},
+    "der1": {2: (1.36, 0.67), 4: (2.37, 1.79), 6: (3.04, 2.30), 8: (3.13, 2.25)},
+    "der2": {2: (1.80, 0.93), 4: (2.57, 1.93), 6: (3.32, 2.14), 8: (3.94, 2.65)},
+    "der3": {2: (1.99, 1.19), 4: (3.21, 2.02), 6: (3.82, 2.44), 8: (4.08, 2.54)},
+}
+
+
+def step_means(default_steps, variant_steps, policy, occ, scenes=None):
+    """The mean steps over successful rollouts of one (policy, occluders) cell under the
+    default and under a variant: the default's over `scenes` (a set of (occluders, scene), the
+    variant's own scenes when they are the same) or all of its own; None when the variant has
+    no success there."""
+    v = [n for (p, o, k), n in variant_steps.items() if p == policy and o == occ]
+    d = [n for (p, o, k), n in default_steps.items()
+         if p == policy and o == occ and (scenes is None or (o, k) in scenes)]
+    if not v:
+        return None
+    return {"default": sum(d) / len(d) if d else None, "variant": sum(v) / len(v),
+            "n_default": len(d), "n_variant": len(v)}
 
 
 def cell_change(base, variant, policy, occ, same_scenes):
