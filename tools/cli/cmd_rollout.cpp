@@ -154,6 +154,7 @@ void rollout_on_scene_file(const Options& opt) {
   config.true_prediction = true_next.get();
   config.max_actions = opt.max_actions;
   config.reveal = opt.reveal;
+  config.threshold = protocol.counting.threshold;
   config.keep_frames = true;
   // the optimum is the harness's privileged planner, not a policy (privileged/optimal.hpp)
   std::unique_ptr<Policy> policy;
