@@ -32,6 +32,13 @@ struct DerOptions {
   // occluders pushed into contact) no longer lowers the columns still possible by spreading P̂
   // over poses the history has ruled out. Needs a perception with poses (the exact oracle).
   enum class Values { kDistribution, kPoseCounts } values = Values::kDistribution;
+  // What a decision executes: its first push, then a new plan on the next observation (§IV-B
+  // "chooses the action it predicts will produce the smallest entropy": ours), or the whole
+  // planned sequence, one push per observation, before planning again. A planned push is
+  // executed as the present observation's candidate of the same object and blade side (its
+  // distance the paper's rule on what is seen now); when that push is no candidate any more
+  // (its object out of view, no room, the cover rule) the plan is dropped and a new one made.
+  enum class Execute { kFirst, kSequence } execute = Execute::kFirst;
 };
 
 // its keys (a scenario's "der" object, laxray.Policy("derN", **options), docs/options.md)
