@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <unordered_set>
 
 #include "laxray/base/camera.hpp"
 #include "laxray/base/error.hpp"
@@ -541,6 +543,278 @@ struct SampleSearch {
   }
 };
 
+// The exact search of one sample: breadth first over its states (each object's x offset from the
+// sample's layout, memoised by those bits), from every first push at once. A state carries a bit
+// per first push that reaches it, set only where that push's plans first reach it (breadth first,
+// so at their fewest pushes): a push's value is then the depth of the first revealing state that
+// carries its bit. Actions at a state beyond the first: the sample's edge pushes (to contact, and
+// half), and every seen object pushed either way by each push-grid distance (the optimum's action
+// set, privileged/optimal.hpp, less the candidates of observations a sample does not render). The
+// optimum's admissible bound: a child is tested for visibility only if its push moved the target
+// or an object in front of it; and a level is first expanded with the pushes that may do so, the
+// rest only if none revealed (the last level needs no others).
+class ExactSearch {
+ public:
+  ExactSearch(SampleSearch& look, const std::vector<double>& grid, int depth_limit, long max_states)
+      : look_(look),
+        s_(look.s),
+        n_(look.s.object_count()),
+        grid_(grid),
+        limit_(depth_limit),
+        cap_(max_states),
+        set_(256, Hash{this}, Equal{this}) {}
+
+  // each first push's value (pushes to reveal, itself included) from the root children's offsets
+  // (`first`, one offset vector each); false when the search gave up (the cap, or no plan within
+  // the depth limit): the caller scores this sample otherwise
+  bool run(const std::vector<std::vector<double>>& first, std::vector<double>& values) {
+    const size_t A = first.size();
+    words_ = (A + 63) / 64;
+    values.assign(A, 0.0);
+    std::vector<uint64_t> open(words_, 0);
+    for (size_t a = 0; a < A; ++a) open[a / 64] |= 1ull << (a % 64);
+    // depth 1: the first pushes' children
+    std::vector<uint32_t> frontier;
+    std::vector<uint64_t> frontier_bits;
+    int best = 0;
+    for (size_t a = 0; a < A; ++a) {
+      std::vector<uint64_t> bit(words_, 0);
+      bit[a / 64] = 1ull << (a % 64);
+      const uint32_t id = add(first[a].data());
+      const bool revealed = visible(id) >= look_.reveal;
+      if (revealed) {
+        values[a] = 1;
+        open[a / 64] &= ~bit[a / 64];
+        best = 1;
+      }
+      merge(id, bit.data(), frontier, frontier_bits);
+    }
+    for (int depth = 2; best == 0; ++depth) {
+      if (depth > limit_ || !any(open.data())) return false;
+      std::vector<uint32_t> next;
+      std::vector<uint64_t> next_bits;
+      stamp_.assign(size(), -1);
+      // the pushes that may reveal first; the others only when none did
+      for (int pass = 0; pass < 2 && best == 0; ++pass) {
+        if (pass == 1 && depth == limit_) break;
+        for (size_t f = 0; f < frontier.size(); ++f) {
+          uint64_t* bits = &frontier_bits[f * words_];
+          for (size_t w = 0; w < words_; ++w) bits[w] &= open[w];
+          if (!any(bits)) continue;
+          if (!expand(frontier[f], bits, pass, depth, open, values, next, next_bits)) return false;
+          if (values_set_) best = depth;
+        }
+      }
+      frontier.swap(next);
+      frontier_bits.swap(next_bits);
+    }
+    // the pushes not resolved: at least one more than the sample's best
+    for (size_t a = 0; a < A; ++a)
+      if (open[a / 64] >> (a % 64) & 1) values[a] = best + 1;
+    return true;
+  }
+
+  long states() const { return static_cast<long>(size()); }
+
+ private:
+  struct Hash {
+    const ExactSearch* e;
+    size_t operator()(uint32_t s) const {
+      uint64_t h = 1469598103934665603ull;
+      const double* x = e->dx(s);
+      for (size_t i = 0; i < e->n_; ++i) {
+        uint64_t b;
+        std::memcpy(&b, x + i, sizeof b);
+        h = (h ^ b) * 1099511628211ull;
+        h ^= h >> 29;
+      }
+      return static_cast<size_t>(h);
+    }
+  };
+  struct Equal {
+    const ExactSearch* e;
+    bool operator()(uint32_t a, uint32_t b) const {
+      return std::memcmp(e->dx(a), e->dx(b), e->n_ * sizeof(double)) == 0;
+    }
+  };
+
+  size_t size() const { return visible_.size(); }
+  const double* dx(uint32_t s) const { return dx_.data() + s * n_; }
+  uint64_t* origins(uint32_t s) { return origins_.data() + s * words_; }
+  bool any_open(const uint64_t* b, const std::vector<uint64_t>& open) const {
+    for (size_t w = 0; w < words_; ++w)
+      if (b[w] & open[w]) return true;
+    return false;
+  }
+  bool any(const uint64_t* b) const {
+    for (size_t w = 0; w < words_; ++w)
+      if (b[w]) return true;
+    return false;
+  }
+
+  // the state with these offsets (kept once)
+  uint32_t add(const double* x) {
+    const uint32_t id = static_cast<uint32_t>(size());
+    dx_.insert(dx_.end(), x, x + n_);
+    origins_.insert(origins_.end(), words_, 0);
+    visible_.push_back(-1.0f);
+    const auto ins = set_.insert(id);
+    if (ins.second) return id;
+    dx_.resize(dx_.size() - n_);
+    origins_.resize(origins_.size() - words_);
+    visible_.pop_back();
+    return *ins.first;
+  }
+
+  // the sample's footprints at a state
+  void world_of(uint32_t id, std::vector<Vec2>& world) const {
+    world = s_.world;
+    const double* x = dx(id);
+    for (size_t i = 0; i < n_; ++i)
+      if (x[i] != 0)
+        for (uint32_t k = 0; k < s_.count[i]; ++k) world[s_.offset[i] + k].x += x[i];
+  }
+
+  Visibility look_at(uint32_t id) {
+    world_of(id, scratch_);
+    return look_.look(scratch_);
+  }
+  double visible(uint32_t id) {
+    if (visible_[id] < 0) visible_[id] = static_cast<float>(look_at(id).visible);
+    return visible_[id];
+  }
+
+  // the bits of `bits` that are new to state `id` become its own and go to the next frontier
+  void merge(uint32_t id, const uint64_t* bits, std::vector<uint32_t>& next,
+             std::vector<uint64_t>& next_bits) {
+    uint64_t* have = origins(id);
+    std::vector<uint64_t> fresh(words_);
+    bool any_fresh = false;
+    for (size_t w = 0; w < words_; ++w) {
+      fresh[w] = bits[w] & ~have[w];
+      have[w] |= fresh[w];
+      any_fresh = any_fresh || fresh[w];
+    }
+    if (!any_fresh) return;
+    if (id < stamp_.size() && stamp_[id] >= 0) {
+      uint64_t* at = &next_bits[static_cast<size_t>(stamp_[id]) * words_];
+      for (size_t w = 0; w < words_; ++w) at[w] |= fresh[w];
+      return;
+    }
+    if (id >= stamp_.size()) stamp_.resize(id + 1, -1);
+    stamp_[id] = static_cast<int32_t>(next.size());
+    next.push_back(id);
+    next_bits.insert(next_bits.end(), fresh.begin(), fresh.end());
+  }
+
+  // One frontier state's children at `depth`: pass 0 the pushes whose chain may reach the target
+  // or an object in front of it (the pushed object itself, or one not wholly behind it), pass 1
+  // the others. Revealing children resolve the first pushes in `bits`. False at the cap.
+  bool expand(uint32_t id, const uint64_t* bits, int pass, int depth, std::vector<uint64_t>& open,
+              std::vector<double>& values, std::vector<uint32_t>& next,
+              std::vector<uint64_t>& next_bits) {
+    values_set_ = false;
+    std::vector<Vec2> world;
+    world_of(id, world);
+    const Visibility vis = look_.look(world);
+    const ChainPolygons polys{&world, s_.offset.data(), s_.count.data(), static_cast<int>(n_)};
+    std::vector<EdgePush> pushes =
+        edge_pushes(polys, look_.inside, s_.target, look_.blade, look_.blade_margin,
+                    look_.options.half_steps, look_.min_push);
+    for (size_t i = 0; i < n_; ++i) {
+      if (s_.label[i] == kNoObject || static_cast<int>(i) == s_.target) continue;
+      for (int side : {-1, 1})
+        for (double g : grid_) {
+          EdgePush e;
+          e.object = static_cast<int>(i);
+          e.distance = side < 0 ? g : -g;
+          pushes.push_back(e);
+        }
+    }
+    // could a push of object i along +x or -x carry the target or a blocker? A polygon meets
+    // another in a lateral sweep only where their z ranges overlap and the other is not wholly
+    // behind it, so the chains it may start are within that closure (a 1e-6 m margin, as the
+    // broad phase's)
+    std::vector<Box2> box(n_);
+    for (size_t i = 0; i < n_; ++i) box[i] = polygon_bounds(polys.polygon(static_cast<int>(i)));
+    std::vector<int8_t> reach(2 * n_, -1);  // (objects x direction) -1: not computed
+    std::vector<char> in(n_);
+    auto may_reach = [&](int i, double dir) {
+      int8_t& r = reach[2 * static_cast<size_t>(i) + (dir > 0)];
+      if (r >= 0) return r == 1;
+      constexpr double kMargin = 1e-6;
+      std::fill(in.begin(), in.end(), 0);
+      in[static_cast<size_t>(i)] = 1;
+      for (bool grew = true; grew;) {
+        grew = false;
+        for (size_t a = 0; a < n_; ++a)
+          for (size_t b = 0; in[a] && b < n_; ++b) {
+            if (in[b] || box[a].max_z < box[b].min_z - kMargin ||
+                box[b].max_z < box[a].min_z - kMargin)
+              continue;
+            if (dir > 0 ? box[b].max_x < box[a].min_x - kMargin
+                        : box[b].min_x > box[a].max_x + kMargin)
+              continue;
+            in[b] = 1;
+            grew = true;
+          }
+      }
+      r = 0;
+      for (size_t j = 0; j < n_; ++j)
+        if (in[j] && (vis.blockers[j] || static_cast<int>(j) == s_.target)) r = 1;
+      return r == 1;
+    };
+    std::vector<double> x(n_), z(n_, 0.0);
+    std::vector<Vec2> child;
+    for (const EdgePush& e : pushes) {
+      if (may_reach(e.object, e.distance) != (pass == 0)) continue;
+      child = world;
+      std::copy(dx(id), dx(id) + n_, x.begin());
+      const ChainPolygons cp{&child, s_.offset.data(), s_.count.data(), static_cast<int>(n_)};
+      const ChainPush pushed =
+          push_chain(cp, look_.inside, s_.target, false, e.object,
+                     {e.distance > 0 ? 1.0 : -1.0, 0.0}, std::abs(e.distance), x.data(), z.data());
+      if (pushed.moved <= 0) continue;
+      bool may_reveal = false;
+      for (int i : pushed.carried)
+        may_reveal = may_reveal || vis.blockers[static_cast<size_t>(i)] || i == s_.target;
+      if (!may_reveal && depth == limit_) continue;
+      const uint32_t c = add(x.data());
+      if (may_reveal && visible(c) >= look_.reveal) {
+        for (size_t w = 0; w < words_; ++w) {
+          const uint64_t hit = bits[w] & open[w];
+          for (size_t b = 0; b < 64; ++b)
+            if (hit >> b & 1) values[w * 64 + b] = depth;
+          open[w] &= ~hit;
+        }
+        values_set_ = true;
+        // every first push this state carries is resolved at this depth, the sample's best: no
+        // deeper level follows, so its other children are not needed
+        if (!any_open(bits, open)) return true;
+        continue;
+      }
+      if (depth < limit_) merge(c, bits, next, next_bits);
+      if (static_cast<long>(size()) >= cap_) return false;
+    }
+    return true;
+  }
+
+  SampleSearch& look_;
+  const BeliefSample& s_;
+  size_t n_;
+  const std::vector<double>& grid_;
+  int limit_;
+  long cap_;
+  size_t words_ = 1;
+  bool values_set_ = false;
+  std::vector<double> dx_;         // (states x objects)
+  std::vector<uint64_t> origins_;  // (states x words) the first pushes that reached it
+  std::vector<float> visible_;     // (states) -1: not traced yet
+  std::vector<int32_t> stamp_;     // (states) its entry in the next frontier, -1: none
+  std::vector<Vec2> scratch_;
+  std::unordered_set<uint32_t, Hash, Equal> set_;
+};
+
 }  // namespace
 
 BeliefPlanner::Scores BeliefPlanner::score(const std::vector<BeliefSample>& samples,
@@ -552,25 +826,38 @@ BeliefPlanner::Scores BeliefPlanner::score(const std::vector<BeliefSample>& samp
   if (samples.empty()) return out;
   const PinholeCamera cam(obs_.camera);
   const Box2 inside{-0.5 * obs_.shelf.width, 0.0, 0.5 * obs_.shelf.width, obs_.shelf.depth};
+  const std::vector<double> grid = push_distance_grid(min_push_, obs_.shelf.width);
   for (const BeliefSample& s : samples) {
     SampleSearch search{s,         cam,           options_, obs_.reveal,  inside,      blade_,
                         min_push_, blade_margin_, {},       {kInf, kInf}, evaluations_};
-    std::vector<double> x(s.object_count(), 0.0), z(s.object_count(), 0.0);
+    std::vector<double> z(s.object_count(), 0.0);
     std::vector<double> values(first.size());
+    std::vector<std::vector<Vec2>> worlds(first.size(), s.world);
+    std::vector<std::vector<double>> offsets(first.size(),
+                                             std::vector<double>(s.object_count(), 0.0));
+    std::vector<Visibility> seen(first.size());
     for (size_t a = 0; a < first.size(); ++a) {
-      std::vector<Vec2> world = s.world;
       const int object = s.object_of_label(first[a].label);
       if (object >= 0) {
-        const ChainPolygons cp{&world, s.offset.data(), s.count.data(),
+        const ChainPolygons cp{&worlds[a], s.offset.data(), s.count.data(),
                                static_cast<int>(s.object_count())};
         push_chain(cp, inside, s.target, false, object, {first[a].distance > 0 ? 1.0 : -1.0, 0.0},
-                   std::abs(first[a].distance), x.data(), z.data());
+                   std::abs(first[a].distance), offsets[a].data(), z.data());
       }
-      const Visibility vis = search.look(world);
-      values[a] = search.value(world, 1, vis);
-      out.pushes[a] += values[a];
-      out.visible[a] += vis.visible;
+      seen[a] = search.look(worlds[a]);
+      out.visible[a] += seen[a].visible;
     }
+    // the exact search where asked for; the horizon's where it is not, or where it gave up
+    bool exact = false;
+    if (options_.search == BeliefSearch::kExact) {
+      ExactSearch e(search, grid, options_.exact_depth, options_.max_states);
+      exact = e.run(offsets, values);
+      exact_states_ += e.states();
+      exact_fallbacks_ += !exact;
+    }
+    if (!exact)
+      for (size_t a = 0; a < first.size(); ++a) values[a] = search.value(worlds[a], 1, seen[a]);
+    for (size_t a = 0; a < first.size(); ++a) out.pushes[a] += values[a];
     // this sample's vote goes to every push that is fastest on it
     const double best = *std::min_element(values.begin(), values.end());
     for (size_t a = 0; a < first.size(); ++a) out.votes[a] += values[a] <= best + 1e-9;

@@ -99,6 +99,9 @@ class BeliefPlanner {
   };
   Scores score(const std::vector<BeliefSample>& samples, const std::vector<PushAction>& first);
   long evaluations() const { return evaluations_; }
+  // the exact search's states kept, and the samples on which it gave up, over this planner's calls
+  long exact_states() const { return exact_states_; }
+  long exact_fallbacks() const { return exact_fallbacks_; }
 
  private:
   const Observation& obs_;
@@ -106,6 +109,7 @@ class BeliefPlanner {
   double blade_ = 0.01, min_push_ = 0.01;
   bool blade_margin_ = false;
   long evaluations_ = 0;
+  long exact_states_ = 0, exact_fallbacks_ = 0;
 };
 
 }  // namespace laxray

@@ -41,6 +41,14 @@ const OptionTable<BeliefOptions>& belief_option_table() {
         .flag("occluded_sides", &B::occluded_sides,
               "samples continue a seen object behind a nearer one beside it (U(0, the hidden "
               "room), as much deeper)")
+        .choice("search", &B::search,
+                {{"horizon", BeliefSearch::kHorizon}, {"exact", BeliefSearch::kExact}},
+                "how a sample is planned on: `horizon` pushes deep with a heuristic beyond, or "
+                "the shortest plan by an exact search (falls back to the horizon's when capped)")
+        .integer("exact_depth", &B::exact_depth, closed(1, 10),
+                 "exact search: pushes searched per sample, the first included")
+        .integer("max_states", &B::max_states, closed(1, 10000000),
+                 "exact search: states kept per sample before it falls back to the horizon's")
         .seed("seed", &B::seed, "base seed of the sample draws")
         .real("depth_tolerance", &B::depth_tolerance, at_least(0), "m; the oracle's")
         .integer("placement_tries", &B::placement_tries, closed(1, 10000),
@@ -140,6 +148,19 @@ class BeliefPolicy : public MemoryPolicy {
     }
     if (options_.belief.sampled_pushes)
       for (const PushAction& a : agreed_pushes(obs, samples)) add(a);
+    // the exact search also starts with every seen object pushed either way by each push-grid
+    // distance, as the optimum may (privileged/optimal.hpp)
+    if (options_.belief.search == BeliefSearch::kExact)
+      for (const ObjectEstimate& o : set.estimate.objects)
+        for (int side : {-1, 1})
+          for (double g :
+               push_distance_grid(options_.candidates.min_push_distance, obs.shelf.width)) {
+            PushAction a;
+            a.label = o.label;
+            a.side = side;
+            a.distance = side < 0 ? g : -g;
+            add(a);
+          }
     return out;
   }
 

@@ -9,6 +9,11 @@
 
 namespace laxray {
 
+// How each sample is planned on (belief.hpp): `horizon` pushes deep with a heuristic beyond, or
+// an exact shortest-plan search (breadth first over the sample's states, memoised by exact
+// positions) with today's heuristic as its fallback when it gives up
+enum class BeliefSearch { kHorizon, kExact };
+
 struct BeliefOptions {
   int samples = 8;         // K shelves sampled per decision, [1, 256]
   int horizon = 2;         // pushes planned on each sample, the first included, [1, 4]
@@ -26,6 +31,12 @@ struct BeliefOptions {
   // each sample continues a seen object behind a nearer object beside its mask, by U(0, what
   // the image hides and the prior's largest width allows) on each such side (policies/belief.cpp)
   bool occluded_sides = false;
+  BeliefSearch search = BeliefSearch::kHorizon;
+  // exact search: pushes searched per sample, the first included ([1, 10]; the paper's budget:
+  // the observation does not say how many are spent), and states kept per sample before it
+  // gives up and that sample's pushes are scored by the horizon search instead
+  int exact_depth = 10;
+  int max_states = 20000;
   uint64_t seed = 0;               // base seed of the sample draws
   double depth_tolerance = 0.005;  // m; the oracle's
   int placement_tries = 40;        // positions tried per hidden occluder

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cstring>
+#include <map>
 
 #include "laxray/base/push_chain.hpp"
 #include "laxray/bench/bench.hpp"
@@ -406,4 +407,51 @@ TEST_CASE("belief: occluded_sides continues a seen object behind the nearer one 
     CHECK(rendered_object_match(obs, s) >= 0.9);
   }
   CHECK(widest > right_edge(a[0]) + 0.01);
+}
+
+// The exact search on a layout it knows: with the true layout as its one sample
+// (`belief.source = simulator`), belief's exact search solves every Table I scene the optimum
+// solves (privileged/optimal.hpp), within the same budget, and takes no more pushes than the
+// optimum but for its roundings. Its first push is one of the observation's (candidates, their
+// halves, push-grid pushes: distances rounded onto the grid, never the optimum's exact contact
+// pushes) and it counts the target revealed from every ray_stride-th pixel, not from the render:
+// each may cost one push, and on these 200 scenes they cost one push on one scene
+// (results/belief_exact.md). The bound checked: per scene at most one push more than the optimum,
+// and at most 2 such scenes in all.
+TEST_CASE("belief: with the true layout, the exact search solves what the optimum solves",
+          "[belief][exact]") {
+  BenchConfig c;
+  apply_bench_config_json(c,
+                          read_json_file(std::string(LAXRAY_SOURCE_DIR) + "/scenarios/table1.json"),
+                          "scenarios/table1.json");
+  c.policies = {"optimal", "belief"};
+  c.belief_source = "simulator";
+  c.policy.belief.samples = 1;
+  c.policy.belief.search = BeliefSearch::kExact;
+  finalize_bench_config(c);
+  BenchRunOptions run;
+  run.threads = 2;
+  const BenchResult r = run_bench(c, run);
+  std::map<std::pair<int, int>, const RolloutRecord*> optimum, belief;
+  for (const RolloutRecord& x : r.rollouts)
+    (x.policy == "optimal" ? optimum : belief)[{x.occluders, x.scene}] = &x;
+  REQUIRE(optimum.size() == 200);
+  REQUIRE(belief.size() == 200);
+  int solved = 0, longer = 0;
+  for (const auto& [key, o] : optimum) {
+    const RolloutRecord& b = *belief.at(key);
+    INFO("occluders " << key.first << ", scene " << key.second << ": optimum " << o->steps
+                      << " pushes, belief " << b.steps);
+    if (!o->success) continue;
+    ++solved;
+    CHECK(b.success);
+    if (!b.success) continue;
+    CHECK(b.steps <= c.max_actions);
+    CHECK(b.steps <= o->steps + 1);
+    // the optimum is a bound: every push belief takes is among its actions
+    CHECK(b.steps >= o->steps);
+    longer += b.steps > o->steps;
+  }
+  CHECK(solved == 200);
+  CHECK(longer <= 2);
 }
