@@ -465,6 +465,72 @@ Visibility visibility(const PinholeCamera& cam, const BeliefSample& s,
   return out;
 }
 
+// The exact search's cheaper tests, on the same rays. Which objects may be in front (as
+// visibility() selects them), whether at least `reveal` of the rays are free (stopping once too
+// many are blocked), and which objects are the first, in that order, to block some ray: a ray
+// is freed only when every object blocking it moves, its first among them, so a push that moves
+// none of these cannot reveal more (the optimum's bound, still exact).
+struct NearPrisms {
+  std::vector<int> index;
+  std::vector<Prism> prism;
+};
+
+NearPrisms near_prisms(const PinholeCamera& cam, const BeliefSample& s,
+                       const std::vector<Vec2>& world, const TargetRays& rays) {
+  NearPrisms out;
+  const double o[3] = {cam.origin[0], cam.origin[1], cam.origin[2]};
+  for (size_t i = 0; i < s.object_count(); ++i) {
+    if (static_cast<int>(i) == s.target) continue;
+    const PolygonView p{world.data() + s.offset[i], s.count[i]};
+    double lo, hi;
+    slopes(p, o, lo, hi);
+    if (hi < rays.slope_lo || lo > rays.slope_hi || min_z(p) >= rays.z_max) continue;
+    out.index.push_back(static_cast<int>(i));
+    out.prism.push_back(make_prism(p, s.height[i]));
+  }
+  return out;
+}
+
+bool reveals(const PinholeCamera& cam, const BeliefSample& s, const std::vector<Vec2>& world,
+             const TargetRays& rays, double reveal) {
+  const size_t R = rays.t.size();
+  if (R == 0) return false;
+  const NearPrisms near = near_prisms(cam, s, world, rays);
+  const double o[3] = {cam.origin[0], cam.origin[1], cam.origin[2]};
+  const size_t need = static_cast<size_t>(std::ceil(reveal * static_cast<double>(R) - 1e-9));
+  size_t blocked = 0, last = 0;
+  for (size_t r = 0; r < R; ++r) {
+    const double* d = &rays.dir[3 * r];
+    // the object that blocked the last ray first: neighbouring rays meet the same objects
+    for (size_t k = 0; k < near.prism.size(); ++k) {
+      const size_t j = (last + k) % near.prism.size();
+      if (ray_prism_entry(near.prism[j], o, d) < rays.t[r] - 1e-9) {
+        last = j;
+        ++blocked;
+        break;
+      }
+    }
+    if (R - blocked < need) return false;
+  }
+  return true;
+}
+
+std::vector<char> first_blockers(const PinholeCamera& cam, const BeliefSample& s,
+                                 const std::vector<Vec2>& world, const TargetRays& rays) {
+  std::vector<char> out(s.object_count(), 0);
+  const NearPrisms near = near_prisms(cam, s, world, rays);
+  const double o[3] = {cam.origin[0], cam.origin[1], cam.origin[2]};
+  for (size_t r = 0; r < rays.t.size(); ++r) {
+    const double* d = &rays.dir[3 * r];
+    for (size_t j = 0; j < near.prism.size(); ++j)
+      if (ray_prism_entry(near.prism[j], o, d) < rays.t[r] - 1e-9) {
+        out[static_cast<size_t>(near.index[j])] = 1;
+        break;
+      }
+  }
+  return out;
+}
+
 }  // namespace
 
 double sample_visible_fraction(const Observation& obs, const BeliefSample& sample, int stride) {
@@ -507,6 +573,28 @@ struct SampleSearch {
       rays_target_at = at;
     }
     return visibility(cam, s, world, rays, reveal);
+  }
+  // The exact search's tests (reveals and first_blockers) on the rays through every pixel of the
+  // target's silhouette: whether it is revealed is then read as the render reads it, where a
+  // subsample can see 90 % of a target the render shows 86 % of, and plan on a goal it has not
+  // reached (the bound stays exact: its blockers are found on the same rays)
+  TargetRays fine;
+  Vec2 fine_at{kInf, kInf};
+  void follow(const std::vector<Vec2>& world) {
+    const Vec2 at = world[s.offset[static_cast<size_t>(s.target)]];
+    if (at.x != fine_at.x || at.z != fine_at.z) {
+      fine = target_rays(cam, s, world, 1);
+      fine_at = at;
+    }
+  }
+  bool reveals_at(const std::vector<Vec2>& world) {
+    ++evaluations;
+    follow(world);
+    return reveals(cam, s, world, fine, reveal);
+  }
+  std::vector<char> blockers_at(const std::vector<Vec2>& world) {
+    follow(world);
+    return first_blockers(cam, s, world, fine);
   }
 
   // the pushes to reveal from this state, `depth` pushes in; `vis` is its visibility
@@ -581,7 +669,7 @@ class ExactSearch {
       std::vector<uint64_t> bit(words_, 0);
       bit[a / 64] = 1ull << (a % 64);
       const uint32_t id = add(first[a].data());
-      const bool revealed = visible(id) >= look_.reveal;
+      const bool revealed = revealing(id);
       if (revealed) {
         values[a] = 1;
         open[a / 64] &= ~bit[a / 64];
@@ -638,7 +726,7 @@ class ExactSearch {
     }
   };
 
-  size_t size() const { return visible_.size(); }
+  size_t size() const { return revealed_.size(); }
   const double* dx(uint32_t s) const { return dx_.data() + s * n_; }
   uint64_t* origins(uint32_t s) { return origins_.data() + s * words_; }
   bool any_open(const uint64_t* b, const std::vector<uint64_t>& open) const {
@@ -657,12 +745,12 @@ class ExactSearch {
     const uint32_t id = static_cast<uint32_t>(size());
     dx_.insert(dx_.end(), x, x + n_);
     origins_.insert(origins_.end(), words_, 0);
-    visible_.push_back(-1.0f);
+    revealed_.push_back(-1);
     const auto ins = set_.insert(id);
     if (ins.second) return id;
     dx_.resize(dx_.size() - n_);
     origins_.resize(origins_.size() - words_);
-    visible_.pop_back();
+    revealed_.pop_back();
     return *ins.first;
   }
 
@@ -675,13 +763,12 @@ class ExactSearch {
         for (uint32_t k = 0; k < s_.count[i]; ++k) world[s_.offset[i] + k].x += x[i];
   }
 
-  Visibility look_at(uint32_t id) {
-    world_of(id, scratch_);
-    return look_.look(scratch_);
-  }
-  double visible(uint32_t id) {
-    if (visible_[id] < 0) visible_[id] = static_cast<float>(look_at(id).visible);
-    return visible_[id];
+  bool revealing(uint32_t id) {
+    if (revealed_[id] < 0) {
+      world_of(id, scratch_);
+      revealed_[id] = look_.reveals_at(scratch_) ? 1 : 0;
+    }
+    return revealed_[id] == 1;
   }
 
   // the bits of `bits` that are new to state `id` become its own and go to the next frontier
@@ -716,7 +803,7 @@ class ExactSearch {
     values_set_ = false;
     std::vector<Vec2> world;
     world_of(id, world);
-    const Visibility vis = look_.look(world);
+    const std::vector<char> front = look_.blockers_at(world);
     const ChainPolygons polys{&world, s_.offset.data(), s_.count.data(), static_cast<int>(n_)};
     std::vector<EdgePush> pushes =
         edge_pushes(polys, look_.inside, s_.target, look_.blade, look_.blade_margin,
@@ -761,7 +848,7 @@ class ExactSearch {
       }
       r = 0;
       for (size_t j = 0; j < n_; ++j)
-        if (in[j] && (vis.blockers[j] || static_cast<int>(j) == s_.target)) r = 1;
+        if (in[j] && (front[j] || static_cast<int>(j) == s_.target)) r = 1;
       return r == 1;
     };
     std::vector<double> x(n_), z(n_, 0.0);
@@ -777,10 +864,10 @@ class ExactSearch {
       if (pushed.moved <= 0) continue;
       bool may_reveal = false;
       for (int i : pushed.carried)
-        may_reveal = may_reveal || vis.blockers[static_cast<size_t>(i)] || i == s_.target;
+        may_reveal = may_reveal || front[static_cast<size_t>(i)] || i == s_.target;
       if (!may_reveal && depth == limit_) continue;
       const uint32_t c = add(x.data());
-      if (may_reveal && visible(c) >= look_.reveal) {
+      if (may_reveal && revealing(c)) {
         for (size_t w = 0; w < words_; ++w) {
           const uint64_t hit = bits[w] & open[w];
           for (size_t b = 0; b < 64; ++b)
@@ -809,7 +896,7 @@ class ExactSearch {
   bool values_set_ = false;
   std::vector<double> dx_;         // (states x objects)
   std::vector<uint64_t> origins_;  // (states x words) the first pushes that reached it
-  std::vector<float> visible_;     // (states) -1: not traced yet
+  std::vector<int8_t> revealed_;   // (states) 1: reveals, 0: not, -1: not traced yet
   std::vector<int32_t> stamp_;     // (states) its entry in the next frontier, -1: none
   std::vector<Vec2> scratch_;
   std::unordered_set<uint32_t, Hash, Equal> set_;

@@ -412,12 +412,12 @@ TEST_CASE("belief: occluded_sides continues a seen object behind the nearer one 
 // The exact search on a layout it knows: with the true layout as its one sample
 // (`belief.source = simulator`), belief's exact search solves every Table I scene the optimum
 // solves (privileged/optimal.hpp), within the same budget, and takes no more pushes than the
-// optimum but for its roundings. Its first push is one of the observation's (candidates, their
-// halves, push-grid pushes: distances rounded onto the grid, never the optimum's exact contact
-// pushes) and it counts the target revealed from every ray_stride-th pixel, not from the render:
-// each may cost one push, and on these 200 scenes they cost one push on one scene
-// (results/belief_exact.md). The bound checked: per scene at most one push more than the optimum,
-// and at most 2 such scenes in all.
+// optimum but for the half-push rounding. Its first push is one of the observation's: a push of
+// a seen object to contact is the samples' agreed push, snapped down onto the push grid (which
+// loses at most half of the push, base/push_chain.hpp), where the optimum pushes the exact
+// distance; a plan that needs the exact contact costs one more push (one scene of the 200,
+// results/belief_exact.md). The bound checked: per scene at most one push more than the optimum,
+// on at most 2 scenes in all, and never fewer (the optimum is a bound).
 TEST_CASE("belief: with the true layout, the exact search solves what the optimum solves",
           "[belief][exact]") {
   BenchConfig c;

@@ -315,10 +315,12 @@ TEST_CASE("optimal: every built-in policy's action is in its action set", "[opti
   // Along each built-in policy's rollouts on Table I scenes (the paper's rules, and our earlier
   // protocol's blade margin and failed-push memory), every push taken is one of the optimum's
   // actions at that state (same object, same distance): so no policy can beat it on a
-  // noise-free protocol. The rollouts are replayed push by push on the true state.
+  // noise-free protocol. The rollouts are replayed push by push on the true state. Belief with
+  // `search = exact` (its first pushes include every seen object's grid pushes) too.
   const std::string root = LAXRAY_SOURCE_DIR;
   int beyond = 0;  // belief's pushes beyond the candidates (its halves, its grid pushes)
-  for (const bool earlier : {false, true}) {
+  for (const int variant : {0, 1, 2}) {
+    const bool earlier = variant == 1;
     BenchConfig config;
     apply_bench_config_json(config, read_json_file(root + "/scenarios/table1.json"),
                             "scenarios/table1.json");
@@ -326,7 +328,9 @@ TEST_CASE("optimal: every built-in policy's action is in its action set", "[opti
     config.policy.candidates.futile_memory = earlier;
     config.policies.clear();
     for (const std::string& name : policy_names())
-      if (name != kOptimalName) config.policies.push_back(name);
+      if (name != kOptimalName && (variant < 2 || name == "belief"))
+        config.policies.push_back(name);
+    if (variant == 2) config.policy.belief.search = BeliefSearch::kExact;
     config.occluders = {2, 6, 8};
     config.scenes = earlier ? 2 : 4;
     finalize_bench_config(config);
@@ -343,7 +347,8 @@ TEST_CASE("optimal: every built-in policy's action is in its action set", "[opti
       for (size_t k = 0; k < r.steps.size(); ++k) {
         const StepRecord& step = r.steps[k];
         INFO(name << ", " << occ << " occluders, scene " << t.scene << ", step " << k
-                  << (earlier ? " (earlier protocol)" : ""));
+                  << (earlier ? " (earlier protocol)" : "")
+                  << (variant == 2 ? " (belief.search = exact)" : ""));
         REQUIRE(step.object >= 0);
         const std::vector<OptimalPush> actions =
             optimal_actions(scene.model, scene.state, test::observe(scene), options);
@@ -357,7 +362,7 @@ TEST_CASE("optimal: every built-in policy's action is in its action set", "[opti
         CHECK(full_visible(scene, scene.state) == Approx(step.visible_fraction).margin(1e-12));
       }
     }
-    CHECK(pushes > 100);
+    CHECK(pushes > (variant == 2 ? 10 : 100));
   }
   CHECK(beyond > 0);
 }

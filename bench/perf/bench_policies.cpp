@@ -7,6 +7,8 @@
 // (a first decision), cycling through the scenes. Results: results/bench_policies.md.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <ctime>
 #include <map>
 #include <memory>
 #include <string>
@@ -129,6 +131,72 @@ void BM_BeliefDecide(benchmark::State& state) {
 BENCHMARK(BM_BeliefDecide)
     ->ArgsProduct({{2, 4, 6, 8}, {0, 1}})
     ->ArgNames({"occluders", "unveil"})
+    ->Unit(benchmark::kMillisecond);
+
+// Belief's every decision along its own rollouts (the Table I protocol's) on Table I's 50
+// scenes at 8 occluders, each timed on the thread's CPU clock (so other jobs on the machine do
+// not inflate it): the median and the 99th percentile per decision as counters, for
+// `belief.search` horizon (arg 0 = 0) and exact (1). The goals: median <= 100 ms, 99th
+// percentile <= 500 ms. One iteration: every scene once.
+class TimedPolicy : public laxray::Policy {
+ public:
+  explicit TimedPolicy(laxray::Policy& inner) : inner_(inner) {}
+  std::string name() const override { return inner_.name(); }
+  void reset() override { inner_.reset(); }
+  laxray::Decision decide(const laxray::Observation& obs) override {
+    const double t0 = thread_seconds();
+    laxray::Decision d = inner_.decide(obs);
+    seconds.push_back(thread_seconds() - t0);
+    return d;
+  }
+  std::vector<double> seconds;
+
+ private:
+  static double thread_seconds() {
+    timespec t;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+  }
+  laxray::Policy& inner_;
+};
+
+void BM_BeliefSearchDecisions(benchmark::State& state) {
+  constexpr int kOccluders = 8, kRolloutScenes = 50;
+  const bool exact = state.range(0) == 1;
+  state.SetLabel(exact ? "exact" : "horizon");
+  static std::vector<laxray::Scene> scenes;
+  if (scenes.empty()) {
+    laxray::GeneratorConfig config;
+    config.occluders = kOccluders;
+    for (int k = 0; k < kRolloutScenes; ++k)
+      scenes.push_back(laxray::generate_scene(config, laxray::bench_scene_seed(0, kOccluders, k)));
+  }
+  const PolicyCase& c = policy_case(kOccluders);  // the set-up's silhouette cache
+  laxray::PolicyOptions options;
+  options.belief.search = exact ? laxray::BeliefSearch::kExact : laxray::BeliefSearch::kHorizon;
+  std::vector<double> all;
+  for (auto _ : state)
+    for (const laxray::Scene& scene : scenes) {
+      laxray::OraclePerception perception(laxray::PoseGrid{}, laxray::OccupancyOptions{}, c.cache);
+      const std::unique_ptr<laxray::Policy> p = laxray::make_policy("belief", perception, options);
+      TimedPolicy timed(*p);
+      const laxray::RolloutResult r = laxray::run_rollout(scene, timed, {});
+      benchmark::DoNotOptimize(r.final_visible_fraction);
+      all.insert(all.end(), timed.seconds.begin(), timed.seconds.end());
+    }
+  std::sort(all.begin(), all.end());
+  auto at = [&](double q) {
+    return all.empty() ? 0.0 : all[std::min(all.size() - 1, static_cast<size_t>(q * all.size()))];
+  };
+  state.counters["decisions"] = static_cast<double>(all.size());
+  state.counters["median_ms"] = 1e3 * at(0.5);
+  state.counters["p99_ms"] = 1e3 * at(0.99);
+  state.counters["max_ms"] = all.empty() ? 0.0 : 1e3 * all.back();
+}
+BENCHMARK(BM_BeliefSearchDecisions)
+    ->DenseRange(0, 1)
+    ->ArgName("exact")
+    ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 
 // Whole rollouts (the Table I protocol's: 10 actions, 90 % revealed) of DER-3 against DAR on
