@@ -411,12 +411,13 @@ TEST_CASE("belief: occluded_sides continues a seen object behind the nearer one 
 
 // The exact search on a layout it knows: with the true layout as its one sample
 // (`belief.source = simulator`), belief's exact search solves every Table I scene the optimum
-// solves (privileged/optimal.hpp), within the same budget, and takes no more pushes than the
-// optimum but for the half-push rounding. Its first push is one of the observation's: a push of
-// a seen object to contact is the samples' agreed push, snapped down onto the push grid (which
-// loses at most half of the push, base/push_chain.hpp), where the optimum pushes the exact
-// distance; a plan that needs the exact contact costs one more push (one scene of the 200,
-// results/belief_exact.md). The bound checked: per scene at most one push more than the optimum,
+// solves (privileged/optimal.hpp), within the same budget, with at most one push more. Its first
+// push must be one of the observation's (a seen object; a push to contact as the samples' agreed
+// push, snapped down onto the push grid, which loses at most half of the push), while the
+// optimum may also push an object the observation does not show, and its later pushes include
+// the candidates of observations a sample does not render. On these 200 scenes that costs one
+// push on one scene (results/belief_exact.md: there the plan's second push is of an object still
+// hidden at the next step). The bound checked: per scene at most one push more than the optimum,
 // on at most 2 scenes in all, and never fewer (the optimum is a bound).
 TEST_CASE("belief: with the true layout, the exact search solves what the optimum solves",
           "[belief][exact]") {
