@@ -31,7 +31,10 @@ struct BeliefOptions {
   // each sample continues a seen object behind a nearer object beside its mask, by U(0, what
   // the image hides and the prior's largest width allows) on each such side (policies/belief.cpp)
   bool occluded_sides = false;
-  BeliefSearch search = BeliefSearch::kHorizon;
+  // exact by default: on Table I's scenes 97.5 % against the horizon's 89.0 %, on 400 fresh
+  // ones 98.0 % against 91.0 %, at 51 ms median and 411 ms p99 per decision at 8 occluders
+  // (results/belief_exact.md); `horizon` is the earlier search, kept as its ablation
+  BeliefSearch search = BeliefSearch::kExact;
   // exact search: pushes searched per sample, the first included ([1, 10]; the paper's budget:
   // the observation does not say how many are spent), and states kept per sample before it
   // gives up and that sample's pushes are scored by the horizon search instead

@@ -316,7 +316,8 @@ TEST_CASE("optimal: every built-in policy's action is in its action set", "[opti
   // protocol's blade margin and failed-push memory), every push taken is one of the optimum's
   // actions at that state (same object, same distance): so no policy can beat it on a
   // noise-free protocol. The rollouts are replayed push by push on the true state. Belief with
-  // `search = exact` (its first pushes include every seen object's grid pushes) too.
+  // its earlier `search = horizon` too (the default is exact; its first pushes include every seen
+  // object's grid pushes).
   const std::string root = LAXRAY_SOURCE_DIR;
   int beyond = 0;  // belief's pushes beyond the candidates (its halves, its grid pushes)
   for (const int variant : {0, 1, 2}) {
@@ -330,7 +331,7 @@ TEST_CASE("optimal: every built-in policy's action is in its action set", "[opti
     for (const std::string& name : policy_names())
       if (name != kOptimalName && (variant < 2 || name == "belief"))
         config.policies.push_back(name);
-    if (variant == 2) config.policy.belief.search = BeliefSearch::kExact;
+    if (variant == 2) config.policy.belief.search = BeliefSearch::kHorizon;
     config.occluders = {2, 6, 8};
     config.scenes = earlier ? 2 : 4;
     finalize_bench_config(config);
@@ -348,7 +349,7 @@ TEST_CASE("optimal: every built-in policy's action is in its action set", "[opti
         const StepRecord& step = r.steps[k];
         INFO(name << ", " << occ << " occluders, scene " << t.scene << ", step " << k
                   << (earlier ? " (earlier protocol)" : "")
-                  << (variant == 2 ? " (belief.search = exact)" : ""));
+                  << (variant == 2 ? " (belief.search = horizon)" : ""));
         REQUIRE(step.object >= 0);
         const std::vector<OptimalPush> actions =
             optimal_actions(scene.model, scene.state, test::observe(scene), options);
