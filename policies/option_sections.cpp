@@ -1,4 +1,5 @@
-// The registry of option sections (option_sections.hpp): one row per section.
+// The registry of option sections (option_sections.hpp): the sections several policies read,
+// then the built-in policies' own (their rows, registry.cpp).
 #include "laxray/policies/option_sections.hpp"
 
 #include <algorithm>
@@ -12,47 +13,31 @@ bool OptionSection::read_by(const std::string& name) const {
   return std::find(policies.begin(), policies.end(), row) != policies.end();
 }
 
+OptionSection optimal_section(std::string doc, const OptionTable<OptimalOptions>& table,
+                              bool always_written) {
+  OptionSection s;
+  s.doc = std::move(doc);
+  s.optimal = &table;
+  s.always_written = always_written;
+  return s;
+}
+
 const std::vector<OptionSection>& option_sections() {
   using P = PolicyOptions;
-  // each policy's table reached through its PolicyOptions member
-  static const OptionTable<P> candidates =
-                                  OptionTable<P>::of(&P::candidates, candidate_option_table()),
-                              history = OptionTable<P>::of(&P::history, history_option_table()),
-                              der = OptionTable<P>::of(&P::der, der_option_table()),
-                              unveil = OptionTable<P>::of(&P::unveil, unveil_option_table()),
-                              belief = OptionTable<P>::of(&P::belief, belief_option_table()),
-                              random = OptionTable<P>::of(&P::random, random_option_table()),
-                              gupta = OptionTable<P>::of(&P::gupta, gupta_option_table());
-  static const std::vector<OptionSection> sections = {
-      {"candidates", "candidate pushes, every policy's", &candidates, nullptr, {}, true},
-      {"history", "how P'_t is kept, every policy's that keeps it", &history, nullptr, {}, true},
-      {"der", "DER-n's variant", &der, nullptr, {"der"}, true},
-      {"unveil", "Unveil (docs/unveil.md)", &unveil, nullptr, {"unveil"}, true},
-      {"belief",
-       "belief (docs/belief.md); run only when listed",
-       &belief,
-       nullptr,
-       {"belief"},
-       false},
-      {"random",
-       "the random baseline's picks; run only when listed",
-       &random,
-       nullptr,
-       {"random"},
-       false},
-      {"gupta",
-       "Gupta-2013's occupancy reading; written only when it runs",
-       &gupta,
-       nullptr,
-       {"gupta"},
-       false},
-      {"optimal",
-       "the optimum's search (docs/optimum.md); run only when listed",
-       nullptr,
-       &optimal_option_table(),
-       {"optimal"},
-       false},
-  };
+  static const std::vector<OptionSection> sections = [] {
+    // the sections every policy reads: no policies named
+    auto shared = [](const char* name, OptionSection s) {
+      s.name = name;
+      return s;
+    };
+    std::vector<OptionSection> out = {
+        shared("candidates", policy_section("candidate pushes, every policy's", &P::candidates,
+                                            candidate_option_table(), kAlwaysWritten)),
+        shared("history", policy_section("how P'_t is kept, every policy's that keeps it",
+                                         &P::history, history_option_table(), kAlwaysWritten))};
+    for (OptionSection& s : built_in_policy_sections()) out.push_back(std::move(s));
+    return out;
+  }();
   return sections;
 }
 

@@ -58,6 +58,11 @@ class Policy {
   virtual void restore_state(const PolicyState& state, const std::string& source);
 };
 
+// Every built-in policy's options: one value member per option section (option_sections.hpp:
+// the shared ones, and each policy's own, given in its row of the built-in policies,
+// registry.cpp). Values, not a map from section names to type-erased options: every rollout's
+// policy holds its own copy, reads it with no lookup or cast, and a C++ caller's
+// `options.belief.samples = 16` is checked by the compiler.
 struct PolicyOptions {
   CandidateOptions candidates;
   int horizon = 1;         // DER-n's n

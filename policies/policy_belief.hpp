@@ -2,6 +2,7 @@
 // Belief (ours, belief.hpp): its options and their table (policy_belief.cpp: the table and the
 // class; belief.hpp: the sampler and planner it runs).
 #include <cstdint>
+#include <memory>
 #include <string>
 
 #include "laxray/base/object_prior.hpp"
@@ -41,5 +42,12 @@ const OptionTable<BeliefOptions>& belief_option_table();
 
 // the table's ranges and the prior's (errors name `source` and the field)
 void validate_belief_options(const BeliefOptions& options, const std::string& source);
+
+class Perception;
+class Policy;
+struct PolicyOptions;  // policy.hpp, which holds this policy's options as a member
+
+// the policy, built by its row of the built-in policies (registry.cpp)
+std::unique_ptr<Policy> make_belief_policy(Perception& perception, PolicyOptions options);
 
 }  // namespace laxray

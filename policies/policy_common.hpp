@@ -1,7 +1,8 @@
 #pragma once
 // What the built-in policies share and outside code does not need (not installed): their base
 // class, which owns the search memory behind Policy::reset() and saves it for `plan --state`,
-// and their factories (registered in registry.cpp).
+// and DAR's choice. (Each policy declares its factory in its own policy_<name>.hpp, for its row
+// of the built-in policies, registry.cpp.)
 #include <memory>
 #include <string>
 #include <utility>
@@ -42,15 +43,5 @@ class MemoryPolicy : public Policy {
 // seen target more); fills d's candidates, action and score and remembers the push
 void choose_by_area_reduction(const Observation& obs, SearchMemory& memory,
                               const CandidateOptions& options, bool cover_rule, Decision& d);
-
-// one per policy_<name>.cpp
-std::unique_ptr<Policy> make_dar_policy(Perception& perception, PolicyOptions options);
-std::unique_ptr<Policy> make_mdar_policy(Perception& perception, PolicyOptions options);
-std::unique_ptr<Policy> make_gupta_policy(Perception& perception, PolicyOptions options);
-std::unique_ptr<Policy> make_scan_policy(Perception& perception, PolicyOptions options);
-std::unique_ptr<Policy> make_der_policy(Perception& perception, PolicyOptions options);
-std::unique_ptr<Policy> make_unveil_policy(Perception& perception, PolicyOptions options);
-std::unique_ptr<Policy> make_belief_policy(Perception& perception, PolicyOptions options);
-std::unique_ptr<Policy> make_random_policy(Perception& perception, PolicyOptions options);
 
 }  // namespace laxray

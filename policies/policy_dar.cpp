@@ -1,5 +1,7 @@
 // DAR and M-DAR: push the object whose move uncovers the most distribution mass (Gupta-2013,
 // policy_gupta.cpp, chooses the same way on its own P(x)).
+#include "laxray/policies/policy_dar.hpp"
+
 #include <cmath>
 
 #include "laxray/perception/distribution.hpp"

@@ -1,6 +1,7 @@
 #pragma once
 // DER-n (paper §IV-B): its options and their table (policy_der.cpp: the table and the class;
 // lookahead.hpp: the tree search it runs).
+#include <memory>
 #include <string>
 
 #include "laxray/base/options.hpp"
@@ -29,6 +30,13 @@ struct DerOptions {
 
 // its keys (a scenario's "der" object, laxray.Policy("derN", **options), docs/options.md)
 const OptionTable<DerOptions>& der_option_table();
+
+class Perception;
+class Policy;
+struct PolicyOptions;  // policy.hpp, which holds this policy's options as a member
+
+// the policy, built by its row of the built-in policies (registry.cpp)
+std::unique_ptr<Policy> make_der_policy(Perception& perception, PolicyOptions options);
 
 // "paper" / "normalised", "tree" / "greedy", "area" / "first", "dar" / "none" (parse throws
 // laxray::Error naming `field`)

@@ -9,6 +9,7 @@
 //                 observed depth (the unexplored floor area behind each seen object, width times
 //                 depth, as [17]'s unexplored volume is on a shelf whose objects stand on its
 //                 floor).
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,13 @@ struct GuptaOptions {
 
 // its keys (a scenario's "gupta" object, laxray.Policy("gupta", **options), docs/options.md)
 const OptionTable<GuptaOptions>& gupta_option_table();
+
+class Perception;
+class Policy;
+struct PolicyOptions;  // policy.hpp, which holds this policy's options as a member
+
+// the policy, built by its row of the built-in policies (registry.cpp)
+std::unique_ptr<Policy> make_gupta_policy(Perception& perception, PolicyOptions options);
 
 // Gupta-2013's P(x) of one observation under `options` (sums to 1; all 0 without occluders).
 // `empty_depth` is empty_shelf_depth(obs.camera, obs.shelf) (hidden_depth only).

@@ -5,6 +5,7 @@
 // measures what DAR's choice among the same candidates is worth. The draw is keyed by (seed, the
 // observation's key): the same observation gives the same pick on any thread.
 #include <cstdint>
+#include <memory>
 
 #include "laxray/base/options.hpp"
 
@@ -17,5 +18,12 @@ struct RandomOptions {
 
 // its keys (a scenario's "random" object, laxray.Policy("random", **options), docs/options.md)
 const OptionTable<RandomOptions>& random_option_table();
+
+class Perception;
+class Policy;
+struct PolicyOptions;  // policy.hpp, which holds this policy's options as a member
+
+// the policy, built by its row of the built-in policies (registry.cpp)
+std::unique_ptr<Policy> make_random_policy(Perception& perception, PolicyOptions options);
 
 }  // namespace laxray

@@ -2,6 +2,8 @@
 // less-occluded half of the image at t = 0 (fewer object pixels); within a side, the push that
 // moves its object farthest goes first. Scan ignores the distribution; it is computed for the
 // record only.
+#include "laxray/policies/policy_scan.hpp"
+
 #include <cmath>
 
 #include "laxray/policies/policy_common.hpp"

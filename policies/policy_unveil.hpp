@@ -1,6 +1,7 @@
 #pragma once
 // Unveil (ours, unveil.hpp): its options and their table (policy_unveil.cpp: the table and the
 // class; unveil.hpp: the pose-value search it runs).
+#include <memory>
 #include <string>
 
 #include "laxray/base/observation.hpp"
@@ -29,5 +30,12 @@ struct UnveilOptions {
 const OptionTable<UnveilOptions>& unveil_option_table();
 // throws laxray::Error naming `source` and the field when an option is out of range
 void validate_unveil_options(const UnveilOptions& options, const std::string& source);
+
+class Perception;
+class Policy;
+struct PolicyOptions;  // policy.hpp, which holds this policy's options as a member
+
+// the policy, built by its row of the built-in policies (registry.cpp)
+std::unique_ptr<Policy> make_unveil_policy(Perception& perception, PolicyOptions options);
 
 }  // namespace laxray

@@ -1,13 +1,22 @@
-// The policies' registry: the built-in policies' table (one row per policy) and the outside
-// policies' name -> factory map (register_policy, policy.hpp) that make_policy consults after it.
+// The policies' registry: the built-in policies' table (one row per policy: its name, summary,
+// factory and own option section) and the outside policies' name -> factory map
+// (register_policy, policy.hpp) that make_policy consults after it.
 #include <algorithm>
 #include <map>
 #include <mutex>
+#include <optional>
 
 #include "laxray/base/error.hpp"
 #include "laxray/policies/option_sections.hpp"
 #include "laxray/policies/policy.hpp"
-#include "laxray/policies/policy_common.hpp"
+#include "laxray/policies/policy_belief.hpp"
+#include "laxray/policies/policy_dar.hpp"
+#include "laxray/policies/policy_der.hpp"
+#include "laxray/policies/policy_gupta.hpp"
+#include "laxray/policies/policy_optimal.hpp"
+#include "laxray/policies/policy_random.hpp"
+#include "laxray/policies/policy_scan.hpp"
+#include "laxray/policies/policy_unveil.hpp"
 
 namespace laxray {
 
@@ -42,57 +51,77 @@ bool valid_name(const std::string& name) {
   return true;
 }
 
+// One row per built-in policy, in the order the bench, `laxray policies` and `--policies` list
+// them: its name, its one-line summary, its factory (none: the optimum, the bench's own search on
+// the true state), its own option section if it has one (named after the row, read by it alone)
+// and whether it is that privileged search. Its options struct is a PolicyOptions member
+// (policy.hpp): options travel by value into every rollout's policy.
+struct BuiltInRow {
+  std::string name, summary;
+  PolicyFactory make;
+  std::optional<OptionSection> section = std::nullopt;
+  bool privileged = false;
+};
+
+const std::vector<BuiltInRow>& built_in_rows() {
+  using P = PolicyOptions;
+  static const std::vector<BuiltInRow> rows = {
+      {"scan", "Scan: push everything to one side, then to the other", make_scan_policy},
+      {"gupta", "Gupta-2013: DAR on the seen occluders alone (no target-shape prior)",
+       make_gupta_policy,
+       policy_section("Gupta-2013's occupancy reading; written only when it runs", &P::gupta,
+                      gupta_option_table(), kWrittenWhenRun)},
+      {"mdar", "M-DAR: DAR without history (P'_t = P_t)", make_mdar_policy},
+      {"dar", "DAR: the push that uncovers the most mass of P'_t", make_dar_policy},
+      {"der", "DER-n: the push with the lowest predicted entropy n pushes ahead (der1, der2, ...)",
+       make_der_policy,
+       policy_section("DER-n's variant", &P::der, der_option_table(), kAlwaysWritten)},
+      {"unveil", "Unveil (ours): the push that brings the possible poses closest to revealed",
+       make_unveil_policy,
+       policy_section("Unveil (docs/unveil.md)", &P::unveil, unveil_option_table(),
+                      kAlwaysWritten)},
+      {"belief", "belief (ours): plan on shelves sampled from the observation", make_belief_policy,
+       policy_section("belief (docs/belief.md); run only when listed", &P::belief,
+                      belief_option_table(), kWrittenWhenRun)},
+      {"random", "random (ours): a seeded pick among DAR's candidates, what DAR's choice is worth",
+       make_random_policy,
+       policy_section("the random baseline's picks; run only when listed", &P::random,
+                      random_option_table(), kWrittenWhenRun)},
+      {"optimal", "the optimum: a search on the true state (a bound, bench only)", nullptr,
+       optimal_section("the optimum's search (docs/optimum.md); run only when listed",
+                       optimal_option_table(), kWrittenWhenRun),
+       true},  // privileged: the bench's own search
+  };
+  return rows;
+}
+
 }  // namespace
 
+std::vector<OptionSection> built_in_policy_sections() {
+  std::vector<OptionSection> out;
+  for (const BuiltInRow& r : built_in_rows()) {
+    if (!r.section) continue;
+    OptionSection s = *r.section;
+    s.name = r.name;
+    s.policies = {r.name};
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
 const std::vector<PolicyInfo>& built_in_policies() {
-  // name, summary, sections (filled in below from the sections' registry), privileged, factory
   static const std::vector<PolicyInfo> table = [] {
-    std::vector<PolicyInfo> t = {
-        {"scan",
-         "Scan: push everything to one side, then to the other",
-         {},
-         false,
-         make_scan_policy},
-        {"gupta",
-         "Gupta-2013: DAR on the seen occluders alone (no target-shape prior)",
-         {},
-         false,
-         make_gupta_policy},
-        {"mdar", "M-DAR: DAR without history (P'_t = P_t)", {}, false, make_mdar_policy},
-        {"dar", "DAR: the push that uncovers the most mass of P'_t", {}, false, make_dar_policy},
-        {"der",
-         "DER-n: the push with the lowest predicted entropy n pushes ahead (der1, der2, ...)",
-         {},
-         false,
-         make_der_policy},
-        {"unveil",
-         "Unveil (ours): the push that brings the possible poses closest to revealed",
-         {},
-         false,
-         make_unveil_policy},
-        {"belief",
-         "belief (ours): plan on shelves sampled from the observation",
-         {},
-         false,
-         make_belief_policy},
-        {"random",
-         "random (ours): a seeded pick among DAR's candidates, what DAR's choice is worth",
-         {},
-         false,
-         make_random_policy},
-        {"optimal",
-         "the optimum: a search on the true state (a bound, bench only)",
-         {},
-         true,
-         nullptr},
-    };
-    // each policy's sections: the every-policy ones, then its own (the optimum: its own only)
-    for (PolicyInfo& p : t)
+    std::vector<PolicyInfo> t;
+    for (const BuiltInRow& r : built_in_rows()) {
+      PolicyInfo p{r.name, r.summary, {}, r.privileged, r.make};
+      // its sections: the every-policy ones, then its own (the optimum: its own only)
       for (const OptionSection& s : option_sections())
         if (s.policies.empty()
                 ? !p.privileged
                 : std::find(s.policies.begin(), s.policies.end(), p.name) != s.policies.end())
           p.sections.push_back(s.name);
+      t.push_back(std::move(p));
+    }
     return t;
   }();
   return table;
