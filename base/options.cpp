@@ -72,6 +72,8 @@ std::string OptionSpec::allowed() const {
       return "a non-negative integer";
     case OptionKind::kText:
       return "a string";
+    case OptionKind::kIntList:
+      return "a list of integers " + range.text();
     case OptionKind::kChoice: {
       std::string s = "one of ";
       for (size_t i = 0; i < choices.size(); ++i) s += (i ? ", \"" : "\"") + choices[i] + "\"";
@@ -94,6 +96,12 @@ std::string OptionSpec::format(const OptionValue& v) const {
     case OptionKind::kChoice:
     case OptionKind::kText:
       return "\"" + v.text + "\"";
+    case OptionKind::kIntList: {
+      std::string s = "[";
+      for (size_t i = 0; i < v.integers.size(); ++i)
+        s += (i ? ", " : "") + std::to_string(v.integers[i]);
+      return s + "]";
+    }
   }
   return "";
 }
@@ -102,6 +110,8 @@ void OptionSpec::check(const OptionValue& v, const std::string& path) const {
   bool ok = true;
   if (kind == OptionKind::kInt) ok = range.contains(static_cast<double>(v.integer));
   if (kind == OptionKind::kReal) ok = range.contains(v.real);
+  if (kind == OptionKind::kIntList)
+    for (int64_t x : v.integers) ok &= range.contains(static_cast<double>(x));
   if (kind == OptionKind::kChoice) {
     ok = false;
     for (const std::string& c : choices) ok |= c == v.text;

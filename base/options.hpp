@@ -17,15 +17,16 @@
 
 namespace laxray {
 
-enum class OptionKind { kFlag, kInt, kReal, kSeed, kChoice, kText };
+enum class OptionKind { kFlag, kInt, kReal, kSeed, kChoice, kText, kIntList };
 
 // an option's value as the parsers hand it over and the writers read it (the member of its kind)
 struct OptionValue {
-  bool flag = false;    // kFlag
-  int64_t integer = 0;  // kInt
-  double real = 0;      // kReal
-  uint64_t seed = 0;    // kSeed
-  std::string text;     // kChoice, kText
+  bool flag = false;              // kFlag
+  int64_t integer = 0;            // kInt
+  double real = 0;                // kReal
+  uint64_t seed = 0;              // kSeed
+  std::string text;               // kChoice, kText
+  std::vector<int64_t> integers;  // kIntList
 };
 
 // the allowed values of a number: lo..hi, either end open or closed; infinite ends are unbounded
@@ -45,11 +46,11 @@ OptionRange above(double lo);                   // (lo, inf), finite
 struct OptionSpec {
   std::string key;
   OptionKind kind = OptionKind::kReal;
-  OptionRange range;                 // kInt, kReal
+  OptionRange range;                 // kInt, kReal; kIntList: each element's
   std::vector<std::string> choices;  // kChoice
   std::string doc;
   // "an integer in [1, 256]", "a number in (0, 1]", "true or false", "a non-negative integer",
-  // "one of \"paper\", \"normalised\""
+  // "one of \"paper\", \"normalised\"", "a list of integers in [0, 200]"
   std::string allowed() const;
   // throws Error("<path> must be <allowed> (got <value>)") when `v` is not allowed
   void check(const OptionValue& v, const std::string& path) const;
@@ -80,6 +81,16 @@ class OptionTable {
         key, OptionKind::kInt, range, std::move(doc), member,
         [](const T& x, OptionValue& v) { v.integer = static_cast<int64_t>(x); },
         [](const OptionValue& v) { return static_cast<T>(v.integer); });
+  }
+  // a list of integers (std::vector of an integral type): each element in `range`
+  template <class T>
+  OptionTable& integers(const char* key, std::vector<T> S::*member, OptionRange range,
+                        std::string doc) {
+    static_assert(std::is_integral_v<T> && !std::is_same_v<T, bool>, "an integral element");
+    return add(
+        key, OptionKind::kIntList, range, std::move(doc), member,
+        [](const std::vector<T>& x, OptionValue& v) { v.integers.assign(x.begin(), x.end()); },
+        [](const OptionValue& v) { return std::vector<T>(v.integers.begin(), v.integers.end()); });
   }
   OptionTable& real(const char* key, double S::*member, OptionRange range, std::string doc) {
     return add(

@@ -27,18 +27,19 @@ class FcnModel;  // perception/fcn_perception.hpp
 // (BenchConfig, bench_scene_seed, parse_shard, finalize_bench_config: bench/bench_config.hpp)
 
 // Apply the keys of a scenario file (or of a result's "config"): policies (array or comma
-// string), occluders, horizons, shard ("i/n" or {index, count}), and the option tables' keys and
-// sections (bench/bench_options.hpp, docs/options.md; generator and noise among them,
-// io/config_json.hpp; noise is written back only when it is not all zero); "format", "version",
-// "description" and "comment" are ignored. Unknown keys and bad values are errors naming them,
-// prefixed by `source`.
+// string), shard ("i/n" or {index, count}), and the option tables' keys (the top level's
+// scenes, occluders, horizons, ...) and sections (bench/bench_options.hpp, docs/options.md;
+// generator and noise among them, io/config_json.hpp; noise is written back only when it is not all
+// zero); "format", "version", "description" and "comment" are ignored. Unknown keys and bad values
+// are errors naming them, prefixed by `source`.
 void apply_bench_config_json(BenchConfig& config, const Json& json, const std::string& source);
 // one `section.key=value` setting (`key=value` for a top-level key; the value read as JSON, else
 // as a string), as from `laxray bench --set`; errors name `source` and the setting
 void apply_bench_setting(BenchConfig& config, const std::string& setting,
                          const std::string& source);
-// a top-level key's value as a command-line flag gives it (`flag`, e.g. "--reveal", names a value
-// of the wrong kind); its range is finalize_bench_config's to check ("bench.reveal must be ...")
+// a top-level key's value as a command-line flag gives it (a list as a comma list, "2,4,6";
+// `flag`, e.g. "--reveal", names a value of the wrong kind); its range is finalize_bench_config's
+// to check ("bench.reveal must be ...")
 void apply_bench_flag(BenchConfig& config, const std::string& key, const std::string& text,
                       const std::string& flag);
 // everything needed to rerun (with the program version); no horizons (already folded in)

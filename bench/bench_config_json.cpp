@@ -27,17 +27,6 @@ std::vector<std::string> split_commas(const std::string& s) {
   return out;
 }
 
-std::vector<int> int_array(const Json& j, const std::string& path) {
-  if (!j.is_array()) throw Error(path + " must be an array of integers");
-  std::vector<int> out;
-  for (size_t i = 0; i < j.size(); ++i) {
-    const std::string p = path + "[" + std::to_string(i) + "]";
-    if (!j[i].is_number_integer()) throw Error(p + " must be an integer");
-    out.push_back(j[i].get<int>());
-  }
-  return out;
-}
-
 }  // namespace
 
 void parse_shard(const std::string& text, int& index, int& count) {
@@ -57,12 +46,11 @@ void parse_shard(const std::string& text, int& index, int& count) {
 
 namespace {
 
-// the keys a scenario's top level holds besides its table's: the file's own, lists, the shard
-// and the sections (bench_sections: the components' and the simulator's)
+// the keys a scenario's top level holds besides its table's: the file's own, the policies, the
+// shard and the sections (bench_sections: the components' and the simulator's)
 const std::set<std::string>& structured_keys() {
   static const std::set<std::string> keys = [] {
-    std::set<std::string> k = {"format",   "version",   "description", "comment",
-                               "policies", "occluders", "horizons",    "shard"};
+    std::set<std::string> k = {"format", "version", "description", "comment", "policies", "shard"};
     for (const BenchSection& s : bench_sections())
       if (!s.name.empty()) k.insert(s.name);
     return k;
@@ -102,8 +90,6 @@ void apply_bench_config_json(BenchConfig& c, const Json& j, const std::string& s
       throw Error(src + ".policies must be an array of names or a comma-separated string");
     }
   }
-  if (j.contains("occluders")) c.occluders = int_array(j["occluders"], src + ".occluders");
-  if (j.contains("horizons")) c.horizons = int_array(j["horizons"], src + ".horizons");
   if (j.contains("shard")) {
     const Json& s = j["shard"];
     if (s.is_string()) {
@@ -132,9 +118,15 @@ Json setting_value(const std::string& text) {
 void apply_bench_flag(BenchConfig& c, const std::string& key, const std::string& text,
                       const std::string& flag) {
   const auto& row = bench_section("", flag).table->row(key, flag, "bench");
-  // a string option takes the text as it is (a path such as "1.json" or "7")
+  // a string option takes the text as it is (a path such as "1.json" or "7"); a list is a
+  // comma list ("2,4,6"), each item a value
   const bool text_kind = row.spec.kind == OptionKind::kText || row.spec.kind == OptionKind::kChoice;
-  row.set(c, option_value_from_json(row.spec, text_kind ? Json(text) : setting_value(text), flag));
+  Json value = text_kind ? Json(text) : setting_value(text);
+  if (row.spec.kind == OptionKind::kIntList) {
+    value = Json::array();
+    for (const std::string& item : split_commas(text)) value.push_back(setting_value(item));
+  }
+  row.set(c, option_value_from_json(row.spec, value, flag));
 }
 
 void apply_bench_setting(BenchConfig& c, const std::string& setting, const std::string& source) {
@@ -166,9 +158,11 @@ void apply_bench_setting(BenchConfig& c, const std::string& setting, const std::
 }
 
 void finalize_bench_config(BenchConfig& c) {
+  // every option of every section in its range (a C++ caller may have set any): the horizons
+  // before they are folded into the policies, the occluder counts before the scenes are drawn
+  for (const BenchSection& s : bench_sections())
+    s.table->validate(c, s.name.empty() ? "bench" : "bench." + s.name);
   for (int h : c.horizons) {
-    if (h < 1 || h > 10)
-      throw Error("bench: DER horizons must be in [1, 10] (got " + std::to_string(h) + ")");
     const std::string name = "der" + std::to_string(h);
     if (std::find(c.policies.begin(), c.policies.end(), name) == c.policies.end())
       c.policies.push_back(name);
@@ -185,15 +179,9 @@ void finalize_bench_config(BenchConfig& c) {
   }
   if (c.occluders.empty()) throw Error("bench: no occluder counts");
   std::set<int> occ;
-  for (int n : c.occluders) {
-    if (n < 0 || n > 200)
-      throw Error("bench: occluder counts must be in [0, 200] (got " + std::to_string(n) + ")");
+  for (int n : c.occluders)
     if (!occ.insert(n).second)
       throw Error("bench: occluder count " + std::to_string(n) + " is listed twice");
-  }
-  // every option of every section in its range (a C++ caller may have set any)
-  for (const BenchSection& s : bench_sections())
-    s.table->validate(c, s.name.empty() ? "bench" : "bench." + s.name);
   if (c.shard_count < 1 || c.shard_index < 0 || c.shard_index >= c.shard_count)
     throw Error("bench: shard " + std::to_string(c.shard_index) + "/" +
                 std::to_string(c.shard_count) + " must satisfy 0 <= i < n");
@@ -213,9 +201,9 @@ void finalize_bench_config(BenchConfig& c) {
 Json bench_config_to_json(const BenchConfig& c) {
   Json out = options_to_json(*bench_section("", "bench").table, c);
   if (c.perception != "fcn") out.erase("fcn_model");
+  out.erase("horizons");  // folded into the policies by finalize_bench_config
   out["version"] = LAXRAY_VERSION;
   out["policies"] = c.policies;
-  out["occluders"] = c.occluders;
   out["shard"] = {{"index", c.shard_index}, {"count", c.shard_count}};
   // the sections their registry says are written (bench_options.hpp)
   for (const BenchSection& s : bench_sections())

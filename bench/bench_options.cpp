@@ -5,9 +5,11 @@
 #include <climits>
 #include <deque>
 
+#include "laxray/engine/generator.hpp"
 #include "laxray/io/config_json.hpp"
 #include "laxray/perception/occupancy.hpp"
 #include "laxray/policies/option_sections.hpp"
+#include "laxray/policies/policy_der.hpp"
 
 namespace laxray {
 
@@ -16,15 +18,21 @@ namespace {
 using B = BenchConfig;
 
 OptionTable<B> top_level() {
+  // an occluder count is a scene's: the generator's row holds its range
+  const OptionRange occluders =
+      generator_option_table().row("occluders", "generator", "generator").spec.range;
   OptionTable<B> t;
-  t.integer("scenes", &B::scenes, closed(1, INT_MAX), "scenes per occluder count")
+  t.integers("occluders", &B::occluders, occluders, "occluder counts, `scenes` scenes of each")
+      .integer("scenes", &B::scenes, closed(1, INT_MAX), "scenes per occluder count")
       .seed("seed", &B::seed, "base seed: scene k of n occluders is stream_key(seed, {n, k})")
       .integer("max_actions", &B::max_actions, closed(0, 1000000), "pushes before a rollout fails")
       .real("reveal", &B::reveal, open_closed(0, 1),
             "visible fraction of the target that counts as revealed")
       .choice("perception", &B::perception, {"oracle", "fcn"},
               "the exact oracle or the learned FCN (fcn_model)")
-      .text("fcn_model", &B::fcn_model, "ONNX model of perception fcn (its card beside it)");
+      .text("fcn_model", &B::fcn_model, "ONNX model of perception fcn (its card beside it)")
+      .integers("horizons", &B::horizons, closed(1, kMaxDerHorizon),
+                "DER sweep: adds der<h> to the policies for each h");
   return t;
 }
 
@@ -69,8 +77,8 @@ const std::vector<BenchSection>& bench_sections() {
     auto always = [](const B&) { return true; };
     std::vector<BenchSection> out = {
         {"", "the protocol", &tables.emplace_back(top_level()), always,
-         "Also: `policies` (`laxray policies`), `occluders`, `horizons`, `shard`, `generator`, "
-         "`noise` and the sections below.",
+         "Also: `policies` (`laxray policies`), `shard`, `generator`, `noise` and the sections "
+         "below.",
          nullptr, nullptr},
         {"oracle", "the exact perception's pose grid and tolerance", &tables.emplace_back(oracle()),
          always, "", nullptr, nullptr}};

@@ -3,6 +3,17 @@
 
 namespace laxray {
 
+namespace {
+
+// an integer JSON value that an int64 holds (beyond it nlohmann keeps it unsigned: out of every
+// range an option has)
+bool integer_json(const Json& j) {
+  return j.is_number_integer() &&
+         !(j.is_number_unsigned() && j.get<uint64_t>() > static_cast<uint64_t>(INT64_MAX));
+}
+
+}  // namespace
+
 OptionValue option_value_from_json(const OptionSpec& spec, const Json& j, const std::string& path) {
   OptionValue v;
   const std::string must = path + " must be " + spec.allowed() + " (got " + j.dump() + ")";
@@ -12,11 +23,15 @@ OptionValue option_value_from_json(const OptionSpec& spec, const Json& j, const 
       v.flag = j.get<bool>();
       break;
     case OptionKind::kInt:
-      if (!j.is_number_integer()) throw Error(must);
-      // beyond int64 nlohmann keeps it unsigned: out of every range an option has
-      if (j.is_number_unsigned() && j.get<uint64_t>() > static_cast<uint64_t>(INT64_MAX))
-        throw Error(must);
+      if (!integer_json(j)) throw Error(must);
       v.integer = j.get<int64_t>();
+      break;
+    case OptionKind::kIntList:
+      if (!j.is_array()) throw Error(must);
+      for (const Json& x : j) {
+        if (!integer_json(x)) throw Error(must);
+        v.integers.push_back(x.get<int64_t>());
+      }
       break;
     case OptionKind::kReal:
       if (!j.is_number()) throw Error(must);
@@ -49,6 +64,8 @@ Json option_value_to_json(const OptionSpec& spec, const OptionValue& v) {
     case OptionKind::kChoice:
     case OptionKind::kText:
       return v.text;
+    case OptionKind::kIntList:
+      return v.integers;
   }
   return nullptr;
 }

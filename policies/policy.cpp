@@ -68,8 +68,9 @@ std::unique_ptr<Policy> make_policy(const std::string& name, Perception& percept
       throw Error("policy " + name + ": " + p->summary + "; the bench runs it, it is no Policy");
     if (p->name == "der") {
       if (name != "der") options.horizon = der_horizon(name);
-      if (options.horizon < 1 || options.horizon > 10)
-        throw Error("policy " + name + ": the DER horizon must be in [1, 10]");
+      if (options.horizon < 1 || options.horizon > kMaxDerHorizon)
+        throw Error("policy " + name + ": the DER horizon must be in [1, " +
+                    std::to_string(kMaxDerHorizon) + "]");
     }
     return p->make(perception, options);
   }

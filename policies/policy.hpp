@@ -99,8 +99,9 @@ bool unregister_policy(const std::string& name);
 // the registered names, sorted
 std::vector<std::string> registered_policies();
 
-// The built-in policies, one row each (registry.cpp): what the CLI's help, laxray.policies(),
-// make_policy, the bench and docs/policies.md read. Adding a policy is its files plus one row.
+// The built-in policies, one row each (registry.cpp: with its own option section): what the CLI's
+// help, laxray.policies(), make_policy, the bench and docs/policies.md read. Adding a policy is
+// its files plus one row (and, with options, a PolicyOptions member; docs/architecture.md).
 struct PolicyInfo {
   std::string name;     // "der" stands for der1 .. der10
   std::string summary;  // one line

@@ -8,6 +8,9 @@
 
 namespace laxray {
 
+// the longest lookahead: derN for N in [1, kMaxDerHorizon]
+constexpr int kMaxDerHorizon = 10;
+
 struct DerOptions {
   // the objective: the paper's c on the unnormalised P' with no restart on predicted
   // observations (an empty minimum = the target would have been revealed: c = 0), or this

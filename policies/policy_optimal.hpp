@@ -1,7 +1,7 @@
 #pragma once
 // The optimum (privileged/optimal.hpp: a search on the true state, the bench's `optimal`
 // column): its options and their table, beside the policies' so that one registry of option
-// sections (option_sections.hpp) holds them all.
+// sections (option_sections.hpp) holds them all (its section: the optimum's row, registry.cpp).
 #include "laxray/base/options.hpp"
 #include "laxray/policies/candidates.hpp"
 

@@ -11,6 +11,7 @@
 #include <unordered_set>
 
 #include "laxray/base/error.hpp"
+#include "laxray/engine/generator.hpp"
 
 namespace py = pybind11;
 
@@ -126,6 +127,12 @@ bool flag_arg(py::handle v, const std::string& name) {
   return PyObject_IsTrue(v.ptr()) == 1;
 }
 
+std::pair<int, int> occluder_bounds() {
+  const OptionRange& r =
+      generator_option_table().row("occluders", "generator", "generator").spec.range;
+  return {static_cast<int>(r.lo), static_cast<int>(r.hi)};
+}
+
 OptionValue option_arg(const OptionSpec& spec, py::handle v, const std::string& name) {
   OptionValue o;
   switch (spec.kind) {
@@ -145,6 +152,16 @@ OptionValue option_arg(const OptionSpec& spec, py::handle v, const std::string& 
     case OptionKind::kText:
       o.text = str_arg(v, name);
       break;
+    case OptionKind::kIntList: {
+      // a list, a tuple or an array of integers; a str is a sequence too, never this
+      if (py::isinstance<py::str>(v) || !py::isinstance<py::sequence>(v))
+        throw py::type_error(name + " must be a list of integers, not " + type_name(v));
+      size_t k = 0;
+      for (py::handle x : v)
+        o.integers.push_back(
+            int_arg(x, name + "[" + std::to_string(k++) + "]", INT64_MIN, INT64_MAX));
+      break;
+    }
   }
   spec.check(o, name);
   return o;

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "laxray/base/options.hpp"
@@ -26,8 +27,12 @@ std::string str_arg(pybind11::handle v, const std::string& name);
 // a bool or np.bool_ (not an int)
 bool flag_arg(pybind11::handle v, const std::string& name);
 
-// an option's value of the spec's kind (a bool, an int, a number, a seed or a str), its range
-// checked; `name` is the error's subject
+// an occluder count's bounds: the generator's row's (engine/generator.cpp), one range for the
+// bench, the envs and scene_seed
+std::pair<int, int> occluder_bounds();
+
+// an option's value of the spec's kind (a bool, an int, a number, a seed, a str or a list of
+// ints), its range checked; `name` is the error's subject
 OptionValue option_arg(const OptionSpec& spec, pybind11::handle v, const std::string& name);
 // apply the keys of a dict through `table` (a str key each; errors name `path`.key), then the
 // table's invariants

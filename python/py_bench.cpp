@@ -106,16 +106,6 @@ std::vector<std::string> policy_names(py::handle policies, Registered& reg) {
   return names;
 }
 
-// a list of integers (not a str), each in [lo, hi]
-std::vector<int> int_list(py::handle v, const std::string& name, int lo, int hi) {
-  if (py::isinstance<py::str>(v) || !py::isinstance<py::sequence>(v))
-    throw py::type_error(name + " must be a list of integers");
-  std::vector<int> out;
-  size_t k = 0;
-  for (py::handle x : v) out.push_back(int_arg(x, name + "[" + std::to_string(k++) + "]", lo, hi));
-  return out;
-}
-
 // the configuration as `laxray bench` builds it: scenario file, then the given overrides
 BenchConfig bench_config(const py::kwargs& kw, const std::vector<std::string>& policies) {
   BenchConfig c;
@@ -129,8 +119,6 @@ BenchConfig bench_config(const py::kwargs& kw, const std::vector<std::string>& p
     apply_bench_config_json(c, read_json_file(path), path);
   }
   if (!policies.empty()) c.policies = policies;
-  if (given("occluders")) c.occluders = int_list(kw["occluders"], "bench: occluders", 0, 1000);
-  if (given("horizons")) c.horizons = int_list(kw["horizons"], "bench: horizons", 1, 100);
   // a noise model file (a path, as --noise), or the noise section as a dict (below)
   if (given("noise") && py::isinstance<py::str>(kw["noise"])) {
     const std::string path = text("noise");
@@ -139,7 +127,8 @@ BenchConfig bench_config(const py::kwargs& kw, const std::vector<std::string>& p
   if (given("shard")) parse_shard(text("shard"), c.shard_index, c.shard_count);
   for (const BenchSection& s : bench_sections()) {
     if (s.name.empty()) {
-      // the protocol's keys (scenes, seed, max_actions, reveal, ...) through their rows
+      // the protocol's keys (occluders, scenes, seed, max_actions, reveal, ...) through their
+      // rows
       for (const auto& row : s.table->rows()) {
         const std::string& k = row.spec.key;
         if (given(k.c_str()))
@@ -156,9 +145,8 @@ BenchConfig bench_config(const py::kwargs& kw, const std::vector<std::string>& p
 
 // the command's own keywords; every key of the protocol's rows and every option section's name
 // is one too (bench_sections)
-const std::vector<std::string> kBenchKeys = {"config", "occluders", "horizons",
-                                             "noise",  "shard",     "threads",
-                                             "out",    "markdown",  "_default_fcn_model"};
+const std::vector<std::string> kBenchKeys = {
+    "config", "noise", "shard", "threads", "out", "markdown", "_default_fcn_model"};
 
 bool bench_key(const std::string& k) {
   if (std::find(kBenchKeys.begin(), kBenchKeys.end(), k) != kBenchKeys.end()) return true;
@@ -203,16 +191,19 @@ py::object bench(py::object policies, const py::kwargs& kw) {
 }  // namespace
 
 void py_bind_bench(py::module_& m) {
-  // the option sections' names from their registry (bench_sections), as laxray options lists them
-  std::string sections;
-  for (const BenchSection& s : bench_sections())
+  // the protocol's keys and the option sections' names from their tables (bench_sections), as
+  // laxray options lists them
+  std::string keys = "config", sections;
+  for (const BenchSection& s : bench_sections()) {
     if (!s.name.empty()) sections += (sections.empty() ? "" : ", ") + s.name;
+    if (s.name.empty())
+      for (const std::string& k : s.table->keys()) keys += ", " + k;
+  }
   m.def("bench", &bench, py::arg("policies") = py::none(),
         ("run the Table I protocol like `laxray bench` and return its result JSON (a dict); "
          "policies: names and Python policy objects (name, decide(observation, memory) -> "
-         "PushAction | None); keywords as the command's flags: config, occluders, scenes, seed, "
-         "max_actions, reveal, horizons, perception, fcn_model, noise, shard, threads, out, "
-         "markdown; and the option sections as dicts: " +
+         "PushAction | None); keywords as the command's flags: " +
+         keys + ", noise, shard, threads, out, markdown; and the option sections as dicts: " +
          sections + " (docs/options.md), e.g. belief={\"samples\": 16}")
             .c_str());
   py::register_exception<Error>(m, "Error", PyExc_ValueError).attr("__doc__") =

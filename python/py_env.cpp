@@ -210,7 +210,8 @@ void bind_env(py::module_& m) {
           "reset",
           [](Env& e, py::object seed, py::object occluders, py::object scenario) {
             const uint64_t s = seed_arg(seed, "Env.reset: seed");
-            const int occ = int_arg(occluders, "Env.reset: occluders", 0, 1000);
+            const auto [lo, hi] = occluder_bounds();
+            const int occ = int_arg(occluders, "Env.reset: occluders", lo, hi);
             const GeneratorConfig g = generator_of(str_arg(scenario, "Env.reset: scenario"));
             InUse use({&e}, "this Env");
             py::gil_scoped_release release;
@@ -278,7 +279,8 @@ void batch_reset(BatchEnv& b, py::object seeds, py::object occluders, py::object
                  py::object active) {
   const size_t n = static_cast<size_t>(b.size());
   const std::vector<uint64_t> s = seeds_array(seeds, n, "BatchEnv.reset: seeds");
-  const std::vector<int> occ = int_array(occluders, n, "BatchEnv.reset: occluders", 0, 1000);
+  const auto [lo, hi] = occluder_bounds();
+  const std::vector<int> occ = int_array(occluders, n, "BatchEnv.reset: occluders", lo, hi);
   const GeneratorConfig g = generator_of(str_arg(scenario, "BatchEnv.reset: scenario"));
   const std::vector<uint8_t> act = active_arg(active, b.size(), "BatchEnv.reset");
   before_threads(b.threads(), "BatchEnv.reset");

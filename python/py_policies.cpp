@@ -314,8 +314,9 @@ void py_bind_policies(py::module_& m) {
   m.def(
       "scene_seed",
       [](py::object seed, py::object occluders, py::object scene) {
+        const auto [lo, hi] = occluder_bounds();
         return bench_scene_seed(seed_arg(seed, "scene_seed: seed"),
-                                int_arg(occluders, "scene_seed: occluders", 0, 1000),
+                                int_arg(occluders, "scene_seed: occluders", lo, hi),
                                 int_arg(scene, "scene_seed: scene", 0, INT32_MAX));
       },
       py::arg("seed"), py::arg("occluders"), py::arg("scene"),

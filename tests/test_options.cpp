@@ -1,11 +1,13 @@
 // The option tables (base/options.hpp): one message form, the JSON round trip, the documented
 // keys are the accepted ones (docs/options.md against the tables), --set, and the shared types.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "laxray/base/error.hpp"
 #include "laxray/bench/bench.hpp"
@@ -15,6 +17,7 @@
 #include "laxray/engine/noise.hpp"
 #include "laxray/io/config_json.hpp"
 #include "laxray/io/options_json.hpp"
+#include "laxray/policies/option_sections.hpp"
 #include "laxray/policies/policy.hpp"
 
 using namespace laxray;
@@ -251,4 +254,92 @@ TEST_CASE("policies: one registry for every list of names", "[options][policies]
   CHECK_THROWS_WITH(make_policy("nope", probe), Catch::Contains(policy_names_text()));
   // the error and help text name every built-in
   for (const std::string& n : built_in) CHECK_THAT(policy_names_text(), Catch::Contains(n));
+}
+
+TEST_CASE("policies: a built-in row's own section is named after it and read by it alone",
+          "[options][policies]") {
+  // the shared sections first, then each row's own in the rows' order
+  const std::vector<OptionSection>& sections = option_sections();
+  REQUIRE(sections.size() >= 2);
+  CHECK(sections[0].name == "candidates");
+  CHECK(sections[1].name == "history");
+  CHECK(sections[0].policies.empty());
+  CHECK(sections[1].policies.empty());
+  std::vector<std::string> own;
+  for (size_t i = 2; i < sections.size(); ++i) {
+    INFO(sections[i].name);
+    CHECK(sections[i].policies == std::vector<std::string>{sections[i].name});
+    CHECK((sections[i].table != nullptr) != (sections[i].optimal != nullptr));
+    own.push_back(sections[i].name);
+  }
+  CHECK(own == std::vector<std::string>{"gupta", "der", "unveil", "belief", "random", "optimal"});
+  for (const PolicyInfo& p : built_in_policies()) {
+    INFO(p.name);
+    std::vector<std::string> expected;
+    if (!p.privileged) expected = {"candidates", "history"};
+    if (std::find(own.begin(), own.end(), p.name) != own.end()) expected.push_back(p.name);
+    CHECK(p.sections == expected);
+  }
+  // a row's section reaches its policy's options through its PolicyOptions member
+  PolicyOptions o;
+  OptionValue v;
+  v.seed = 3;
+  set_policy_option("random", o, "seed", v, "Policy random");
+  CHECK(o.random.seed == 3);
+  // and is written in a result's config by its rule: random's only when random runs
+  BenchConfig plain, with_random;
+  with_random.policies = {"dar", "random"};
+  finalize_bench_config(plain);
+  finalize_bench_config(with_random);
+  CHECK_FALSE(bench_config_to_json(plain).contains("random"));
+  CHECK(bench_config_to_json(with_random).contains("random"));
+  CHECK(bench_config_to_json(plain).contains("der"));  // always written
+}
+
+TEST_CASE("options: the occluder counts and the DER horizons are list rows, one message form",
+          "[options]") {
+  BenchConfig c;
+  // a scenario file, --set (JSON) and the command line's comma list reach the same rows
+  apply_bench_config_json(c, Json::parse(R"({"occluders": [3, 5], "horizons": [2]})"), "s.json");
+  CHECK(c.occluders == std::vector<int>{3, 5});
+  CHECK(c.horizons == std::vector<int>{2});
+  apply_bench_setting(c, "occluders=[4]", "--set");
+  CHECK(c.occluders == std::vector<int>{4});
+  apply_bench_flag(c, "occluders", "2, 6", "--occluders");
+  CHECK(c.occluders == std::vector<int>{2, 6});
+  apply_bench_flag(c, "horizons", "1,3", "--horizons");
+  CHECK(c.horizons == std::vector<int>{1, 3});
+  // the range is checked where the value enters, in the table's one form
+  CHECK_THROWS_WITH(apply_bench_config_json(c, Json::parse(R"({"occluders": [2, 300]})"), "s.json"),
+                    "s.json.occluders must be a list of integers in [0, 200] (got [2, 300])");
+  CHECK_THROWS_WITH(apply_bench_config_json(c, Json::parse(R"({"occluders": "2,4"})"), "s.json"),
+                    "s.json.occluders must be a list of integers in [0, 200] (got \"2,4\")");
+  CHECK_THROWS_WITH(apply_bench_config_json(c, Json::parse(R"({"occluders": [2, 4.5]})"), "s.json"),
+                    "s.json.occluders must be a list of integers in [0, 200] (got [2,4.5])");
+  CHECK_THROWS_WITH(apply_bench_config_json(c, Json::parse(R"({"horizons": [0]})"), "s.json"),
+                    "s.json.horizons must be a list of integers in [1, 10] (got [0])");
+  CHECK_THROWS_WITH(
+      apply_bench_setting(c, "horizons=[11]", "--set"),
+      "--set horizons=[11]: horizons must be a list of integers in [1, 10] (got [11])");
+  CHECK_THROWS_WITH(apply_bench_flag(c, "occluders", "2,x", "--occluders"),
+                    Catch::StartsWith("--occluders must be a list of integers in [0, 200]"));
+  // a C++ caller's values: finalize names them the same way, before the horizons are folded in
+  BenchConfig cpp;
+  cpp.occluders = {2, 201};
+  CHECK_THROWS_WITH(finalize_bench_config(cpp),
+                    "bench.occluders must be a list of integers in [0, 200] (got [2, 201])");
+  cpp.occluders = {2};
+  cpp.horizons = {11};
+  CHECK_THROWS_WITH(finalize_bench_config(cpp),
+                    "bench.horizons must be a list of integers in [1, 10] (got [11])");
+  // the occluder range is the generator's row's: one range for a scene's count
+  CHECK(generator_option_table().row("occluders", "g", "generator").spec.range.hi ==
+        bench_section("", "bench").table->row("occluders", "b", "bench").spec.range.hi);
+  // the horizons are folded into the policies, never written; the counts are
+  cpp.horizons = {2};
+  finalize_bench_config(cpp);
+  const Json j = bench_config_to_json(cpp);
+  CHECK_FALSE(j.contains("horizons"));
+  CHECK(j["occluders"] == Json({2}));
+  CHECK(std::find(cpp.policies.begin(), cpp.policies.end(), "der2") != cpp.policies.end());
 }

@@ -37,10 +37,11 @@ def bench(policies=None, **kwargs):
     """Run the Table I protocol like `laxray bench` and return its result JSON (a dict).
 
     `policies`: a list of names and Python policy objects (with `name` and
-    `decide(observation, memory) -> PushAction | None`). Keywords as the command's flags:
-    config, occluders, scenes, seed, max_actions, reveal, horizons, perception, fcn_model,
-    noise, shard, threads, out, markdown. With perception "fcn" and no `fcn_model` (here or in
-    the config), the bundled model is used."""
+    `decide(observation, memory) -> PushAction | None`). Keywords as the command's flags
+    (config, the protocol's keys: occluders, scenes, seed, ...; noise, shard, threads, out,
+    markdown) and the option sections as dicts; `laxray._core.bench`'s help lists them all from
+    their tables (docs/options.md). With perception "fcn" and no `fcn_model` (here or in the
+    config), the bundled model is used."""
     if _os.path.exists(default_fcn_model()):
         kwargs["_default_fcn_model"] = default_fcn_model()
     return _core.bench(policies, **kwargs)

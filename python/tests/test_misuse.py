@@ -161,6 +161,15 @@ def test_bench_arguments():
         laxray.bench(policies=["dar"], threads=-1, scenes=1, occluders=[2])
     with pytest.raises(TypeError, match="bench: occluders must be a list"):
         laxray.bench(policies=["dar"], occluders="2", scenes=1)
+    # the list rows' ranges, in the tables' one form
+    with pytest.raises(laxray.Error, match=r"bench: occluders must be a list of integers in "
+                                           r"\[0, 200\] \(got \[2, 300\]\)"):
+        laxray.bench(policies=["dar"], occluders=[2, 300], scenes=1)
+    with pytest.raises(laxray.Error, match=r"bench: horizons must be a list of integers in "
+                                           r"\[1, 10\] \(got \[0\]\)"):
+        laxray.bench(policies=["dar"], occluders=[2], horizons=[0], scenes=1)
+    with pytest.raises(TypeError, match=r"bench: occluders\[1\] must be an integer"):
+        laxray.bench(policies=["dar"], occluders=[2, 4.5], scenes=1)
     with pytest.raises(TypeError, match="bench: scenes must be an integer"):
         laxray.bench(policies=["dar"], occluders=[2], scenes=1.5)
     with pytest.raises(laxray.Error, match="unknown argument"):

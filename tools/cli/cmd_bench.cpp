@@ -35,18 +35,19 @@ extern "C" void request_stop(int) {
 
 struct Options {
   std::vector<std::string> policies, settings;
-  std::vector<int> occluders, horizons;
   int threads = 0;
   double checkpoint_seconds = 30;
-  // the protocol's scalar flags as given (--scenes, --max-actions, ...), by their row's key
+  // the protocol's flags as given (--scenes, --max-actions, ...; a list row's --occluders
+  // 2,4 as its items), by their row's key
   std::map<std::string, std::string> protocol;
+  std::map<std::string, std::vector<std::string>> protocol_lists;
   std::string config, shard, out, markdown, noise, traces;
   bool resume = false, quiet = false;
 };
 
 // the flags that override a scenario file's keys: applied only when given
 struct Overrides {
-  CLI::Option *policies, *occluders, *horizons, *shard;
+  CLI::Option *policies, *shard;
   std::vector<std::pair<std::string, CLI::Option*>> protocol;  // row key, its flag
 };
 
@@ -69,18 +70,23 @@ Overrides add_protocol_options(CLI::App* sub, Options& opt) {
                                "comma list (default " + commas(defaults.policies) + "; any of " +
                                    policy_names_text() + "; `laxray policies`)")
                    ->delimiter(',');
-  o.occluders = sub->add_option("--occluders", opt.occluders,
-                                "occluder counts (default " + commas(defaults.occluders) + ")")
-                    ->delimiter(',');
   for (const auto& row : bench_section("", "bench").table->rows()) {
     std::string flag = "--" + row.spec.key;
     std::replace(flag.begin(), flag.end(), '_', '-');
-    const std::string help = row.spec.doc + " (default " + row.spec.format(row.get(defaults)) + ")";
+    const OptionValue def = row.get(defaults);
+    if (row.spec.kind == OptionKind::kIntList) {
+      // a comma list, as the command line writes it: --occluders 2,4,6
+      const std::string items = def.integers.empty() ? "none" : commas(def.integers);
+      const std::string help = row.spec.doc + " (comma list; default " + items + ")";
+      o.protocol.push_back(
+          {row.spec.key, sub->add_option(flag, opt.protocol_lists[row.spec.key], help)
+                             ->delimiter(',')
+                             ->type_name("INT")});
+      continue;
+    }
+    const std::string help = row.spec.doc + " (default " + row.spec.format(def) + ")";
     o.protocol.push_back({row.spec.key, sub->add_option(flag, opt.protocol[row.spec.key], help)});
   }
-  o.horizons =
-      sub->add_option("--horizons", opt.horizons, "DER sweep: adds der<h> for each h, e.g. 1,2,3")
-          ->delimiter(',');
   o.shard = sub->add_option("--shard", opt.shard, "run shard i of n (0-based), e.g. 0/4");
   sub->add_option("--config", opt.config,
                   "scenario JSON (scenarios/*.json) with any of these options and a \"generator\" "
@@ -114,10 +120,14 @@ BenchConfig bench_config_of(const Options& opt, const Overrides& o) {
   BenchConfig config;
   if (!opt.config.empty()) apply_bench_config_json(config, read_json_file(opt.config), opt.config);
   if (o.policies->count()) config.policies = opt.policies;
-  if (o.occluders->count()) config.occluders = opt.occluders;
-  for (const auto& [key, flag] : o.protocol)
-    if (flag->count()) apply_bench_flag(config, key, opt.protocol.at(key), flag->get_name());
-  if (o.horizons->count()) config.horizons = opt.horizons;
+  for (const auto& [key, flag] : o.protocol) {
+    if (!flag->count()) continue;
+    const auto list = opt.protocol_lists.find(key);
+    std::string text = list == opt.protocol_lists.end() ? opt.protocol.at(key) : "";
+    if (list != opt.protocol_lists.end())
+      for (const std::string& item : list->second) text += (text.empty() ? "" : ",") + item;
+    apply_bench_flag(config, key, text, flag->get_name());
+  }
   if (!opt.noise.empty())
     config.noise = noise_model_from_json(read_json_file(opt.noise), opt.noise);
   if (o.shard->count()) parse_shard(opt.shard, config.shard_index, config.shard_count);

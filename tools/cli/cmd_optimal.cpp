@@ -59,7 +59,8 @@ Run add_optimal_command(CLI::App& app) {
       "plan.json, trace.json, filmstrip.png");
   sub->add_option("scene", opt->scene, "scene file")->required();
   sub->add_option("--out", opt->out, "output folder")->required();
-  sub->add_option("--max-actions", opt->max_actions, "action budget (default 10)");
+  sub->add_option("--max-actions", opt->max_actions,
+                  "action budget (default " + std::to_string(kDefaultMaxActions) + ")");
   sub->add_option("--reveal", opt->reveal, "visible fraction that counts as revealed");
   sub->add_option("--max-states", opt->max_states, "states to search before giving up");
   sub->add_option("--beam-width", opt->beam_width,
