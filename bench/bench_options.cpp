@@ -126,4 +126,8 @@ const BenchSection& bench_section(const std::string& name, const std::string& pa
   throw Error(path + ": unknown section \"" + name + "\" (" + known + ")");
 }
 
+const OptionSpec& protocol_spec(const std::string& key, const std::string& path) {
+  return bench_section("", path).table->row(key, path, "bench").spec;
+}
+
 }  // namespace laxray

@@ -35,5 +35,9 @@ struct BenchSection {
 const std::vector<BenchSection>& bench_sections();
 // the section `name`; laxray::Error listing the sections otherwise (prefixed by `path`)
 const BenchSection& bench_section(const std::string& name, const std::string& path);
+// the protocol's row `key` (the top level's: "reveal", "max_actions", ...), for a front end that
+// takes the same value outside a scenario file (laxray optimal, plan): one range, one message
+// form ("--reveal must be a number in (0, 1] (got 2)", naming `path`)
+const OptionSpec& protocol_spec(const std::string& key, const std::string& path);
 
 }  // namespace laxray

@@ -28,7 +28,8 @@ class LongestPush:
 
 
 def main():
-    scenes = int(sys.argv[1]) if len(sys.argv) > 1 else 50
+    # the scene count as given, else the protocol's default (None: laxray.bench's own)
+    scenes = int(sys.argv[1]) if len(sys.argv) > 1 else None
     out = sys.argv[2] if len(sys.argv) > 2 else None
     result = laxray.bench(policies=["dar", LongestPush()], scenes=scenes, threads=2, out=out)
     for row in result["average"]:

@@ -166,6 +166,11 @@ TEST_CASE("options: the protocol's flags go through its rows", "[options]") {
   // the range is finalize's, naming the key as for a scenario file
   apply_bench_flag(c, "reveal", "2", "--reveal");
   CHECK_THROWS_WITH(finalize_bench_config(c), "bench.reveal must be a number in (0, 1] (got 2)");
+  // the commands that take them outside a scenario file (optimal, plan) check the same rows
+  OptionValue reveal;
+  reveal.real = 2;
+  CHECK_THROWS_WITH(protocol_spec("reveal", "--reveal").check(reveal, "--reveal"),
+                    "--reveal must be a number in (0, 1] (got 2)");
   // one default for each: the bench's, the env's and the rollout's
   CHECK(BenchConfig{}.reveal == kDefaultReveal);
   CHECK(BenchConfig{}.max_actions == kDefaultMaxActions);

@@ -373,6 +373,13 @@ TEST_CASE("plan: bad input is one line naming the file or field, and writes noth
     return j.dump();
   }();
   fails(with("setup.json", "bad2.json"), "missing key");
+  // reveal's range is the protocol's row, in the tables' one form
+  std::ofstream(dir.file("bad3.json")) << [&] {
+    Json j = plan_setup_to_json(plan_setup_for_scene(scene));
+    j["reveal"] = 1.5;
+    return j.dump();
+  }();
+  fails(with("setup.json", "bad3.json"), "bad3.json.reveal must be a number in (0, 1] (got 1.5)");
   // a state file of another policy
   {
     std::ofstream(dir.file("state.json")) << Json{

@@ -10,6 +10,7 @@
 #include "laxray/base/camera.hpp"
 #include "laxray/base/error.hpp"
 #include "laxray/base/hash.hpp"
+#include "laxray/bench/bench_options.hpp"
 #include "laxray/engine/observe.hpp"
 #include "laxray/io/image_io.hpp"
 #include "laxray/io/options_json.hpp"
@@ -79,7 +80,9 @@ PlanSetup plan_setup_from_json(const Json& j, const std::string& src) {
       get_number_or(j, "min_push_distance", src, s.candidates.min_push_distance);
   if (!(s.candidates.min_push_distance >= 0)) throw Error(src + ".min_push_distance must be >= 0");
   s.reveal = get_number_or(j, "reveal", src, s.reveal);
-  if (!(s.reveal > 0 && s.reveal <= 1)) throw Error(src + ".reveal must be in (0, 1]");
+  OptionValue reveal;
+  reveal.real = s.reveal;
+  protocol_spec("reveal", src).check(reveal, src + ".reveal");
   if (j.contains("oracle"))
     apply_options_json(plan_oracle_table(), s, j["oracle"], src + ".oracle", "oracle");
   if (j.contains("segmentation")) {

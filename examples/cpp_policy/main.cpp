@@ -60,9 +60,9 @@ int main(int argc, char** argv) {
                             [](laxray::Perception& p, const laxray::PolicyOptions&) {
                               return std::make_unique<NearestFirst>(p);
                             });
-    laxray::BenchConfig config;  // Table I: 2, 4, 6, 8 occluders, 10 actions, reveal 0.9
+    laxray::BenchConfig config;  // its defaults are Table I's protocol (docs/options.md)
     config.policies = {"dar", "nearest_first"};
-    config.scenes = argc > 1 ? std::atoi(argv[1]) : 50;
+    if (argc > 1) config.scenes = std::atoi(argv[1]);
     const std::string md = laxray::run_bench_to_files(config, 2, argc > 2 ? argv[2] : "");
     std::fputs(md.c_str(), stdout);
     return 0;

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "laxray/base/error.hpp"
+#include "laxray/bench/bench_options.hpp"
 #include "laxray/bench/optimal_rollout.hpp"
 #include "laxray/io/atomic_file.hpp"
 #include "laxray/io/scene_io.hpp"
@@ -70,8 +71,12 @@ Run add_optimal_command(CLI::App& app) {
                 "leave out the half-distance pushes (an ablation)");
   return [opt] {
     const Scene scene = read_scene_file(opt->scene);
-    if (opt->max_actions < 0) throw Error("--max-actions must be >= 0");
-    if (!(opt->reveal > 0 && opt->reveal <= 1)) throw Error("--reveal must be in (0, 1]");
+    // the protocol's rows hold the ranges (bench_options.hpp)
+    OptionValue actions, reveal;
+    actions.integer = opt->max_actions;
+    reveal.real = opt->reveal;
+    protocol_spec("max_actions", "--max-actions").check(actions, "--max-actions");
+    protocol_spec("reveal", "--reveal").check(reveal, "--reveal");
     if (opt->max_states < 1) throw Error("--max-states must be >= 1");
     if (opt->beam_width < 0) throw Error("--beam-width must be >= 0");
     OptimalOptions options;
