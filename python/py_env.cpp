@@ -25,7 +25,7 @@ namespace {
 
 // the range of the protocol's row `key` (bench_options.hpp): the bench's and the envs' one
 const OptionRange& protocol_range(const char* key) {
-  return bench_section("", "protocol").table->row(key, "protocol", "bench").spec.range;
+  return protocol_spec(key, "protocol").range;
 }
 
 EnvConfig env_config(const std::string& who, py::handle max_actions, py::handle reveal,
