@@ -58,6 +58,11 @@ class Policy {
   virtual void restore_state(const PolicyState& state, const std::string& source);
 };
 
+// Every built-in policy's options: one value member per option section (option_sections.hpp:
+// the shared ones, and each policy's own, given in its row of the built-in policies,
+// registry.cpp). Values, not a map from section names to type-erased options: every rollout's
+// policy holds its own copy, reads it with no lookup or cast, and a C++ caller's
+// `options.belief.samples = 16` is checked by the compiler.
 struct PolicyOptions {
   CandidateOptions candidates;
   int horizon = 1;         // DER-n's n
@@ -94,8 +99,9 @@ bool unregister_policy(const std::string& name);
 // the registered names, sorted
 std::vector<std::string> registered_policies();
 
-// The built-in policies, one row each (registry.cpp): what the CLI's help, laxray.policies(),
-// make_policy, the bench and docs/policies.md read. Adding a policy is its files plus one row.
+// The built-in policies, one row each (registry.cpp: with its own option section): what the CLI's
+// help, laxray.policies(), make_policy, the bench and docs/policies.md read. Adding a policy is
+// its files plus one row (and, with options, a PolicyOptions member; docs/architecture.md).
 struct PolicyInfo {
   std::string name;     // "der" stands for der1 .. der10
   std::string summary;  // one line
