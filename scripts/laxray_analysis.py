@@ -326,6 +326,73 @@ PAPER_SUCCESS = {
 }
 
 
+# The paper's Table I steps over successful rollouts, LAX-RAY §VI-B: (mean, SD) per policy and
+# occluder count; a cell's successes are its rate (PAPER_SUCCESS) times its 50 scenes
+PAPER_STEPS = {
+    "scan": {2: (1.53, 0.95), 4: (3.24, 2.42), 6: (3.06, 2.56), 8: (3.59, 2.30)},
+    "gupta": {2: (1.34, 0.56), 4: (2.27, 1.48), 6: (2.99, 2.21), 8: (3.61, 2.75)},
+    "mdar": {2: (1.37, 0.72), 4: (2.13, 1.52), 6: (2.58, 2.00), 8: (2.44, 1.68)},
+    "dar": {2: (1.36, 0.77), 4: (2.33, 1.78), 6: (2.79, 2.06), 8: (3.40, 2.47)},
+    "der1": {2: (1.36, 0.67), 4: (2.37, 1.79), 6: (3.04, 2.30), 8: (3.13, 2.25)},
+    "der2": {2: (1.80, 0.93), 4: (2.57, 1.93), 6: (3.32, 2.14), 8: (3.94, 2.65)},
+    "der3": {2: (1.99, 1.19), 4: (3.21, 2.02), 6: (3.82, 2.44), 8: (4.08, 2.54)},
+}
+PAPER_SCENES = 50
+
+
+def load_steps(path):
+    """{(policy, occluders): [steps of each successful rollout]} of a bench result file (the
+    paper's convention: steps are counted over the successful rollouts only)."""
+    with open(path) as f:
+        result = json.load(f)
+    out = {}
+    for r in result["rollouts"]:
+        cell = out.setdefault((r["policy"], r["occluders"]), [])
+        if r["success"]:
+            cell.append(r["steps"])
+    return out
+
+
+def mean_sd(values):
+    """Mean and sample SD (n - 1) of a list; SD None for fewer than two values."""
+    n = len(values)
+    m = sum(values) / n if n else None
+    sd = math.sqrt(sum((v - m) ** 2 for v in values) / (n - 1)) if n > 1 else None
+    return m, sd
+
+
+def welch(m1, s1, n1, m2, s2, n2):
+    """Welch's t of two means from their SDs and sizes (t > 0: the first is larger) and its
+    Welch-Satterthwaite degrees of freedom; None when either side has fewer than two values or
+    both SDs are 0."""
+    if n1 < 2 or n2 < 2:
+        return None
+    v1, v2 = s1 * s1 / n1, s2 * s2 / n2
+    if v1 + v2 <= 0:
+        return None
+    df = (v1 + v2) ** 2 / (v1 * v1 / (n1 - 1) + v2 * v2 / (n2 - 1))
+    return {"t": (m1 - m2) / math.sqrt(v1 + v2), "df": df}
+
+
+def chi2_sf(x, df):
+    """P(X > x) for X ~ chi^2 with df degrees of freedom (closed forms for even and odd df)."""
+    if x <= 0:
+        return 1.0
+    half = x / 2
+    if df % 2 == 0:
+        term, total = 1.0, 1.0
+        for i in range(1, df // 2):
+            term *= half / i
+            total += term
+        return min(1.0, math.exp(-half) * total)
+    total = math.erfc(math.sqrt(half))
+    term = math.sqrt(2 * x / math.pi) * math.exp(-half)
+    for i in range(1, (df + 1) // 2):
+        total += term
+        term *= x / (2 * i + 1)
+    return min(1.0, total)
+
+
 def cell_change(base, variant, policy, occ, same_scenes):
     """A variant's change of one (policy, occluders) success rate: paired on the scenes both
     ran, else unpaired; None when the variant did not run that cell."""
