@@ -326,11 +326,17 @@ prose(r"\(−(\d+\.\d) at IoU (\d\.\d+)\): the minimum keeps every miss",
 
 PF = "results/protocol_fit.json"
 fit = result("protocol_fit")
-prose(r"every p ≤ (\d\.\d+) in a 16-run", (max(r["p"] for r in fit["runs"]), PF))
-prose(r"reproduces history \(\+(\d+\.\d)\), the shape prior \(\+(\d+\.\d)\) and the occluder "
-      r"trend, but χ² still gives p = (\d\.\d+)\.",
+prose(r"every p ≤ (\d\.\d+) in a (\d+)-run", (max(r["p"] for r in fit["runs"]), PF),
+      (len(fit["runs"]), PF))
+prose(r"Its step means are fit \(p > 0\.05\) by (\d+) of the (\d+) runs",
+      (sum(r["steps"]["p"] > 0.05 for r in fit["runs"]), PF), (len(fit["runs"]), PF))
+paper_run = next(r for r in fit["runs"] if r["code"] == "")
+prose(r"our mean steps are below its in (\d+) of (\d+) cells",
+      (paper_run["steps"]["lower"], PF), (paper_run["steps"]["df"], PF))
+prose(r"reproduces history \(\+(\d+\.\d)\), the\s+shape prior \(\+(\d+\.\d)\) and the occluder "
+      r"trend, but χ² still gives p = (\d\.\d+) for the successes\s+and p = (\d\.\d+) for the steps",
       (pct(contrast(fit["fresh"], "dar_mdar")), PF), (pct(contrast(fit["fresh"], "dar_gupta")), PF),
-      (fit["fresh"]["p"], PF))
+      (fit["fresh"]["p"], PF), (fit["fresh"]["steps"]["p"], PF))
 
 CL = "results/claims.json"
 claims = {c["id"]: c for c in result("claims")["protocols"]["paper"]["claims"]}
