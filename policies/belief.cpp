@@ -643,18 +643,24 @@ struct SampleSearch {
 // rest only if none revealed (the last level needs no others).
 class ExactSearch {
  public:
-  ExactSearch(SampleSearch& look, const std::vector<double>& grid, int depth_limit, long max_states)
+  ExactSearch(SampleSearch& look, const std::vector<double>& grid, int depth_limit, long max_states,
+              bool resolve_all = false)
       : look_(look),
         s_(look.s),
         n_(look.s.object_count()),
         grid_(grid),
         limit_(depth_limit),
         cap_(max_states),
+        all_(resolve_all),
         set_(256, Hash{this}, Equal{this}) {}
 
   // each first push's value (pushes to reveal, itself included) from the root children's offsets
   // (`first`, one offset vector each); false when the search gave up (the cap, or no plan within
-  // the depth limit): the caller scores this sample otherwise
+  // the depth limit): the caller scores this sample otherwise. With `resolve_all` the search goes
+  // on past the sample's best until every first push is resolved or the depth limit is passed;
+  // the unresolved ones get the depth limit plus one (or, at the cap, the depth they reached),
+  // both lower bounds; false only when no first push reveals within the limit, or at the cap
+  // before any did.
   bool run(const std::vector<std::vector<double>>& first, std::vector<double>& values) {
     const size_t A = first.size();
     words_ = (A + 63) / 64;
@@ -677,32 +683,44 @@ class ExactSearch {
       }
       merge(id, bit.data(), frontier, frontier_bits);
     }
-    for (int depth = 2; best == 0; ++depth) {
+    for (int depth = 2; best == 0 || (all_ && depth <= limit_ && any(open.data())); ++depth) {
       if (depth > limit_ || !any(open.data())) return false;
       std::vector<uint32_t> next;
       std::vector<uint64_t> next_bits;
       stamp_.assign(size(), -1);
       // the pushes that may reveal first; the others only when none did
-      for (int pass = 0; pass < 2 && best == 0; ++pass) {
+      // (resolving all, a level's non-revealing pushes are needed for the deeper levels of the
+      // first pushes still open)
+      for (int pass = 0; pass < 2 && (best == 0 || all_); ++pass) {
         if (pass == 1 && depth == limit_) break;
         for (size_t f = 0; f < frontier.size(); ++f) {
           uint64_t* bits = &frontier_bits[f * words_];
           for (size_t w = 0; w < words_; ++w) bits[w] &= open[w];
           if (!any(bits)) continue;
-          if (!expand(frontier[f], bits, pass, depth, open, values, next, next_bits)) return false;
-          if (values_set_) best = depth;
+          if (!expand(frontier[f], bits, pass, depth, open, values, next, next_bits)) {
+            capped_ = true;
+            if (!all_ || best == 0) return false;
+            // capped after a first push revealed: the open ones reveal no sooner than this depth
+            for (size_t a = 0; a < A; ++a)
+              if (open[a / 64] >> (a % 64) & 1) values[a] = depth;
+            return true;
+          }
+          if (values_set_ && best == 0) best = depth;
         }
       }
       frontier.swap(next);
       frontier_bits.swap(next_bits);
     }
-    // the pushes not resolved: at least one more than the sample's best
+    // the pushes not resolved: at least one more than the sample's best (resolving all: than the
+    // depth limit)
     for (size_t a = 0; a < A; ++a)
-      if (open[a / 64] >> (a % 64) & 1) values[a] = best + 1;
+      if (open[a / 64] >> (a % 64) & 1) values[a] = (all_ ? limit_ : best) + 1;
     return true;
   }
 
   long states() const { return static_cast<long>(size()); }
+  // did the last run stop at the cap on states (rather than finding no plan within the limit)?
+  bool capped() const { return capped_; }
 
  private:
   struct Hash {
@@ -892,6 +910,8 @@ class ExactSearch {
   const std::vector<double>& grid_;
   int limit_;
   long cap_;
+  bool all_ = false;
+  bool capped_ = false;
   size_t words_ = 1;
   bool values_set_ = false;
   std::vector<double> dx_;         // (states x objects)
@@ -905,7 +925,10 @@ class ExactSearch {
 }  // namespace
 
 BeliefPlanner::Scores BeliefPlanner::score(const std::vector<BeliefSample>& samples,
-                                           const std::vector<PushAction>& first) {
+                                           const std::vector<PushAction>& first, int budget) {
+  const bool chance = options_.score == BeliefScore::kRevealChance;
+  const int limit =
+      chance ? std::max(1, std::min(options_.exact_depth, budget)) : options_.exact_depth;
   Scores out;
   out.pushes.assign(first.size(), 0.0);
   out.visible.assign(first.size(), 0.0);
@@ -935,15 +958,23 @@ BeliefPlanner::Scores BeliefPlanner::score(const std::vector<BeliefSample>& samp
       out.visible[a] += seen[a].visible;
     }
     // the exact search where asked for; the horizon's where it is not, or where it gave up
-    bool exact = false;
+    bool exact = false, capped = false;
     if (options_.search == BeliefSearch::kExact) {
-      ExactSearch e(search, grid, options_.exact_depth, options_.max_states);
+      ExactSearch e(search, grid, limit, options_.max_states, chance);
       exact = e.run(offsets, values);
       exact_states_ += e.states();
       exact_fallbacks_ += !exact;
+      capped = e.capped();
     }
     if (!exact)
-      for (size_t a = 0; a < first.size(); ++a) values[a] = search.value(worlds[a], 1, seen[a]);
+      for (size_t a = 0; a < first.size(); ++a) {
+        values[a] = search.value(worlds[a], 1, seen[a]);
+        // reveal_chance: no first push reveals within the limit on this sample (not capped), so
+        // none may count as revealing here, whatever the horizon's estimate
+        if (chance && options_.search == BeliefSearch::kExact && !capped)
+          values[a] = std::max(values[a], static_cast<double>(limit + 1));
+      }
+    out.values.insert(out.values.end(), values.begin(), values.end());
     for (size_t a = 0; a < first.size(); ++a) out.pushes[a] += values[a];
     // this sample's vote goes to every push that is fastest on it
     const double best = *std::min_element(values.begin(), values.end());
@@ -955,6 +986,38 @@ BeliefPlanner::Scores BeliefPlanner::score(const std::vector<BeliefSample>& samp
     out.votes[a] /= static_cast<double>(samples.size());
   }
   return out;
+}
+
+double reveal_share(const BeliefPlanner::Scores& scores, size_t k, int budget) {
+  const size_t A = scores.pushes.size();
+  if (A == 0 || scores.values.size() < A) return 0;
+  const size_t n = scores.values.size() / A;
+  size_t hits = 0;
+  for (size_t i = 0; i < n; ++i) hits += scores.values[i * A + k] <= budget + 1e-9;
+  return static_cast<double>(hits) / static_cast<double>(n);
+}
+
+int choose_first_push(const BeliefPlanner::Scores& s, const BeliefOptions& options, int budget) {
+  const size_t A = s.pushes.size();
+  if (A == 0) return -1;
+  // reveal_chance ranks by the share first; where the shares tie, by the rules of `mean`
+  const bool chance = options.score == BeliefScore::kRevealChance;
+  std::vector<double> share(A, 0.0);
+  if (chance)
+    for (size_t k = 0; k < A; ++k) share[k] = reveal_share(s, k, budget);
+  // is push k better than push b: by the share (reveal_chance), the votes (vote), then the mean,
+  // then the visible fraction; equal ones keep the earlier candidate
+  auto better = [&](size_t k, size_t b) {
+    constexpr double kEps = 1e-9;
+    if (chance && std::abs(share[k] - share[b]) > kEps) return share[k] > share[b];
+    if (options.vote && std::abs(s.votes[k] - s.votes[b]) > kEps) return s.votes[k] > s.votes[b];
+    if (s.pushes[k] < s.pushes[b] - kEps) return true;
+    return s.pushes[k] <= s.pushes[b] + kEps && s.visible[k] > s.visible[b] + kEps;
+  };
+  int chosen = 0;
+  for (size_t k = 1; k < A; ++k)
+    if (better(k, static_cast<size_t>(chosen))) chosen = static_cast<int>(k);
+  return chosen;
 }
 
 }  // namespace laxray

@@ -29,7 +29,9 @@
 // must move away (greedily, the object blocking the most rays first): each needs at least one
 // push. A push's score is the mean over the samples (lower is better); ties go to the larger mean
 // visible fraction after it, then to candidate order. With `vote`, the push fastest on the most
-// samples wins instead, ties to the mean.
+// samples wins instead, ties to the mean. With `score = reveal_chance`, the push that reveals
+// within the pushes left on the most samples wins, ties to the mean: a push cheap on most samples
+// but a dead end on a few loses to one that reveals on all.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -96,8 +98,14 @@ class BeliefPlanner {
     std::vector<double> pushes;   // (first) mean estimated pushes to reveal, lower is better
     std::vector<double> visible;  // (first) mean visible fraction after the push
     std::vector<double> votes;    // (first) share of the samples on which the push is fastest
+    // (samples x first, sample-major) each sample's pushes to reveal: exact, or a lower bound
+    // where the search was capped or found no plan within its depth
+    std::vector<double> values;
   };
-  Scores score(const std::vector<BeliefSample>& samples, const std::vector<PushAction>& first);
+  // `budget`: the pushes left, for `score = reveal_chance` (its exact search goes no deeper than
+  // min(exact_depth, budget) and resolves every first push, not only the sample's fastest)
+  Scores score(const std::vector<BeliefSample>& samples, const std::vector<PushAction>& first,
+               int budget = 10);
   long evaluations() const { return evaluations_; }
   // the exact search's states kept, and the samples on which it gave up, over this planner's calls
   long exact_states() const { return exact_states_; }
@@ -111,5 +119,15 @@ class BeliefPlanner {
   long evaluations_ = 0;
   long exact_states_ = 0, exact_fallbacks_ = 0;
 };
+
+// The first push chosen from a decision's scores (an index into `first`). `mean` (and `vote`):
+// the lowest mean pushes (with `vote` the most votes first, ties to the mean), ties to the larger
+// mean visible fraction, then candidate order. `reveal_chance`: the largest share of samples whose
+// value is at most `budget`, ties to the mean, then as `mean`.
+int choose_first_push(const BeliefPlanner::Scores& scores, const BeliefOptions& options,
+                      int budget);
+
+// the share of the samples on which first push `k` reveals within `budget` pushes
+double reveal_share(const BeliefPlanner::Scores& scores, size_t k, int budget);
 
 }  // namespace laxray

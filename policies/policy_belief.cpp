@@ -45,6 +45,11 @@ const OptionTable<BeliefOptions>& belief_option_table() {
                 {{"horizon", BeliefSearch::kHorizon}, {"exact", BeliefSearch::kExact}},
                 "how a sample is planned on: `horizon` pushes deep with a heuristic beyond, or "
                 "the shortest plan by an exact search (falls back to the horizon's when capped)")
+        .choice("score", &B::score,
+                {{"mean", BeliefScore::kMean}, {"reveal_chance", BeliefScore::kRevealChance}},
+                "how a first push is scored over the samples: the mean pushes to reveal, or the "
+                "share of samples it reveals on within the pushes left (exact_depth less those "
+                "taken; ties: the mean)")
         .integer("exact_depth", &B::exact_depth, closed(1, 10),
                  "exact search: pushes searched per sample, the first included")
         .integer("max_states", &B::max_states, closed(1, 10000000),
@@ -92,16 +97,11 @@ class BeliefPolicy : public MemoryPolicy {
       BeliefPlanner planner(obs, options_.belief, obs.blade_thickness,
                             options_.candidates.min_push_distance,
                             options_.candidates.blade_margin);
-      const BeliefPlanner::Scores s = planner.score(samples, cands);
-      const bool vote = options_.belief.vote;
-      for (size_t k = 0; k < cands.size(); ++k) {
-        const size_t b = static_cast<size_t>(chosen);
-        if (chosen >= 0 && vote && s.votes[k] < s.votes[b] - 1e-9) continue;
-        if (chosen < 0 || (vote && s.votes[k] > s.votes[b] + 1e-9) ||
-            s.pushes[k] < s.pushes[b] - 1e-9 ||
-            (s.pushes[k] <= s.pushes[b] + 1e-9 && s.visible[k] > s.visible[b] + 1e-9))
-          chosen = static_cast<int>(k);
-      }
+      // the pushes left: the observation does not say the run's budget, so exact_depth (the
+      // paper's 10 by default) less the pushes this policy has taken since reset()
+      const int budget = std::max(1, options_.belief.exact_depth - pushes_);
+      const BeliefPlanner::Scores s = planner.score(samples, cands, budget);
+      chosen = choose_first_push(s, options_.belief, budget);
       score = s.pushes[static_cast<size_t>(chosen)];
     } else {
       for (size_t k = 0; k < cands.size(); ++k) {
@@ -117,7 +117,20 @@ class BeliefPolicy : public MemoryPolicy {
     d.has_action = true;
     d.score = score;
     remember_push(memory_, d, set.estimate);
+    ++pushes_;
     return d;
+  }
+
+ protected:
+  // the pushes chosen since reset() (belief.score = reveal_chance's budget), saved only when
+  // non-zero so that a state without the key is one before the first push
+  void reset_own() override { pushes_ = 0; }
+  std::vector<std::string> own_keys() const override { return {"belief_pushes"}; }
+  void save_own(PolicyState& s) const override {
+    if (pushes_ > 0) s["belief_pushes"] = {static_cast<double>(pushes_)};
+  }
+  void restore_own(const PolicyState& s, const std::string& source) override {
+    pushes_ = s.count("belief_pushes") ? state_integer(s, "belief_pushes", 0, 1000000, source) : 0;
   }
 
  private:
@@ -238,6 +251,7 @@ class BeliefPolicy : public MemoryPolicy {
   }
 
   std::shared_ptr<const SilhouetteCache> own_cache_;
+  int pushes_ = 0;
 };
 
 }  // namespace

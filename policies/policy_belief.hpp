@@ -15,6 +15,11 @@ namespace laxray {
 // positions) with today's heuristic as its fallback when it gives up
 enum class BeliefSearch { kHorizon, kExact };
 
+// How a first push is scored over the samples (choose_first_push, belief.hpp): the mean of its
+// per-sample pushes to reveal, or the share of samples on which it reveals within the pushes
+// left (ties: the mean), which sees a push that wins on most samples but dead-ends on a few
+enum class BeliefScore { kMean, kRevealChance };
+
 struct BeliefOptions {
   int samples = 8;         // K shelves sampled per decision, [1, 256]
   int horizon = 2;         // pushes planned on each sample, the first included, [1, 4]
@@ -36,6 +41,10 @@ struct BeliefOptions {
   // ones 98.0 % against 91.0 %, at 51 ms median and 411 ms p99 per decision at 8 occluders
   // (results/belief_exact.md); `horizon` is the earlier search, kept as its ablation
   BeliefSearch search = BeliefSearch::kExact;
+  // `mean` by default; `reveal_chance` counts a push's samples that reveal within the budget left
+  // (exact_depth less the pushes this policy has taken since reset(): the observation does not
+  // say the run's max_actions), its exact search resolving every first push to that depth
+  BeliefScore score = BeliefScore::kMean;
   // exact search: pushes searched per sample, the first included ([1, 10]; the paper's budget:
   // the observation does not say how many are spent), and states kept per sample before it
   // gives up and that sample's pushes are scored by the horizon search instead
