@@ -8,6 +8,7 @@
 
 #include "laxray/base/camera.hpp"
 #include "laxray/base/error.hpp"
+#include "laxray/base/hash.hpp"
 #include "laxray/base/push_chain.hpp"
 #include "laxray/base/rng.hpp"
 #include "laxray/policies/lookahead.hpp"
@@ -726,15 +727,7 @@ class ExactSearch {
   struct Hash {
     const ExactSearch* e;
     size_t operator()(uint32_t s) const {
-      uint64_t h = 1469598103934665603ull;
-      const double* x = e->dx(s);
-      for (size_t i = 0; i < e->n_; ++i) {
-        uint64_t b;
-        std::memcpy(&b, x + i, sizeof b);
-        h = (h ^ b) * 1099511628211ull;
-        h ^= h >> 29;
-      }
-      return static_cast<size_t>(h);
+      return static_cast<size_t>(position_hash(e->dx(s), e->n_));
     }
   };
   struct Equal {

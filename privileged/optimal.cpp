@@ -10,6 +10,7 @@
 
 #include "laxray/base/camera.hpp"
 #include "laxray/base/error.hpp"
+#include "laxray/base/hash.hpp"
 #include "laxray/base/push_chain.hpp"
 #include "laxray/engine/observe.hpp"
 #include "laxray/engine/push.hpp"
@@ -168,15 +169,7 @@ class StateStore {
   struct Hash {
     const StateStore* store;
     size_t operator()(uint32_t s) const {
-      uint64_t h = 1469598103934665603ull;
-      const double* x = store->x(s);
-      for (size_t i = 0; i < store->n_; ++i) {
-        uint64_t bits;
-        std::memcpy(&bits, x + i, sizeof bits);
-        h = (h ^ bits) * 1099511628211ull;
-        h ^= h >> 29;
-      }
-      return static_cast<size_t>(h);
+      return static_cast<size_t>(position_hash(store->x(s), store->n_));
     }
   };
   struct Equal {
