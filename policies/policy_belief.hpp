@@ -35,7 +35,8 @@ struct BeliefOptions {
   // of the mean estimated pushes
   bool vote = false;
   // each sample continues a seen object behind a nearer object beside its mask, by U(0, what
-  // the image hides and the prior's largest width allows) on each such side (policies/belief.cpp)
+  // the image hides and the prior's largest width allows) on each such side
+  // (policies/belief_sample.cpp)
   bool occluded_sides = false;
   // exact by default: on Table I's scenes 97.5 % against the horizon's 89.0 %, on 400 fresh
   // ones 98.0 % against 91.0 %, at 51 ms median and 411 ms p99 per decision at 8 occluders
