@@ -16,12 +16,12 @@ void PinholeCamera::to_camera(const double p[3], double out[3]) const {
   out[2] = R[2] * d[0] + R[5] * d[1] + R[8] * d[2];
 }
 
-PixelRect prism_screen_rect(const PinholeCamera& cam, PolygonView fp, double height) {
+PixelRect prism_screen_rect(const PinholeCamera& cam, PolygonView fp, double height, double base) {
   const Camera& k = cam.intrinsics;
   const PixelRect whole{0, 0, k.width, k.height};
   double umin = kInf, umax = -kInf, vmin = kInf, vmax = -kInf;
   for (size_t i = 0; i < fp.n; ++i)
-    for (double y : {0.0, height}) {
+    for (double y : {base, base + height}) {
       const double p[3] = {fp.v[i].x, y, fp.v[i].z};
       double c[3];
       cam.to_camera(p, c);

@@ -50,9 +50,10 @@ struct PixelRect {
 };
 
 // the image rectangle that holds every pixel whose centre ray can hit a prism (world footprint
-// extruded to `height`); the whole image when a vertex is at or behind the camera plane
-PixelRect prism_screen_rect(const PinholeCamera& camera, PolygonView footprint_world,
-                            double height);
+// extruded from `base` to base + `height`); the whole image when a vertex is at or behind the
+// camera plane
+PixelRect prism_screen_rect(const PinholeCamera& camera, PolygonView footprint_world, double height,
+                            double base = 0.0);
 
 // depth (camera z) of a prism rendered alone, per pixel of `rect`, 0 where the ray misses
 // out: (rect height x rect width), row-major

@@ -146,7 +146,7 @@ double ray_box_entry(const double lo[3], const double hi[3], const double o[3], 
   return t_near;
 }
 
-Prism make_prism(PolygonView f, double height) {
+Prism make_prism(PolygonView f, double height, double base) {
   Prism prism;
   prism.sides = static_cast<int>(std::min<size_t>(f.n, Prism::kMaxSides));
   for (int i = 0; i < prism.sides; ++i) {
@@ -156,6 +156,7 @@ Prism make_prism(PolygonView f, double height) {
     prism.c[i] = dot(n, f.v[i]);
   }
   prism.height = height;
+  prism.base = base;
   return prism;
 }
 
@@ -163,9 +164,9 @@ double ray_prism_entry(const Prism& p, const double o[3], const double d[3]) {
   // clip the ray against the two caps (slab in y) and each side plane
   double t_near = 0, t_far = kInf;
   if (std::abs(d[1]) < 1e-15) {
-    if (o[1] < 0 || o[1] > p.height) return kInf;
+    if (o[1] < p.base || o[1] > p.base + p.height) return kInf;
   } else {
-    double ta = (0 - o[1]) / d[1], tb = (p.height - o[1]) / d[1];
+    double ta = (p.base - o[1]) / d[1], tb = (p.base + p.height - o[1]) / d[1];
     if (ta > tb) std::swap(ta, tb);
     t_near = std::max(t_near, ta);
     t_far = std::min(t_far, tb);
@@ -185,6 +186,18 @@ double ray_prism_entry(const Prism& p, const double o[3], const double d[3]) {
     if (t_near > t_far) return kInf;
   }
   return t_near;
+}
+
+bool polygon_within(PolygonView inner, PolygonView outer, double tolerance) {
+  for (size_t k = 0; k < outer.n; ++k) {
+    const Vec2 a = outer.v[k], b = outer.v[(k + 1) % outer.n];
+    const Vec2 e = b - a;
+    const double len = std::sqrt(dot(e, e));
+    // signed distance of each inner vertex to the left of edge a -> b (inside for CCW)
+    for (size_t i = 0; i < inner.n; ++i)
+      if (cross(e, inner.v[i] - a) < -tolerance * len) return false;
+  }
+  return true;
 }
 
 std::vector<Vec2> box_footprint(double sx, double sz) {

@@ -43,6 +43,9 @@ bool polygon_is_convex_ccw(PolygonView p);
 // separating-axis test: true when the interiors overlap by more than `tolerance` along every
 // axis (touching polygons do not overlap)
 bool polygons_overlap(PolygonView a, PolygonView b, double tolerance = 1e-9);
+// every vertex of `inner` lies inside the convex CCW polygon `outer` (or within `tolerance` of
+// it): the stacking rule's footprint-within-the-support's-top-face test
+bool polygon_within(PolygonView inner, PolygonView outer, double tolerance = 1e-9);
 // smallest gap between the polygons along the best separating axis (negative when overlapping:
 // then minus the penetration depth); a cheap clearance measure, exact for axis-aligned boxes
 double polygons_separation(PolygonView a, PolygonView b);
@@ -80,8 +83,9 @@ struct Prism {
   int sides = 0;
   double nx[kMaxSides], nz[kMaxSides], c[kMaxSides];
   double height = 0;
+  double base = 0;  // y of the bottom face (0: on the floor; its support's top when stacked)
 };
-Prism make_prism(PolygonView footprint_world, double height);
+Prism make_prism(PolygonView footprint_world, double height, double base = 0.0);
 
 // ray origin o, direction d (both world): parameter t of the first entry into the prism, or kInf
 double ray_prism_entry(const Prism& prism, const double o[3], const double d[3]);

@@ -193,7 +193,7 @@ void Renderer::set_state(const SceneState& state) {
     const PolygonView fp = model_.local_footprint(i);
     // a hidden object collapses to a degenerate prism far below the floor (never hit)
     const double h = hidden_[i] ? 0.0 : model_.height[i];
-    const double drop = hidden_[i] ? -1e3 : 0.0;
+    const double drop = hidden_[i] ? -1e3 : base_height(model_, state, i);
     float* out = v + 3 * vertex_offset_[i];
     for (size_t k = 0; k < fp.n; ++k) {
       const double x = state.x[i] + c * fp.v[k].x - s * fp.v[k].z;
@@ -360,8 +360,8 @@ void colorize(const SceneModel& model, const Frame& f, std::vector<uint8_t>& rgb
 
 PixelRect object_pixel_rect(const SceneModel& model, const SceneState& state, size_t i) {
   const std::vector<Vec2> fp = world_footprint(model, state, i);
-  const PixelRect r =
-      prism_screen_rect(PinholeCamera(model.camera), {fp.data(), fp.size()}, model.height[i]);
+  const PixelRect r = prism_screen_rect(PinholeCamera(model.camera), {fp.data(), fp.size()},
+                                        model.height[i], base_height(model, state, i));
   const Camera& k = model.camera;
   return {std::max(0, r.u0 - 4), std::max(0, r.v0 - 4), std::min(k.width, r.u1 + 4),
           std::min(k.height, r.v1 + 4)};

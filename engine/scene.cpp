@@ -81,6 +81,45 @@ std::vector<Vec2> world_footprint(const SceneModel& m, const SceneState& s, size
   return place_footprint(m.local_footprint(i), s.x[i], s.z[i], s.yaw[i]);
 }
 
+bool is_stacked(const SceneState& s) {
+  for (int32_t k : s.support)
+    if (k >= 0) return true;
+  return false;
+}
+
+double base_height(const SceneModel& m, const SceneState& s, size_t i) {
+  double y = 0;
+  for (int k = support_of(s, i); k >= 0; k = support_of(s, static_cast<size_t>(k)))
+    y += m.height[static_cast<size_t>(k)];
+  return y;
+}
+
+void base_heights(const SceneModel& m, const SceneState& s, std::vector<double>& out) {
+  out.resize(m.object_count());
+  for (size_t i = 0; i < out.size(); ++i) out[i] = base_height(m, s, i);
+}
+
+int stack_level(const SceneState& s, size_t i) {
+  int level = 0;
+  for (int k = support_of(s, i); k >= 0; k = support_of(s, static_cast<size_t>(k))) ++level;
+  return level;
+}
+
+std::vector<int> objects_above(const SceneState& s, size_t i) {
+  std::vector<int> out;
+  if (s.support.empty()) return out;
+  std::vector<int> frontier{static_cast<int>(i)};
+  while (!frontier.empty()) {
+    std::vector<int> next;
+    for (int f : frontier)
+      for (size_t j = 0; j < s.support.size(); ++j)
+        if (s.support[j] == f) next.push_back(static_cast<int>(j));
+    out.insert(out.end(), next.begin(), next.end());
+    frontier.swap(next);
+  }
+  return out;
+}
+
 Box2 shelf_interior(const Shelf& shelf) {
   return {-shelf.width / 2, 0.0, shelf.width / 2, shelf.depth};
 }
@@ -103,6 +142,29 @@ void require_positive(double v, const std::string& field) {
 
 void require_finite(double v, const std::string& field) {
   if (!std::isfinite(v)) throw Error(field + " must be a finite number");
+}
+
+// the support graph: indices in range, no object on itself or in a cycle, the target on the
+// floor with nothing on it
+void validate_supports(const SceneModel& m, const SceneState& s) {
+  const size_t n = m.object_count();
+  if (s.support.empty()) return;
+  if (s.support.size() != n) throw Error("scene state must hold one support per object, or none");
+  for (size_t i = 0; i < n; ++i) {
+    const std::string name = "objects[" + std::to_string(i) + "].support";
+    const int k = s.support[i];
+    if (k < -1 || k >= static_cast<int>(n) || k == static_cast<int>(i))
+      throw Error(name + " must be another object's index or absent for the floor (got " +
+                  std::to_string(k) + ")");
+    if (k >= 0 && m.kind[i] == ObjectKind::kTarget)
+      throw Error(name + ": the target rests on the floor");
+    if (k >= 0 && m.kind[static_cast<size_t>(k)] == ObjectKind::kTarget)
+      throw Error(name + ": nothing rests on the target");
+    // a chain longer than n has a cycle
+    size_t steps = 0;
+    for (int a = k; a >= 0; a = s.support[static_cast<size_t>(a)])
+      if (++steps > n) throw Error(name + " is part of a cycle of supports");
+  }
 }
 
 }  // namespace
@@ -151,6 +213,7 @@ void validate_scene(const Scene& scene) {
   if (targets != 1)
     throw Error("a scene needs exactly one object of kind \"target\" (found " +
                 std::to_string(targets) + ")");
+  validate_supports(m, s);
 
   // inside the shelf, and no two objects overlapping
   std::vector<Vec2> world;
@@ -163,10 +226,28 @@ void validate_scene(const Scene& scene) {
         b.min_z < inside.min_z - tol || b.max_z > inside.max_z + tol)
       throw Error("objects[" + std::to_string(i) + "] lies outside the shelf interior");
   }
+  // stacked: resting within the support's top face (the stacking rule), and under the top board
+  auto footprint_of = [&](size_t i) -> PolygonView {
+    return {world.data() + m.footprint_offset[i], m.footprint_count[i]};
+  };
+  std::vector<double> base;
+  base_heights(m, s, base);
+  for (size_t i = 0; i < n; ++i) {
+    const int k = support_of(s, i);
+    if (k >= 0 && !polygon_within(footprint_of(i), footprint_of(static_cast<size_t>(k)), 1e-9))
+      throw Error("objects[" + std::to_string(i) +
+                  "] is unsupported: its footprint is not within "
+                  "the top face of objects[" +
+                  std::to_string(k) + "], its support");
+    if (base[i] + m.height[i] > m.shelf.height + tol)
+      throw Error("objects[" + std::to_string(i) + "] reaches above the shelf height (top at " +
+                  std::to_string(base[i] + m.height[i]) + " m)");
+  }
+  // no two objects overlapping where their height ranges overlap (an object touches its support)
   for (size_t i = 0; i < n; ++i)
     for (size_t j = i + 1; j < n; ++j)
-      if (polygons_overlap({world.data() + m.footprint_offset[i], m.footprint_count[i]},
-                           {world.data() + m.footprint_offset[j], m.footprint_count[j]}))
+      if (base[i] < base[j] + m.height[j] - tol && base[j] < base[i] + m.height[i] - tol &&
+          polygons_overlap(footprint_of(i), footprint_of(j)))
         throw Error("objects[" + std::to_string(i) + "] and objects[" + std::to_string(j) +
                     "] overlap");
 }

@@ -51,13 +51,38 @@ struct SceneModel {
                     std::array<uint8_t, 3> color);
 };
 
-// Mutable per-rollout state: one planar pose per object.
+// Mutable per-rollout state: one planar pose per object, and what each object rests on.
+//
+// Stacks. An object rests on the floor or on exactly one other object, its support: its bottom
+// face lies on the support's top face, and its whole world footprint lies within the support's
+// (the stacking rule; nothing overhangs, so nothing topples). The target rests on the floor and
+// nothing rests on it. `support` is empty in the paper's world (every object on the floor), so
+// flat scenes, their files and their hashes are what they were before stacks existed.
 struct SceneState {
-  std::vector<double> x;    // (n_objects) m, shelf frame
-  std::vector<double> z;    // (n_objects) m
-  std::vector<double> yaw;  // (n_objects) rad, about +y; positive turns +x towards +z
-  bool operator==(const SceneState& o) const { return x == o.x && z == o.z && yaw == o.yaw; }
+  std::vector<double> x;         // (n_objects) m, shelf frame
+  std::vector<double> z;         // (n_objects) m
+  std::vector<double> yaw;       // (n_objects) rad, about +y; positive turns +x towards +z
+  std::vector<int32_t> support;  // (n_objects) the object each rests on, -1: the floor; or empty
+  bool operator==(const SceneState& o) const {
+    return x == o.x && z == o.z && yaw == o.yaw && support == o.support;
+  }
 };
+
+// the object i rests on (-1: the floor)
+inline int support_of(const SceneState& s, size_t i) {
+  return s.support.empty() ? -1 : s.support[i];
+}
+// whether any object rests on another
+bool is_stacked(const SceneState& s);
+// y of every object's bottom face: 0 on the floor, its support's top when stacked. Assumes the
+// support graph is a forest (validate_scene checks it).
+void base_heights(const SceneModel& model, const SceneState& state,
+                  std::vector<double>& out);  // (n_objects) m
+double base_height(const SceneModel& model, const SceneState& state, size_t i);
+// 0 for an object on the floor, 1 for one resting on a floor object, ...
+int stack_level(const SceneState& state, size_t i);
+// the objects resting on object i, directly or higher up, in breadth-first order (i excluded)
+std::vector<int> objects_above(const SceneState& state, size_t i);
 
 // A scene as stored in a file: model plus the state it starts in.
 struct Scene {
@@ -80,7 +105,9 @@ Box2 shelf_interior(const Shelf& shelf);
 
 // Throws laxray::Error naming the first problem: non-positive or non-finite sizes, a camera that
 // cannot image, non-convex footprints, not exactly one target, objects outside the shelf or
-// overlapping each other.
+// overlapping each other (only objects whose height ranges overlap can), and for stacks: a
+// support that is not another object, a cycle, a target off the floor or carrying something, a
+// footprint not within its support's (unsupported), a top above the shelf.
 void validate_scene(const Scene& scene);
 
 // The paper's object families' shapes (box_footprint, regular_polygon_footprint) are in

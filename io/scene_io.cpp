@@ -56,11 +56,14 @@ Json scene_to_json(const Scene& scene) {
     Json fp = Json::array();
     const PolygonView v = m.local_footprint(i);
     for (size_t k = 0; k < v.n; ++k) fp.push_back({v.v[k].x, v.v[k].z});
-    objects.push_back({{"kind", object_kind_name(m.kind[i])},
-                       {"footprint", fp},
-                       {"height", m.height[i]},
-                       {"color", {m.color[i][0], m.color[i][1], m.color[i][2]}},
-                       {"pose", {scene.state.x[i], scene.state.z[i], scene.state.yaw[i]}}});
+    Json o = {{"kind", object_kind_name(m.kind[i])},
+              {"footprint", fp},
+              {"height", m.height[i]},
+              {"color", {m.color[i][0], m.color[i][1], m.color[i][2]}},
+              {"pose", {scene.state.x[i], scene.state.z[i], scene.state.yaw[i]}}};
+    // written only for a stacked object, so flat scenes' files are what they always were
+    if (support_of(scene.state, i) >= 0) o["support"] = support_of(scene.state, i);
+    objects.push_back(o);
   }
   return Json{{"format", kSceneFormat},
               {"shelf", shelf_to_json(m.shelf)},
@@ -128,6 +131,16 @@ Scene scene_from_json(const Json& j, const std::string& source) {
     scene.state.x.push_back(as_number(pose[0], path + ".pose"));
     scene.state.z.push_back(as_number(pose[1], path + ".pose"));
     scene.state.yaw.push_back(as_number(pose[2], path + ".pose"));
+    // optional: the index of the object it rests on; absent: the floor
+    if (o.contains("support")) {
+      const Json& k = o["support"];
+      if (!k.is_number_integer() || k.get<int64_t>() < 0 ||
+          k.get<int64_t>() >= static_cast<int64_t>(objects.size()))
+        throw Error(path + ".support must be the index of another object (0 to " +
+                    std::to_string(objects.size() - 1) + ")");
+      scene.state.support.resize(objects.size(), -1);
+      scene.state.support[i] = static_cast<int32_t>(k.get<int64_t>());
+    }
   }
   try {
     validate_scene(scene);

@@ -23,11 +23,20 @@ struct Builder {
     scene.state.x.push_back(x);
     scene.state.z.push_back(z);
     scene.state.yaw.push_back(0);
+    if (!scene.state.support.empty()) scene.state.support.push_back(-1);
     return i;
   }
   // a 0.10 m tall box spanning x in [x0, x1], centred at depth z, sz deep
   int box(double x0, double x1, double z, double sz = 0.06) {
     return add(ObjectKind::kCuboid, box_footprint(x1 - x0, sz), 0.5 * (x0 + x1), z, 0.10);
+  }
+  // an object resting on object `support` (the scene becomes stacked)
+  int on(int support, ObjectKind kind, const std::vector<Vec2>& fp, double x, double z,
+         double height) {
+    const int i = add(kind, fp, x, z, height);
+    scene.state.support.resize(scene.state.x.size(), -1);
+    scene.state.support[static_cast<size_t>(i)] = support;
+    return i;
   }
   // the default 0.07 m cube target
   int target(double x, double z) {

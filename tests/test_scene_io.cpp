@@ -144,6 +144,16 @@ TEST_CASE("scene_io: the schema documents every key of a scene file", "[scene_io
     check_described(schema, scene_to_json(generate_scene(c, seed)), schema, "scene", covered);
   }
   check_described(schema, base_scene(), schema, "scene", covered);
+  // a stacked scene: the polygon rests on the cuboid's top face
+  Scene stacked = scene_from_json(base_scene(), "base");
+  stacked.model.height[2] = 0.05;
+  stacked.state.yaw[1] = 0.0;  // the cuboid spans x in [-0.12, -0.08], z in [0.08, 0.12]
+  stacked.state.x[2] = -0.115;
+  stacked.state.z[2] = 0.085;
+  stacked.state.yaw[2] = 0.0;
+  stacked.state.support = {-1, -1, 1};
+  validate_scene(stacked);
+  check_described(schema, scene_to_json(stacked), schema, "scene", covered);
   // and the schema documents nothing that files do not hold
   std::set<std::string> documented;
   documented_keys(schema, schema, "scene", documented);
