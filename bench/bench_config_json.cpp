@@ -126,7 +126,10 @@ void apply_bench_flag(BenchConfig& c, const std::string& key, const std::string&
     value = Json::array();
     for (const std::string& item : split_commas(text)) value.push_back(setting_value(item));
   }
-  row.set(c, option_value_from_json(row.spec, value, flag));
+  // in its range here, so that the error names the flag the user typed
+  const OptionValue v = option_value_from_json(row.spec, value, flag);
+  row.spec.check(v, flag);
+  row.set(c, v);
 }
 
 void apply_bench_setting(BenchConfig& c, const std::string& setting, const std::string& source) {

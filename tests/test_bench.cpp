@@ -177,20 +177,20 @@ TEST_CASE("bench: bad options fail with a clear error and no output file", "[ben
                 err) == 1);
   CHECK(read_text(err).find("none.json: cannot open the model card") != std::string::npos);
   CHECK(run_cli("bench" + kSmall + " --perception nosuch -o " + out, err) == 1);
-  CHECK(
-      read_text(err).find("bench.perception must be one of \"oracle\", \"fcn\" (got \"nosuch\")") !=
-      std::string::npos);
+  CHECK(read_text(err).find("--perception must be one of \"oracle\", \"fcn\" (got \"nosuch\")") !=
+        std::string::npos);
   CHECK(run_cli("bench --policies dar --scenes 0 -q -o " + out, err) == 1);
   CHECK(run_cli("bench --policies dar,dar --scenes 1 -q -o " + out, err) == 1);
   CHECK(run_cli("bench --policies dar --occluders 2,2 --scenes 1 -q -o " + out, err) == 1);
   // the list rows' ranges, in the tables' one form (the generator's count range, DER's horizons)
   CHECK(run_cli("bench --policies dar --occluders 2,300 --scenes 1 -q -o " + out, err) == 1);
-  CHECK(read_text(err).find("bench.occluders must be a list of integers in [0, 200] (got [2, "
+  // the error names the flag the user typed
+  CHECK(read_text(err).find("--occluders must be a list of integers in [0, 200] (got [2, "
                             "300])") != std::string::npos);
   CHECK(run_cli("bench --policies dar --occluders 2,x --scenes 1 -q -o " + out, err) == 1);
   CHECK(read_text(err).find("--occluders must be a list of integers") != std::string::npos);
   CHECK(run_cli("bench --policies dar --horizons 11 --scenes 1 -q -o " + out, err) == 1);
-  CHECK(read_text(err).find("bench.horizons must be a list of integers in [1, 10] (got [11])") !=
+  CHECK(read_text(err).find("--horizons must be a list of integers in [1, 10] (got [11])") !=
         std::string::npos);
   for (const char* seconds : {"-1", "nan", "inf"}) {
     INFO("--checkpoint-seconds " << seconds);

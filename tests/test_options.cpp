@@ -163,8 +163,11 @@ TEST_CASE("options: the protocol's flags go through its rows", "[options]") {
   CHECK(c.fcn_model == "7");
   CHECK_THROWS_WITH(apply_bench_flag(c, "scenes", "1.5", "--scenes"),
                     Catch::StartsWith("--scenes must be an integer"));
-  // the range is finalize's, naming the key as for a scenario file
-  apply_bench_flag(c, "reveal", "2", "--reveal");
+  // the range is checked with the flag, naming it; a C++ caller's value is finalize's
+  CHECK_THROWS_WITH(apply_bench_flag(c, "reveal", "2", "--reveal"),
+                    "--reveal must be a number in (0, 1] (got 2)");
+  CHECK(c.reveal == 0.8);
+  c.reveal = 2;
   CHECK_THROWS_WITH(finalize_bench_config(c), "bench.reveal must be a number in (0, 1] (got 2)");
   // the commands that take them outside a scenario file (optimal, plan) check the same rows
   OptionValue reveal;
@@ -328,6 +331,10 @@ TEST_CASE("options: the occluder counts and the DER horizons are list rows, one 
       "--set horizons=[11]: horizons must be a list of integers in [1, 10] (got [11])");
   CHECK_THROWS_WITH(apply_bench_flag(c, "occluders", "2,x", "--occluders"),
                     Catch::StartsWith("--occluders must be a list of integers in [0, 200]"));
+  CHECK_THROWS_WITH(apply_bench_flag(c, "occluders", "2,300", "--occluders"),
+                    "--occluders must be a list of integers in [0, 200] (got [2, 300])");
+  CHECK_THROWS_WITH(apply_bench_flag(c, "scenes", "0", "--scenes"),
+                    Catch::StartsWith("--scenes must be"));
   // a C++ caller's values: finalize names them the same way, before the horizons are folded in
   BenchConfig cpp;
   cpp.occluders = {2, 201};
