@@ -123,6 +123,22 @@ double sweep_time_of_impact(PolygonView a, PolygonView b, Vec2 dir, double t_max
   return std::max(0.0, t_enter);
 }
 
+double containment_time_of_impact(PolygonView inner, PolygonView outer, Vec2 dir, double t_max) {
+  double t = kInf;
+  for (size_t k = 0; k < outer.n; ++k) {
+    const Vec2 a = outer.v[k], e = outer.v[(k + 1) % outer.n] - a;
+    const double len = std::sqrt(dot(e, e));
+    // the inner vertices' distance to the left of edge a -> b (inside, for CCW) shrinks at
+    // `rate` per unit of t; only edges the motion crosses limit it
+    const double rate = -cross(e, dir) / len;
+    if (!(rate > 1e-15)) continue;
+    double slack = kInf;
+    for (size_t i = 0; i < inner.n; ++i) slack = std::min(slack, cross(e, inner.v[i] - a) / len);
+    t = std::min(t, std::max(0.0, slack / rate));
+  }
+  return t <= t_max ? t : kInf;
+}
+
 std::vector<Vec2> place_footprint(PolygonView local, double x, double z, double yaw) {
   const double c = std::cos(yaw), s = std::sin(yaw);
   std::vector<Vec2> out(local.n);

@@ -55,6 +55,12 @@ double polygons_separation(PolygonView a, PolygonView b);
 // already touch and move towards each other return 0; ones moving apart return kInf.
 double sweep_time_of_impact(PolygonView a, PolygonView b, Vec2 dir, double t_max,
                             double tolerance = 1e-9);
+// exact time at which polygon `inner`, translating by t*dir (t in [0, t_max]), first reaches the
+// boundary of the convex CCW polygon `outer` it lies within and would leave it (a stacked
+// object sliding on its support's top face, up to its edge): the smallest t at which a vertex
+// of `inner` meets an edge of `outer` it moves across, or kInf when that is beyond t_max. A
+// vertex already on (or within rounding outside) an edge it moves across gives 0.
+double containment_time_of_impact(PolygonView inner, PolygonView outer, Vec2 dir, double t_max);
 
 // Shapes of the paper's object families (CCW, centred on the origin): a size_x x size_z box, and
 // a regular n-gon (a cylinder's cross-section) with its vertices on the circle of `radius`.

@@ -31,13 +31,38 @@ bool lateral_may_meet(const Box2& a, const Box2& b, double dir_x, double reach) 
 
 }  // namespace
 
+std::vector<int> polygons_above(const ChainPolygons& polys, int i) {
+  std::vector<int> out;
+  if (!polys.stacked()) return out;
+  // breadth first over the support forest: the polygons resting on the last level found
+  std::vector<int> frontier{i};
+  while (!frontier.empty()) {
+    std::vector<int> next;
+    for (int f : frontier)
+      for (int j = 0; j < polys.n; ++j)
+        if (polys.support[j] == f) next.push_back(j);
+    out.insert(out.end(), next.begin(), next.end());
+    frontier.swap(next);
+  }
+  return out;
+}
+
 ChainPush push_chain(const ChainPolygons& polys, const Box2& inside, int target, bool target_stops,
                      int object, Vec2 dir, double distance, double* x, double* z) {
   const int n = polys.n;
   ChainPush result;
-  result.carried.push_back(object);
   std::vector<char> moving(static_cast<size_t>(n), 0);
-  moving[static_cast<size_t>(object)] = 1;
+  // a polygon joins the moving group with everything resting on it (flat: alone)
+  auto join = [&](int j) {
+    moving[static_cast<size_t>(j)] = 1;
+    result.carried.push_back(j);
+    for (int a : polygons_above(polys, j))
+      if (!moving[static_cast<size_t>(a)]) {
+        moving[static_cast<size_t>(a)] = 1;
+        result.carried.push_back(a);
+      }
+  };
+  join(object);
   std::vector<Vec2>& world = *polys.world;
   auto poly = [&](int i) { return polys.polygon(i); };
   const double kSimultaneous = 1e-12;
@@ -48,8 +73,9 @@ ChainPush push_chain(const ChainPolygons& polys, const Box2& inside, int target,
   std::vector<Box2> box(static_cast<size_t>(lateral ? n : 0));
   for (int i = 0; lateral && i < n; ++i) box[static_cast<size_t>(i)] = polygon_bounds(poly(i));
   auto may_meet = [&](int i, int j, double reach) {
-    return !lateral ||
-           lateral_may_meet(box[static_cast<size_t>(i)], box[static_cast<size_t>(j)], dir.x, reach);
+    return polys.levels_overlap(i, j) &&
+           (!lateral || lateral_may_meet(box[static_cast<size_t>(i)], box[static_cast<size_t>(j)],
+                                         dir.x, reach));
   };
 
   double remaining = distance;
@@ -63,7 +89,14 @@ ChainPush push_chain(const ChainPolygons& polys, const Box2& inside, int target,
       for (int j = 0; j < n; ++j)
         if (!moving[j] && may_meet(i, j, remaining))
           t_hit = std::min(t_hit, sweep_time_of_impact(poly(i), poly(j), dir, remaining));
-    const double t = std::min({t_wall, t_hit, remaining});
+    // stacks: a polygon sliding on a support that stays put reaches the support's edge
+    double t_edge = kInf;
+    for (int i = 0; polys.stacked() && i < n; ++i) {
+      const int k = polys.support[i];
+      if (moving[static_cast<size_t>(i)] && k >= 0 && !moving[static_cast<size_t>(k)])
+        t_edge = std::min(t_edge, containment_time_of_impact(poly(i), poly(k), dir, remaining));
+    }
+    const double t = std::min({t_wall, t_hit, t_edge, remaining});
 
     // advance the whole group by t
     for (int i : result.carried) {
@@ -77,6 +110,10 @@ ChainPush push_chain(const ChainPolygons& polys, const Box2& inside, int target,
     remaining -= t;
     if (t_wall <= t + kSimultaneous) {
       result.stop = ChainPush::Stop::kWall;
+      break;
+    }
+    if (t_edge <= t + kSimultaneous) {
+      result.stop = ChainPush::Stop::kSupportEdge;
       break;
     }
     if (remaining <= 0 || t_hit > t + kSimultaneous) break;  // the full distance was travelled
@@ -98,10 +135,8 @@ ChainPush push_chain(const ChainPolygons& polys, const Box2& inside, int target,
     }
     if (joined.empty()) break;  // numerical corner: no contact found after all
     std::sort(joined.begin(), joined.end());
-    for (int j : joined) {
-      moving[j] = 1;
-      result.carried.push_back(j);
-    }
+    for (int j : joined)
+      if (!moving[static_cast<size_t>(j)]) join(j);
   }
   return result;
 }
@@ -114,10 +149,15 @@ std::vector<EdgePush> edge_pushes(const ChainPolygons& polys, const Box2& inside
   std::vector<EdgePush> out;
   std::vector<Box2> box(static_cast<size_t>(n));
   for (int i = 0; i < n; ++i) box[static_cast<size_t>(i)] = polygon_bounds(poly(i));
+  std::vector<int> group;  // the polygon pushed and everything resting on it
+  std::vector<char> in_group(static_cast<size_t>(n), 0);
   for (int i = 0; i < n; ++i) {
     if (i == target) continue;
     const Box2 b = box[static_cast<size_t>(i)];
     const double q_z = 0.5 * (b.min_z + b.max_z);
+    group.assign(1, i);
+    for (int a : polygons_above(polys, i)) group.push_back(a);
+    for (int g : group) in_group[static_cast<size_t>(g)] = 1;
     for (int side : {-1, +1}) {
       // the blade's slot beside the polygon, from the opening to its mid-depth
       const double x0 = side < 0 ? b.min_x - blade : b.max_x;
@@ -125,21 +165,34 @@ std::vector<EdgePush> edge_pushes(const ChainPolygons& polys, const Box2& inside
       if (x0 < inside.min_x || x1 > inside.max_x) continue;
       const Vec2 slot[4] = {{x0, 0.0}, {x1, 0.0}, {x1, q_z}, {x0, q_z}};
       // the slot is an axis-aligned box: its own axes are among the separating axes, so bounds
-      // clearly apart (by more than the overlap tolerance) already rule an overlap out
+      // clearly apart (by more than the overlap tolerance) already rule an overlap out; with
+      // stacks the blade spans the polygon's height range, so only polygons at its level block
       bool blocked = false;
       for (int j = 0; j < n && !blocked; ++j) {
         const Box2& q = box[static_cast<size_t>(j)];
         const double gap =
             std::max(std::max(q.min_x - x1, x0 - q.max_x), std::max(q.min_z - q_z, 0.0 - q.max_z));
-        blocked = j != i && gap < 1e-7 && polygons_overlap({slot, 4}, poly(j));
+        blocked = j != i && gap < 1e-7 && polys.levels_overlap(i, j) &&
+                  polygons_overlap({slot, 4}, poly(j));
       }
       if (blocked) continue;
-      // free run to the first contact: a wall or another polygon (the target included)
+      // free run of the moving group to the first contact: a wall or another polygon (the
+      // target included) at its level, or the edge of the polygon's support
       const Vec2 dir{side < 0 ? 1.0 : -1.0, 0.0};
       double room = side < 0 ? inside.max_x - b.max_x : b.min_x - inside.min_x;
-      for (int j = 0; j < n; ++j)
-        if (j != i && lateral_may_meet(b, box[static_cast<size_t>(j)], dir.x, room))
-          room = std::min(room, sweep_time_of_impact(poly(i), poly(j), dir, room));
+      for (size_t g = 1; g < group.size(); ++g) {
+        const Box2& c = box[static_cast<size_t>(group[g])];
+        room = std::min(room, side < 0 ? inside.max_x - c.max_x : c.min_x - inside.min_x);
+      }
+      for (int m : group)
+        for (int j = 0; j < n; ++j)
+          if (!in_group[static_cast<size_t>(j)] && polys.levels_overlap(m, j) &&
+              lateral_may_meet(box[static_cast<size_t>(m)], box[static_cast<size_t>(j)], dir.x,
+                               room))
+            room = std::min(room, sweep_time_of_impact(poly(m), poly(j), dir, room));
+      if (polys.stacked() && polys.support[i] >= 0)
+        room =
+            std::min(room, containment_time_of_impact(poly(i), poly(polys.support[i]), dir, room));
       if (blade_margin) room -= blade;
       const double steps[2] = {room, 0.5 * room};
       for (int k = 0; k < (half_steps ? 2 : 1); ++k) {
@@ -155,6 +208,7 @@ std::vector<EdgePush> edge_pushes(const ChainPolygons& polys, const Box2& inside
         out.push_back(p);
       }
     }
+    for (int g : group) in_group[static_cast<size_t>(g)] = 0;
   }
   return out;
 }

@@ -1,10 +1,18 @@
 #pragma once
-// The push physics on flat world footprints: one convex polygon translates along a direction in
-// the floor plane with exact continuous collision; the polygons it meets are carried along for
-// the rest of the push (chains of any length); the push stops when the chain meets a wall of the
+// The push physics on world footprints: one convex polygon translates along a direction in the
+// floor plane with exact continuous collision; the polygons it meets are carried along for the
+// rest of the push (chains of any length); the push stops when the chain meets a wall of the
 // interior. The target polygon is carried like any other or stops the push. The engine's push
 // (engine/push.hpp) runs on this, and so do planners that simulate a shelf they only
 // hypothesise (policies/belief.hpp): one physics for both.
+//
+// Stacks (optional: base heights, heights and supports given): a polygon is a prism over
+// [base, base + height]; the moving group is the pushed polygon and everything resting on it,
+// a polygon met joins with everything resting on it, two polygons collide only where their
+// height ranges overlap with positive length, and a moving polygon whose support is not moving
+// slides on it: the push stops when its footprint reaches the edge of the support's (nothing
+// topples). Without them (null pointers) every polygon is on the floor and the arithmetic is
+// the flat world's.
 #include <cstdint>
 #include <vector>
 
@@ -17,13 +25,30 @@ struct ChainPolygons {
   const uint32_t* offset = nullptr;    // (n)
   const uint32_t* count = nullptr;     // (n)
   int n = 0;
+  // stacks: all three or none (null: every polygon on the floor, nothing resting on another)
+  const double* base = nullptr;      // (n) y of each bottom face
+  const double* height = nullptr;    // (n)
+  const int32_t* support = nullptr;  // (n) the polygon each rests on, -1: the floor
   PolygonView polygon(int i) const { return {world->data() + offset[i], count[i]}; }
+  bool stacked() const { return support != nullptr; }
+  // whether i and j can collide: always in the flat world; with stacks, where their height
+  // ranges overlap by more than a nanometre (one resting on the other only touches it)
+  bool levels_overlap(int i, int j) const {
+    if (!stacked()) return true;
+    constexpr double kTolerance = 1e-9;
+    return base[i] < base[j] + height[j] - kTolerance && base[j] < base[i] + height[i] - kTolerance;
+  }
 };
+
+// the polygons resting on polygon i, directly or higher up, in breadth-first order (i excluded;
+// none in the flat world)
+std::vector<int> polygons_above(const ChainPolygons& polygons, int i);
 
 struct ChainPush {
   double moved = 0;          // distance travelled by the pushed polygon
   std::vector<int> carried;  // polygons that moved, the pushed one first, in contact order
-  enum class Stop { kCompleted, kWall, kTarget } stop = Stop::kCompleted;
+  // kSupportEdge: a sliding polygon's footprint reached the edge of its support's
+  enum class Stop { kCompleted, kWall, kTarget, kSupportEdge } stop = Stop::kCompleted;
 };
 
 // Push polygon `object` by `distance` >= 0 along the unit vector `dir`, inside `inside`. The
@@ -38,6 +63,9 @@ ChainPush push_chain(const ChainPolygons& polygons, const Box2& inside, int targ
 // slot one blade thick beside the polygon's bounds up to its mid-depth, clear of every other
 // polygon and inside the walls, and pushes it towards the other side up to contact with the
 // nearest polygon or wall (less one blade thickness with `blade_margin`), or half of that.
+// With stacks the blade spans the pushed polygon's height range: the slot need only be clear of
+// the polygons whose height ranges overlap it, and the free run is the moving group's (the
+// polygon and everything on it) up to a contact, a wall or the polygon's support's edge.
 struct EdgePush {
   int object = -1;
   int side = 0;  // -1: blade at the left edge (pushes +x); +1: at the right edge

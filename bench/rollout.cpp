@@ -93,9 +93,7 @@ RolloutResult run_rollout(const Scene& scene, Policy& policy, const RolloutConfi
     r.steps.push_back(step_record(d, e, dt));
     // diagnostics: which objects of the chain the policy could see
     StepRecord& s = r.steps.back();
-    s.stop = e.stop == PushResult::Stop::kWall     ? "wall"
-             : e.stop == PushResult::Stop::kTarget ? "target"
-                                                   : "completed";
+    s.stop = push_stop_name(e.stop);
     s.chain = e.chain;
     for (int i : e.chain) {
       if (i == env_scene(env).model.target) {

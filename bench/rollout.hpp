@@ -48,9 +48,10 @@ struct StepRecord {
   double entropy = 0;           // c_t of the decision
   int candidates = 0;
   double decision_seconds = 0;  // timing: not part of the trace hash
-  // diagnostics, not part of the trace hash: why the push ended ("completed", "wall",
-  // "target"), the objects of its chain (EnvStep::chain), how many of them the observation the
-  // policy decided on did not show, and whether the chain carried the target
+  // diagnostics, not part of the trace hash: why the push ended (push_stop_name: "completed",
+  // "wall", "target", "support_edge"), the objects of its chain (EnvStep::chain), how many of
+  // them the observation the policy decided on did not show, and whether the chain carried the
+  // target
   std::string stop;
   std::vector<int> chain;
   int chain_unseen = 0;

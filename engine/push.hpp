@@ -3,7 +3,10 @@
 // collision. Objects it meets are carried along for the rest of the push (chains of any
 // length); the push stops when the chain meets a shelf wall. A chain that meets the target
 // carries it like any object (the paper's FOSS, §V) or stops there, per the model's
-// target_contact. Objects do not rotate.
+// target_contact. Objects do not rotate. In a stacked state an object carries everything
+// resting on it, objects collide only where their height ranges overlap, and an object sliding
+// on a support that does not move stops the push at the support's edge (base/push_chain.hpp;
+// docs/stacked.md).
 #include <vector>
 
 #include "laxray/engine/scene.hpp"
@@ -13,8 +16,19 @@ namespace laxray {
 struct PushResult {
   double moved = 0;          // distance actually travelled by the pushed object (m)
   std::vector<int> carried;  // objects that moved, the pushed one first, in contact order
-  enum class Stop { kCompleted, kWall, kTarget } stop = Stop::kCompleted;
+  // kSupportEdge: an object sliding on a support that stayed put reached its edge
+  enum class Stop { kCompleted, kWall, kTarget, kSupportEdge } stop = Stop::kCompleted;
 };
+// "completed" | "wall" | "target" | "support_edge" (traces, the CLI, Python)
+const char* push_stop_name(PushResult::Stop stop);
+
+struct ChainPolygons;  // base/push_chain.hpp
+
+// The push physics' view of a state (base/push_chain.hpp): its world footprints into `world`,
+// and for a stacked state each object's base height (into `base`), height and support; a flat
+// state gets the flat physics (no levels). The view points into the three and the model.
+ChainPolygons chain_polygons(const SceneModel& model, const SceneState& state,
+                             std::vector<Vec2>& world, std::vector<double>& base);
 
 // Push object `object` by `distance` (m, >= 0) along unit `direction` in the (x, z) plane.
 // Pushing the target itself is an error (no policy pushes it). State is updated in place.

@@ -177,17 +177,19 @@ bool half_push(const PushAction& push, const CandidateOptions& options, PushActi
 
 PushAction blade_push_action(const Camera& camera, uint8_t label, int side, double slot_x0,
                              double slot_x1, double q_z, double distance, double y_top,
-                             const CandidateOptions& options) {
+                             const CandidateOptions& options, double base) {
   const PinholeCamera cam(camera);
   PushAction a;
   a.label = label;
   a.side = side;
   a.q_shelf[0] = 0.5 * (slot_x0 + slot_x1);
-  a.q_shelf[1] = options.blade_height;
+  // on the floor (base 0) these sums are exact: the flat world's values bit for bit
+  a.q_shelf[1] = base + options.blade_height;
   a.q_shelf[2] = q_z;
   cam.to_camera(a.q_shelf, a.q_camera);
   a.distance = distance;
-  const double before[3] = {a.q_shelf[0] - side * 0.5 * (slot_x1 - slot_x0), 0.5 * y_top, q_z};
+  const double before[3] = {a.q_shelf[0] - side * 0.5 * (slot_x1 - slot_x0), base + 0.5 * y_top,
+                            q_z};
   const double after[3] = {before[0] + distance, before[1], q_z};
   double u0, v0, u1, v1;
   if (cam.project(before, u0, v0) && cam.project(after, u1, v1))

@@ -61,13 +61,14 @@ struct CandidateOptions {
 const OptionTable<CandidateOptions>& candidate_option_table();
 
 // A push with the blade in the slot [slot_x0, slot_x1] at depth q_z (shelf frame, blade_height
-// up), moving the object `distance` (signed, along x): its camera-frame blade point and the
-// predicted image shift of a point at half the object's height `y_top` (0 when either end does
-// not project). Built for pushes that come from a geometric model rather than from a mask (the
-// optimum's true-state pushes, belief's sampled shelves).
+// above the object's bottom face at `base`: 0 on the floor), moving the object `distance`
+// (signed, along x): its camera-frame blade point and the predicted image shift of a point at
+// half the object's height `y_top` above its base (0 when either end does not project). Built
+// for pushes that come from a geometric model rather than from a mask (the optimum's
+// true-state pushes, belief's sampled shelves).
 PushAction blade_push_action(const Camera& camera, uint8_t label, int side, double slot_x0,
                              double slot_x1, double q_z, double distance, double y_top,
-                             const CandidateOptions& options);
+                             const CandidateOptions& options, double base = 0.0);
 
 std::vector<PushAction> candidate_pushes(const Observation& obs, const SceneEstimate& est,
                                          const CandidateOptions& options = {});

@@ -36,19 +36,20 @@ const char* optimal_status_name(OptimalStatus s) {
 
 std::vector<OptimalPush> true_state_pushes(const SceneModel& model, const SceneState& state,
                                            const OptimalOptions& options) {
+  // the true state's pushes at every object's level (a stacked state's blades and stacks)
   std::vector<Vec2> world;
-  world_footprints(model, state, world);
-  const ChainPolygons polygons{&world, model.footprint_offset.data(), model.footprint_count.data(),
-                               static_cast<int>(model.object_count())};
+  std::vector<double> base;
+  const ChainPolygons polygons = chain_polygons(model, state, world, base);
   std::vector<OptimalPush> out;
   for (const EdgePush& e : edge_pushes(polygons, shelf_interior(model.shelf), model.target,
                                        model.blade_thickness, options.candidates.blade_margin,
                                        options.half_steps, options.candidates.min_push_distance)) {
     OptimalPush p;
     p.object = e.object;
+    const size_t i = static_cast<size_t>(e.object);
     p.action = blade_push_action(model.camera, seg_id_of_object(e.object), e.side, e.slot_x0,
-                                 e.slot_x1, e.q_z, e.distance,
-                                 model.height[static_cast<size_t>(e.object)], options.candidates);
+                                 e.slot_x1, e.q_z, e.distance, model.height[i], options.candidates,
+                                 polygons.stacked() ? base[i] : 0.0);
     p.source = e.half ? "half" : "contact";
     out.push_back(std::move(p));
   }
@@ -129,7 +130,8 @@ PixelRect object_pixel_band(const SceneModel& model, const SceneState& state) {
     for (double shift : {inside.min_x - b.min_x, inside.max_x - b.max_x}) {
       std::vector<Vec2> moved = fp;
       for (Vec2& p : moved) p.x += shift;
-      const PixelRect r = prism_screen_rect(cam, {moved.data(), moved.size()}, model.height[i]);
+      const PixelRect r = prism_screen_rect(cam, {moved.data(), moved.size()}, model.height[i],
+                                            base_height(model, state, i));
       v0 = std::min(v0, r.v0);
       v1 = std::max(v1, r.v1);
     }

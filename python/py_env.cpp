@@ -56,9 +56,7 @@ py::dict step_dict(const EnvStep& s) {
   d["actual_distance"] = s.actual_distance;
   d["carried"] = s.carried;
   d["chain"] = s.chain;
-  d["stop"] = s.stop == PushResult::Stop::kWall     ? "wall"
-              : s.stop == PushResult::Stop::kTarget ? "target"
-                                                    : "completed";
+  d["stop"] = push_stop_name(s.stop);
   d["visible_fraction"] = s.visible_fraction;
   d["done"] = s.done;
   return d;

@@ -27,9 +27,7 @@ Run add_push_command(CLI::App& app) {
     if (!std::isfinite(opt->distance)) throw Error("--distance must be finite");
     const PushResult r = push_lateral(scene.model, scene.state, opt->object, opt->distance);
     write_scene_file(scene, opt->out);
-    const char* stop = r.stop == PushResult::Stop::kWall     ? "wall"
-                       : r.stop == PushResult::Stop::kTarget ? "target"
-                                                             : "completed";
+    const char* stop = push_stop_name(r.stop);
     std::printf("moved %.6f m (requested %.6f, stop: %s, objects moved: %zu)\n",
                 std::copysign(r.moved, opt->distance), opt->distance, stop, r.carried.size());
   };
