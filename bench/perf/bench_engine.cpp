@@ -6,6 +6,7 @@
 #include <pmmintrin.h>
 #include <xmmintrin.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -403,5 +404,51 @@ void BM_PushLateral(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_PushLateral)->ArgName("occluders")->Arg(8)->Unit(benchmark::kMicrosecond);
+
+// The same pushes on that scene made stacked: a cube (a third of the occluder's smaller side,
+// 4 cm tall) resting at the centre of each occluder, so that every push carries a stack and the
+// physics tests levels and support edges (the flat line above is its baseline)
+const Scene& stacked_scene_for(int occluders) {
+  static std::map<int, std::unique_ptr<Scene>> cache;
+  auto& s = cache[occluders];
+  if (s) return *s;
+  s = std::make_unique<Scene>(scene_for(occluders));
+  const size_t n = s->model.object_count();
+  s->state.support.assign(n, -1);
+  for (size_t i = 0; i < n; ++i) {
+    if (static_cast<int>(i) == s->model.target) continue;
+    const std::vector<laxray::Vec2> fp = laxray::world_footprint(s->model, s->state, i);
+    const laxray::Box2 b = laxray::polygon_bounds({fp.data(), fp.size()});
+    const double side = std::min(b.max_x - b.min_x, b.max_z - b.min_z) / 3;
+    s->model.add_object(laxray::ObjectKind::kCuboid, laxray::box_footprint(side, side), 0.04,
+                        {90, 90, 90});
+    s->state.x.push_back(s->state.x[i]);
+    s->state.z.push_back(s->state.z[i]);
+    s->state.yaw.push_back(0);
+    s->state.support.push_back(static_cast<int32_t>(i));
+  }
+  laxray::validate_scene(*s);
+  return *s;
+}
+
+void BM_PushLateralStacked(benchmark::State& state) {
+  const Scene& s = stacked_scene_for(static_cast<int>(state.range(0)));
+  std::vector<int> occluders;
+  for (int i = 0;
+       i < static_cast<int>(scene_for(static_cast<int>(state.range(0))).model.object_count()); ++i)
+    if (i != s.model.target) occluders.push_back(i);
+  laxray::SceneState work = s.state;
+  size_t i = 0;
+  for (auto _ : state) {
+    work.x = s.state.x;
+    work.z = s.state.z;
+    work.yaw = s.state.yaw;
+    const int object = occluders[i % occluders.size()];
+    const double d = (i / occluders.size()) & 1 ? -0.05 : 0.05;
+    benchmark::DoNotOptimize(laxray::push_lateral(s.model, work, object, d).moved);
+    ++i;
+  }
+}
+BENCHMARK(BM_PushLateralStacked)->ArgName("occluders")->Arg(8)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
