@@ -462,3 +462,53 @@ TEST_CASE("stack push: Env steps and the optimum's pushes on a stacked scene", "
   CHECK_THAT(step.actual_distance, WithinAbs(0.06, 1e-15));
   CHECK(step.chain == std::vector<int>{cube});
 }
+
+// after stacked pushes the incremental render (the moved objects' rectangles at their levels)
+// gives a full render's observation; the optimum plans on a stacked scene (the target behind a
+// base carrying a cube) and its plan, replayed, keeps the stack valid and reveals the target
+TEST_CASE("stack push: incremental renders and the optimum on a stacked scene", "[push][stacks]") {
+  Builder b;
+  const int base = b.box(-0.20, 0.00, 0.15, 0.10);
+  const int cube = b.on(base, ObjectKind::kCuboid, box_footprint(0.08, 0.08), -0.10, 0.15, 0.08);
+  b.on(cube, ObjectKind::kCuboid, box_footprint(0.04, 0.04), -0.11, 0.15, 0.05);
+  b.target(-0.10, 0.40);
+  validate_scene(b.scene);
+
+  EnvConfig incremental, full;
+  incremental.allow_unseen_labels = full.allow_unseen_labels = true;
+  full.incremental_render = false;
+  Env a(incremental), c(full);
+  a.reset(b.scene, 1);
+  c.reset(b.scene, 1);
+  const std::vector<std::pair<int, double>> pushes = {
+      {cube, 0.10}, {base, 0.12}, {cube, -0.03}, {base, -0.30}};
+  for (const auto& [object, distance] : pushes) {
+    if (a.done()) break;
+    a.observe();
+    c.observe();
+    PushAction push;
+    push.label = seg_id_of_object(object);
+    push.distance = distance;
+    const EnvStep sa = a.step(push), sc = c.step(push);
+    CHECK(sa.chain == sc.chain);
+    const Observation oa = a.observe(), oc = c.observe();
+    CHECK(oa.depth == oc.depth);
+    CHECK(oa.labels == oc.labels);
+    CHECK(oa.target_mask == oc.target_mask);
+    CHECK(sa.visible_fraction == sc.visible_fraction);
+  }
+
+  const OptimalResult r = plan_optimal(b.scene, 3, 0.5);
+  REQUIRE(r.status == OptimalStatus::kSolved);
+  REQUIRE_FALSE(r.plan.empty());
+  SceneState s = b.scene.state;
+  for (const OptimalPush& p : r.plan) {
+    push_lateral(b.scene.model, s, p.object, p.action.distance);
+    CHECK_NOTHROW(validate_scene({b.scene.model, s}));
+  }
+  Renderer renderer(b.scene.model);
+  renderer.set_state(s);
+  Frame frame;
+  renderer.render(frame);
+  CHECK(target_visible_fraction(b.scene.model, s, frame) >= 0.5);
+}
