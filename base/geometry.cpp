@@ -188,6 +188,53 @@ double ray_prism_entry(const Prism& p, const double o[3], const double d[3]) {
   return t_near;
 }
 
+RaySpan ray_prism_span(const Prism& p, const double o[3], const double d[3]) {
+  // the same clipping as ray_prism_entry, keeping the far end too
+  double t_near = 0, t_far = kInf;
+  if (std::abs(d[1]) < 1e-15) {
+    if (o[1] < p.base || o[1] > p.base + p.height) return {};
+  } else {
+    double ta = (p.base - o[1]) / d[1], tb = (p.base + p.height - o[1]) / d[1];
+    if (ta > tb) std::swap(ta, tb);
+    t_near = std::max(t_near, ta);
+    t_far = std::min(t_far, tb);
+  }
+  for (int i = 0; i < p.sides; ++i) {
+    const double denom = p.nx[i] * d[0] + p.nz[i] * d[2];
+    const double dist = p.c[i] - (p.nx[i] * o[0] + p.nz[i] * o[2]);
+    if (std::abs(denom) < 1e-15) {
+      if (dist < 0) return {};
+      continue;
+    }
+    const double t = dist / denom;
+    if (denom < 0)
+      t_near = std::max(t_near, t);
+    else
+      t_far = std::min(t_far, t);
+  }
+  if (t_near > t_far || !(t_far < kInf)) return {};
+  return {t_near, t_far};
+}
+
+std::vector<Vec2> convex_hull(std::vector<Vec2> p) {
+  std::sort(p.begin(), p.end(),
+            [](Vec2 a, Vec2 b) { return a.x < b.x || (a.x == b.x && a.z < b.z); });
+  if (p.size() < 3) return p;
+  std::vector<Vec2> h(2 * p.size());
+  size_t k = 0;
+  auto turn = [](Vec2 o, Vec2 a, Vec2 b) { return cross(a - o, b - o); };
+  for (size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && turn(h[k - 2], h[k - 1], p[i]) <= 1e-12) --k;
+    h[k++] = p[i];
+  }
+  for (size_t i = p.size() - 1, lower = k + 1; i-- > 0;) {
+    while (k >= lower && turn(h[k - 2], h[k - 1], p[i]) <= 1e-12) --k;
+    h[k++] = p[i];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
 bool polygon_within(PolygonView inner, PolygonView outer, double tolerance) {
   for (size_t k = 0; k < outer.n; ++k) {
     const Vec2 a = outer.v[k], b = outer.v[(k + 1) % outer.n];

@@ -90,4 +90,16 @@ Prism make_prism(PolygonView footprint_world, double height, double base = 0.0);
 // ray origin o, direction d (both world): parameter t of the first entry into the prism, or kInf
 double ray_prism_entry(const Prism& prism, const double o[3], const double d[3]);
 
+// the part of a ray inside a prism: entry t_in (0 when the origin is inside) and exit t_out;
+// t_in = t_out = kInf when the ray misses it
+struct RaySpan {
+  double t_in = kInf, t_out = kInf;
+  bool hit() const { return t_in < kInf; }
+};
+RaySpan ray_prism_span(const Prism& prism, const double o[3], const double d[3]);
+
+// the convex hull of a point set, counter-clockwise, without collinear points (Andrew's
+// monotone chain); fewer than 3 points are returned sorted by (x, z)
+std::vector<Vec2> convex_hull(std::vector<Vec2> points);
+
 }  // namespace laxray

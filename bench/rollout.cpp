@@ -9,11 +9,30 @@
 #include "laxray/base/error.hpp"
 #include "laxray/base/hash.hpp"
 #include "laxray/engine/env_privileged.hpp"
+#include "laxray/engine/observe.hpp"
 #include "laxray/engine/renderer.hpp"
 
 namespace laxray {
 
 namespace {
+
+// where a pick-and-place takes the object it names (true geometry: pictures only)
+void add_pick_place_picture(const Env& env, const Decision& d, StepFrame& f) {
+  const SceneModel& m = env_scene(env).model;
+  const SceneState& s = env_state(env);
+  const int i = object_of_label(d.pick_place.label);
+  if (i < 0 || i >= static_cast<int>(m.object_count())) return;
+  const size_t k = static_cast<size_t>(i);
+  f.pick_footprint = world_footprint(m, s, k);
+  for (const Vec2& p : f.pick_footprint)
+    f.place_footprint.push_back(p + Vec2{d.pick_place.dx, d.pick_place.dz});
+  f.pick_top = base_height(m, s, k) + m.height[k];
+  const int on = object_of_label(d.pick_place.onto);
+  f.place_top = m.height[k] + (on >= 0 && on < static_cast<int>(m.object_count())
+                                   ? base_height(m, s, static_cast<size_t>(on)) +
+                                         m.height[static_cast<size_t>(on)]
+                                   : 0.0);
+}
 
 // the images and distributions of a step, for pictures
 StepFrame step_frame(const Env& env, const Decision* d) {
@@ -25,8 +44,11 @@ StepFrame step_frame(const Env& env, const Decision* d) {
     f.history_before = d->history_before;
     f.history_after = d->history_after;
     f.has_action = d->has_action;
+    f.kind = d->kind;
     f.action = d->action;
+    f.pick_place = d->pick_place;
     f.score = d->score;
+    if (d->has_action && d->kind == ActionKind::kPickPlace) add_pick_place_picture(env, *d, f);
   }
   return f;
 }
@@ -35,7 +57,12 @@ StepFrame step_frame(const Env& env, const Decision* d) {
 
 StepRecord step_record(const Decision& d, const EnvStep& e, double decision_seconds) {
   StepRecord s;
+  s.kind = d.kind;
   s.action = d.action;
+  s.pick_place = d.pick_place;
+  s.outcome = e.outcome;
+  s.support = e.support;
+  s.reason = e.reason;
   s.object = e.object;
   s.actual_distance = e.actual_distance;
   s.carried = e.carried;
@@ -88,14 +115,17 @@ RolloutResult run_rollout(const Scene& scene, Policy& policy, const RolloutConfi
       r.termination = "no_action";
       break;
     }
-    // the simulator executes the push on the true geometry
-    const EnvStep e = env.step(d.action);
+    // the simulator executes the action on the true geometry
+    const EnvStep e = env.step(d.chosen());
     r.steps.push_back(step_record(d, e, dt));
+    if (config.keep_frames && e.kind == ActionKind::kPickPlace)
+      r.frames.back().outcome = pick_place_outcome_name(e.outcome);
     // diagnostics: which objects of the chain the policy could see
     StepRecord& s = r.steps.back();
-    s.stop = e.stop == PushResult::Stop::kWall     ? "wall"
-             : e.stop == PushResult::Stop::kTarget ? "target"
-                                                   : "completed";
+    if (e.kind == ActionKind::kPush)
+      s.stop = e.stop == PushResult::Stop::kWall     ? "wall"
+               : e.stop == PushResult::Stop::kTarget ? "target"
+                                                     : "completed";
     s.chain = e.chain;
     for (int i : e.chain) {
       if (i == env_scene(env).model.target) {
@@ -117,13 +147,36 @@ RolloutResult run_rollout(const Scene& scene, Policy& policy, const RolloutConfi
 int counted_steps(const RolloutResult& r, const StepCounting& counting) {
   int n = counting.final_observation ? 1 : 0;
   for (const StepRecord& s : r.steps)
-    if (counting.futile_pushes || std::abs(s.actual_distance) >= kFutilePushDistance) ++n;
+    if (counting.futile_pushes ||
+        (s.kind == ActionKind::kPickPlace ? s.outcome == PickPlaceResult::Outcome::kPlaced
+                                          : std::abs(s.actual_distance) >= kFutilePushDistance))
+      ++n;
   return n;
 }
 
 Json rollout_to_json(const RolloutResult& r, bool with_timing) {
   Json actions = Json::array();
   for (const StepRecord& s : r.steps) {
+    // a pick-and-place has its own fields (a push's record is the paper's world's, unchanged)
+    if (s.kind == ActionKind::kPickPlace) {
+      Json a{{"object", s.object},
+             {"kind", "pick_place"},
+             {"label", s.pick_place.label},
+             {"translation", {s.pick_place.dx, s.pick_place.dz}},
+             {"onto", s.pick_place.onto},
+             {"outcome", pick_place_outcome_name(s.outcome)},
+             {"support", s.support},
+             {"objects_moved", s.carried},
+             {"candidates", s.candidates},
+             {"entropy", s.entropy},
+             {"visible_fraction", s.visible_fraction}};
+      if (with_timing) {
+        a["decision_seconds"] = s.decision_seconds;
+        a["reason"] = s.reason;
+      }
+      actions.push_back(a);
+      continue;
+    }
     Json a{
         {"object", s.object},
         {"label", s.action.label},

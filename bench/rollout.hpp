@@ -40,8 +40,14 @@ struct RolloutConfig {
 };
 
 struct StepRecord {
-  int object = -1;              // simulator object pushed (the action's label mapped back)
-  PushAction action;            // as the policy chose it (requested distance, blade point)
+  ActionKind kind = ActionKind::kPush;
+  int object = -1;    // simulator object pushed or picked (the label mapped back)
+  PushAction action;  // as the policy chose it (requested distance, blade point)
+  // a pick-and-place as the policy chose it, its outcome (EnvStep::outcome) and what the object
+  // rests on after it (-1: the floor)
+  PickPlaceAction pick_place;
+  PickPlaceResult::Outcome outcome = PickPlaceResult::Outcome::kPlaced;
+  int support = -1;
   double actual_distance = 0;   // signed distance the object actually moved (m)
   int carried = 0;              // objects that moved, the pushed one included
   double visible_fraction = 0;  // after the push
@@ -55,6 +61,7 @@ struct StepRecord {
   std::vector<int> chain;
   int chain_unseen = 0;
   bool target_carried = false;
+  std::string reason;  // why a pick-and-place failed (EnvStep::reason); not hashed
 };
 
 // images and distributions of one step, for pictures
@@ -63,7 +70,14 @@ struct StepFrame {
   std::vector<uint8_t> rgb;  // (height x width x 3) before the push
   std::vector<double> p1d, history_before, history_after;
   bool has_action = false;
+  ActionKind kind = ActionKind::kPush;
   PushAction action;
+  PickPlaceAction pick_place;
+  // a pick-and-place's picture: the picked object's true world footprint now and where the
+  // action puts it, the y of its top at both, and the outcome ("" before the step)
+  std::vector<Vec2> pick_footprint, place_footprint;
+  double pick_top = 0, place_top = 0;
+  std::string outcome;
   double score = 0;  // the decision's score (policy-specific; Decision::score)
 };
 
@@ -84,8 +98,9 @@ struct RolloutResult {
 
 // the rollout: `policy` stepping an Env (engine/env.hpp) reset to `scene`
 RolloutResult run_rollout(const Scene& scene, Policy& policy, const RolloutConfig& config);
-// the steps a bench reports for `result` (step_counting.hpp): its pushes, less those that moved
-// nothing unless counted, plus the final observation when counted
+// the steps a bench reports for `result` (step_counting.hpp): its actions, less those that moved
+// nothing unless counted (a push that moved less than kFutilePushDistance, a pick-and-place that
+// failed), plus the final observation when counted
 int counted_steps(const RolloutResult& result, const StepCounting& counting);
 // the trace's record of one step: the decision and what its push did
 StepRecord step_record(const Decision& decision, const EnvStep& step, double decision_seconds);

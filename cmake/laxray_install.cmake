@@ -29,8 +29,9 @@ set(LAXRAY_PUBLIC_HEADERS
 set(LAXRAY_SUPPORT_HEADERS
     base/action.hpp base/camera.hpp base/empty_depth_cache.hpp base/error.hpp base/geometry.hpp
     base/object_prior.hpp base/observation.hpp base/options.hpp base/rng.hpp base/shelf.hpp
+    base/suction.hpp
     bench/step_counting.hpp
-    engine/generator.hpp engine/noise.hpp engine/push.hpp engine/scene.hpp
+    engine/generator.hpp engine/noise.hpp engine/pick_place.hpp engine/push.hpp engine/scene.hpp
     perception/column_coverage.hpp perception/consistency.hpp perception/objects.hpp
     perception/occupancy.hpp perception/pose_grid.hpp
     policies/belief.hpp policies/candidates.hpp policies/policy_gupta.hpp policies/history.hpp

@@ -92,13 +92,14 @@ void Env::update_visible() {
                  : visible_fraction_of(target_frame_pixels(view_model(), *frame_), target_alone_);
 }
 
-void Env::look_after_push(const SceneState& before) {
+void Env::look_after_step(const SceneState& before) {
   const SceneModel& m = view_model();
   // a pixel's ray can change only where it meets a moved object before or after the push
   std::vector<PixelRect> rects;
   bool target_moved = false;
   for (size_t i = 0; i < m.object_count(); ++i) {
-    if (before.x[i] == state_.x[i] && before.z[i] == state_.z[i] && before.yaw[i] == state_.yaw[i])
+    if (before.x[i] == state_.x[i] && before.z[i] == state_.z[i] &&
+        before.yaw[i] == state_.yaw[i] && support_of(before, i) == support_of(state_, i))
       continue;
     target_moved |= static_cast<int>(i) == m.target;
     rects.push_back(object_pixel_rect(m, before, i));
@@ -124,14 +125,19 @@ Observation Env::observe() {
   obs.episode = episode_;
   obs.step = steps_;
   last_labels_ = obs.labels;
+  if (noisy_) last_depth_ = obs.depth;
   observed_ = true;
   return obs;
 }
 
-void Env::check_push(const PushAction& push) const {
+void Env::check_steppable() const {
   if (!ready_) throw Error("env: step() before reset()");
   if (done()) throw Error("env: step() after done() (revealed or the action budget spent)");
   if (!observed_) throw Error("env: step() without an observe() since the last reset or step");
+}
+
+void Env::check_push(const PushAction& push) const {
+  check_steppable();
   if (!std::isfinite(push.distance))
     throw Error("env: push.distance must be finite (got " + std::to_string(push.distance) + ")");
   // a policy pushes what it saw: the label must be in the last observation's labels
@@ -143,12 +149,16 @@ void Env::check_push(const PushAction& push) const {
                 " is not shown in the last observation");
 }
 
+int Env::object_behind(uint8_t label) const {
+  return noisy_ ? object_behind_mask(view_model(), *frame_, last_labels_, label)
+                : object_of_label(label);
+}
+
 EnvStep Env::step(const PushAction& push) {
   check_push(push);
   observed_ = false;
   EnvStep s;
-  s.object = noisy_ ? object_behind_mask(view_model(), *frame_, last_labels_, push.label)
-                    : object_of_label(push.label);
+  s.object = object_behind(push.label);
   const SceneState before = state_;
   if (s.object >= 0) {
     const PushResult pushed = push_lateral(scene_.model, state_, s.object, push.distance);
@@ -159,12 +169,85 @@ EnvStep Env::step(const PushAction& push) {
   }
   ++steps_;
   if (config_.incremental_render)
-    look_after_push(before);
+    look_after_step(before);
   else
     look();
   s.visible_fraction = visible_;
   s.done = done();
   return s;
+}
+
+void Env::check_pick_place(const PickPlaceAction& a) const {
+  check_steppable();
+  if (!std::isfinite(a.dx))
+    throw Error("env: pick_place.dx must be finite (got " + std::to_string(a.dx) + ")");
+  if (!std::isfinite(a.dz))
+    throw Error("env: pick_place.dz must be finite (got " + std::to_string(a.dz) + ")");
+  if (a.label == kNoObject)
+    throw Error("env: pick_place.label 0 names no object (labels are the observation's, >= 1)");
+  const uint8_t target = seg_id_of_object(scene_.model.target);
+  if (a.label == target) throw Error("env: pick_place.label names the target, never picked");
+  auto shown = [&](uint8_t label) {
+    return config_.allow_unseen_labels ||
+           std::memchr(last_labels_.data(), label, last_labels_.size()) != nullptr;
+  };
+  if (!shown(a.label))
+    throw Error("env: pick_place.label " + std::to_string(a.label) +
+                " is not shown in the last observation");
+  if (a.onto == target)
+    throw Error("env: pick_place.onto names the target (nothing rests on the target)");
+  if (a.onto != kNoObject && !shown(a.onto))
+    throw Error("env: pick_place.onto " + std::to_string(a.onto) +
+                " is not shown in the last observation (0: the floor)");
+}
+
+EnvStep Env::step(const PickPlaceAction& a) {
+  check_pick_place(a);
+  observed_ = false;
+  EnvStep s;
+  s.kind = ActionKind::kPickPlace;
+  const int n = static_cast<int>(scene_.model.object_count());
+  auto in_scene = [n](int i) { return i >= 0 && i < n ? i : -1; };
+  s.object = in_scene(object_behind(a.label));
+  const int support = a.onto == kNoObject ? -1 : in_scene(object_behind(a.onto));
+  const SceneState before = state_;
+  if (s.object < 0 || (a.onto != kNoObject && support < 0)) {
+    s.outcome = PickPlaceResult::Outcome::kMissed;
+    s.reason = s.object < 0 ? "the picked mask shows no object" : "the onto mask shows no object";
+  } else {
+    // the last observation as the true camera took it
+    Observation seen;
+    seen.camera = view_model().camera;
+    seen.depth = noisy_ ? last_depth_ : frame_->depth;
+    const PickPlaceResult r =
+        pick_and_place(scene_.model, state_, s.object, {a.dx, a.dz}, support, seen);
+    s.outcome = r.outcome;
+    s.reason = r.reason;
+    if (r.outcome == PickPlaceResult::Outcome::kPlaced) {
+      s.carried = 1;
+      s.chain = {s.object};
+    }
+  }
+  if (s.object >= 0) s.support = support_of(state_, static_cast<size_t>(s.object));
+  ++steps_;
+  if (config_.incremental_render)
+    look_after_step(before);
+  else
+    look();
+  s.visible_fraction = visible_;
+  s.done = done();
+  return s;
+}
+
+EnvStep Env::step(const Action& a) {
+  return a.kind == ActionKind::kPickPlace ? step(a.pick_place) : step(a.push);
+}
+
+void Env::check_action(const Action& a) const {
+  if (a.kind == ActionKind::kPickPlace)
+    check_pick_place(a.pick_place);
+  else
+    check_push(a.push);
 }
 
 }  // namespace laxray

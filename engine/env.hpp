@@ -11,6 +11,7 @@
 #include "laxray/base/observation.hpp"
 #include "laxray/engine/generator.hpp"
 #include "laxray/engine/noise.hpp"
+#include "laxray/engine/pick_place.hpp"
 #include "laxray/engine/push.hpp"
 #include "laxray/engine/scene.hpp"
 
@@ -36,16 +37,22 @@ struct EnvConfig {
   bool allow_unseen_labels = false;
 };
 
-// what one push did in the simulator
+// what one push or pick-and-place did in the simulator
 struct EnvStep {
-  int object = -1;             // simulator object pushed (-1: the label showed none, no push)
+  ActionKind kind = ActionKind::kPush;
+  int object = -1;  // simulator object pushed or picked (-1: the label showed none, no action)
   double actual_distance = 0;  // signed distance it actually moved (m)
   int carried = 0;             // objects that moved, the pushed one included
   // the push's chain (the pushed object first, then those it met, in contact order; for a push
   // that moved nothing, the objects in contact up to what blocked it) and why it ended
   std::vector<int> chain;
   PushResult::Stop stop = PushResult::Stop::kCompleted;
-  double visible_fraction = 0;  // of the target, after the push
+  // a pick-and-place's outcome (kPlaced: it moved; otherwise nothing moved), why it failed in
+  // words, and what the object rests on after the step (-1: the floor)
+  PickPlaceResult::Outcome outcome = PickPlaceResult::Outcome::kPlaced;
+  std::string reason;
+  int support = -1;
+  double visible_fraction = 0;  // of the target, after the step
   bool done = false;            // revealed or the action budget spent
 };
 
@@ -72,6 +79,18 @@ class Env {
   // an observe() since the last reset or step, a label the last observation does not show (0 is
   // no object), or a distance that is not finite.
   void check_push(const PushAction& push) const;
+  // execute a pick-and-place (engine/pick_place.hpp) on the true geometry: the labels are read
+  // in the last observe()'s labels, the seen-free test in its depth. A pick-and-place that fails
+  // moves nothing and counts as a step (EnvStep::outcome says why). laxray::Error (and nothing
+  // changes) when check_pick_place refuses it.
+  EnvStep step(const PickPlaceAction& pick_place);
+  // Throws laxray::Error when step(pick_place) would be refused: as check_push for the state of
+  // the env and the label; also the target's label picked, a translation that is not finite,
+  // and a new support (onto) that the last observation does not show or that is the target.
+  void check_pick_place(const PickPlaceAction& pick_place) const;
+  // either kind, by its tag
+  EnvStep step(const Action& action);
+  void check_action(const Action& action) const;
 
   bool ready() const { return ready_; }  // reset at least once
 
@@ -90,9 +109,13 @@ class Env {
  private:
   // render the whole frame at state_, and the target's pixels alone
   void look();
-  // after a push from `before` to state_: re-trace the moved objects' pixels only
-  void look_after_push(const SceneState& before);
+  // after a push or pick-and-place from `before` to state_: re-trace the moved objects' pixels only
+  void look_after_step(const SceneState& before);
   void update_visible();
+  // the refusals every step shares: reset, not done, observed
+  void check_steppable() const;
+  // the simulator object behind an observation label (-1: none)
+  int object_behind(uint8_t label) const;
 
   EnvConfig config_;
   Scene scene_;
@@ -103,6 +126,7 @@ class Env {
   std::unique_ptr<Renderer> renderer_;
   std::unique_ptr<Frame> frame_;
   std::vector<uint8_t> last_labels_;  // (height x width) labels of the last observation
+  std::vector<float> last_depth_;     // its depth, when noisy (else the frame's)
   bool observed_ = false;             // observe() since the last reset or step
   uint64_t episode_ = 0;              // Observation::episode of this reset (never 0)
   uint64_t resets_ = 0;

@@ -40,26 +40,6 @@ bool prism_hidden(const Observation& obs, PolygonView fp, double height, double 
 
 namespace {
 
-// a convex hull, counter-clockwise, without collinear points (Andrew's monotone chain)
-std::vector<Vec2> convex_hull(std::vector<Vec2> p) {
-  std::sort(p.begin(), p.end(),
-            [](Vec2 a, Vec2 b) { return a.x < b.x || (a.x == b.x && a.z < b.z); });
-  if (p.size() < 3) return p;
-  std::vector<Vec2> h(2 * p.size());
-  size_t k = 0;
-  auto turn = [](Vec2 o, Vec2 a, Vec2 b) { return cross(a - o, b - o); };
-  for (size_t i = 0; i < p.size(); ++i) {
-    while (k >= 2 && turn(h[k - 2], h[k - 1], p[i]) <= 1e-12) --k;
-    h[k++] = p[i];
-  }
-  for (size_t i = p.size() - 1, lower = k + 1; i-- > 0;) {
-    while (k >= lower && turn(h[k - 2], h[k - 1], p[i]) <= 1e-12) --k;
-    h[k++] = p[i];
-  }
-  h.resize(k - 1);
-  return h;
-}
-
 // squash a footprint towards its front (smallest z) by `factor` in (0, 1]: an affine map, so it
 // stays convex and counter-clockwise
 void squash_back(Vec2* v, size_t n, double factor) {

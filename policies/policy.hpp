@@ -1,6 +1,7 @@
 #pragma once
-// Search policies (paper §IV-B, baselines §VI-B). A policy decides one push from an
-// observation and its own memory; it never sees simulator state.
+// Search policies (paper §IV-B, baselines §VI-B). A policy decides one action (a push, or in
+// stacked scenes a pick-and-place) from an observation and its own memory; it never sees
+// simulator state.
 //
 // Tie-breaking, everywhere: candidates are ordered by ascending object label, then left-edge
 // blade (pushing +x) before right-edge blade; among equal scores (within 1e-12) the first wins.
@@ -10,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "laxray/base/action.hpp"
 #include "laxray/base/options.hpp"
 #include "laxray/perception/perception.hpp"
 #include "laxray/policies/belief.hpp"
@@ -29,7 +31,11 @@ using PolicyState = std::map<std::string, std::vector<double>>;
 
 struct Decision {
   bool has_action = false;
+  // the action's kind: a push (`action`, every paper policy's) or a pick-and-place
+  // (`pick_place`, docs/stacked.md)
+  ActionKind kind = ActionKind::kPush;
   PushAction action;
+  PickPlaceAction pick_place;
   int candidates = 0;                  // candidate pushes considered
   double score = 0;                    // the chosen action's score (policy-specific)
   std::vector<double> p1d;             // P_t
@@ -40,6 +46,10 @@ struct Decision {
   // the target poses P_t is spread over (Occupancy::consistent's flags: the best-explaining
   // ones when none is exactly consistent); 0 for a perception without poses (the FCN)
   int distribution_poses = 0;
+  // the chosen action, tagged by its kind (what Env::step(const Action&) executes)
+  Action chosen() const {
+    return kind == ActionKind::kPickPlace ? pick_place_action(pick_place) : push_action(action);
+  }
 };
 
 // A policy owns its memory of one search (search_memory.hpp holds the paper's policies' part):

@@ -402,24 +402,6 @@ double polygon_distance(const std::vector<Vec2>& a, const std::vector<Vec2>& b) 
   return d;
 }
 
-// convex hull (Andrew's monotone chain), CCW, no collinear points
-std::vector<Vec2> convex_hull(std::vector<Vec2> p) {
-  std::sort(p.begin(), p.end(),
-            [](Vec2 a, Vec2 b) { return a.x < b.x || (a.x == b.x && a.z < b.z); });
-  std::vector<Vec2> h(2 * p.size());
-  size_t k = 0;
-  for (size_t i = 0; i < p.size(); ++i) {
-    while (k >= 2 && cross(h[k - 1] - h[k - 2], p[i] - h[k - 2]) <= 0) --k;
-    h[k++] = p[i];
-  }
-  for (size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && cross(h[k - 1] - h[k - 2], p[i - 1] - h[k - 2]) <= 0) --k;
-    h[k++] = p[i - 1];
-  }
-  h.resize(k - 1);
-  return h;
-}
-
 // a random convex polygon of 3..16 vertices around the origin, radius up to `radius`
 std::vector<Vec2> random_convex(Rng& rng, double radius) {
   for (;;) {

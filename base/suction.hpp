@@ -1,0 +1,45 @@
+#pragma once
+// The suction tool's swept volume and the seen-free test of a pick-and-place (docs/stacked.md,
+// "Suction pick-and-place"). Observation side: a policy calls these with the geometry it
+// estimates, the simulator with the true geometry against the last observation.
+//
+// The tool lifts the object straight up until its top is one blade thickness below the shelf's
+// top board, carries it horizontally in that band (y in [H - c - h, H - c]; H the shelf height,
+// c the blade thickness, h the object's height) to above the place, and lowers it straight down.
+// It reaches in from the opening at the band's height, so the band's volume is the convex hull
+// of the footprint at the pick and at the place and of both slid towards the opening to z = 0.
+#include <vector>
+
+#include "laxray/base/geometry.hpp"
+#include "laxray/base/observation.hpp"
+
+namespace laxray {
+
+// one convex piece of a swept volume: a world footprint (CCW) extruded from y = base to
+// y = base + height
+struct SweptPiece {
+  std::vector<Vec2> footprint;
+  double base = 0, height = 0;
+};
+
+// The volume a pick-and-place sweeps: the lift column (over the footprint at the pick, from the
+// object's top to the band's top), the band hull, and the lowering column (over the footprint at
+// the place, from its new base to the band's top). `footprint` is the object's world footprint
+// at the pick, `base` its bottom's y there, `height` its height; the place is the footprint
+// translated by `translation` with its bottom at `new_base`. Columns of no height are left out.
+std::vector<SweptPiece> pick_place_sweep(PolygonView footprint, double base, double height,
+                                         Vec2 translation, double new_base, const Shelf& shelf,
+                                         double blade_thickness);
+
+// the seen-free test's tolerance: a piece may reach 1 mm past the observed surface (it touches
+// the surface it lands on)
+constexpr double kSeenFreeTolerance = 0.001;
+
+// Whether the pieces lie in space the observation saw to be free: no piece projects outside the
+// image (every vertex in front of the camera and within it), and for every pixel whose centre
+// ray meets a piece, the observed depth there is valid (> 0) and the piece's exit depth along
+// the ray is at most the observed depth + `tolerance`. The rays are obs.camera's.
+bool seen_free(const Observation& obs, const std::vector<SweptPiece>& pieces,
+               double tolerance = kSeenFreeTolerance);
+
+}  // namespace laxray
