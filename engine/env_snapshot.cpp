@@ -43,6 +43,7 @@ EnvSnapshot save_env_snapshot(const Env& env) {
   s.state = env.state_;
   s.frame = *env.frame_;
   s.last_labels = env.last_labels_;
+  s.last_depth = env.last_depth_;
   s.observed = env.observed_;
   s.episode = env.episode_;
   s.resets = env.resets_;
@@ -66,6 +67,7 @@ void restore_env_snapshot(Env& env, const EnvSnapshot& s) {
   env.state_ = s.state;
   *env.frame_ = s.frame;
   env.last_labels_ = s.last_labels;
+  env.last_depth_ = s.last_depth;
   env.observed_ = s.observed;
   env.episode_ = s.episode;
   env.resets_ = s.resets;

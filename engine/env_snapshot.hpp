@@ -24,6 +24,8 @@ struct EnvSnapshot {
   SceneState state;
   Frame frame;
   std::vector<uint8_t> last_labels;
+  std::vector<float>
+      last_depth;  // the last observation's depth when noisy (a pick-and-place's test)
   bool observed = false;
   uint64_t episode = 0, resets = 0;
   double visible = 0;

@@ -61,6 +61,15 @@ py::dict step_dict(const EnvStep& s) {
                                                     : "completed";
   d["visible_fraction"] = s.visible_fraction;
   d["done"] = s.done;
+  // a pick-and-place's own fields (a push's dict is as before)
+  if (s.kind == ActionKind::kPickPlace) {
+    d["kind"] = "pick_place";
+    d["outcome"] = pick_place_outcome_name(s.outcome);
+    d["reason"] = s.reason;
+    d["support"] = s.support;
+    d.attr("pop")("stop");
+    d.attr("pop")("actual_distance");
+  }
   return d;
 }
 
@@ -71,6 +80,11 @@ py::dict state_dict(const Env& env) {
   d["x"] = env_state(env).x;
   d["z"] = env_state(env).z;
   d["yaw"] = env_state(env).yaw;
+  // what each object rests on (-1: the floor)
+  std::vector<int> support;
+  for (size_t i = 0; i < env_state(env).x.size(); ++i)
+    support.push_back(support_of(env_state(env), i));
+  d["support"] = support;
   d["target"] = env_scene(env).model.target;
   return d;
 }
@@ -233,11 +247,15 @@ void bind_env(py::module_& m) {
       .def(
           "step",
           [](Env& e, py::object push) {
-            if (!py::isinstance<PushAction>(push))
+            Action a;
+            if (py::isinstance<PushAction>(push))
+              a = push_action(push.cast<PushAction>());
+            else if (py::isinstance<PickPlaceAction>(push))
+              a = pick_place_action(push.cast<PickPlaceAction>());
+            else
               throw py::type_error(
-                  "Env.step: push must be a laxray.PushAction, not " +
+                  "Env.step: push must be a laxray.PushAction or laxray.PickPlaceAction, not " +
                   py::str(py::type::handle_of(push).attr("__name__")).cast<std::string>());
-            const PushAction a = push.cast<PushAction>();
             InUse use({&e}, "this Env");
             EnvStep s;
             {
@@ -247,10 +265,14 @@ void bind_env(py::module_& m) {
             return step_dict(s);
           },
           py::arg("push"),
-          "execute `push` on the true geometry; returns {object, actual_distance, carried, "
-          "chain, stop, visible_fraction, done}. laxray.Error (nothing changes) before reset, "
-          "after done, without an observe() since the last step, or for a label the last "
-          "observation does not show.")
+          "execute `push` (a PushAction, or a PickPlaceAction of the suction tool) on the true "
+          "geometry; returns {object, actual_distance, carried, chain, stop, visible_fraction, "
+          "done}, for a pick-and-place {object, carried, chain, visible_fraction, done, kind: "
+          "'pick_place', outcome: placed | covered | unseen | blocked | missed, reason, "
+          "support}. laxray.Error (nothing changes) before reset, after done, without an "
+          "observe() since the last step, or for a label the last observation does not show; "
+          "for a pick-and-place also for the target's label, a non-finite translation or the "
+          "target as the new support.")
       .def("state", &state_dict,
            "the hidden state {x, z, yaw, target} (privileged: tools only, never a policy)")
       .def("save_state_privileged", &save_snapshot,

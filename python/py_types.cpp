@@ -1,4 +1,5 @@
-// Observation (images as NumPy views that keep the observation alive) and PushAction.
+// Observation (images as NumPy views that keep the observation alive), PushAction and
+// PickPlaceAction.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -238,11 +239,77 @@ void bind_push_action(py::module_& m) {
       });
 }
 
+uint8_t onto_arg(py::handle v) {
+  return static_cast<uint8_t>(int_arg(v, "PickPlaceAction.onto", 0, 255));
+}
+
+void bind_pick_place_action(py::module_& m) {
+  py::class_<PickPlaceAction>(m, "PickPlaceAction",
+                              "the suction tool's pick-and-place of one observed object: its "
+                              "label in the observation, a translation (dx, dz) in the floor "
+                              "plane (m; its yaw kept) and the label of the object to set it on "
+                              "(0: the floor)")
+      .def(py::init<>(), "an empty pick-and-place (label 0: no object; Env.step refuses it)")
+      .def(py::init([](py::object label, py::object dx, py::object dz, py::object onto) {
+             PickPlaceAction a;
+             a.label = static_cast<uint8_t>(int_arg(label, "PickPlaceAction.label", 0, 255));
+             a.dx = real_arg(dx, "PickPlaceAction.dx");
+             a.dz = real_arg(dz, "PickPlaceAction.dz");
+             a.onto = onto_arg(onto);
+             return a;
+           }),
+           py::arg("label"), py::arg("dx"), py::arg("dz"), py::arg("onto") = 0,
+           "label: the picked object's label in the observation (1..255); dx, dz: finite (m); "
+           "onto: the new support's label, 0 for the floor")
+      .def_property(
+          "label", [](const PickPlaceAction& a) { return static_cast<int>(a.label); },
+          [](PickPlaceAction& a, py::object v) {
+            a.label = static_cast<uint8_t>(int_arg(v, "PickPlaceAction.label", 0, 255));
+          },
+          "the picked object's label in the observation (0..255; 0 = no object)")
+      .def_property(
+          "dx", [](const PickPlaceAction& a) { return a.dx; },
+          [](PickPlaceAction& a, py::object v) { a.dx = real_arg(v, "PickPlaceAction.dx"); },
+          "translation along the shelf's x axis (m), finite")
+      .def_property(
+          "dz", [](const PickPlaceAction& a) { return a.dz; },
+          [](PickPlaceAction& a, py::object v) { a.dz = real_arg(v, "PickPlaceAction.dz"); },
+          "translation along the shelf's z axis (m), finite")
+      .def_property(
+          "onto", [](const PickPlaceAction& a) { return static_cast<int>(a.onto); },
+          [](PickPlaceAction& a, py::object v) { a.onto = onto_arg(v); },
+          "the new support's label in the observation (0: the floor)")
+      .def("__eq__",
+           [](const PickPlaceAction& a, py::object b) {
+             if (!py::isinstance<PickPlaceAction>(b)) return false;
+             const PickPlaceAction& c = b.cast<const PickPlaceAction&>();
+             return a.label == c.label && a.dx == c.dx && a.dz == c.dz && a.onto == c.onto;
+           })
+      .def(py::pickle(
+          [](const PickPlaceAction& a) { return py::make_tuple(a.label, a.dx, a.dz, a.onto); },
+          [](const py::tuple& t) {
+            if (t.size() != 4) throw Error("PickPlaceAction: a pickled state has 4 fields");
+            PickPlaceAction a;
+            a.label = static_cast<uint8_t>(int_arg(t[0], "PickPlaceAction.label", 0, 255));
+            a.dx = real_arg(t[1], "PickPlaceAction.dx");
+            a.dz = real_arg(t[2], "PickPlaceAction.dz");
+            a.onto = onto_arg(t[3]);
+            return a;
+          }))
+      .def("__repr__", [](const PickPlaceAction& a) {
+        return "PickPlaceAction(label=" + std::to_string(a.label) +
+               ", dx=" + py::repr(py::float_(a.dx)).cast<std::string>() +
+               ", dz=" + py::repr(py::float_(a.dz)).cast<std::string>() +
+               ", onto=" + std::to_string(a.onto) + ")";
+      });
+}
+
 }  // namespace
 
 void py_bind_types(py::module_& m) {
   bind_observation(m);
   bind_push_action(m);
+  bind_pick_place_action(m);
 }
 
 }  // namespace laxray

@@ -2,7 +2,8 @@
 // volume and the seen-free test, hand-computed moves on stacked scenes (destack to the floor,
 // restack on top), each failure in its order (something on top, not seen free, the landing,
 // the swept volume meeting an object) with nothing moved, Env's refusals, the incremental render
-// after a pick-and-place, and scripted rollouts' traces across threads.
+// after a pick-and-place, scripted rollouts' traces across threads, and the filmstrip's and the
+// rollout browser's pictures of picks and places.
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstring>
@@ -20,6 +21,8 @@
 #include "laxray/engine/env_privileged.hpp"
 #include "laxray/engine/pick_place.hpp"
 #include "laxray/engine/renderer.hpp"
+#include "laxray/tools/filmstrip.hpp"
+#include "laxray/tools/report.hpp"
 
 using namespace laxray;
 using Catch::Matchers::Contains;
@@ -456,4 +459,61 @@ TEST_CASE("scripted pick-and-place rollouts: traces, frames, threads", "[suction
     threads.emplace_back([&, t] { hashes[t] = trace_hash(rollout()); });
   for (std::thread& t : threads) t.join();
   for (const std::string& h : hashes) CHECK(h == hash);
+}
+
+namespace {
+
+// pixels of exactly `color` in the colour part (the top camera-sized rows) of a filmstrip column
+int pixels_of(const Image8& image, int rows, Rgb color) {
+  int n = 0;
+  for (int v = 0; v < rows; ++v)
+    for (int u = 0; u < image.width; ++u) {
+      const size_t p = 3 * (static_cast<size_t>(v) * image.width + u);
+      n += image.data[p] == color[0] && image.data[p + 1] == color[1] &&
+           image.data[p + 2] == color[2];
+    }
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("the filmstrip and the rollout browser show picks and places", "[suction]") {
+  const Scene scene = stacked_scene().scene;
+  RolloutConfig config;
+  config.keep_frames = true;
+  Script script(script_actions());
+  const RolloutResult r = run_rollout(scene, script, config);
+  REQUIRE(r.frames.size() == r.steps.size() + 2);  // and the no-action decision, the final view
+  // the frames know where the object goes and how it ended
+  const StepFrame& destack = r.frames[1];
+  CHECK(destack.kind == ActionKind::kPickPlace);
+  CHECK(destack.outcome == "placed");
+  REQUIRE(destack.pick_footprint.size() == 4);
+  CHECK(destack.place_footprint[0].x == destack.pick_footprint[0].x + 0.16);
+  CHECK_THAT(destack.pick_top, WithinAbs(0.18, 1e-15));
+  CHECK_THAT(destack.place_top, WithinAbs(0.08, 1e-15));
+  CHECK(r.frames[0].outcome == "covered");
+  // the picture: the pick outlined in orange, the place in cyan (red for a failure), drawn over
+  // the colour image that has neither
+  const int H = scene.model.camera.height;
+  const Rgb orange{255, 150, 30}, cyan{40, 230, 255}, red{255, 40, 40};
+  StepFrame bare = destack;
+  bare.has_action = false;
+  const Image8 none = filmstrip_column(scene.model.camera, bare);
+  const Image8 placed = filmstrip_column(scene.model.camera, destack);
+  const Image8 covered = filmstrip_column(scene.model.camera, r.frames[0]);
+  CHECK(pixels_of(placed, H, orange) > pixels_of(none, H, orange) + 20);
+  CHECK(pixels_of(placed, H, cyan) > pixels_of(none, H, cyan) + 20);
+  CHECK(pixels_of(covered, H, red) > pixels_of(none, H, red) + 20);
+  // the browser's frames: the kind, the outcome and where it went
+  RolloutRecord record;
+  record.policy = r.policy;
+  const Json page = report_rollout_json(record, r, "strip.png");
+  const Json& frames = page["frames"];
+  CHECK(frames[0]["kind"] == "pick_place");
+  CHECK(frames[0]["outcome"] == "covered");
+  CHECK(frames[1]["outcome"] == "placed");
+  CHECK(frames[1]["support"] == -1);
+  CHECK(frames[3]["kind"] == "push");
+  CHECK(frames[4]["support"] == 0);
 }

@@ -327,7 +327,23 @@ Json report_rollout_json(const RolloutRecord& rec, const RolloutResult& r,
     const StepFrame& f = r.frames[i];
     const double before = i == 0 ? r.initial_visible_fraction : r.steps[i - 1].visible_fraction;
     Json j{{"visible", before}};
-    if (i < r.steps.size()) {
+    if (i < r.steps.size() && r.steps[i].kind == ActionKind::kPickPlace) {
+      // a pick-and-place: what was chosen and what the simulator did with it
+      const StepRecord& s = r.steps[i];
+      j["kind"] = "pick_place";
+      j["object"] = s.object;
+      j["label"] = s.pick_place.label;
+      j["translation"] = {s.pick_place.dx, s.pick_place.dz};
+      j["onto"] = s.pick_place.onto;
+      j["outcome"] = pick_place_outcome_name(s.outcome);
+      j["reason"] = s.reason;
+      j["support"] = s.support;
+      j["objects_moved"] = s.carried;
+      j["visible_after"] = s.visible_fraction;
+      j["entropy"] = s.entropy;
+      j["candidates"] = s.candidates;
+      j["score"] = f.score;
+    } else if (i < r.steps.size()) {
       // a decision that pushed: what was chosen and what the simulator did with it
       const StepRecord& s = r.steps[i];
       j["kind"] = "push";

@@ -38,6 +38,21 @@ void write_trace_and_filmstrip(const Scene& scene, const RolloutResult& r,
   write_file_atomic(out + "/trace.json", trace.dump(2) + "\n");
 }
 
+// one line per pick-and-place step ("step 2: pick label 3 (objects[1]) -> on label 2: placed");
+// nothing for a rollout of pushes only
+void print_pick_places(const RolloutResult& r) {
+  for (size_t k = 0; k < r.steps.size(); ++k) {
+    const StepRecord& s = r.steps[k];
+    if (s.kind != ActionKind::kPickPlace) continue;
+    const std::string onto =
+        s.pick_place.onto == kNoObject ? "floor" : "on label " + std::to_string(s.pick_place.onto);
+    std::printf("  step %zu: pick label %d (objects[%d]) by (%+.3f, %+.3f) m -> %s: %s%s%s\n",
+                k + 1, s.pick_place.label, s.object, s.pick_place.dx, s.pick_place.dz, onto.c_str(),
+                pick_place_outcome_name(s.outcome), s.reason.empty() ? "" : " (",
+                s.reason.empty() ? "" : (s.reason + ")").c_str());
+  }
+}
+
 }  // namespace
 
 void write_rollout_files(const Scene& scene, const RolloutResult& r, const std::string& scene_path,
@@ -89,6 +104,7 @@ void replay_bench_rollout(const std::string& config_path, const std::string& pol
       r.policy.c_str(), occluders, scene_index, static_cast<unsigned long long>(seed),
       r.success ? "success" : "failure", r.steps.size(), r.termination.c_str(),
       r.final_visible_fraction, trace_hash(r).c_str(), out.c_str());
+  print_pick_places(r);
 }
 
 }  // namespace
@@ -166,6 +182,7 @@ void rollout_on_scene_file(const Options& opt) {
   std::printf("%s: %s after %zu actions (%s), visible %.3f, %.3f s -> %s\n", r.policy.c_str(),
               r.success ? "success" : "failure", r.steps.size(), r.termination.c_str(),
               r.final_visible_fraction, r.seconds, opt.out.c_str());
+  print_pick_places(r);
 }
 
 }  // namespace

@@ -187,6 +187,18 @@
       el("br"), "score " + fr.score.toPrecision(4) + ", c_t " + fr.entropy.toFixed(3) + ", " +
         fr.candidates + " candidates"];
     }
+    if (fr.kind === "pick_place") {
+      const where = fr.onto === 0 ? "the floor" : "mask " + fr.onto;
+      const result = fr.outcome === "placed"
+        ? "placed" + (fr.support < 0 ? " on the floor" : " on object " + fr.support)
+        : fr.outcome + (fr.reason ? " (" + fr.reason + ")" : "") + ": nothing moved";
+      return [el("b", {}, "step " + (t + 1)), ": pick object " + fr.object + " (mask " + fr.label +
+        ") → " + where + ", by " + cm(fr.translation[0]) + ", " + cm(fr.translation[1]) +
+        " cm; " + result,
+      el("br"), "visible " + pct(fr.visible) + " → " + pct(fr.visible_after),
+      el("br"), "score " + fr.score.toPrecision(4) + ", c_t " + fr.entropy.toFixed(3) + ", " +
+        fr.candidates + " candidates"];
+    }
     if (fr.kind === "no_action")
       return [el("b", {}, "no push left"), " (visible " + pct(fr.visible) + "): " + r.termination];
     return [el("b", {}, "final view"), ": visible " + pct(fr.visible) + ", " +
@@ -239,7 +251,8 @@
         const r = s.by[q];
         const fr = r.frames[t];
         if (!fr) return el("td", {});
-        const kind = fr.kind === "push" ? "step" : fr.kind === "no_action" ? "no-action" : "final";
+        const kind = fr.kind === "push" || fr.kind === "pick_place" ? "step"
+          : fr.kind === "no_action" ? "no-action" : "final";
         return el("td", {}, el("div", { class: "frame " + kind, "data-policy": q, "data-t": t },
           frameImage(r, t, scale),
           el("div", { class: "caption", style: { maxWidth: R.frame.width * scale + "px" } },
