@@ -15,10 +15,12 @@
 #include "hand_scenes.hpp"
 #include "laxray/base/camera.hpp"
 #include "laxray/base/error.hpp"
+#include "laxray/base/rng.hpp"
 #include "laxray/base/suction.hpp"
 #include "laxray/bench/rollout.hpp"
 #include "laxray/engine/env.hpp"
 #include "laxray/engine/env_privileged.hpp"
+#include "laxray/engine/env_snapshot.hpp"
 #include "laxray/engine/pick_place.hpp"
 #include "laxray/engine/renderer.hpp"
 #include "laxray/tools/filmstrip.hpp"
@@ -65,16 +67,19 @@ Observation empty_shelf_observation(const SceneModel& m) {
   return o;
 }
 
+bool same_frames(const Frame& f, const Frame& g) {
+  return f.depth.size() == g.depth.size() &&
+         std::memcmp(f.depth.data(), g.depth.data(), f.depth.size() * sizeof(float)) == 0 &&
+         f.seg == g.seg;
+}
+
 // the frame of a full render of the env's state
 bool frame_is_full_render(const Env& env) {
   Renderer r(env.view_model());
   r.set_state(env_state(env));
   Frame f;
   r.render(f);
-  const Frame& g = env.frame();
-  return f.depth.size() == g.depth.size() &&
-         std::memcmp(f.depth.data(), g.depth.data(), f.depth.size() * sizeof(float)) == 0 &&
-         f.seg == g.seg;
+  return same_frames(f, env.frame());
 }
 
 std::string refusal(Env& env, const PickPlaceAction& a) {
@@ -516,4 +521,87 @@ TEST_CASE("the filmstrip and the rollout browser show picks and places", "[sucti
   CHECK(frames[1]["support"] == -1);
   CHECK(frames[3]["kind"] == "push");
   CHECK(frames[4]["support"] == 0);
+}
+
+TEST_CASE("random pick-and-places keep every stack stable and nothing overlapping", "[suction]") {
+  // the landing rule and the swept-volume check alone (an observation that saw everything free):
+  // whatever they let through must leave a valid scene, and the target where it was
+  Builder b = stacked_scene();
+  b.on(2, ObjectKind::kCuboid, box_footprint(0.06, 0.04), 0.12, 0.36, 0.05);  // on the tall box
+  b.add(ObjectKind::kCylinder, regular_polygon_footprint(0.03, 12), -0.18, 0.45, 0.12);
+  validate_scene(b.scene);
+  const SceneModel& m = b.scene.model;
+  const Observation free_everywhere = empty_shelf_observation(m);
+  const size_t n = m.object_count();
+  Rng rng(20261223);
+  SceneState s = b.scene.state;
+  int placed = 0, restacked = 0;
+  for (int k = 0; k < 600; ++k) {
+    int object = static_cast<int>(rng.uniform_int(0, static_cast<int64_t>(n) - 1));
+    if (object == m.target) continue;
+    const int onto = static_cast<int>(rng.uniform_int(-1, static_cast<int64_t>(n) - 1));
+    // a restack aims near the support's centre (a uniform draw rarely fits its top face)
+    Vec2 t{rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3)};
+    if (onto >= 0)
+      t = {s.x[static_cast<size_t>(onto)] - s.x[static_cast<size_t>(object)] +
+               rng.uniform(-0.03, 0.03),
+           s.z[static_cast<size_t>(onto)] - s.z[static_cast<size_t>(object)] +
+               rng.uniform(-0.03, 0.03)};
+    const SceneState before = s;
+    const PickPlaceResult r = pick_and_place(m, s, object, t, onto, free_everywhere);
+    if (r.outcome != Outcome::kPlaced) {
+      CHECK(s == before);
+      continue;
+    }
+    ++placed;
+    restacked += onto >= 0;
+    INFO("step " << k << ": objects[" << object << "] onto " << onto);
+    REQUIRE_NOTHROW(validate_scene({m, s}));
+    CHECK(support_of(s, static_cast<size_t>(object)) == onto);
+    const size_t target = static_cast<size_t>(m.target);
+    CHECK((s.x[target] == before.x[target] && s.z[target] == before.z[target]));
+  }
+  // the draws reached both kinds of landing
+  CHECK(placed > 10);
+  CHECK(restacked > 5);
+}
+
+TEST_CASE("a pick-and-place under sensor noise: the noisy depth, snapshots, full renders",
+          "[suction]") {
+  // depth noise and dropped pixels: the swept volume meets pixels seen nearer than the floor
+  // by more than 1 mm, or not at all, so the destack is unseen; camera jitter alone: the rays
+  // are the true camera's, the frame's, so it is placed
+  EnvConfig c;
+  Outcome expected = Outcome::kUnseen;
+  SECTION("depth noise and dropouts") {
+    c.noise.depth_sigma_base = 0.002;
+    c.noise.dropout_probability = 0.01;
+  }
+  SECTION("camera jitter") {
+    c.noise.camera_position_sigma = 0.002;
+    c.noise.camera_angle_sigma_deg = 0.2;
+    expected = Outcome::kPlaced;
+  }
+  EnvConfig full = c;
+  full.incremental_render = false;
+  const Scene scene = stacked_scene().scene;
+  Env a(c), ref(full);
+  a.reset(scene, 5);
+  ref.reset(scene, 5);
+  a.observe();
+  ref.observe();
+  const EnvSnapshot saved = save_env_snapshot(a);
+  const PickPlaceAction destack{label_of(1), 0.16, -0.05, kNoObject};
+  const EnvStep x = a.step(destack), y = ref.step(destack);
+  CHECK(x.outcome == expected);
+  CHECK(y.outcome == expected);
+  CHECK(env_state(a) == env_state(ref));
+  CHECK(a.visible_fraction() == ref.visible_fraction());
+  CHECK(same_frames(a.frame(), ref.frame()));
+  // a restored snapshot steps the same
+  Env b(c);
+  restore_env_snapshot(b, saved);
+  const EnvStep z = b.step(destack);
+  CHECK(z.outcome == x.outcome);
+  CHECK(env_state(b) == env_state(a));
 }
