@@ -55,14 +55,20 @@ class PythonPolicy : public Policy {
     try {
       py::object r =
           impl_->attr("decide")(py::cast(obs, py::return_value_policy::reference), memory_);
-      if (!r.is_none()) {
+      // a push, or the suction tool's pick-and-place
+      if (py::isinstance<PickPlaceAction>(r)) {
+        d.kind = ActionKind::kPickPlace;
+        d.pick_place = r.cast<PickPlaceAction>();
+        d.has_action = true;
+      } else if (!r.is_none()) {
         d.action = r.cast<PushAction>();
         d.has_action = true;
       }
     } catch (py::error_already_set& e) {
       throw Error("policy " + name_ + ": " + e.what());
     } catch (const py::cast_error&) {
-      throw Error("policy " + name_ + ": decide() must return a laxray.PushAction or None");
+      throw Error("policy " + name_ +
+                  ": decide() must return a laxray.PushAction, a laxray.PickPlaceAction or None");
     }
     return d;
   }

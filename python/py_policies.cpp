@@ -122,10 +122,21 @@ std::shared_ptr<Perception> oracle_for(const Env& env) {
   return std::make_shared<OraclePerception>(grid, OccupancyOptions{}, caches[c]);
 }
 
+// a pick-and-place outcome's name back to its value
+PickPlaceResult::Outcome parse_outcome(const std::string& name, const std::string& at) {
+  using O = PickPlaceResult::Outcome;
+  for (O o : {O::kPlaced, O::kCovered, O::kUnseen, O::kBlocked, O::kMissed})
+    if (name == pick_place_outcome_name(o)) return o;
+  throw Error(at + " must be placed, covered, unseen, blocked or missed (got \"" + name + "\")");
+}
+
 py::dict decision_dict(const Decision& d) {
   py::dict r;
   r["has_action"] = d.has_action;
-  r["action"] = d.has_action ? py::cast(d.action) : py::none();
+  // a PushAction, or a PickPlaceAction when the policy chose the suction tool
+  r["action"] = !d.has_action                      ? py::none()
+                : d.kind == ActionKind::kPickPlace ? py::cast(d.pick_place)
+                                                   : py::cast(d.action);
   r["candidates"] = d.candidates;
   r["score"] = d.score;
   r["entropy"] = d.entropy;
@@ -214,6 +225,9 @@ py::tuple decide_batch(std::vector<PyPolicy*> policies, py::list observations, p
       if (!act[k]) continue;
       try {
         const Decision d = policies[k]->policy->decide(*obs[k]);
+        // the batch returns pushes: a pick-and-place has no entry there
+        if (d.has_action && d.kind == ActionKind::kPickPlace)
+          throw Error("decide_batch: the policy chose a pick-and-place; decide() returns it");
         h[k] = d.has_action;
         pushes[k] = d.action;
       } catch (const std::exception& e) {
@@ -285,11 +299,20 @@ std::string python_trace_hash(py::object policy, py::object initial, py::object 
     if (pair.size() != 2) throw Error(at + " must be a (decision, step) pair");
     const py::dict d = pair[0].cast<py::dict>(), e = pair[1].cast<py::dict>();
     StepRecord s;
-    s.action = d["action"].cast<PushAction>();
+    const py::object action = d["action"];
+    if (py::isinstance<PickPlaceAction>(action)) {
+      // a pick-and-place's record: its outcome and support from the step dict
+      s.kind = ActionKind::kPickPlace;
+      s.pick_place = action.cast<PickPlaceAction>();
+      s.outcome = parse_outcome(str_arg(e["outcome"], at + ".outcome"), at + ".outcome");
+      s.support = int_arg(e["support"], at + ".support");
+    } else {
+      s.action = action.cast<PushAction>();
+      s.actual_distance = real_arg(e["actual_distance"], at + ".actual_distance");
+    }
     s.entropy = real_arg(d["entropy"], at + ".entropy");
     s.candidates = int_arg(d["candidates"], at + ".candidates");
     s.object = int_arg(e["object"], at + ".object");
-    s.actual_distance = real_arg(e["actual_distance"], at + ".actual_distance");
     s.carried = int_arg(e["carried"], at + ".carried");
     s.visible_fraction = real_arg(e["visible_fraction"], at + ".visible_fraction");
     r.steps.push_back(s);

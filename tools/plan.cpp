@@ -305,6 +305,21 @@ void describe_push(const PushAction& a, const Camera& camera, Json& plan) {
   plan["message"] = line;
 }
 
+// a pick-and-place into plan.json (the suction tool, docs/stacked.md)
+void describe_pick_place(const PickPlaceAction& a, Json& plan) {
+  plan["status"] = "pick_place";
+  plan["push"] = nullptr;
+  plan["pick_place"] = {
+      {"mask_id", a.label}, {"translation_shelf", {a.dx, a.dz}}, {"onto_mask_id", a.onto}};
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "pick mask %d, move it by (%+.4f, %+.4f) m along the shelf's x and z axes and "
+                "set it on %s",
+                a.label, a.dx, a.dz,
+                a.onto == kNoObject ? "the floor" : ("mask " + std::to_string(a.onto)).c_str());
+  plan["message"] = line;
+}
+
 // the policy's decision into plan.json and the picture's frame
 void decide_plan(const PlanSetup& setup, const std::string& policy_name, const PolicyOptions& po,
                  const Observation& obs, const std::string& state_path, PlanState& state,
@@ -326,8 +341,12 @@ void decide_plan(const PlanSetup& setup, const std::string& policy_name, const P
   frame.history_before = d.history_before;
   frame.history_after = d.history_after;
   frame.has_action = d.has_action;
+  frame.kind = d.kind;
   frame.action = d.action;
-  if (d.has_action) {
+  frame.pick_place = d.pick_place;
+  if (d.has_action && d.kind == ActionKind::kPickPlace) {
+    describe_pick_place(d.pick_place, plan);
+  } else if (d.has_action) {
     describe_push(d.action, setup.camera, plan);
   } else {
     plan["status"] = "no_action";

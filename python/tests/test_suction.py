@@ -64,3 +64,35 @@ def test_malformed_pick_and_places_change_nothing():
     with pytest.raises(TypeError, match="PushAction or laxray.PickPlaceAction"):
         env.step("pick")
     assert env.steps == 0 and env.state() == before
+
+
+class Lifter:
+    """Lifts the first object it sees and sets it down where it was (a pick-and-place the rule
+    refuses as unseen: its own body hides the place), then gives up."""
+    name = "lifter_py"
+
+    def decide(self, observation, memory):
+        memory["calls"] = memory.get("calls", 0) + 1
+        if memory["calls"] > 2:
+            return None
+        return laxray.PickPlaceAction(shown_label(observation), 0.0, 0.0)
+
+
+def test_a_python_policy_picks_in_the_bench_and_hashes_as_an_env_loop():
+    result = laxray.bench(policies=[Lifter()], occluders=[4], scenes=1, threads=1)
+    (rollout,) = result["rollouts"]
+    assert rollout["steps"] == 2 and rollout["termination"] == "no_action"
+    # the same rollout stepped from Python: the bench's trace hash
+    env = fresh_env()
+    assert rollout["scene_seed"] == SEED
+    initial = env.visible_fraction
+    steps, memory = [], {}
+    while True:
+        action = Lifter().decide(env.observe(), memory)
+        if action is None:
+            break
+        decision = {"action": action, "entropy": 0.0, "candidates": 0}
+        steps.append((decision, env.step(action)))
+    assert [s["outcome"] for _, s in steps] == ["unseen", "unseen"]
+    assert laxray.trace_hash("lifter_py", initial, env.visible_fraction, "no_action", steps) == \
+        rollout["trace_hash"]
