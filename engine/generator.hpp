@@ -3,6 +3,12 @@
 // by rejection sampling without collision with the others, the target or the walls, and at
 // least the blade thickness from the side walls. By default the target must start fully hidden
 // from the camera; a whole scene is redrawn (bounded attempts) until it is.
+//
+// The stacked family (`stacked`, off by default; our task in the spirit of STAX-RAY, not a
+// reproduction): the same draws with every occluder's footprint scaled (dense shelves), a share
+// of the occluders resting on another object instead of the floor, and the scene seen by a
+// camera above the stacks looking down into the shelf (docs/stacked.md, "The stacked
+// generator"). Off, the generator's scenes and draws are the paper's, bit for bit.
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -43,7 +49,44 @@ struct GeneratorConfig {
 
   int max_tries_per_object = 200;  // placements tried per object in one attempt
   int max_attempts = 2000;         // whole-scene attempts before giving up
+
+  // the stacked family: off, every key below is unused
+  bool stacked = false;
+  // round(stacked_share * occluders) occluders rest on another occluder, the rest on the floor
+  double stacked_share = 0.4;
+  int stack_levels = 3;          // objects in one stack at most, the floor object included
+  double stack_headroom = 0.05;  // m; every top at least this far below the shelf's top board
+  // every occluder's drawn footprint scaled by this about its frame's origin (denser shelves);
+  // heights stay the draw's
+  double stacked_footprint_scale = 1.5;
+  // the stacked scenes' camera: `camera` with its height, its distance in front of the opening
+  // and its pitch replaced (above the stacks, looking down into the shelf)
+  double stacked_camera_y = 0.34;        // m
+  double stacked_camera_z = -0.45;       // m (negative: in front of the opening)
+  double stacked_camera_pitch_deg = 20;  // degrees, positive looks down
 };
+
+// how many occluders of a scene rest on another: round(stacked_share * occluders) for the
+// stacked family, 0 otherwise
+int stacked_occluders(const GeneratorConfig& config);
+
+// the camera of a config's scenes: `camera`, or for the stacked family `camera` with the
+// stacked_camera_* values in place of its position's y and z and its pitch
+Camera scene_camera(const GeneratorConfig& config);
+
+// How crowded a scene's floor is (measures of the stacked family's density; privileged: reads
+// the scene). Lateral room is what lateral pushes can use: the usable width (the interior less
+// the blade thickness at each side wall) minus the union of the x-extents of the floor objects
+// that cross a slice of constant z.
+struct FloorCrowding {
+  double floor_fill = 0;       // floor objects' footprint area / the interior's floor area
+  double target_row_room = 0;  // m; lateral room of the slice band the target spans in z
+  double front_room_min = 0;   // m; the least lateral room of the slices in front of the target
+  double front_room_mean = 0;  // m; its mean over those slices (1 mm apart)
+  int stacked = 0;             // objects resting on another object
+  int max_level = 0;           // the highest stack level (0: everything on the floor)
+};
+FloorCrowding floor_crowding(const Scene& scene);
 
 // the generator's options: every scalar key of a scenario's "generator" object (the shelf and
 // the camera are objects of their own, io/scene_io.hpp); generate_scene validates through it

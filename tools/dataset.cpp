@@ -488,6 +488,19 @@ DatasetConfig dataset_config_for_family(const std::string& family, const std::st
   return c;
 }
 
+void make_dataset_stacked(DatasetConfig& c) {
+  c.generator.stacked = c.test_generator.stacked = true;
+  const Camera cam = scene_camera(c.generator);
+  c.cameras.y_min = cam.position[1] - 0.03;
+  c.cameras.y_max = cam.position[1] + 0.03;
+  c.cameras.z_min = cam.position[2] - 0.03;
+  c.cameras.z_max = cam.position[2] + 0.03;
+  c.cameras.pitch_min = cam.pitch_deg - 4;
+  c.cameras.pitch_max = cam.pitch_deg + 4;
+  c.min_occluders = 5;
+  c.max_occluders = 15;
+}
+
 void write_dataset(const DatasetConfig& config, const std::string& dir,
                    const std::function<void(int, int)>& progress) {
   check_config(config);

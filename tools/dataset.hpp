@@ -77,6 +77,12 @@ struct DatasetConfig {
 // the documented defaults: bench camera and shelf, the paper's families for train/val, and for
 // test pentagonal prisms and taller, wider cuboids (families and sizes not in training)
 DatasetConfig default_dataset_config();
+// The stacked family (`laxray dataset --stacked`): both generators' stacked family
+// (engine/generator.hpp, its default stacked_* settings), the camera pool drawn around the
+// stacked camera (x, z and yaw as around the bench camera; height +-0.03 m and pitch +-4
+// degrees around the stacked camera's), 5-15 occluders (6-16 objects). The families and sizes
+// of the splits stay the configuration's.
+void make_dataset_stacked(DatasetConfig& config);
 // the configuration of a training family: "paper" is default_dataset_config(); with
 // "random_footprints" train and validation draw random footprints and the test split is Table
 // I's own occluders (the bench generator's cuboids and cylinders, unseen in training), so its

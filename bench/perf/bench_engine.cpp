@@ -24,6 +24,7 @@
 
 namespace {
 
+using laxray::FloorCrowding;
 using laxray::Frame;
 using laxray::GeneratorConfig;
 using laxray::Renderer;
@@ -381,6 +382,41 @@ BENCHMARK(BM_GenerateScene)
     ->Arg(4)
     ->Arg(6)
     ->Arg(8)
+    ->Unit(benchmark::kMillisecond);
+
+// generate_scene for the stacked family (its defaults, target fully hidden from the stacked
+// camera), a new seed every iteration; the counters are the scenes' mean crowding
+// (floor_crowding): floor fill, lateral room in the target's row and in front of it (m)
+void BM_GenerateStackedScene(benchmark::State& state) {
+  GeneratorConfig c;
+  c.occluders = static_cast<int>(state.range(0));
+  c.stacked = true;
+  uint64_t seed = 1;
+  double fill = 0, row = 0, front_min = 0, front_mean = 0, levels = 0;
+  for (auto _ : state) {
+    Scene s = laxray::generate_scene(c, seed++);
+    benchmark::DoNotOptimize(s.state.x.data());
+    const FloorCrowding f = laxray::floor_crowding(s);
+    fill += f.floor_fill;
+    row += f.target_row_room;
+    front_min += f.front_room_min;
+    front_mean += f.front_room_mean;
+    levels += f.max_level + 1;
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["floor_fill"] = fill / n;
+  state.counters["row_room_m"] = row / n;
+  state.counters["front_room_min_m"] = front_min / n;
+  state.counters["front_room_mean_m"] = front_mean / n;
+  state.counters["stack_levels"] = levels / n;
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_GenerateStackedScene)
+    ->ArgName("occluders")
+    ->Arg(5)
+    ->Arg(8)
+    ->Arg(11)
+    ->Arg(15)
     ->Unit(benchmark::kMillisecond);
 
 // push_lateral on the 8-occluder scene: each iteration restores the initial state (a copy into

@@ -13,7 +13,7 @@ Run add_dataset_command(CLI::App& app) {
     DatasetConfig config = default_dataset_config();
     std::string out;
     int test_scenes = -1;
-    bool quiet = false;
+    bool quiet = false, stacked = false;
     std::string family = "paper";
   };
   auto opt = std::make_shared<Options>();
@@ -33,6 +33,9 @@ Run add_dataset_command(CLI::App& app) {
                   "training occluders: paper (cuboids, cylinders; test: other sizes and "
                   "pentagons) or random_footprints (random convex and non-convex extrusions; "
                   "test: Table I's occluders)");
+  sub->add_flag("--stacked", opt->stacked,
+                "stacked shelves: the generators' stacked family, cameras around the stacked "
+                "camera, 5-15 occluders (tools/dataset.hpp, make_dataset_stacked)");
   sub->add_flag("--quiet", opt->quiet, "no progress lines");
   return [opt] {
     DatasetConfig& c = opt->config;
@@ -43,6 +46,7 @@ Run add_dataset_command(CLI::App& app) {
       c.test_family = f.test_family;
       c.test_generator = f.test_generator;
     }
+    if (opt->stacked) make_dataset_stacked(c);
     c.net_height = c.net_width;
     c.test_scenes = opt->test_scenes >= 0 ? opt->test_scenes : c.scenes / 3;
     const auto t0 = std::chrono::steady_clock::now();
