@@ -58,7 +58,7 @@ struct GeneratorConfig {
   double stack_headroom = 0.05;  // m; every top at least this far below the shelf's top board
   // every occluder's drawn footprint scaled by this about its frame's origin (denser shelves);
   // heights stay the draw's
-  double stacked_footprint_scale = 1.5;
+  double stacked_footprint_scale = 2.0;
   // the stacked scenes' camera: `camera` with its height, its distance in front of the opening
   // and its pitch replaced (above the stacks, looking down into the shelf)
   double stacked_camera_y = 0.34;        // m

@@ -386,13 +386,15 @@ BENCHMARK(BM_GenerateScene)
 
 // generate_scene for the stacked family (its defaults, target fully hidden from the stacked
 // camera), a new seed every iteration; the counters are the scenes' mean crowding
-// (floor_crowding): floor fill, lateral room in the target's row and in front of it (m)
+// (floor_crowding): floor fill, lateral room in the target's row and in front of it (m), the
+// share of scenes whose tightest slice in front of the target has less room than the target's
+// width, and the stacks' height in objects
 void BM_GenerateStackedScene(benchmark::State& state) {
   GeneratorConfig c;
   c.occluders = static_cast<int>(state.range(0));
   c.stacked = true;
   uint64_t seed = 1;
-  double fill = 0, row = 0, front_min = 0, front_mean = 0, levels = 0;
+  double fill = 0, row = 0, front_min = 0, front_mean = 0, levels = 0, tight = 0;
   for (auto _ : state) {
     Scene s = laxray::generate_scene(c, seed++);
     benchmark::DoNotOptimize(s.state.x.data());
@@ -402,6 +404,8 @@ void BM_GenerateStackedScene(benchmark::State& state) {
     front_min += f.front_room_min;
     front_mean += f.front_room_mean;
     levels += f.max_level + 1;
+    // the tightest slice in front of the target has less room than the target is wide
+    tight += f.front_room_min < laxray::target_for_aspect_ratio(c.target_aspect_ratio).width;
   }
   const double n = static_cast<double>(state.iterations());
   state.counters["floor_fill"] = fill / n;
@@ -409,6 +413,7 @@ void BM_GenerateStackedScene(benchmark::State& state) {
   state.counters["front_room_min_m"] = front_min / n;
   state.counters["front_room_mean_m"] = front_mean / n;
   state.counters["stack_levels"] = levels / n;
+  state.counters["tight_share"] = tight / n;
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_GenerateStackedScene)
