@@ -18,6 +18,7 @@
 #include "laxray/engine/renderer.hpp"
 #include "laxray/io/config_json.hpp"
 #include "laxray/io/scene_io.hpp"
+#include "laxray/tools/dataset.hpp"
 #include "tests/file_helpers.hpp"
 #include "tests/hand_scenes.hpp"
 
@@ -222,4 +223,23 @@ TEST_CASE("stacked generator: laxray scene --set", "[generator][stacked][cli]") 
   CHECK(bad.err.find("generator.KEY=VALUE") != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir + "/b.json"));
   std::filesystem::remove_all(dir);
+}
+
+// laxray dataset --stacked: both generators stacked, the camera pool around the stacked camera
+TEST_CASE("stacked generator: the dataset's stacked family", "[generator][stacked]") {
+  DatasetConfig c = default_dataset_config();
+  make_dataset_stacked(c);
+  CHECK(c.generator.stacked);
+  CHECK(c.test_generator.stacked);
+  CHECK(c.min_occluders == 5);
+  CHECK(c.max_occluders == 15);
+  const Camera cam = scene_camera(c.generator);
+  CHECK(c.cameras.y_min < cam.position[1]);
+  CHECK(c.cameras.y_max > cam.position[1]);
+  CHECK(c.cameras.z_min < cam.position[2]);
+  CHECK(c.cameras.z_max > cam.position[2]);
+  CHECK(c.cameras.pitch_min < cam.pitch_deg);
+  CHECK(c.cameras.pitch_max > cam.pitch_deg);
+  // the test split keeps its own shapes (taller boxes, pentagons)
+  CHECK(c.test_generator.objects.cylinder_sides == 5);
 }
