@@ -60,10 +60,18 @@ bool piece_in_image(const PinholeCamera& cam, const SweptPiece& piece) {
 
 }  // namespace
 
-bool seen_free(const Observation& obs, const std::vector<SweptPiece>& pieces, double tolerance) {
+namespace {
+
+// seen_free's pixels; `own` (or null) is the picked body counted as free at pixels of `own_label`
+bool pieces_seen_free(const Observation& obs, const std::vector<SweptPiece>& pieces,
+                      const SweptPiece* own, uint8_t own_label, double tolerance) {
   const PinholeCamera cam(obs.camera);
   const double o[3] = {cam.origin[0], cam.origin[1], cam.origin[2]};
   const int W = obs.width();
+  Prism own_prism;
+  const bool with_own = own != nullptr && own->footprint.size() >= 3 && own->height > 0;
+  if (with_own)
+    own_prism = make_prism({own->footprint.data(), own->footprint.size()}, own->height, own->base);
   for (const SweptPiece& piece : pieces) {
     if (piece.footprint.size() < 3 || !(piece.height > 0)) continue;
     if (!piece_in_image(cam, piece)) return false;
@@ -77,11 +85,30 @@ bool seen_free(const Observation& obs, const std::vector<SweptPiece>& pieces, do
         cam.ray_direction(u, v, d);
         const RaySpan span = ray_prism_span(prism, o, d);
         if (!span.hit()) continue;
-        const float seen = obs.depth[static_cast<size_t>(v) * W + u];
-        if (!(seen > 0) || span.t_out > static_cast<double>(seen) + tolerance) return false;
+        const size_t p = static_cast<size_t>(v) * W + u;
+        const float seen = obs.depth[p];
+        if (!(seen > 0)) return false;
+        double limit = static_cast<double>(seen);
+        // where the surface seen is the picked body, the body's far side bounds the free space
+        if (with_own && obs.labels[p] == own_label) {
+          const RaySpan body = ray_prism_span(own_prism, o, d);
+          if (body.hit()) limit = std::max(limit, body.t_out);
+        }
+        if (span.t_out > limit + tolerance) return false;
       }
   }
   return true;
+}
+
+}  // namespace
+
+bool seen_free(const Observation& obs, const std::vector<SweptPiece>& pieces, double tolerance) {
+  return pieces_seen_free(obs, pieces, nullptr, kNoObject, tolerance);
+}
+
+bool seen_free(const Observation& obs, const std::vector<SweptPiece>& pieces,
+               const SweptPiece& own_body, uint8_t own_label, double tolerance) {
+  return pieces_seen_free(obs, pieces, &own_body, own_label, tolerance);
 }
 
 }  // namespace laxray

@@ -41,5 +41,14 @@ constexpr double kSeenFreeTolerance = 0.001;
 // the ray is at most the observed depth + `tolerance`. The rays are obs.camera's.
 bool seen_free(const Observation& obs, const std::vector<SweptPiece>& pieces,
                double tolerance = kSeenFreeTolerance);
+// The same with the picked object's own body counted as free where the observation shows that
+// body: at a pixel labelled `own_label` whose ray meets `own_body`, a piece may reach to where
+// the ray leaves the body (plus the tolerance). The space the object fills is the object, which
+// the tool carries away; without this, a place its old body hides, or a band an object taller
+// than half the band's top reaches into, could never be seen free. The simulator passes the
+// true body; a policy passes its estimate.
+bool seen_free(const Observation& obs, const std::vector<SweptPiece>& pieces,
+               const SweptPiece& own_body, uint8_t own_label,
+               double tolerance = kSeenFreeTolerance);
 
 }  // namespace laxray

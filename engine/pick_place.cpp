@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "laxray/base/error.hpp"
+#include "laxray/engine/renderer.hpp"
 
 namespace laxray {
 
@@ -106,7 +107,10 @@ PickPlaceResult pick_and_place(const SceneModel& m, SceneState& s, int object, V
   // 2. the swept volume in space the last observation saw free
   const std::vector<SweptPiece> sweep =
       true_pick_place_sweep(m, s, object, translation, new_support);
-  if (!seen_free(seen, sweep))
+  // the object's own body is free space for its own move (where the observation shows it)
+  const size_t i = static_cast<size_t>(object);
+  const SweptPiece body{world_footprint(m, s, i), base_height(m, s, i), m.height[i]};
+  if (!seen_free(seen, sweep, body, seg_id_of_object(object)))
     return {Outcome::kUnseen, "the swept volume is not in space the last observation saw free"};
 
   // 3. the landing

@@ -606,10 +606,10 @@ TEST_CASE("a pick-and-place under sensor noise: the noisy depth, snapshots, full
   CHECK(env_state(b) == env_state(a));
 }
 
-TEST_CASE("the rule's consequences for the picked object's own body", "[suction]") {
-  // the swept volume leaves out the object's body only below its top (the lift column starts
-  // there): an object taller than half the band's top reaches into its own carry band, and a
-  // place its current body covers is not seen free
+TEST_CASE("the picked object's own body is free space for its own move", "[suction]") {
+  // the swept volume may pass through the object's own body where the observation shows that
+  // body (the tool carries it away): an object taller than half the band's top, whose band
+  // reaches into its own body, can be picked, and a place its current body covers can be used
   auto moved_forward = [](double height) {
     Builder b;
     b.scene.model.camera = stacked_camera();
@@ -625,14 +625,27 @@ TEST_CASE("the rule's consequences for the picked object's own body", "[suction]
   // 0.18 m: the band is y in [0.21, 0.39], above its top
   CHECK(moved_forward(0.18) == Outcome::kPlaced);
   // 0.25 m: the band is y in [0.14, 0.39], inside its own seen body up to 0.25
-  CHECK(moved_forward(0.25) == Outcome::kUnseen);
-  // the stacked cube set down 2 cm to the right on its support: its old body covers the place;
-  // 12 cm away on the floor, clear of it: placed
+  CHECK(moved_forward(0.25) == Outcome::kPlaced);
+  // the stacked cube set down 2 cm to the right on its support: the place its old body covers
+  // is its own; 12 cm away on the floor, clear of it: placed
   Builder s = stacked_scene();
   Env env;
   env.reset(s.scene, 1);
   env.observe();
-  CHECK(env.step(PickPlaceAction{label_of(1), 0.02, 0.0, label_of(0)}).outcome == Outcome::kUnseen);
+  CHECK(env.step(PickPlaceAction{label_of(1), 0.02, 0.0, label_of(0)}).outcome == Outcome::kPlaced);
   env.observe();
-  CHECK(env.step(PickPlaceAction{label_of(1), 0.16, -0.05, kNoObject}).outcome == Outcome::kPlaced);
+  CHECK(env.step(PickPlaceAction{label_of(1), 0.14, -0.05, kNoObject}).outcome == Outcome::kPlaced);
+}
+
+TEST_CASE("the own body's exemption stops at the body: behind it stays unseen", "[suction]") {
+  // with the exemption a piece may reach the body's far side, never past it: a 0.25 m box
+  // moved 10 cm straight back lands in the space its body hides, which stays unseen
+  Builder b;
+  b.scene.model.camera = stacked_camera();
+  b.add(ObjectKind::kCuboid, box_footprint(0.06, 0.06), -0.15, 0.20, 0.25);
+  b.target(0.15, 0.45);
+  Env env;
+  env.reset(b.scene, 1);
+  env.observe();
+  CHECK(env.step(PickPlaceAction{label_of(0), 0.0, 0.10, kNoObject}).outcome == Outcome::kUnseen);
 }
