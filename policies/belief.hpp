@@ -75,10 +75,52 @@ class BeliefSampleSource {
 // The samples of one decision. `pose_weights` (grid size) weighs the target's poses (0: not
 // possible); `est` holds the observation's object estimates (clip_depths applied by the caller
 // if wanted). Fewer than options.samples come back when a drawn pose leaves no room.
+// Draws `first` .. options.samples - 1 only with `first` > 0: the particles' refill, where S
+// particles survived, takes this observation's draws S .. K - 1, so that the particles replace
+// the first S of today's draws.
 std::vector<BeliefSample> sample_shelves(const Observation& obs, const SceneEstimate& est,
                                          const SilhouetteCache& cache,
                                          const std::vector<double>& pose_weights,
-                                         const BeliefOptions& options);
+                                         const BeliefOptions& options, int first = 0);
+
+// Belief's particles (`belief.particles`, policies/belief_particles.cpp): the samples of the last
+// decision carried to the next one. Each is moved by the push the policy chose, with the engine's
+// push physics (push_chain, the target carried like any object, as the planner's), then kept only
+// where it agrees with the new observation (particle_agrees), its seen objects re-fitted from the
+// new observation (refit_particles, belief_sample.cpp); the samples the survivors fall short of
+// options.samples are today's draws of the new observation (sample_shelves from index S).
+//
+// Move every particle by `push` inside the shelf (the observation it was chosen on gives the
+// shelf). A particle without the pushed label is dropped; one whose target the push carried gets
+// pose -1 (its target is off the pose grid, so particle_agrees drops it).
+void move_particles(std::vector<BeliefSample>& particles, const Observation& obs,
+                    const PushAction& push);
+
+// Does a moved particle agree with the new observation `obs`, within the oracle's depth
+// `tolerance`? Its target must sit at a pose of weight > 0 (the oracle's consistent poses,
+// intersected over the real observations); every unlabelled object (a hidden occluder) must be
+// unseen (prism_hidden); and every labelled object, rendered alone, may lie in front of the
+// observed depth, less the tolerance, on pixels of another label in at most
+// kParticleEdgeColumns image columns (the fits' silhouettes are the back-projected pixel centres,
+// so their edges may stand a pixel off the mask).
+constexpr int kParticleEdgeColumns = 4;
+bool particle_agrees(const Observation& obs, const BeliefSample& particle,
+                     const std::vector<double>& pose_weights, double tolerance);
+
+// The survivors rebuilt on the new observation: the seen objects are the new observation's fits
+// (as sample_shelves makes them, without the occluded_sides widening), squashed off the
+// particle's target (a particle whose target they cannot clear is dropped); the particle's target
+// stays; its unlabelled objects, and labelled ones the observation no longer shows, stay as hidden
+// objects, a seen fit squashed back off each; a hidden object that still overlaps a fit after
+// that is the object the observation now shows, and is removed.
+std::vector<BeliefSample> refit_particles(const Observation& obs, const SceneEstimate& est,
+                                          const std::vector<BeliefSample>& survivors);
+
+// The particles as numbers (a policy's state, policy.hpp), and back: strict, errors name `source`
+// and the field.
+std::vector<double> particles_to_numbers(const std::vector<BeliefSample>& particles);
+std::vector<BeliefSample> particles_from_numbers(const std::vector<double>& numbers,
+                                                 const std::string& source);
 
 // Is the prism (world footprint, height) unseen in `obs`: every pixel it covers alone lies at
 // or behind the observed depth less `tolerance` (or where the depth is missing)?

@@ -222,7 +222,7 @@ void widen_hidden_sides(std::vector<Vec2>& f, const SeenShape& s, double left, d
 std::vector<BeliefSample> sample_shelves(const Observation& obs, const SceneEstimate& est,
                                          const SilhouetteCache& cache,
                                          const std::vector<double>& pose_weights,
-                                         const BeliefOptions& options) {
+                                         const BeliefOptions& options, int first) {
   const double largest_width =
       options.occluded_sides
           ? std::max(options.prior.cuboid_side_max, 2 * options.prior.cylinder_radius_max)
@@ -238,7 +238,7 @@ std::vector<BeliefSample> sample_shelves(const Observation& obs, const SceneEsti
   const std::vector<Vec2> target_local = box_footprint(obs.target.width, obs.target.depth);
   const ObservationKey images = observation_key(obs);
   const uint64_t key = images.a ^ mix64(images.b);
-  for (int k = 0; k < options.samples; ++k) {
+  for (int k = std::max(first, 0); k < options.samples; ++k) {
     Rng rng(stream_key(options.seed, {key, static_cast<uint64_t>(k)}));
     std::vector<std::vector<Vec2>> polys;
     std::vector<double> heights;
@@ -327,6 +327,71 @@ std::vector<BeliefSample> sample_shelves(const Observation& obs, const SceneEsti
     sample.height = std::move(heights);
     sample.label = std::move(labels);
     out.push_back(std::move(sample));
+  }
+  return out;
+}
+
+std::vector<BeliefSample> refit_particles(const Observation& obs, const SceneEstimate& est,
+                                          const std::vector<BeliefSample>& survivors) {
+  const std::vector<SeenShape> seen = seen_shapes(obs, est, 0.0);
+  std::vector<char> shown(256, 0);
+  for (const SeenShape& s : seen) shown[s.label] = 1;
+  std::vector<BeliefSample> out;
+  for (const BeliefSample& p : survivors) {
+    const PolygonView pt = p.polygon(static_cast<size_t>(p.target));
+    // the new observation's fits, squashed off the particle's target (as sample_shelves does)
+    std::vector<std::vector<Vec2>> polys;
+    std::vector<double> heights;
+    std::vector<uint8_t> labels;
+    bool ok = true;
+    for (const SeenShape& s : seen) {
+      std::vector<Vec2> f = s.footprint;
+      for (int squash = 0; squash < 6 && polygons_overlap({f.data(), f.size()}, pt); ++squash)
+        squash_back(f.data(), f.size(), 0.6);
+      if (polygons_overlap({f.data(), f.size()}, pt)) {
+        ok = false;
+        break;
+      }
+      polys.push_back(std::move(f));
+      heights.push_back(s.height);
+      labels.push_back(s.label);
+    }
+    if (!ok) continue;
+    const size_t fits = polys.size();
+    polys.emplace_back(pt.v, pt.v + pt.n);
+    heights.push_back(p.height[static_cast<size_t>(p.target)]);
+    labels.push_back(kNoObject);
+    BeliefSample q;
+    q.pose = p.pose;
+    q.target = static_cast<int>(fits);
+    // what the particle holds unseen: its hidden objects, and the labelled ones no longer shown;
+    // a fit whose estimated back reaches one is squashed back off it (its front is what is seen)
+    for (size_t i = 0; i < p.object_count(); ++i) {
+      if (static_cast<int>(i) == p.target || (p.label[i] != kNoObject && shown[p.label[i]]))
+        continue;
+      const PolygonView ph = p.polygon(i);
+      bool clear = true;
+      for (size_t j = 0; j < fits && clear; ++j) {
+        std::vector<Vec2>& f = polys[j];
+        for (int squash = 0; squash < 6 && polygons_overlap({f.data(), f.size()}, ph); ++squash)
+          squash_back(f.data(), f.size(), 0.6);
+        clear = !polygons_overlap({f.data(), f.size()}, ph);
+      }
+      // still overlapping a fit's front: the observation now shows this object as that one
+      if (!clear) continue;
+      polys.emplace_back(ph.v, ph.v + ph.n);
+      heights.push_back(p.height[i]);
+      labels.push_back(kNoObject);
+      ++q.hidden;
+    }
+    for (size_t i = 0; i < polys.size(); ++i) {
+      q.offset.push_back(static_cast<uint32_t>(q.world.size()));
+      q.count.push_back(static_cast<uint32_t>(polys[i].size()));
+      q.world.insert(q.world.end(), polys[i].begin(), polys[i].end());
+    }
+    q.height = std::move(heights);
+    q.label = std::move(labels);
+    out.push_back(std::move(q));
   }
   return out;
 }

@@ -14,6 +14,7 @@
 #include <memory>
 #include <tuple>
 
+#include "laxray/base/error.hpp"
 #include "laxray/base/push_chain.hpp"
 #include "laxray/perception/pose_grid.hpp"
 #include "laxray/policies/belief.hpp"
@@ -41,6 +42,9 @@ const OptionTable<BeliefOptions>& belief_option_table() {
         .flag("occluded_sides", &B::occluded_sides,
               "samples continue a seen object behind a nearer one beside it (U(0, the hidden "
               "room), as much deeper)")
+        .flag("particles", &B::particles,
+              "carry the samples across pushes: moved by the push chosen, kept where they agree "
+              "with the new observation, topped up with fresh ones")
         .choice("search", &B::search,
                 {{"horizon", BeliefSearch::kHorizon}, {"exact", BeliefSearch::kExact}},
                 "how a sample is planned on: `horizon` pushes deep with a heuristic beyond, or "
@@ -85,8 +89,9 @@ class BeliefPolicy : public MemoryPolicy {
     const std::shared_ptr<const SilhouetteCache> cache = poses_cache(obs);
     const std::vector<double> weights = pose_weights(obs, occ, *cache, memory_);
     const std::vector<BeliefSample> samples =
-        options_.belief_samples
-            ? options_.belief_samples->samples(obs)
+        options_.belief_samples ? options_.belief_samples->samples(obs)
+        : options_.belief.particles
+            ? carried_samples(obs, set.estimate, *cache, weights)
             : sample_shelves(obs, set.estimate, *cache, weights, options_.belief);
     const std::vector<PushAction> cands = belief_candidates(obs, set, memory_, samples);
     d.candidates = static_cast<int>(cands.size());
@@ -115,6 +120,10 @@ class BeliefPolicy : public MemoryPolicy {
     }
     d.action = cands[static_cast<size_t>(chosen)];
     d.has_action = true;
+    if (options_.belief.particles && !options_.belief_samples) {
+      particles_ = samples;
+      particle_push_ = d.action;
+    }
     d.score = score;
     remember_push(memory_, d, set.estimate);
     ++pushes_;
@@ -124,13 +133,42 @@ class BeliefPolicy : public MemoryPolicy {
  protected:
   // the pushes chosen since reset() (belief.score = reveal_chance's budget), saved only when
   // non-zero so that a state without the key is one before the first push
-  void reset_own() override { pushes_ = 0; }
-  std::vector<std::string> own_keys() const override { return {"belief_pushes"}; }
+  // With `belief.particles`, also the last decision's samples and the push chosen on them
+  // (`belief_particles`, `belief_particle_push`: label, side, distance), saved only when there
+  // are particles, so that a state without them is one with none to carry.
+  void reset_own() override {
+    pushes_ = 0;
+    particles_.clear();
+  }
+  std::vector<std::string> own_keys() const override {
+    return {"belief_pushes", "belief_particles", "belief_particle_push"};
+  }
   void save_own(PolicyState& s) const override {
     if (pushes_ > 0) s["belief_pushes"] = {static_cast<double>(pushes_)};
+    if (!particles_.empty()) {
+      s["belief_particles"] = particles_to_numbers(particles_);
+      s["belief_particle_push"] = {static_cast<double>(particle_push_.label),
+                                   static_cast<double>(particle_push_.side),
+                                   particle_push_.distance};
+    }
   }
   void restore_own(const PolicyState& s, const std::string& source) override {
     pushes_ = s.count("belief_pushes") ? state_integer(s, "belief_pushes", 0, 1000000, source) : 0;
+    particles_.clear();
+    particle_push_ = PushAction{};
+    if (s.count("belief_particles") != s.count("belief_particle_push"))
+      throw Error(source + ": belief_particles and belief_particle_push come together");
+    if (!s.count("belief_particles")) return;
+    std::vector<BeliefSample> particles = particles_from_numbers(s.at("belief_particles"), source);
+    const std::vector<double>& push = s.at("belief_particle_push");
+    if (push.size() != 3 || !(push[0] >= 1 && push[0] <= 255 && push[0] == std::floor(push[0])) ||
+        !(push[1] == -1 || push[1] == 1) || !std::isfinite(push[2]))
+      throw Error(source +
+                  ": belief_particle_push must be [label 1..255, side -1 or 1, finite distance]");
+    particle_push_.label = static_cast<uint8_t>(push[0]);
+    particle_push_.side = static_cast<int>(push[1]);
+    particle_push_.distance = push[2];
+    particles_ = std::move(particles);
   }
 
  private:
@@ -217,6 +255,27 @@ class BeliefPolicy : public MemoryPolicy {
     return out;
   }
 
+  // With `belief.particles`: the last decision's samples moved by its push, those that agree with
+  // this observation re-fitted to it, then this observation's draws S .. K - 1 where S survived
+  // (today's draws with the particles in place of the first S). The first decision's, and any
+  // after every particle was dropped, are today's draws.
+  std::vector<BeliefSample> carried_samples(const Observation& obs, const SceneEstimate& est,
+                                            const SilhouetteCache& cache,
+                                            const std::vector<double>& weights) {
+    std::vector<BeliefSample> moved = std::move(particles_);
+    particles_.clear();
+    move_particles(moved, obs, particle_push_);
+    std::vector<BeliefSample> agree;
+    for (BeliefSample& p : moved)
+      if (particle_agrees(obs, p, weights, options_.belief.depth_tolerance))
+        agree.push_back(std::move(p));
+    std::vector<BeliefSample> out = refit_particles(obs, est, agree);
+    for (BeliefSample& s :
+         sample_shelves(obs, est, cache, weights, options_.belief, static_cast<int>(out.size())))
+      out.push_back(std::move(s));
+    return out;
+  }
+
   // the perception's pose silhouettes, or (the FCN has none) our own for the set-up
   std::shared_ptr<const SilhouetteCache> poses_cache(const Observation& obs) {
     if (std::shared_ptr<const SilhouetteCache> c = perception_.silhouettes())
@@ -252,6 +311,8 @@ class BeliefPolicy : public MemoryPolicy {
 
   std::shared_ptr<const SilhouetteCache> own_cache_;
   int pushes_ = 0;
+  std::vector<BeliefSample> particles_;  // belief.particles: the last decision's samples
+  PushAction particle_push_;             // and the push chosen on them
 };
 
 }  // namespace

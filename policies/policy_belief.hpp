@@ -38,6 +38,10 @@ struct BeliefOptions {
   // the image hides and the prior's largest width allows) on each such side
   // (policies/belief_sample.cpp)
   bool occluded_sides = false;
+  // carry each decision's samples to the next as particles: moved by the push chosen, kept where
+  // they agree with the new observation, their seen objects re-fitted, topped up with fresh
+  // samples (belief.hpp: move_particles, particle_agrees, refit_particles)
+  bool particles = false;
   // exact by default: on Table I's scenes 97.5 % against the horizon's 89.0 %, on 400 fresh
   // ones 98.0 % against 91.0 %, at 51 ms median and 411 ms p99 per decision at 8 occluders
   // (results/belief_exact.md); `horizon` is the earlier search, kept as its ablation
