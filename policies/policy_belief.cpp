@@ -159,6 +159,10 @@ class BeliefPolicy : public MemoryPolicy {
     if (s.count("belief_particles") != s.count("belief_particle_push"))
       throw Error(source + ": belief_particles and belief_particle_push come together");
     if (!s.count("belief_particles")) return;
+    if (!options_.belief.particles)
+      throw Error(source +
+                  ": belief_particles: the state carries particles, but belief.particles "
+                  "is off");
     std::vector<BeliefSample> particles = particles_from_numbers(s.at("belief_particles"), source);
     const std::vector<double>& push = s.at("belief_particle_push");
     if (push.size() != 3 || !(push[0] >= 1 && push[0] <= 255 && push[0] == std::floor(push[0])) ||

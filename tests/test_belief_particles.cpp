@@ -210,6 +210,13 @@ TEST_CASE("belief particles: topped up to the sample count, kept in the state", 
   CHECK_THROWS_WITH(p->restore_state(bad, "s"), Catch::Contains("belief_particles"));
   bad.erase("belief_particle_push");
   CHECK_THROWS_WITH(p->restore_state(bad, "s"), Catch::Contains("belief_particle_push"));
+  // particles restored into a policy that does not carry them
+  const std::unique_ptr<Policy> off = make_policy("belief", perception);
+  PolicyState with = p->save_state();
+  with["belief_particles"] = {0};
+  with["belief_particle_push"] = {3, -1, 0.02};
+  p->restore_state(with, "s");
+  CHECK_THROWS_WITH(off->restore_state(with, "s"), Catch::Contains("belief.particles is off"));
 }
 
 TEST_CASE("belief particles: rollouts do not depend on the thread count", "[belief]") {

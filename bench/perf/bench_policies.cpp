@@ -21,6 +21,8 @@
 #include "laxray/engine/renderer.hpp"
 #include "laxray/perception/perception.hpp"
 #include "laxray/policies/policy.hpp"
+#include "laxray/privileged/particle_coverage.hpp"
+#include "laxray/privileged/true_belief.hpp"
 
 namespace {
 
@@ -136,8 +138,8 @@ BENCHMARK(BM_BeliefDecide)
 // Belief's every decision along its own rollouts (the Table I protocol's) on Table I's 50
 // scenes at 8 occluders, each timed on the thread's CPU clock (so other jobs on the machine do
 // not inflate it): the median and the 99th percentile per decision as counters, for
-// `belief.search` horizon (arg 0 = 0) and exact (1). The goals: median <= 100 ms, 99th
-// percentile <= 500 ms. One iteration: every scene once.
+// `belief.search` horizon (arg 0 = 0), exact (1), and exact with `belief.particles` (2). The
+// goals: median <= 100 ms, 99th percentile <= 500 ms. One iteration: every scene once.
 class TimedPolicy : public laxray::Policy {
  public:
   explicit TimedPolicy(laxray::Policy& inner) : inner_(inner) {}
@@ -162,8 +164,8 @@ class TimedPolicy : public laxray::Policy {
 
 void BM_BeliefSearchDecisions(benchmark::State& state) {
   constexpr int kOccluders = 8, kRolloutScenes = 50;
-  const bool exact = state.range(0) == 1;
-  state.SetLabel(exact ? "exact" : "horizon");
+  const bool exact = state.range(0) >= 1, particles = state.range(0) == 2;
+  state.SetLabel(particles ? "exact+particles" : exact ? "exact" : "horizon");
   static std::vector<laxray::Scene> scenes;
   if (scenes.empty()) {
     laxray::GeneratorConfig config;
@@ -174,6 +176,7 @@ void BM_BeliefSearchDecisions(benchmark::State& state) {
   const PolicyCase& c = policy_case(kOccluders);  // the set-up's silhouette cache
   laxray::PolicyOptions options;
   options.belief.search = exact ? laxray::BeliefSearch::kExact : laxray::BeliefSearch::kHorizon;
+  options.belief.particles = particles;
   std::vector<double> all;
   for (auto _ : state)
     for (const laxray::Scene& scene : scenes) {
@@ -194,8 +197,149 @@ void BM_BeliefSearchDecisions(benchmark::State& state) {
   state.counters["max_ms"] = all.empty() ? 0.0 : 1e3 * all.back();
 }
 BENCHMARK(BM_BeliefSearchDecisions)
-    ->DenseRange(0, 1)
+    ->DenseRange(0, 2)
     ->ArgName("exact")
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+
+// Belief's particles (`belief.particles`) against today's fresh draws: along belief's rollouts
+// with particles on (the Table I protocol's) on Table I's 50 scenes at the occluder count (arg 0),
+// at every decision how often the true layout's unseen parts lie inside the spread of the
+// samples planned on (privileged/particle_coverage.hpp): the particles (`_c`), and today's draws
+// of the same observation (`_f`: a second belief policy with the same memory less the
+// particles). Counters per decision index t (t0 .. t3, t4 for t >= 4) and over all (`all`):
+// target, backs, hidden (shares covered), their case counts, and `carried` (the mean number of
+// particles per decision that are not among today's draws). A diagnostic, not a timing: one
+// iteration.
+class CoveragePolicy : public laxray::Policy {
+ public:
+  CoveragePolicy(laxray::Policy& inner, laxray::Perception& perception,
+                 const laxray::PolicyOptions& options, laxray::TrueBelief& truth)
+      : inner_(inner), perception_(perception), options_(options), truth_(truth) {}
+  std::string name() const override { return inner_.name(); }
+  void reset() override {
+    inner_.reset();
+    step_ = 0;
+  }
+  laxray::Decision decide(const laxray::Observation& obs) override {
+    // today's draws: the same memory, no particles to carry
+    laxray::PolicyState memory = inner_.save_state();
+    memory.erase("belief_particles");
+    memory.erase("belief_particle_push");
+    const std::unique_ptr<laxray::Policy> fresh =
+        laxray::make_policy("belief", perception_, options_);
+    fresh->restore_state(memory, "coverage");
+    fresh->decide(obs);
+    const laxray::Decision d = inner_.decide(obs);
+    const std::vector<laxray::BeliefSample> f = particles_of(*fresh), c = particles_of(inner_);
+    const laxray::BeliefSample truth = truth_.samples(obs).at(0);
+    const size_t t = static_cast<size_t>(std::min(step_++, 4));
+    if (counts.size() <= t) counts.resize(t + 1);
+    Counts& k = counts[t];
+    laxray::add_particle_coverage(truth, c, options_.belief.depth_tolerance, k.carried);
+    laxray::add_particle_coverage(truth, f, options_.belief.depth_tolerance, k.fresh);
+    ++k.decisions;
+    const std::vector<double> fn = laxray::particles_to_numbers(f);
+    for (const laxray::BeliefSample& p : c) {
+      const std::vector<double> pn = laxray::particles_to_numbers({p});
+      bool among = false;
+      for (const laxray::BeliefSample& q : f)
+        among = among || laxray::particles_to_numbers({q}) == pn;
+      k.carried_particles += !among;
+    }
+    return d;
+  }
+  struct Counts {
+    laxray::ParticleCoverage carried, fresh;
+    long decisions = 0, carried_particles = 0;
+  };
+  std::vector<Counts> counts;  // per decision index (4: 4 and later)
+
+ private:
+  static std::vector<laxray::BeliefSample> particles_of(const laxray::Policy& p) {
+    const laxray::PolicyState s = p.save_state();
+    return s.count("belief_particles")
+               ? laxray::particles_from_numbers(s.at("belief_particles"), "coverage")
+               : std::vector<laxray::BeliefSample>{};
+  }
+  laxray::Policy& inner_;
+  laxray::Perception& perception_;
+  laxray::PolicyOptions options_;
+  laxray::TrueBelief& truth_;
+  int step_ = 0;
+};
+
+void BM_BeliefParticleCoverage(benchmark::State& state) {
+  const int occluders = static_cast<int>(state.range(0));
+  constexpr int kRolloutScenes = 50;
+  laxray::GeneratorConfig config;
+  config.occluders = occluders;
+  const PolicyCase& c = policy_case(occluders);
+  laxray::PolicyOptions options;
+  options.belief.particles = true;
+  std::vector<CoveragePolicy::Counts> total;
+  for (auto _ : state)
+    for (int k = 0; k < kRolloutScenes; ++k) {
+      const laxray::Scene scene =
+          laxray::generate_scene(config, laxray::bench_scene_seed(0, occluders, k));
+      laxray::OraclePerception perception(laxray::PoseGrid{}, laxray::OccupancyOptions{}, c.cache);
+      const std::unique_ptr<laxray::Policy> p = laxray::make_policy("belief", perception, options);
+      laxray::TrueBelief truth(scene.model);
+      CoveragePolicy cover(*p, perception, options, truth);
+      laxray::RolloutConfig rc;
+      rc.true_belief = &truth;  // told the true state before each decision; not a sample source
+      const laxray::RolloutResult r = laxray::run_rollout(scene, cover, rc);
+      benchmark::DoNotOptimize(r.final_visible_fraction);
+      if (total.size() < cover.counts.size()) total.resize(cover.counts.size());
+      for (size_t t = 0; t < cover.counts.size(); ++t) {
+        CoveragePolicy::Counts& a = total[t];
+        const CoveragePolicy::Counts& b = cover.counts[t];
+        for (auto [x, y] : {std::pair{&a.carried, &b.carried}, std::pair{&a.fresh, &b.fresh}}) {
+          x->target += y->target;
+          x->target_cases += y->target_cases;
+          x->backs += y->backs;
+          x->back_cases += y->back_cases;
+          x->hidden += y->hidden;
+          x->hidden_cases += y->hidden_cases;
+        }
+        a.decisions += b.decisions;
+        a.carried_particles += b.carried_particles;
+      }
+    }
+  CoveragePolicy::Counts all;
+  auto report = [&](const std::string& at, const CoveragePolicy::Counts& k) {
+    auto share = [](long n, long d) { return d > 0 ? static_cast<double>(n) / d : 0.0; };
+    state.counters[at + "_decisions"] = static_cast<double>(k.decisions);
+    state.counters[at + "_carried"] = share(k.carried_particles, k.decisions);
+    for (auto [tag, x] : {std::pair{"_c", &k.carried}, std::pair{"_f", &k.fresh}}) {
+      state.counters[at + "_target" + tag] = share(x->target, x->target_cases);
+      state.counters[at + "_backs" + tag] = share(x->backs, x->back_cases);
+      state.counters[at + "_hidden" + tag] = share(x->hidden, x->hidden_cases);
+    }
+    state.counters[at + "_back_cases"] = static_cast<double>(k.carried.back_cases);
+    state.counters[at + "_hidden_cases"] = static_cast<double>(k.carried.hidden_cases);
+  };
+  for (size_t t = 0; t < total.size(); ++t) {
+    report("t" + std::to_string(t), total[t]);
+    for (auto [x, y] :
+         {std::pair{&all.carried, &total[t].carried}, std::pair{&all.fresh, &total[t].fresh}}) {
+      x->target += y->target;
+      x->target_cases += y->target_cases;
+      x->backs += y->backs;
+      x->back_cases += y->back_cases;
+      x->hidden += y->hidden;
+      x->hidden_cases += y->hidden_cases;
+    }
+    all.decisions += total[t].decisions;
+    all.carried_particles += total[t].carried_particles;
+  }
+  report("all", all);
+}
+BENCHMARK(BM_BeliefParticleCoverage)
+    ->Arg(4)
+    ->Arg(6)
+    ->Arg(8)
+    ->ArgName("occluders")
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 
