@@ -40,8 +40,11 @@ struct BeliefOptions {
   bool occluded_sides = false;
   // carry each decision's samples to the next as particles: moved by the push chosen, kept where
   // they agree with the new observation, their seen objects re-fitted, topped up with fresh
-  // samples (belief.hpp: move_particles, particle_agrees, refit_particles)
-  bool particles = false;
+  // samples (belief.hpp: move_particles, particle_agrees, refit_particles). On by default: on
+  // belief_500's 2000 fresh scenes 99.35 % against 98.65 % (21 / 7 scenes, p = 0.013), over four
+  // scene sets 29 / 10 (p = 0.003), at 48 ms median and 428 ms p99 per decision at 8 occluders
+  // (results/belief_particles.md); `false` plans on fresh draws at every decision
+  bool particles = true;
   // exact by default: on Table I's scenes 97.5 % against the horizon's 89.0 %, on 400 fresh
   // ones 98.0 % against 91.0 %, at 51 ms median and 411 ms p99 per decision at 8 occluders
   // (results/belief_exact.md); `horizon` is the earlier search, kept as its ablation

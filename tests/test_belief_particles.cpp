@@ -211,7 +211,9 @@ TEST_CASE("belief particles: topped up to the sample count, kept in the state", 
   bad.erase("belief_particle_push");
   CHECK_THROWS_WITH(p->restore_state(bad, "s"), Catch::Contains("belief_particle_push"));
   // particles restored into a policy that does not carry them
-  const std::unique_ptr<Policy> off = make_policy("belief", perception);
+  PolicyOptions without = po;
+  without.belief.particles = false;
+  const std::unique_ptr<Policy> off = make_policy("belief", perception, without);
   PolicyState with = p->save_state();
   with["belief_particles"] = {0};
   with["belief_particle_push"] = {3, -1, 0.02};
