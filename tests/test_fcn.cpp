@@ -74,9 +74,10 @@ struct ModelDir {
 }  // namespace
 
 TEST_CASE("OpenCV DNN matches PyTorch on the committed test vectors", "[fcn]") {
-  // each committed network: the first (Table I's families) and the one trained on random
-  // footprints (models/fcn_rf.*, scenarios/table1_fcn.json)
-  const std::string name = GENERATE(as<std::string>{}, "fcn", "fcn_rf");
+  // each committed network: the first (Table I's families), the one trained on random
+  // footprints (models/fcn_rf.*, scenarios/table1_fcn.json) and the one trained on stacked
+  // shelves (models/fcn_stacked.*, docs/stacked.md)
+  const std::string name = GENERATE(as<std::string>{}, "fcn", "fcn_rf", "fcn_stacked");
   INFO("models/" << name << ".onnx");
   const std::string root = std::string(LAXRAY_SOURCE_DIR);
   const auto model = load_fcn_model(root + "/models/" + name + ".onnx");
