@@ -30,6 +30,8 @@ class PlanReplay : public Policy {
     if (next_ < result_.plan.size()) {
       d.has_action = true;
       d.action = result_.plan[next_].action;
+      d.kind = result_.plan[next_].kind;
+      d.pick_place = result_.plan[next_].pick_place;
       d.score = static_cast<double>(result_.plan.size() - next_);  // pushes left in the plan
       ++next_;
     }

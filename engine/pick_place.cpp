@@ -90,32 +90,21 @@ std::vector<SweptPiece> true_pick_place_sweep(const SceneModel& m, const SceneSt
                           base_on(m, s, new_support), m.shelf, m.blade_thickness);
 }
 
-PickPlaceResult pick_and_place(const SceneModel& m, SceneState& s, int object, Vec2 translation,
-                               int new_support, const Observation& seen) {
-  const size_t n = m.object_count();
-  if (object < 0 || object >= static_cast<int>(n)) throw Error("pick_and_place: no such object");
-  if (object == m.target) throw Error("pick_and_place: the target is never picked");
-  if (new_support < -1 || new_support >= static_cast<int>(n))
-    throw Error("pick_and_place: the new support is no object");
+namespace {
+
+// checks 3 and 4 of pick_and_place on `sweep`: the landing, then the swept volume against every
+// other object's true geometry; `moved` gets the state with the object translated
+PickPlaceResult landing_and_sweep(const SceneModel& m, const SceneState& s, int object,
+                                  Vec2 translation, int new_support,
+                                  const std::vector<SweptPiece>& sweep, SceneState& moved) {
   using Outcome = PickPlaceResult::Outcome;
-  // 1. the suction cup lifts an object with nothing on it
-  const std::vector<int> above = objects_above(s, static_cast<size_t>(object));
-  if (!above.empty())
-    return {Outcome::kCovered, object_name(above.front()) + " rests on " + object_name(object)};
-
-  // 2. the swept volume in space the last observation saw free
-  const std::vector<SweptPiece> sweep =
-      true_pick_place_sweep(m, s, object, translation, new_support);
-  if (!seen_free(seen, sweep))
-    return {Outcome::kUnseen, "the swept volume is not in space the last observation saw free"};
-
-  // 3. the landing
+  const size_t n = m.object_count();
   std::vector<Vec2> world;
   world_footprints(m, s, world);
   std::vector<double> base;
   base_heights(m, s, base);
   // the footprint where the move puts it (the same doubles as the moved state's)
-  SceneState moved = s;
+  moved = s;
   moved.x[static_cast<size_t>(object)] += translation.x;
   moved.z[static_cast<size_t>(object)] += translation.z;
   const std::vector<Vec2> place = world_footprint(m, moved, static_cast<size_t>(object));
@@ -132,6 +121,53 @@ PickPlaceResult pick_and_place(const SceneModel& m, SceneState& s, int object, V
                            {world.data() + m.footprint_offset[j], m.footprint_count[j]}))
         return {Outcome::kBlocked, "the swept volume meets " + object_name(static_cast<int>(j))};
     }
+  return {};
+}
+
+void check_request(const SceneModel& m, int object, int new_support) {
+  const size_t n = m.object_count();
+  if (object < 0 || object >= static_cast<int>(n)) throw Error("pick_and_place: no such object");
+  if (object == m.target) throw Error("pick_and_place: the target is never picked");
+  if (new_support < -1 || new_support >= static_cast<int>(n))
+    throw Error("pick_and_place: the new support is no object");
+}
+
+}  // namespace
+
+PickPlaceResult pick_place_geometry_check(const SceneModel& m, const SceneState& s, int object,
+                                          Vec2 translation, int new_support) {
+  check_request(m, object, new_support);
+  const std::vector<int> above = objects_above(s, static_cast<size_t>(object));
+  if (!above.empty())
+    return {PickPlaceResult::Outcome::kCovered,
+            object_name(above.front()) + " rests on " + object_name(object)};
+  const std::vector<SweptPiece> sweep =
+      true_pick_place_sweep(m, s, object, translation, new_support);
+  SceneState moved;
+  return landing_and_sweep(m, s, object, translation, new_support, sweep, moved);
+}
+
+PickPlaceResult pick_and_place(const SceneModel& m, SceneState& s, int object, Vec2 translation,
+                               int new_support, const Observation& seen) {
+  const size_t n = m.object_count();
+  check_request(m, object, new_support);
+  using Outcome = PickPlaceResult::Outcome;
+  // 1. the suction cup lifts an object with nothing on it
+  const std::vector<int> above = objects_above(s, static_cast<size_t>(object));
+  if (!above.empty())
+    return {Outcome::kCovered, object_name(above.front()) + " rests on " + object_name(object)};
+
+  // 2. the swept volume in space the last observation saw free
+  const std::vector<SweptPiece> sweep =
+      true_pick_place_sweep(m, s, object, translation, new_support);
+  if (!seen_free(seen, sweep))
+    return {Outcome::kUnseen, "the swept volume is not in space the last observation saw free"};
+
+  // 3. the landing, 4. the swept volume against the true geometry
+  SceneState moved;
+  const PickPlaceResult checked =
+      landing_and_sweep(m, s, object, translation, new_support, sweep, moved);
+  if (checked.outcome != Outcome::kPlaced) return checked;
 
   // the move: translated, yaw kept, resting on the new support
   if (new_support >= 0 || !moved.support.empty()) {

@@ -36,4 +36,11 @@ std::vector<SweptPiece> true_pick_place_sweep(const SceneModel& model, const Sce
 PickPlaceResult pick_and_place(const SceneModel& model, SceneState& state, int object,
                                Vec2 translation, int new_support, const Observation& seen);
 
+// pick_and_place's checks that need no observation (nothing on the object, the landing, the swept
+// volume against the true geometry), in its order: kPlaced when they all pass. A planner on the
+// true state (the optimum) calls it to skip the seen-free test of a move that fails anyway; the
+// move itself is still pick_and_place's.
+PickPlaceResult pick_place_geometry_check(const SceneModel& model, const SceneState& state,
+                                          int object, Vec2 translation, int new_support);
+
 }  // namespace laxray

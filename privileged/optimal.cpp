@@ -357,6 +357,10 @@ OptimalResult plan_optimal(const Scene& scene, int max_actions, double reveal,
   if (!(reveal > 0 && reveal <= 1)) throw Error("optimal: reveal must be in (0, 1]");
   if (options.max_states < 1) throw Error("optimal: max_states must be >= 1");
   if (options.beam_width < 0) throw Error("optimal: beam_width must be >= 0");
+  // a stacked scene: the search over pushes and pick-and-places (optimal_stacked.cpp); a flat
+  // one takes the lateral-push search below, unchanged
+  if (options.pick_place && is_stacked(scene.state))
+    return plan_optimal_stacked(scene, max_actions, reveal, options);
   OptimalResult result;
   Search search(scene, options, max_actions, reveal, result);
   result.initial_visible_fraction = search.view.visible_fraction(scene.state);

@@ -53,10 +53,15 @@ enum class OptimalStatus {
 };
 const char* optimal_status_name(OptimalStatus s);
 
+// one action of the planner: a push, or (stacked scenes only) a pick-and-place
 struct OptimalPush {
-  int object = -1;     // simulator object pushed
+  int object = -1;     // simulator object pushed (or picked)
   PushAction action;   // label, blade side and point, signed distance (m)
-  std::string source;  // "candidate", "half-candidate", "grid", "contact" or "half"
+  std::string source;  // "candidate", "half-candidate", "grid", "contact", "half"; "destack" or
+                       // "restack" for a pick-and-place
+  ActionKind kind = ActionKind::kPush;
+  PickPlaceAction pick_place;  // when kind is kPickPlace: label, translation, onto's label
+  int onto = -1;               // simulator object it is set on (-1: the floor)
 };
 
 struct OptimalResult {
@@ -74,6 +79,23 @@ struct OptimalResult {
 // the shortest plan from the scene's state within `max_actions` pushes
 OptimalResult plan_optimal(const Scene& scene, int max_actions, double reveal,
                            const OptimalOptions& options = {});
+
+// The optimum of a stacked scene (optimal_stacked.cpp; plan_optimal calls it when the start
+// state is stacked and options.pick_place is on): breadth first over pushes and pick-and-places
+// on the true state, at most options.stacked_max_states states, then a beam of
+// options.stacked_beam_width states per level.
+OptimalResult plan_optimal_stacked(const Scene& scene, int max_actions, double reveal,
+                                   const OptimalOptions& options);
+
+// The pick-and-places the stacked search tries at `state` (seen in `obs`, its noise-free
+// observation): every object but the target with nothing on it and seen in `obs`, set down
+// (a) on the floor with its origin at each point of a grid of step options.place_grid over the
+// shelf's interior (origins at min + step/2 + k step), (b) on every other object's top face,
+// the bounds' centres aligned. Only those the engine executes (pick_and_place: nothing on it,
+// seen free in `obs`, the landing, the sweep) are returned.
+std::vector<OptimalPush> optimal_pick_places(const SceneModel& model, const SceneState& state,
+                                             const Observation& obs,
+                                             const OptimalOptions& options);
 
 // the planner's actions at `state` besides the observation's pushes (the true-state edge pushes
 // above), with the object each one pushes

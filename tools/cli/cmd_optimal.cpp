@@ -18,11 +18,21 @@ Json plan_json(const OptimalResult& r, const std::string& scene_path, int max_ac
                double reveal, const OptimalOptions& o) {
   Json pushes = Json::array();
   for (const OptimalPush& p : r.plan)
-    pushes.push_back({{"object", p.object},
-                      {"label", p.action.label},
-                      {"side", p.action.side},
-                      {"distance", p.action.distance},
-                      {"source", p.source}});
+    if (p.kind == ActionKind::kPickPlace)
+      pushes.push_back({{"object", p.object},
+                        {"kind", "pick_place"},
+                        {"label", p.pick_place.label},
+                        {"dx", p.pick_place.dx},
+                        {"dz", p.pick_place.dz},
+                        {"onto", p.pick_place.onto},
+                        {"onto_object", p.onto},
+                        {"source", p.source}});
+    else
+      pushes.push_back({{"object", p.object},
+                        {"label", p.action.label},
+                        {"side", p.action.side},
+                        {"distance", p.action.distance},
+                        {"source", p.source}});
   return Json{{"scene", scene_path},
               {"max_actions", max_actions},
               {"reveal", reveal},
@@ -112,6 +122,13 @@ Run add_optimal_command(CLI::App& app) {
     }
     for (size_t k = 0; k < plan.plan.size(); ++k) {
       const OptimalPush& p = plan.plan[k];
+      if (p.kind == ActionKind::kPickPlace) {
+        std::printf("  %zu. pick object %d (label %d), move (%+.4f, %+.4f) m onto %s (%s)\n", k + 1,
+                    p.object, p.pick_place.label, p.pick_place.dx, p.pick_place.dz,
+                    p.onto < 0 ? "the floor" : ("object " + std::to_string(p.onto)).c_str(),
+                    p.source.c_str());
+        continue;
+      }
       std::printf("  %zu. object %d (label %d), blade %s, %+.4f m (%s)\n", k + 1, p.object,
                   p.action.label, p.action.side < 0 ? "left" : "right", p.action.distance,
                   p.source.c_str());

@@ -1,0 +1,276 @@
+// The optimum of a stacked scene (optimal.hpp, plan_optimal_stacked): breadth first over the true
+// states reached by pushes and pick-and-places, every move executed by the engine.
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <limits>
+#include <unordered_map>
+
+#include "laxray/base/error.hpp"
+#include "laxray/base/hash.hpp"
+#include "laxray/engine/observe.hpp"
+#include "laxray/engine/pick_place.hpp"
+#include "laxray/engine/push.hpp"
+#include "laxray/engine/renderer.hpp"
+#include "laxray/privileged/optimal.hpp"
+
+namespace laxray {
+
+namespace {
+
+// whether the observation shows `label` (a pick-and-place names labels the camera sees)
+std::vector<char> labels_seen(const Observation& obs) {
+  std::vector<char> seen(256, 0);
+  for (uint8_t v : obs.seg) seen[v] = 1;
+  return seen;
+}
+
+// a pick-and-place of `object` by `t` onto `onto`, when the engine executes it at `state`:
+// the geometric checks first (no pixels), then the engine's whole execution on a copy
+void try_pick_place(const SceneModel& m, const SceneState& state, const Observation& obs,
+                    int object, Vec2 t, int onto, std::vector<OptimalPush>& out) {
+  if (pick_place_geometry_check(m, state, object, t, onto).outcome !=
+      PickPlaceResult::Outcome::kPlaced)
+    return;
+  SceneState moved = state;
+  if (pick_and_place(m, moved, object, t, onto, obs).outcome != PickPlaceResult::Outcome::kPlaced)
+    return;
+  OptimalPush p;
+  p.object = object;
+  p.kind = ActionKind::kPickPlace;
+  p.pick_place.label = seg_id_of_object(object);
+  p.pick_place.dx = t.x;
+  p.pick_place.dz = t.z;
+  p.pick_place.onto = onto < 0 ? kNoObject : seg_id_of_object(onto);
+  p.onto = onto;
+  p.source = onto < 0 ? "destack" : "restack";
+  out.push_back(std::move(p));
+}
+
+}  // namespace
+
+std::vector<OptimalPush> optimal_pick_places(const SceneModel& m, const SceneState& state,
+                                             const Observation& obs,
+                                             const OptimalOptions& options) {
+  std::vector<OptimalPush> out;
+  const std::vector<char> seen = labels_seen(obs);
+  const Box2 in = shelf_interior(m.shelf);
+  const double g = options.place_grid;
+  const size_t n = m.object_count();
+  for (size_t i = 0; i < n; ++i) {
+    const int object = static_cast<int>(i);
+    if (object == m.target || !seen[seg_id_of_object(object)]) continue;
+    if (!objects_above(state, i).empty()) continue;
+    // (a) the floor: origins on the grid over the interior
+    for (double z = in.min_z + g / 2; z < in.max_z; z += g)
+      for (double x = in.min_x + g / 2; x < in.max_x; x += g)
+        try_pick_place(m, state, obs, object, {x - state.x[i], z - state.z[i]}, -1, out);
+    // (b) the top face of every other object, bounds' centres aligned
+    const std::vector<Vec2> fp = world_footprint(m, state, i);
+    const Box2 b = polygon_bounds({fp.data(), fp.size()});
+    for (size_t j = 0; j < n; ++j) {
+      if (j == i || static_cast<int>(j) == m.target) continue;
+      const std::vector<Vec2> top = world_footprint(m, state, j);
+      const Box2 c = polygon_bounds({top.data(), top.size()});
+      const Vec2 t{(c.min_x + c.max_x) / 2 - (b.min_x + b.max_x) / 2,
+                   (c.min_z + c.max_z) / 2 - (b.min_z + b.max_z) / 2};
+      try_pick_place(m, state, obs, object, t, static_cast<int>(j), out);
+    }
+  }
+  return out;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// the exact key of a state: every object's x, z and support
+std::vector<double> state_key(const SceneState& s) {
+  std::vector<double> k(s.x);
+  k.insert(k.end(), s.z.begin(), s.z.end());
+  for (size_t i = 0; i < s.x.size(); ++i) k.push_back(i < s.support.size() ? s.support[i] : -1);
+  return k;
+}
+
+struct KeyHash {
+  size_t operator()(const std::vector<double>& k) const {
+    return static_cast<size_t>(position_hash(k.data(), k.size()));
+  }
+};
+
+// One search: the kept states with the move that reached each, their visible fractions, and
+// the renderer of the states it expands.
+struct StackedSearch {
+  const SceneModel& model;
+  const OptimalOptions& options;
+  int max_actions;
+  double reveal;
+  OptimalResult& result;
+  Renderer renderer;
+  Frame frame;
+  std::vector<SceneState> states;
+  std::vector<int32_t> parent;
+  std::vector<OptimalPush> move;  // (states) the move from the parent (unused at the root)
+  std::vector<float> visible_of;
+  std::unordered_map<std::vector<double>, uint32_t, KeyHash> index;
+
+  StackedSearch(const Scene& scene, const OptimalOptions& o, int budget, double r,
+                OptimalResult& out)
+      : model(scene.model),
+        options(o),
+        max_actions(budget),
+        reveal(r),
+        result(out),
+        renderer(scene.model) {}
+
+  bool add(const SceneState& s, int32_t from, const OptimalPush& m, double visible) {
+    if (!index.emplace(state_key(s), static_cast<uint32_t>(states.size())).second) return false;
+    states.push_back(s);
+    parent.push_back(from);
+    move.push_back(m);
+    visible_of.push_back(static_cast<float>(visible));
+    return true;
+  }
+
+  // the target's visible fraction, re-tracing its pixel rectangle only
+  double visible_fraction(const SceneState& s) {
+    const int alone = target_alone_pixels(model, s);
+    if (alone == 0) return 0.0;
+    const PixelRect rect = target_pixel_rect(model, s);
+    renderer.set_state(s);
+    if (frame.seg.empty()) renderer.render(frame);
+    renderer.render_region(frame, rect);
+    const uint8_t id = seg_id_of_object(model.target);
+    const int W = model.camera.width;
+    int visible = 0;
+    for (int v = rect.v0; v < rect.v1; ++v)
+      for (int u = rect.u0; u < rect.u1; ++u)
+        visible += frame.seg[static_cast<size_t>(v) * W + u] == id;
+    return static_cast<double>(visible) / alone;
+  }
+
+  // The new children of `layer`, most visible first, into `next`; the first child that reveals
+  // (-1: none). `limit` becomes true when `cap` states are kept.
+  int32_t expand(const std::vector<uint32_t>& layer, int depth, long cap,
+                 std::vector<uint32_t>& next, bool& limit) {
+    next.clear();
+    for (const uint32_t node : layer) {
+      const SceneState s = states[node];
+      renderer.set_state(s);
+      renderer.render(frame);
+      const Observation obs = make_observation(model, frame);
+      ++result.expansions;
+      // the objects seen over the target's rectangle: only moving one of them (or the target)
+      // can reveal more of it (an object hidden there hides nothing there)
+      std::vector<char> in_front(model.object_count(), 0);
+      const PixelRect rect = target_pixel_rect(model, s);
+      const int W = model.camera.width;
+      for (int v = rect.v0; v < rect.v1; ++v)
+        for (int u = rect.u0; u < rect.u1; ++u) {
+          const int i = object_of_label(obs.seg[static_cast<size_t>(v) * W + u]);
+          if (i >= 0) in_front[static_cast<size_t>(i)] = 1;
+        }
+      in_front[static_cast<size_t>(model.target)] = 1;  // a push may carry it into view
+      std::vector<OptimalPush> actions = optimal_actions(model, s, obs, options);
+      for (OptimalPush& p : optimal_pick_places(model, s, obs, options))
+        actions.push_back(std::move(p));
+      for (const OptimalPush& a : actions) {
+        SceneState child = s;
+        if (a.kind == ActionKind::kPush) {
+          push_lateral(model, child, a.object, a.action.distance);
+        } else {
+          const PickPlaceResult r = pick_and_place(
+              model, child, a.object, {a.pick_place.dx, a.pick_place.dz}, a.onto, obs);
+          if (r.outcome != PickPlaceResult::Outcome::kPlaced) continue;
+        }
+        bool may_reveal = false, moved = false;
+        for (size_t i = 0; i < child.x.size(); ++i)
+          if (child.x[i] != s.x[i] || child.z[i] != s.z[i]) {
+            moved = true;
+            may_reveal = may_reveal || in_front[i];
+          }
+        if (!moved) continue;  // nothing moved
+        if (!may_reveal && depth == max_actions) continue;
+        const double visible = may_reveal ? visible_fraction(child) : visible_of[node];
+        if (may_reveal) ++result.visibility_tests;
+        if (!add(child, static_cast<int32_t>(node), a, visible)) continue;
+        const uint32_t id = static_cast<uint32_t>(states.size() - 1);
+        if (visible >= reveal) {
+          result.final_visible_fraction = visible;
+          return static_cast<int32_t>(id);
+        }
+        next.push_back(id);
+        if (static_cast<long>(states.size()) >= cap) {
+          limit = true;
+          return -1;
+        }
+      }
+    }
+    std::stable_sort(next.begin(), next.end(),
+                     [&](uint32_t a, uint32_t b) { return visible_of[a] > visible_of[b]; });
+    return -1;
+  }
+
+  std::vector<OptimalPush> plan_to(int32_t state) const {
+    std::vector<OptimalPush> plan;
+    for (int32_t s = state; s > 0; s = parent[static_cast<size_t>(s)])
+      plan.push_back(move[static_cast<size_t>(s)]);
+    std::reverse(plan.begin(), plan.end());
+    return plan;
+  }
+};
+
+}  // namespace
+
+OptimalResult plan_optimal_stacked(const Scene& scene, int max_actions, double reveal,
+                                   const OptimalOptions& options) {
+  const auto t0 = Clock::now();
+  if (max_actions < 0) throw Error("optimal: max_actions must be >= 0");
+  if (!(reveal > 0 && reveal <= 1)) throw Error("optimal: reveal must be in (0, 1]");
+  if (options.stacked_max_states < 1) throw Error("optimal: stacked_max_states must be >= 1");
+  if (options.stacked_beam_width < 0) throw Error("optimal: stacked_beam_width must be >= 0");
+  if (!(options.place_grid > 0)) throw Error("optimal: place_grid must be > 0");
+  OptimalResult result;
+  StackedSearch search(scene, options, max_actions, reveal, result);
+  result.initial_visible_fraction = search.visible_fraction(scene.state);
+  result.final_visible_fraction = result.initial_visible_fraction;
+  search.add(scene.state, -1, {}, result.initial_visible_fraction);
+
+  int32_t solved = result.initial_visible_fraction >= reveal ? 0 : -1;
+  std::vector<uint32_t> layer{0}, next;
+  bool limit = false;
+  int depth = 1;
+  for (; depth <= max_actions && solved < 0 && !limit && !layer.empty(); ++depth) {
+    solved = search.expand(layer, depth, options.stacked_max_states, next, limit);
+    if (solved < 0 && !limit) result.depth = depth;
+    layer.swap(next);
+  }
+  if (solved >= 0) {
+    result.status = OptimalStatus::kSolved;
+  } else if (!limit) {
+    result.status = OptimalStatus::kUnsolvable;
+  } else {
+    // gave up: a beam over the deeper levels (the most visible of each); not proven shortest
+    result.status = OptimalStatus::kLimit;
+    std::vector<uint32_t> beam = layer;
+    std::stable_sort(beam.begin(), beam.end(), [&](uint32_t a, uint32_t b) {
+      return search.visible_of[a] > search.visible_of[b];
+    });
+    for (int d = depth; d <= max_actions && solved < 0 && options.stacked_beam_width > 0; ++d) {
+      if (beam.size() > static_cast<size_t>(options.stacked_beam_width))
+        beam.resize(static_cast<size_t>(options.stacked_beam_width));
+      if (beam.empty()) break;
+      bool ignored = false;
+      solved = search.expand(beam, d, std::numeric_limits<long>::max(), next, ignored);
+      beam.swap(next);
+    }
+    if (solved >= 0) result.status = OptimalStatus::kBound;
+  }
+  if (solved >= 0) result.plan = search.plan_to(solved);
+  if (result.status == OptimalStatus::kSolved) result.depth = static_cast<int>(result.plan.size());
+  result.states = static_cast<long>(search.states.size());
+  result.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return result;
+}
+
+}  // namespace laxray
