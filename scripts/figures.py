@@ -393,6 +393,43 @@ def optimality_gap(F, data, source):
            "scripts/optimality); drawn by scripts/figures.")
 
 
+def stacked_table(F, data, source):
+    """The stacked protocol's table (results/stacked.json, scripts/stacked): each policy's success
+    per occluder count, and its median steps with the quartiles as error bars."""
+    if data.get("format") != "laxray.stacked/1" or not data.get("cells"):
+        F.skip("stacked table", f"{source} is not laxray.stacked/1")
+        return
+    occ = data["config"]["occluders"]
+    fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.4))
+    for i, policy in enumerate(data["policies"]):
+        row = data["cells"][policy]
+        c = "black" if policy == "optimal" else color(policy, i)
+        lw = 3 if policy == "optimal" else 1.5
+        a.plot(occ, [100 * row[str(o)]["success_rate"] for o in occ], "o-", color=c, lw=lw,
+               label=display(policy))
+        xs = [o for o in occ if row[str(o)]["steps_median"] is not None]
+        med = [row[str(o)]["steps_median"] for o in xs]
+        lo = [m - row[str(o)]["steps_q1"] for m, o in zip(med, xs)]
+        hi = [row[str(o)]["steps_q3"] - m for m, o in zip(med, xs)]
+        b.errorbar([o + 0.12 * (i - 1) for o in xs], med, yerr=[lo, hi], fmt="o-", color=c,
+                   lw=lw, capsize=3, label=display(policy))
+    for ax in (a, b):
+        ax.set_xlabel("occluders (objects: + 1, the target)")
+        ax.set_xticks(occ)
+        ax.grid(alpha=0.3)
+    a.set_ylabel("success (%)")
+    a.set_ylim(0, 105)
+    a.legend(fontsize=8, loc="lower left")
+    a.set_title("success")
+    b.set_ylabel("steps (successful rollouts)")
+    b.set_title("median steps, (Q1, Q3) as bars")
+    pending = data.get("pending") or []
+    fig.suptitle(f"The stacked protocol: {data['config']['scenes']} seeded stacked scenes per count"
+                 + (f" (pending: {', '.join(pending)})" if pending else ""))
+    fig.tight_layout(rect=(0, 0.05, 1, 0.95))
+    F.save(fig, "stacked_table", f"Data: {source} (scripts/stacked); drawn by scripts/figures.")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--results", default="results", help="folder of the result files")
@@ -434,6 +471,9 @@ def main():
     gap = F.load("optimality.json", "optimality gap")
     if gap is not None:
         optimality_gap(F, gap, F.path("optimality.json"))
+    stacked = F.load("stacked.json", "stacked table")
+    if stacked is not None:
+        stacked_table(F, stacked, F.path("stacked.json"))
     print(f"figures: {len(F.made)} figures, {len(F.skipped)} skipped")
     return 0
 

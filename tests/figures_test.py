@@ -40,6 +40,7 @@ def main():
         check("skipped Table I figures" in out, "no table1.json: Table I figures skipped")
         check("skipped noise sweep" in out, "no noise_sweep.json: noise figure skipped")
         check("skipped optimality gap" in out, "no optimality.json: its figure skipped")
+        check("skipped stacked table" in out, "no stacked.json: the stacked table skipped")
         check(not os.path.exists(os.path.join(empty, "figures")), "nothing drawn from no data")
 
         # the committed Table I and noise sweep
@@ -54,6 +55,22 @@ def main():
             for ext in ("svg", "png"):
                 p = os.path.join(fig, f"{name}.{ext}")
                 check(os.path.exists(p) and os.path.getsize(p) > 1000, f"{name}.{ext} written")
+        # a stacked table of the schema scripts/stacked writes (a test fixture: two policies,
+        # two counts)
+        def cell(rate, med):
+            return {"n": 10, "successes": int(10 * rate), "success_rate": rate,
+                    "steps_median": med, "steps_q1": med - 1 if med else None,
+                    "steps_q3": med + 1 if med else None, "steps_mean": med}
+        with open(os.path.join(res, "stacked.json"), "w") as f:
+            json.dump({"format": "laxray.stacked/1", "config": {"occluders": [5, 8], "scenes": 10},
+                       "policies": ["dar", "optimal"], "pending": ["darss"],
+                       "cells": {"dar": {"5": cell(0.5, 3), "8": cell(0.0, None)},
+                                 "optimal": {"5": cell(1.0, 1), "8": cell(0.9, 2)}}}, f)
+        out = figures(res)
+        for ext in ("svg", "png"):
+            p = os.path.join(fig, f"stacked_table.{ext}")
+            check(os.path.exists(p) and os.path.getsize(p) > 1000, f"stacked_table.{ext} written")
+        os.remove(os.path.join(res, "stacked.json"))
         check("skipped ablations" in out and not os.path.exists(os.path.join(fig, "ablations.png")),
               "no ablations.json: ablations skipped")
         with open(os.path.join(fig, "table1_success.svg")) as f:
