@@ -21,7 +21,7 @@ namespace {
 // whether the observation shows `label` (a pick-and-place names labels the camera sees)
 std::vector<char> labels_seen(const Observation& obs) {
   std::vector<char> seen(256, 0);
-  for (uint8_t v : obs.seg) seen[v] = 1;
+  for (uint8_t v : obs.labels) seen[v] = 1;
   return seen;
 }
 
@@ -167,7 +167,7 @@ struct StackedSearch {
       const int W = model.camera.width;
       for (int v = rect.v0; v < rect.v1; ++v)
         for (int u = rect.u0; u < rect.u1; ++u) {
-          const int i = object_of_label(obs.seg[static_cast<size_t>(v) * W + u]);
+          const int i = object_of_label(frame.seg[static_cast<size_t>(v) * W + u]);
           if (i >= 0) in_front[static_cast<size_t>(i)] = 1;
         }
       in_front[static_cast<size_t>(model.target)] = 1;  // a push may carry it into view
