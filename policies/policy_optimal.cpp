@@ -12,8 +12,7 @@ const OptionTable<OptimalOptions>& optimal_option_table() {
     t.flag("half_steps", &O::half_steps, "the search's pushes include half the way to contact")
         .integer("max_states", &O::max_states, closed(1, INT_MAX),
                  "states expanded before the search gives up (a lower bound then)")
-        .integer("beam_width", &O::beam_width, closed(0, INT_MAX),
-                 "states kept per depth (0: all)")
+        .integer("beam_width", &O::beam_width, closed(0, INT_MAX), "states kept per depth (0: all)")
         .flag("pick_place", &O::pick_place,
               "on a stacked scene, the search picks and places as well as pushes")
         .real("place_grid", &O::place_grid, open_closed(0.005, 1.0),

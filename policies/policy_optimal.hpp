@@ -16,10 +16,10 @@ struct OptimalOptions {
   int beam_width = 2000;
   // Stacked scenes (a start state with an object resting on another; flat scenes never use
   // these): the search also picks and places (privileged/optimal_stacked.cpp)
-  bool pick_place = true;              // plan with pick-and-places as well as pushes
-  double place_grid = 0.05;            // the floor places' grid step (m), object origins
-  long stacked_max_states = 3000;      // distinct states kept before giving up (then the beam)
-  int stacked_beam_width = 20;         // the beam's states per level after giving up (0: none)
+  bool pick_place = true;          // plan with pick-and-places as well as pushes
+  double place_grid = 0.05;        // the floor places' grid step (m), object origins
+  long stacked_max_states = 3000;  // distinct states kept before giving up (then the beam)
+  int stacked_beam_width = 20;     // the beam's states per level after giving up (0: none)
 };
 
 // its keys but `candidates` (the policies' own section): a scenario's "optimal" object,

@@ -94,8 +94,7 @@ OptimalResult plan_optimal_stacked(const Scene& scene, int max_actions, double r
 // the bounds' centres aligned. Only those the engine executes (pick_and_place: nothing on it,
 // seen free in `obs`, the landing, the sweep) are returned.
 std::vector<OptimalPush> optimal_pick_places(const SceneModel& model, const SceneState& state,
-                                             const Observation& obs,
-                                             const OptimalOptions& options);
+                                             const Observation& obs, const OptimalOptions& options);
 
 // the planner's actions at `state` besides the observation's pushes (the true-state edge pushes
 // above), with the object each one pushes

@@ -179,8 +179,8 @@ struct StackedSearch {
         if (a.kind == ActionKind::kPush) {
           push_lateral(model, child, a.object, a.action.distance);
         } else {
-          const PickPlaceResult r = pick_and_place(
-              model, child, a.object, {a.pick_place.dx, a.pick_place.dz}, a.onto, obs);
+          const PickPlaceResult r = pick_and_place(model, child, a.object,
+                                                   {a.pick_place.dx, a.pick_place.dz}, a.onto, obs);
           if (r.outcome != PickPlaceResult::Outcome::kPlaced) continue;
         }
         bool may_reveal = false, moved = false;

@@ -49,9 +49,9 @@ double visible_after(const Scene& scene, const std::vector<OptimalPush>& plan) {
     if (p.kind == ActionKind::kPush) {
       push_lateral(scene.model, s, p.object, p.action.distance);
     } else {
-      REQUIRE(pick_and_place(scene.model, s, p.object, {p.pick_place.dx, p.pick_place.dz}, p.onto,
-                             obs)
-                  .outcome == PickPlaceResult::Outcome::kPlaced);
+      REQUIRE(
+          pick_and_place(scene.model, s, p.object, {p.pick_place.dx, p.pick_place.dz}, p.onto, obs)
+              .outcome == PickPlaceResult::Outcome::kPlaced);
     }
     validate_scene({scene.model, s});
   }
@@ -103,9 +103,9 @@ TEST_CASE("the stacked optimum's pick-and-places are all executed by the engine"
     CHECK(p.kind == ActionKind::kPickPlace);
     CHECK(p.object == 1);  // the base is covered, the target never picked
     SceneState s = b.scene.state;
-    CHECK(pick_and_place(b.scene.model, s, p.object, {p.pick_place.dx, p.pick_place.dz}, p.onto,
-                         obs)
-              .outcome == PickPlaceResult::Outcome::kPlaced);
+    CHECK(
+        pick_and_place(b.scene.model, s, p.object, {p.pick_place.dx, p.pick_place.dz}, p.onto, obs)
+            .outcome == PickPlaceResult::Outcome::kPlaced);
     CHECK(s.x[2] == b.scene.state.x[2]);  // the target never moves
     CHECK(s.z[2] == b.scene.state.z[2]);
   }
