@@ -22,18 +22,21 @@ Camera stacked_camera() {
   return c;
 }
 
-// A low base spanning the shelf's width (0.02 m from each side wall: lateral pushes move it at
-// most 1 cm before a wall stops it, less the blade's clearance), a 0.30 m wide, 0.15 m tall box
-// on it, and the target behind them on the right. Pushed along the base, the box slides at most
-// to the base's edge (its centre within ±0.09 m), where it still covers x in [-0.06, 0.24]
-// (or [-0.24, 0.06]): the target, x in [0.115, 0.185], stays behind it. Lifting the box off and
-// setting it down on the floor at the front left uncovers it: one pick-and-place.
+// A low base spanning the shelf's width (x in [-0.23, 0.23], 0.02 m tall: lateral pushes move it
+// at most 2 cm before a wall stops it), a 0.42 m wide, 0.12 m tall box on it (z in [0.225,
+// 0.275], its top at 0.14 m), and the target centred behind them (x in [-0.035, 0.035], z in
+// [0.415, 0.485]). Pushed with its base and along it, the box stays within 4 cm of the centre, so
+// it still covers the target's x range, and from the camera (y 0.34, z -0.45) every ray to the
+// target's top passes below the box's top (0.131 m at its back face): no push reveals. The
+// floor places at the front, origin z 0.025 or 0.075 on the grid, put the box where every ray to
+// the target passes above it (0.124 m at z = 0.10 to the target's lowest front edge): one
+// pick-and-place reveals all of it.
 Builder wall_to_wall_scene() {
   Builder b;
   b.scene.model.camera = stacked_camera();
   b.add(ObjectKind::kCuboid, box_footprint(0.46, 0.10), 0.0, 0.25, 0.02);
-  b.on(0, ObjectKind::kCuboid, box_footprint(0.30, 0.05), 0.06, 0.25, 0.15);
-  b.target(0.15, 0.45);
+  b.on(0, ObjectKind::kCuboid, box_footprint(0.42, 0.05), 0.0, 0.25, 0.12);
+  b.target(0.0, 0.45);
   validate_scene(b.scene);
   return b;
 }
@@ -79,6 +82,10 @@ TEST_CASE("the stacked optimum needs one pick-and-place where no push reveals", 
   REQUIRE(r.plan.size() == 1);
   CHECK(r.plan[0].kind == ActionKind::kPickPlace);
   CHECK(r.plan[0].object == 1);
+  CHECK(r.plan[0].onto == -1);  // to the floor in front
+  // to a front grid row: z 0.025 or 0.075 keeps the box under every ray to the target (its back
+  // top edge at z 0.10 m, 0.12 m high, under the 0.124 m of the lowest ray there)
+  CHECK(r.plan[0].pick_place.dz + 0.25 <= 0.075 + 1e-12);
   CHECK(r.final_visible_fraction >= 0.9);
   CHECK(visible_after(b.scene, r.plan) >= 0.9);
   // and as the bench runs it: a rollout of one successful step
