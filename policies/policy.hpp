@@ -18,7 +18,9 @@
 #include "laxray/policies/candidates.hpp"
 #include "laxray/policies/history.hpp"
 #include "laxray/policies/lookahead.hpp"
+#include "laxray/policies/policy_darss.hpp"
 #include "laxray/policies/policy_gupta.hpp"
+#include "laxray/policies/policy_mctsss.hpp"
 #include "laxray/policies/policy_random.hpp"
 #include "laxray/policies/unveil.hpp"
 
@@ -81,6 +83,8 @@ struct PolicyOptions {
   BeliefOptions belief;    // Belief's samples and search (policy_belief.hpp)
   RandomOptions random;    // the random baseline's seed (policy_random.hpp)
   GuptaOptions gupta;      // Gupta-2013's occupancy reading (policy_gupta.hpp)
+  DarssOptions darss;      // DARSS's actions and pick-and-places (policy_darss.hpp)
+  MctsssOptions mctsss;    // MCTSSS's search (policy_mctsss.hpp)
   HistoryOptions history;  // how P'_t is kept (history.hpp), every policy that keeps it
   // DER-n's model of the next observation; null: predicted from the image (predict.hpp).
   // Not owned. The bench's `der.prediction = simulator` ablation plugs in the simulator.

@@ -11,8 +11,10 @@
 #include "laxray/policies/policy.hpp"
 #include "laxray/policies/policy_belief.hpp"
 #include "laxray/policies/policy_dar.hpp"
+#include "laxray/policies/policy_darss.hpp"
 #include "laxray/policies/policy_der.hpp"
 #include "laxray/policies/policy_gupta.hpp"
+#include "laxray/policies/policy_mctsss.hpp"
 #include "laxray/policies/policy_optimal.hpp"
 #include "laxray/policies/policy_random.hpp"
 #include "laxray/policies/policy_scan.hpp"
@@ -87,6 +89,16 @@ const std::vector<BuiltInRow>& built_in_rows() {
        make_random_policy,
        policy_section("the random baseline's picks; run only when listed", &P::random,
                       random_option_table(), kWrittenWhenRun)},
+      {"darss",
+       "DARSS (ours, stacked shelves): DAR's area reduction over pushes and pick-and-places",
+       make_darss_policy,
+       policy_section("DARSS (docs/stacked.md); run only when listed", &P::darss,
+                      darss_option_table(), kWrittenWhenRun)},
+      {"mctsss",
+       "MCTSSS (ours, stacked shelves): UCT over pushes and pick-and-places on predictions",
+       make_mctsss_policy,
+       policy_section("MCTSSS (docs/stacked.md); run only when listed", &P::mctsss,
+                      mctsss_option_table(), kWrittenWhenRun)},
       {"optimal", "the optimum: a search on the true state (a bound, bench only)", nullptr,
        optimal_section("the optimum's search (docs/optimum.md); run only when listed",
                        optimal_option_table(), kWrittenWhenRun),

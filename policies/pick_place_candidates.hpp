@@ -1,0 +1,104 @@
+#pragma once
+// The candidate pick-and-places of one observation (docs/stacked.md, "Policies"): which seen
+// objects the suction tool may lift, and where it may set them down, judged from the
+// observation alone. Each object's body is estimated as an upright box: its seen lateral extent
+// and nearest seen surface (perception/objects.hpp), the paper's depth assumption behind it (as
+// deep as it is wide) unless its top face is seen deeper than 1 cm (then the top face's far
+// edge), its top the highest seen point and its base the lowest seen point.
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "laxray/base/action.hpp"
+#include "laxray/base/geometry.hpp"
+#include "laxray/base/observation.hpp"
+#include "laxray/base/options.hpp"
+#include "laxray/perception/objects.hpp"
+
+namespace laxray {
+
+struct PickPlaceOptions {
+  int floor_x = 5;       // floor spots across the shelf's width
+  int floor_z = 4;       // floor spots along its depth
+  bool restack = true;   // also the tops of other seen objects
+  double margin = 0.01;  // m, kept inside a support's estimated top face and between objects
+  double rest_tolerance = 0.01;  // m, how far below another's top a base may be seen and rest on it
+};
+
+// its keys (each stacked policy's section includes them)
+const OptionTable<PickPlaceOptions>& pick_place_option_table();
+
+// the actions a stacked policy chooses among: pushes and pick-and-places, or pushes only (the
+// ablation of the pick-and-places)
+enum class StackedActions { kAll, kPushes };
+
+// DAR's area reduction of a pick-and-place on a 1D distribution: the mass under the picked
+// object's mask columns (it leaves them) less the mass under the columns its placed box would
+// show in (placed_columns)
+double pick_place_area_reduction(const ObjectEstimate& picked, const std::vector<uint8_t>& placed,
+                                 const std::vector<double>& p);
+
+// one seen object's estimated body: an upright box [x_min, x_max] x [z_front, z_back] from
+// y = base to y = top
+struct BodyEstimate {
+  uint8_t label = kNoObject;
+  double x_min = 0, x_max = 0, z_front = 0, z_back = 0, base = 0, top = 0;
+  double height() const { return top - base; }
+};
+
+// the bodies of est.objects (same order), their bases from the lowest back-projected mask pixel
+std::vector<BodyEstimate> estimate_bodies(const Observation& obs, const SceneEstimate& est);
+
+// does body `upper` rest on `lower` (or higher up on it), as seen: their boxes overlap in the
+// floor plane and upper's base is at least lower's top less the tolerance
+bool seen_resting_on(const BodyEstimate& upper, const BodyEstimate& lower, double tolerance);
+
+// a candidate with what a policy predicts of it: the placed box and its base
+struct PickPlaceCandidate {
+  PickPlaceAction action;
+  BodyEstimate placed;  // the picked body's box where it lands
+};
+
+// Every candidate, in a fixed order: picked label ascending; for each, the floor spots (a grid
+// of floor_x x floor_z box centres over the interior, z outer, x inner) then the tops of the
+// other objects (label ascending). A candidate is kept when (1) nothing seen rests on the
+// picked object, (2) the landing holds on the estimates (inside the walls with the blade's
+// clearance at the sides; on a support: the box within its top face less `margin`, the top under
+// the shelf; no overlap, `margin` apart, with any other body or the seen target whose height
+// range meets its own) and (3) the swept volume of the estimated body is seen free
+// (base/suction.hpp).
+std::vector<PickPlaceCandidate> pick_place_candidates(const Observation& obs,
+                                                      const SceneEstimate& est,
+                                                      const PickPlaceOptions& options);
+
+// the image columns the placed body would show in (1 per column; obs's width): pixels where
+// its box lies in front of the observed surface or where the picked object is seen now
+std::vector<uint8_t> placed_columns(const Observation& obs, const PickPlaceCandidate& c);
+
+// Futile pick-and-places (as candidates.futile_memory does for pushes): one after which the
+// picked object's mask stayed the same (its columns and pixel count: the engine refused it as
+// covered, unseen or blocked) is not chosen again while that mask stays the same.
+struct PickPlaceMemory {
+  struct Attempt {
+    PickPlaceAction action;
+    int u_min = 0, u_max = 0, pixels = 0;  // the picked object's mask when it was chosen
+  };
+  bool has_last = false;
+  Attempt last;
+  std::vector<Attempt> futile;
+  // at a new observation: was the last one futile? drop those whose object's mask changed
+  void update(const SceneEstimate& est);
+  bool is_futile(const PickPlaceAction& a) const;
+  // the decision's pick-and-place (or none: a push was chosen)
+  void remember(const PickPlaceAction* chosen, const SceneEstimate& est);
+  // state keys "pick_place_last" (0 or 7 numbers) and "pick_place_futile" (7 per attempt)
+  void save(std::map<std::string, std::vector<double>>& state) const;
+  void restore(const std::map<std::string, std::vector<double>>& state, const std::string& source);
+  static const std::vector<std::string>& keys();
+};
+
+// the box's four corners, counter-clockwise in the floor plane
+std::vector<Vec2> box_footprint(const BodyEstimate& b);
+
+}  // namespace laxray

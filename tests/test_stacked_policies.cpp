@@ -1,0 +1,223 @@
+// The stacked policies (docs/stacked.md, "Policies"): the candidate pick-and-places of a
+// hand-made stacked scene, DARSS's and MCTSSS's rollouts on generated stacked scenes (no
+// pick-and-place moves the target; the engine's outcomes counted), their determinism across
+// threads, and DARSS with pushes only choosing as DAR does.
+#include <catch2/catch.hpp>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "hand_scenes.hpp"
+#include "laxray/bench/rollout.hpp"
+#include "laxray/engine/env.hpp"
+#include "laxray/engine/env_privileged.hpp"
+#include "laxray/engine/generator.hpp"
+#include "laxray/policies/pick_place_candidates.hpp"
+
+using namespace laxray;
+using laxray::test::Builder;
+using Outcome = PickPlaceResult::Outcome;
+
+namespace {
+
+Camera stacked_camera() {
+  Camera c;
+  c.position = {0.0, 0.34, -0.45};
+  c.pitch_deg = 20;
+  return c;
+}
+
+// objects 0: a 0.20 x 0.06 base box (top at 0.10), 1: a 0.08 cube on it, 2: a 0.20 tall box at
+// the back right hiding 3: the target behind it (test_suction's scene)
+Builder stacked_scene() {
+  Builder b;
+  b.scene.model.camera = stacked_camera();
+  b.box(-0.20, 0.00, 0.15, 0.10);
+  b.on(0, ObjectKind::kCuboid, box_footprint(0.08, 0.08), -0.10, 0.15, 0.08);
+  b.add(ObjectKind::kCuboid, box_footprint(0.14, 0.06), 0.15, 0.36, 0.20);
+  b.target(0.15, 0.45);
+  validate_scene(b.scene);
+  return b;
+}
+
+std::shared_ptr<const SilhouetteCache> cache_for(const Camera& camera) {
+  return std::make_shared<const SilhouetteCache>(camera, Shelf{}, TargetShape{}, PoseGrid{});
+}
+
+}  // namespace
+
+TEST_CASE("candidate pick-and-places of a hand-made stacked scene", "[stacked_policies]") {
+  const Builder b = stacked_scene();
+  const Observation obs = test::observe(b.scene);
+  const SceneEstimate est = estimate_objects(obs);
+  const uint8_t base = seg_id_of_object(0), cube = seg_id_of_object(1), tall = seg_id_of_object(2);
+  // the bodies as estimated: the cube seen resting on the base, the base's top face seen
+  const std::vector<BodyEstimate> bodies = estimate_bodies(obs, est);
+  REQUIRE(bodies.size() == 3);
+  const BodyEstimate& bb = bodies[0];
+  const BodyEstimate& bc = bodies[1];
+  CHECK(bb.label == base);
+  CHECK(bc.label == cube);
+  CHECK(seen_resting_on(bc, bb, 0.01));
+  CHECK_FALSE(seen_resting_on(bb, bc, 0.01));
+  CHECK(bb.top == Approx(0.10).margin(0.003));
+  CHECK(bc.top == Approx(0.18).margin(0.003));
+  CHECK(bc.base == Approx(0.10).margin(0.01));
+  CHECK(bb.z_back == Approx(0.18).margin(0.01));  // the top face's far edge, not 0.12 + 0.20
+  // A 2 x 2 floor grid: the cube (the only object with nothing on it that fits under the band:
+  // the base carries it, the 0.20 m box reaches into its own band) to the front-left and the
+  // front-right corners; the back-left corner is hidden by the cube itself, the back-right one
+  // by the tall box; no top can hold its 0.08 m box (the base's top face is 0.06 deep, the tall
+  // box's too).
+  PickPlaceOptions options;
+  options.floor_x = 2;
+  options.floor_z = 2;
+  const std::vector<PickPlaceCandidate> c = pick_place_candidates(obs, est, options);
+  REQUIRE(c.size() == 2);
+  for (const PickPlaceCandidate& k : c) {
+    CHECK(k.action.label == cube);
+    CHECK(k.action.onto == kNoObject);
+    CHECK(k.placed.base == 0.0);
+    CHECK(k.placed.z_front < 0.06);  // the front row
+  }
+  CHECK(c[0].placed.x_max < -0.1);  // front-left first (x inner)
+  CHECK(c[1].placed.x_min > 0.1);
+  // each one is placed by the engine: its estimate was on the safe side of the true rule
+  for (const PickPlaceCandidate& k : c) {
+    Env env;
+    env.reset(b.scene, 1);
+    env.observe();
+    const EnvStep s = env.step(k.action);
+    CHECK(s.outcome == Outcome::kPlaced);
+    CHECK(support_of(env_state(env), 1) == -1);
+  }
+  (void)tall;
+  // without restacking the set is the same; a finer grid adds floor spots only
+  options.restack = false;
+  CHECK(pick_place_candidates(obs, est, options).size() == 2);
+  options = PickPlaceOptions{};
+  for (const PickPlaceCandidate& k : pick_place_candidates(obs, est, options)) {
+    CHECK(k.action.label == cube);
+    CHECK(k.action.onto == kNoObject);
+  }
+}
+
+namespace {
+
+struct Counts {
+  int picks = 0, placed = 0, refused = 0;
+};
+
+// an Env loop of `policy` on generated stacked scenes: after every step the target is where it
+// was; the pick-and-places' outcomes counted
+Counts stacked_loop(const std::string& policy, int scenes, int budget) {
+  GeneratorConfig g;
+  g.stacked = true;
+  Counts counts;
+  std::shared_ptr<const SilhouetteCache> cache;
+  for (int i = 0; i < scenes; ++i) {
+    g.occluders = 5 + 3 * (i % 4);
+    const Scene scene = generate_scene(g, 500 + static_cast<uint64_t>(i));
+    if (!cache) cache = cache_for(scene.model.camera);
+    OraclePerception perception(PoseGrid{}, OccupancyOptions{}, cache);
+    PolicyOptions options;
+    options.mctsss.simulations = 8;
+    const std::unique_ptr<Policy> p = make_policy(policy, perception, options);
+    Env env;
+    env.reset(scene, 1);
+    const int target = static_cast<int>(scene.model.object_count()) - 1;
+    int t = 0;
+    for (size_t k = 0; k < scene.model.object_count(); ++k)
+      if (scene.model.kind[k] == ObjectKind::kTarget) t = static_cast<int>(k);
+    (void)target;
+    const double tx = scene.state.x[static_cast<size_t>(t)],
+                 tz = scene.state.z[static_cast<size_t>(t)];
+    for (int s = 0; s < budget && !env.done(); ++s) {
+      const Decision d = p->decide(env.observe());
+      if (!d.has_action) break;
+      const EnvStep r = env.step(d.chosen());
+      if (d.kind == ActionKind::kPickPlace) {
+        ++counts.picks;
+        CHECK(r.object != t);
+        if (r.outcome == Outcome::kPlaced) {
+          ++counts.placed;
+          CHECK(r.carried == 1);
+        } else {
+          ++counts.refused;
+        }
+        CHECK(env_state(env).x[static_cast<size_t>(t)] == tx);
+        CHECK(env_state(env).z[static_cast<size_t>(t)] == tz);
+      }
+      validate_scene({scene.model, env_state(env)});
+    }
+  }
+  return counts;
+}
+
+}  // namespace
+
+TEST_CASE("darss and mctsss on generated stacked scenes: no pick-and-place moves the target",
+          "[stacked_policies]") {
+  for (const std::string policy : {"darss", "mctsss"}) {
+    INFO(policy);
+    const Counts c = stacked_loop(policy, 8, 6);
+    // they do pick and place on stacked shelves, and the engine places most of what they choose
+    CHECK(c.picks > 0);
+    CHECK(c.placed > 0);
+    CHECK(c.placed + c.refused == c.picks);
+    WARN(policy << ": " << c.picks << " pick-and-places, " << c.placed << " placed");
+  }
+}
+
+TEST_CASE("darss and mctsss are deterministic across threads; darss with pushes only is dar",
+          "[stacked_policies]") {
+  GeneratorConfig g;
+  g.stacked = true;
+  g.occluders = 8;
+  std::vector<Scene> scenes;
+  for (uint64_t s = 0; s < 4; ++s) scenes.push_back(generate_scene(g, 900 + s));
+  const auto cache = cache_for(scenes[0].model.camera);
+  auto hashes = [&](const std::string& policy, const PolicyOptions& options) {
+    std::vector<std::string> out(scenes.size());
+    std::vector<std::thread> threads;
+    for (size_t i = 0; i < scenes.size(); ++i)
+      threads.emplace_back([&, i] {
+        OraclePerception perception(PoseGrid{}, OccupancyOptions{}, cache);
+        const std::unique_ptr<Policy> p = make_policy(policy, perception, options);
+        RolloutConfig c;
+        out[i] = trace_hash(run_rollout(scenes[i], *p, c));
+      });
+    for (std::thread& t : threads) t.join();
+    return out;
+  };
+  // one thread; `actions_only`: the actions' records (the trace less the policy's name)
+  auto serial = [&](const std::string& policy, const PolicyOptions& options,
+                    bool actions_only = false) {
+    std::vector<std::string> out;
+    for (const Scene& s : scenes) {
+      OraclePerception perception(PoseGrid{}, OccupancyOptions{}, cache);
+      const std::unique_ptr<Policy> p = make_policy(policy, perception, options);
+      RolloutConfig c;
+      const RolloutResult r = run_rollout(s, *p, c);
+      out.push_back(actions_only ? rollout_to_json(r, false)["actions"].dump() : trace_hash(r));
+    }
+    return out;
+  };
+  PolicyOptions options;
+  options.mctsss.simulations = 8;
+  for (const std::string policy : {"darss", "mctsss"}) {
+    INFO(policy);
+    CHECK(hashes(policy, options) == serial(policy, options));
+  }
+  // another mctsss seed may change the expansion order's ties, never the determinism
+  PolicyOptions seeded = options;
+  seeded.mctsss.seed = 7;
+  CHECK(hashes("mctsss", seeded) == serial("mctsss", seeded));
+  // the pushes-only ablation is DAR itself
+  PolicyOptions pushes = options;
+  pushes.darss.actions = StackedActions::kPushes;
+  const std::vector<std::string> a = serial("darss", pushes, true);
+  const std::vector<std::string> b = serial("dar", options, true);
+  CHECK(a == b);
+}
