@@ -37,7 +37,7 @@ set(LAXRAY_SUPPORT_HEADERS
     policies/belief.hpp policies/candidates.hpp policies/policy_gupta.hpp policies/history.hpp
     policies/lookahead.hpp policies/policy_random.hpp policies/policy_optimal.hpp
     policies/unveil.hpp policies/policy_belief.hpp policies/policy_der.hpp policies/policy_unveil.hpp
-    policies/policy_darss.hpp policies/policy_mctsss.hpp policies/pick_place_candidates.hpp)
+    policies/policy_darss.hpp policies/policy_mctsss.hpp policies/pick_place_options.hpp)
 set(LAXRAY_INSTALLED_HEADERS ${LAXRAY_PUBLIC_HEADERS} ${LAXRAY_SUPPORT_HEADERS})
 # the set is closed: an installed header that includes a project header which is not installed
 # would not compile in an outside project, so configuring stops here naming both (the

@@ -217,19 +217,27 @@ bool same_mask(const PickPlaceMemory::Attempt& a, const SceneEstimate& est) {
   return o && o->u_min == a.u_min && o->u_max == a.u_max && o->pixels == a.pixels;
 }
 
+// a restack's support still as it was when the attempt was made
+bool same_support(const PickPlaceMemory::Attempt& a, const SceneEstimate& est) {
+  if (a.action.onto == kNoObject) return false;
+  const ObjectEstimate* o = est.find(a.action.onto);
+  return o && o->u_min == a.onto_u_min && o->u_max == a.onto_u_max && o->pixels == a.onto_pixels;
+}
+
 bool same_action(const PickPlaceAction& a, const PickPlaceAction& b) {
   return a.label == b.label && a.onto == b.onto && a.dx == b.dx && a.dz == b.dz;
 }
 
 void put(std::vector<double>& v, const PickPlaceMemory::Attempt& a) {
   v.insert(v.end(), {double(a.action.label), a.action.dx, a.action.dz, double(a.action.onto),
-                     double(a.u_min), double(a.u_max), double(a.pixels)});
+                     double(a.u_min), double(a.u_max), double(a.pixels), double(a.onto_u_min),
+                     double(a.onto_u_max), double(a.onto_pixels)});
 }
 
 PickPlaceMemory::Attempt take(const std::vector<double>& v, size_t i, const std::string& where) {
-  for (size_t k : {size_t(0), size_t(3), size_t(4), size_t(5), size_t(6)})
+  for (size_t k : {0, 3, 4, 5, 6, 7, 8, 9})
     if (!(v[i + k] >= 0 && v[i + k] <= 1e6) || v[i + k] != std::floor(v[i + k]))
-      throw Error(where + ": entries 0, 3, 4, 5, 6 must be non-negative integers");
+      throw Error(where + ": entries 0 and 3 to 9 must be non-negative integers");
   if (v[i] > 255 || v[i + 3] > 255) throw Error(where + ": labels must be in [0, 255]");
   if (!std::isfinite(v[i + 1]) || !std::isfinite(v[i + 2]))
     throw Error(where + ": the translation must be finite");
@@ -241,6 +249,9 @@ PickPlaceMemory::Attempt take(const std::vector<double>& v, size_t i, const std:
   a.u_min = static_cast<int>(v[i + 4]);
   a.u_max = static_cast<int>(v[i + 5]);
   a.pixels = static_cast<int>(v[i + 6]);
+  a.onto_u_min = static_cast<int>(v[i + 7]);
+  a.onto_u_max = static_cast<int>(v[i + 8]);
+  a.onto_pixels = static_cast<int>(v[i + 9]);
   return a;
 }
 
@@ -251,13 +262,17 @@ void PickPlaceMemory::update(const SceneEstimate& est) {
   has_last = false;
   std::vector<Attempt> kept;
   for (const Attempt& a : futile)
-    if (same_mask(a, est)) kept.push_back(a);
+    if (same_mask(a, est) || same_support(a, est)) kept.push_back(a);
   futile = std::move(kept);
 }
 
-bool PickPlaceMemory::is_futile(const PickPlaceAction& a) const {
-  for (const Attempt& f : futile)
-    if (same_action(f.action, a)) return true;
+bool PickPlaceMemory::is_futile(const PickPlaceAction& a, const SceneEstimate& est) const {
+  for (const Attempt& f : futile) {
+    if (same_action(f.action, a) && same_mask(f, est)) return true;
+    if (a.onto != kNoObject && f.action.label == a.label && f.action.onto == a.onto &&
+        same_support(f, est))
+      return true;
+  }
   return false;
 }
 
@@ -267,7 +282,12 @@ void PickPlaceMemory::remember(const PickPlaceAction* chosen, const SceneEstimat
   const ObjectEstimate* o = est.find(chosen->label);
   if (!o) return;
   has_last = true;
-  last = {*chosen, o->u_min, o->u_max, o->pixels};
+  last = {*chosen, o->u_min, o->u_max, o->pixels, 0, 0, 0};
+  if (const ObjectEstimate* s = est.find(chosen->onto)) {
+    last.onto_u_min = s->u_min;
+    last.onto_u_max = s->u_max;
+    last.onto_pixels = s->pixels;
+  }
 }
 
 void PickPlaceMemory::save(std::map<std::string, std::vector<double>>& state) const {
@@ -285,14 +305,15 @@ void PickPlaceMemory::restore(const std::map<std::string, std::vector<double>>& 
     if (!state.count(k)) throw Error(source + ": missing key \"" + k + "\"");
   const std::vector<double>& l = state.at("pick_place_last");
   const std::vector<double>& f = state.at("pick_place_futile");
-  if (l.size() != 0 && l.size() != 7)
-    throw Error(source + ".pick_place_last: 0 or 7 numbers expected");
-  if (f.size() % 7 != 0) throw Error(source + ".pick_place_futile: 7 numbers per attempt expected");
-  if (l.size() == 7) {
+  if (l.size() != 0 && l.size() != 10)
+    throw Error(source + ".pick_place_last: 0 or 10 numbers expected");
+  if (f.size() % 10 != 0)
+    throw Error(source + ".pick_place_futile: 10 numbers per attempt expected");
+  if (l.size() == 10) {
     m.has_last = true;
     m.last = take(l, 0, source + ".pick_place_last");
   }
-  for (size_t i = 0; i < f.size(); i += 7)
+  for (size_t i = 0; i < f.size(); i += 10)
     m.futile.push_back(take(f, i, source + ".pick_place_futile"));
   *this = std::move(m);
 }

@@ -13,25 +13,10 @@
 #include "laxray/base/action.hpp"
 #include "laxray/base/geometry.hpp"
 #include "laxray/base/observation.hpp"
-#include "laxray/base/options.hpp"
 #include "laxray/perception/objects.hpp"
+#include "laxray/policies/pick_place_options.hpp"
 
 namespace laxray {
-
-struct PickPlaceOptions {
-  int floor_x = 5;       // floor spots across the shelf's width
-  int floor_z = 4;       // floor spots along its depth
-  bool restack = true;   // also the tops of other seen objects
-  double margin = 0.01;  // m, kept inside a support's estimated top face and between objects
-  double rest_tolerance = 0.01;  // m, how far below another's top a base may be seen and rest on it
-};
-
-// its keys (each stacked policy's section includes them)
-const OptionTable<PickPlaceOptions>& pick_place_option_table();
-
-// the actions a stacked policy chooses among: pushes and pick-and-places, or pushes only (the
-// ablation of the pick-and-places)
-enum class StackedActions { kAll, kPushes };
 
 // DAR's area reduction of a pick-and-place on a 1D distribution: the mass under the picked
 // object's mask columns (it leaves them) less the mass under the columns its placed box would
@@ -78,21 +63,24 @@ std::vector<uint8_t> placed_columns(const Observation& obs, const PickPlaceCandi
 
 // Futile pick-and-places (as candidates.futile_memory does for pushes): one after which the
 // picked object's mask stayed the same (its columns and pixel count: the engine refused it as
-// covered, unseen or blocked) is not chosen again while that mask stays the same.
+// covered, unseen or blocked) is not chosen again while that mask stays the same; a failed
+// restack is not tried again onto the same support, from anywhere, while the support's mask
+// stays the same.
 struct PickPlaceMemory {
   struct Attempt {
     PickPlaceAction action;
     int u_min = 0, u_max = 0, pixels = 0;  // the picked object's mask when it was chosen
+    int onto_u_min = 0, onto_u_max = 0, onto_pixels = 0;  // the support's (0s: the floor)
   };
   bool has_last = false;
   Attempt last;
   std::vector<Attempt> futile;
   // at a new observation: was the last one futile? drop those whose object's mask changed
   void update(const SceneEstimate& est);
-  bool is_futile(const PickPlaceAction& a) const;
+  bool is_futile(const PickPlaceAction& a, const SceneEstimate& est) const;
   // the decision's pick-and-place (or none: a push was chosen)
   void remember(const PickPlaceAction* chosen, const SceneEstimate& est);
-  // state keys "pick_place_last" (0 or 7 numbers) and "pick_place_futile" (7 per attempt)
+  // state keys "pick_place_last" (0 or 10 numbers) and "pick_place_futile" (10 per attempt)
   void save(std::map<std::string, std::vector<double>>& state) const;
   void restore(const std::map<std::string, std::vector<double>>& state, const std::string& source);
   static const std::vector<std::string>& keys();

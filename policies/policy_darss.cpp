@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "laxray/policies/pick_place_candidates.hpp"
 #include "laxray/policies/policy_common.hpp"
 
 namespace laxray {
@@ -39,7 +40,7 @@ class DarssPolicy : public MemoryPolicy {
     if (options_.darss.actions == StackedActions::kAll) {
       for (const PickPlaceCandidate& c :
            pick_place_candidates(obs, est, options_.darss.pick_place)) {
-        if (pick_memory_.is_futile(c.action)) continue;
+        if (pick_memory_.is_futile(c.action, est)) continue;
         ++candidates;
         const std::vector<uint8_t> cols = placed_columns(obs, c);
         // DAR's cover rule for places: never onto columns of a partly seen target

@@ -7,7 +7,7 @@
 #include <memory>
 
 #include "laxray/base/options.hpp"
-#include "laxray/policies/pick_place_candidates.hpp"
+#include "laxray/policies/pick_place_options.hpp"
 
 namespace laxray {
 

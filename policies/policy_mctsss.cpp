@@ -10,6 +10,7 @@
 #include "laxray/perception/distribution.hpp"
 #include "laxray/perception/predict.hpp"
 #include "laxray/policies/lookahead.hpp"
+#include "laxray/policies/pick_place_candidates.hpp"
 #include "laxray/policies/policy_common.hpp"
 
 namespace laxray {
@@ -155,7 +156,7 @@ class MctsssPolicy : public MemoryPolicy {
     if (options_.mctsss.actions == StackedActions::kAll)
       for (const PickPlaceCandidate& c :
            pick_place_candidates(obs, est, options_.mctsss.pick_place)) {
-        if (root_set && pick_memory_.is_futile(c.action)) continue;
+        if (root_set && pick_memory_.is_futile(c.action, est)) continue;
         const std::vector<uint8_t> cols = placed_columns(obs, c);
         if (est.target_seen && covers_target(cols, est.target)) continue;
         TreeAction a;

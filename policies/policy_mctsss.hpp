@@ -11,13 +11,13 @@
 #include <memory>
 
 #include "laxray/base/options.hpp"
-#include "laxray/policies/pick_place_candidates.hpp"
+#include "laxray/policies/pick_place_options.hpp"
 
 namespace laxray {
 
 struct MctsssOptions {
   StackedActions actions = StackedActions::kAll;
-  int simulations = 24;      // expansions per decision (each one perception call)
+  int simulations = 8;       // expansions per decision (each one perception call)
   int depth = 2;             // actions along a simulated path
   double exploration = 0.5;  // UCT's constant c: Q + c sqrt(ln N / n)
   uint64_t seed = 0;

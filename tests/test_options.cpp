@@ -242,7 +242,7 @@ TEST_CASE("policies: one registry for every list of names", "[options][policies]
   std::set<std::string> built_in;
   for (const PolicyInfo& p : built_in_policies()) built_in.insert(p.name);
   CHECK(built_in == std::set<std::string>{"scan", "gupta", "mdar", "dar", "der", "unveil", "belief",
-                                          "random", "optimal"});
+                                          "random", "darss", "mctsss", "optimal"});
   const std::vector<std::string> names = policy_names();
   for (const char* n :
        {"scan", "gupta", "mdar", "dar", "der1", "der2", "der3", "unveil", "belief", "optimal"})
@@ -280,7 +280,8 @@ TEST_CASE("policies: a built-in row's own section is named after it and read by 
     CHECK((sections[i].table != nullptr) != (sections[i].optimal != nullptr));
     own.push_back(sections[i].name);
   }
-  CHECK(own == std::vector<std::string>{"gupta", "der", "unveil", "belief", "random", "optimal"});
+  CHECK(own == std::vector<std::string>{"gupta", "der", "unveil", "belief", "random", "darss",
+                                        "mctsss", "optimal"});
   for (const PolicyInfo& p : built_in_policies()) {
     INFO(p.name);
     std::vector<std::string> expected;
