@@ -28,8 +28,8 @@ Camera stacked_camera() {
   return c;
 }
 
-// objects 0: a 0.20 x 0.06 base box (top at 0.10), 1: a 0.08 cube on it, 2: a 0.20 tall box at
-// the back right hiding 3: the target behind it (test_suction's scene)
+// objects 0: a 0.20 x 0.10 base box (z in [0.10, 0.20], top at 0.10), 1: a 0.08 cube on it, 2: a
+// 0.20 tall box at the back right hiding 3: the target behind it (test_suction's scene)
 Builder stacked_scene() {
   Builder b;
   b.scene.model.camera = stacked_camera();
@@ -64,12 +64,14 @@ TEST_CASE("candidate pick-and-places of a hand-made stacked scene", "[stacked_po
   CHECK(bb.top == Approx(0.10).margin(0.003));
   CHECK(bc.top == Approx(0.18).margin(0.003));
   CHECK(bc.base == Approx(0.10).margin(0.01));
-  CHECK(bb.z_back == Approx(0.18).margin(0.01));  // the top face's far edge, not 0.12 + 0.20
+  // the seen top face's far edge (the cube hides a little of it), not 0.10 + 0.20
+  CHECK(bb.z_back > 0.18);
+  CHECK(bb.z_back < 0.202);
   // A 2 x 2 floor grid: the cube (the only object with nothing on it that fits under the band:
   // the base carries it, the 0.20 m box reaches into its own band) to the front-left and the
   // front-right corners; the back-left corner is hidden by the cube itself, the back-right one
-  // by the tall box; no top can hold its 0.08 m box (the base's top face is 0.06 deep, the tall
-  // box's too).
+  // by the tall box; no top can hold its 0.08 m box less the margins (the base's seen top face is
+  // under 0.10 deep, the tall box's 0.06).
   PickPlaceOptions options;
   options.floor_x = 2;
   options.floor_z = 2;
