@@ -328,8 +328,10 @@ TEST_CASE("optimal: every built-in policy's action is in its action set", "[opti
     config.policy.candidates.blade_margin = earlier;
     config.policy.candidates.futile_memory = earlier;
     config.policies.clear();
+    // the stacked policies also pick and place, outside the paper's push-only action set
     for (const std::string& name : policy_names())
-      if (name != kOptimalName && (variant < 2 || name == "belief"))
+      if (name != kOptimalName && name != "darss" && name != "mctsss" &&
+          (variant < 2 || name == "belief"))
         config.policies.push_back(name);
     if (variant == 2) config.policy.belief.search = BeliefSearch::kHorizon;
     config.occluders = {2, 6, 8};

@@ -172,7 +172,7 @@ TEST_CASE("darss and mctsss on generated stacked scenes: no pick-and-place moves
   }
 }
 
-TEST_CASE("darss and mctsss are deterministic across threads; darss with pushes only is dar",
+TEST_CASE("darss and mctsss are deterministic across threads, and darss with pushes only is dar",
           "[stacked_policies]") {
   GeneratorConfig g;
   g.stacked = true;
