@@ -90,7 +90,7 @@ bool pieces_seen_free(const Observation& obs, const std::vector<SweptPiece>& pie
         if (!(seen > 0)) return false;
         double limit = static_cast<double>(seen);
         // where the surface seen is the picked body, the body's far side bounds the free space
-        if (with_own && obs.labels[p] == own_label) {
+        if (with_own && p < obs.labels.size() && obs.labels[p] == own_label) {
           const RaySpan body = ray_prism_span(own_prism, o, d);
           if (body.hit()) limit = std::max(limit, body.t_out);
         }

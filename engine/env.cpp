@@ -219,6 +219,7 @@ EnvStep Env::step(const PickPlaceAction& a) {
     Observation seen;
     seen.camera = view_model().camera;
     seen.depth = noisy_ ? last_depth_ : frame_->depth;
+    seen.labels = last_labels_;  // where it showed the picked object (its own body is free)
     const PickPlaceResult r =
         pick_and_place(scene_.model, state_, s.object, {a.dx, a.dz}, support, seen);
     s.outcome = r.outcome;

@@ -643,6 +643,7 @@ TEST_CASE("the own body's exemption stops at the body: behind it stays unseen", 
   Builder b;
   b.scene.model.camera = stacked_camera();
   b.add(ObjectKind::kCuboid, box_footprint(0.06, 0.06), -0.15, 0.20, 0.25);
+  b.add(ObjectKind::kCuboid, box_footprint(0.14, 0.06), 0.15, 0.36, 0.20);  // hides the target
   b.target(0.15, 0.45);
   Env env;
   env.reset(b.scene, 1);
