@@ -89,30 +89,52 @@ void BatchEnv::observe_into(float* depth, uint8_t* labels, uint8_t* target_mask)
   });
 }
 
-void BatchEnv::step(const PushAction* pushes, const uint8_t* active, const BatchStepOut& out) {
-  // every push is checked before any env moves
-  for (int i = 0; i < size(); ++i) {
-    const Env& e = env(i);
+namespace {
+
+// One batched step over actions of type A (a push, or either kind): every active action is
+// checked before any env moves, then the envs step in parallel and their results fill `out`
+template <class A, class Check>
+void step_batch(BatchEnv& b, const A* actions, const uint8_t* active, const BatchStepOut& out,
+                int threads, Check check) {
+  for (int i = 0; i < b.size(); ++i) {
+    const Env& e = b.env(i);
     if ((!active || active[i]) && !e.done()) {
       try {
-        e.check_push(pushes[i]);
+        check(e, actions[i]);
       } catch (const std::exception& ex) {
         throw Error("env " + std::to_string(i) + ": " + ex.what());
       }
     }
   }
-  parallel_for(size(), threads_, [&](int i) {
-    Env& e = env(i);
+  parallel_for(b.size(), threads, [&](int i) {
+    Env& e = b.env(i);
     EnvStep s;
     s.visible_fraction = e.visible_fraction();
     s.done = e.done();
-    if ((!active || active[i]) && !e.done()) s = e.step(pushes[i]);
+    const bool stepped = (!active || active[i]) && !e.done();
+    if (stepped) s = e.step(actions[i]);
     if (out.object) out.object[i] = s.object;
     if (out.actual_distance) out.actual_distance[i] = s.actual_distance;
     if (out.carried) out.carried[i] = s.carried;
     if (out.visible_fraction) out.visible_fraction[i] = s.visible_fraction;
     if (out.done) out.done[i] = s.done ? 1 : 0;
+    if (out.outcome)
+      out.outcome[i] = stepped && s.kind == ActionKind::kPickPlace
+                           ? static_cast<int8_t>(s.outcome)
+                           : static_cast<int8_t>(-1);
   });
+}
+
+}  // namespace
+
+void BatchEnv::step(const PushAction* pushes, const uint8_t* active, const BatchStepOut& out) {
+  step_batch(*this, pushes, active, out, threads_,
+             [](const Env& e, const PushAction& p) { e.check_push(p); });
+}
+
+void BatchEnv::step(const Action* actions, const uint8_t* active, const BatchStepOut& out) {
+  step_batch(*this, actions, active, out, threads_,
+             [](const Env& e, const Action& a) { e.check_action(a); });
 }
 
 }  // namespace laxray

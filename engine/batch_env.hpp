@@ -17,6 +17,8 @@ struct BatchStepOut {
   int* carried = nullptr;              // (n) objects that moved
   double* visible_fraction = nullptr;  // (n) of the target, after the step
   uint8_t* done = nullptr;             // (n) 1: revealed or budget spent
+  // (n) a pick-and-place's outcome (PickPlaceResult::Outcome), -1 for a push or no step
+  int8_t* outcome = nullptr;
 };
 
 class BatchEnv {
@@ -45,6 +47,9 @@ class BatchEnv {
   // nothing: every active push is checked (Env::check_push) before any env is stepped, so an
   // error (naming the env) leaves every env and every output as it was.
   void step(const PushAction* pushes, const uint8_t* active, const BatchStepOut& out);
+  // either kind per env (a push or a pick-and-place, by Action's tag), as step(pushes): every
+  // active action is checked (Env::check_action) before any env is stepped
+  void step(const Action* actions, const uint8_t* active, const BatchStepOut& out);
 
  private:
   std::vector<std::unique_ptr<Env>> envs_;

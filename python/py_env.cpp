@@ -116,24 +116,28 @@ std::vector<const void*> batch_objects(const BatchEnv& b) {
   return o;
 }
 
-// the pushes of a batched step: n PushActions (None allowed where the env is inactive)
-std::vector<PushAction> batch_pushes(py::handle pushes, const std::vector<uint8_t>& active,
-                                     size_t n) {
+// the actions of a batched step: n PushAction or PickPlaceAction (None allowed where the env is
+// inactive)
+std::vector<Action> batch_actions(py::handle pushes, const std::vector<uint8_t>& active,
+                                  size_t n) {
   if (!py::isinstance<py::sequence>(pushes) || py::isinstance<py::str>(pushes))
     throw py::type_error("BatchEnv.step: pushes must be a list of " + std::to_string(n) +
-                         " laxray.PushAction");
+                         " laxray.PushAction or laxray.PickPlaceAction");
   const py::sequence seq = py::reinterpret_borrow<py::sequence>(pushes);
   if (seq.size() != n)
     throw Error("BatchEnv.step: pushes must have " + std::to_string(n) + " entries (got " +
                 std::to_string(seq.size()) + ")");
-  std::vector<PushAction> out(n);
+  std::vector<Action> out(n);
   for (size_t i = 0; i < n; ++i) {
     const py::object p = seq[i];
     if (p.is_none() && !active[i]) continue;
-    if (!py::isinstance<PushAction>(p))
+    if (py::isinstance<PushAction>(p))
+      out[i] = push_action(p.cast<PushAction>());
+    else if (py::isinstance<PickPlaceAction>(p))
+      out[i] = pick_place_action(p.cast<PickPlaceAction>());
+    else
       throw py::type_error("BatchEnv.step: pushes[" + std::to_string(i) +
-                           "] must be a laxray.PushAction");
-    out[i] = p.cast<PushAction>();
+                           "] must be a laxray.PushAction or laxray.PickPlaceAction");
   }
   return out;
 }
@@ -350,14 +354,16 @@ py::tuple batch_observe_arrays(BatchEnv& b) {
 }
 
 py::tuple batch_step(BatchEnv& b, py::object pushes, py::object active, py::object object,
-                     py::object visible, py::object done, py::object actual, py::object carried) {
+                     py::object visible, py::object done, py::object actual, py::object carried,
+                     py::object outcome) {
   const int n = b.size();
   const std::vector<uint8_t> act = active_arg(active, n, "BatchEnv.step");
-  const std::vector<PushAction> p = batch_pushes(pushes, act, static_cast<size_t>(n));
+  const std::vector<Action> actions = batch_actions(pushes, act, static_cast<size_t>(n));
   before_threads(b.threads(), "BatchEnv.step");
   py::array_t<int> o, cr;
   py::array_t<double> v, ad;
   py::array_t<uint8_t> dn;
+  py::array_t<int8_t> oc;
   BatchStepOut out;
   out.object = out_array(object, o, n, "object");
   out.visible_fraction = out_array(visible, v, n, "visible_fraction");
@@ -365,10 +371,11 @@ py::tuple batch_step(BatchEnv& b, py::object pushes, py::object active, py::obje
   // optional outputs: only when the caller gives the arrays
   if (!actual.is_none()) out.actual_distance = out_array(actual, ad, n, "actual_distance");
   if (!carried.is_none()) out.carried = out_array(carried, cr, n, "carried");
+  if (!outcome.is_none()) out.outcome = out_array(outcome, oc, n, "outcome");
   InUse use(batch_objects(b), "this BatchEnv");
   {
     py::gil_scoped_release release;
-    b.step(p.data(), act.data(), out);
+    b.step(actions.data(), act.data(), out);
   }
   return py::make_tuple(o, v, dn);
 }
@@ -409,16 +416,24 @@ void bind_batch_env(py::module_& m) {
       .def("step", &batch_step, py::arg("pushes"), py::arg("active") = py::none(),
            py::arg("object") = py::none(), py::arg("visible_fraction") = py::none(),
            py::arg("done") = py::none(), py::arg("actual_distance") = py::none(),
-           py::arg("carried") = py::none(),
-           "push env i with pushes[i] where active[i] (a bool/0-1 mask; None: all); returns "
-           "(object int32, visible_fraction float64, done uint8) arrays (the given ones, filled "
-           "in place, or new ones); actual_distance (float64) and carried (int32) arrays, when "
-           "given, are filled too. All or nothing: every push is checked before any env moves.");
+           py::arg("carried") = py::none(), py::arg("outcome") = py::none(),
+           "step env i with pushes[i] (a PushAction, or a PickPlaceAction of the suction tool) "
+           "where active[i] (a bool/0-1 mask; None: all); returns (object int32, "
+           "visible_fraction float64, done uint8) arrays (the given ones, filled in place, or "
+           "new ones); actual_distance (float64), carried (int32) and outcome (int8: a "
+           "pick-and-place's index in PICK_PLACE_OUTCOMES, -1 for a push or no step) arrays, "
+           "when given, are filled too. All or nothing: every action is checked before any env "
+           "moves.");
 }
 
 }  // namespace
 
 void py_bind_env(py::module_& m) {
+  // the pick-and-place outcomes' names, indexed by BatchEnv.step's outcome codes
+  py::tuple outcomes(static_cast<size_t>(PickPlaceResult::Outcome::kMissed) + 1);
+  for (size_t k = 0; k < outcomes.size(); ++k)
+    outcomes[k] = pick_place_outcome_name(static_cast<PickPlaceResult::Outcome>(k));
+  m.attr("PICK_PLACE_OUTCOMES") = outcomes;
   bind_env(m);
   bind_batch_env(m);
 }

@@ -20,6 +20,7 @@
 #include "laxray/perception/objects.hpp"
 #include "laxray/perception/perception.hpp"
 #include "laxray/policies/candidates.hpp"
+#include "laxray/policies/pick_place_candidates.hpp"
 #include "laxray/policies/policy.hpp"
 #include "py_args.hpp"
 
@@ -211,7 +212,7 @@ py::tuple decide_batch(std::vector<PyPolicy*> policies, py::list observations, p
       throw Error("decide_batch: policies[" + std::to_string(k) +
                   "] appears twice (a policy's memory is one search: one per env)");
   InUse use(claimed, "a policy of this batch");
-  std::vector<PushAction> pushes(n);
+  std::vector<Decision> decisions(n);
   py::array_t<uint8_t> has(static_cast<py::ssize_t>(n));
   uint8_t* h = has.mutable_data();
   std::vector<std::string> errors(n);
@@ -224,12 +225,8 @@ py::tuple decide_batch(std::vector<PyPolicy*> policies, py::list observations, p
       h[k] = 0;
       if (!act[k]) continue;
       try {
-        const Decision d = policies[k]->policy->decide(*obs[k]);
-        // the batch returns pushes: a pick-and-place has no entry there
-        if (d.has_action && d.kind == ActionKind::kPickPlace)
-          throw Error("decide_batch: the policy chose a pick-and-place; decide() returns it");
-        h[k] = d.has_action;
-        pushes[k] = d.action;
+        decisions[k] = policies[k]->policy->decide(*obs[k]);
+        h[k] = decisions[k].has_action;
       } catch (const std::exception& e) {
         errors[k] = e.what();
       }
@@ -239,7 +236,13 @@ py::tuple decide_batch(std::vector<PyPolicy*> policies, py::list observations, p
     if (act[k] && errors[k].empty()) policies[k]->decided(*obs[k]);
   for (size_t k = 0; k < n; ++k)
     if (!errors[k].empty()) throw Error("policy " + std::to_string(k) + ": " + errors[k]);
-  return py::make_tuple(pushes, has);
+  // each env's action: a PushAction, or a PickPlaceAction where the policy chose the suction
+  // tool (BatchEnv.step takes both)
+  py::list actions;
+  for (const Decision& d : decisions)
+    actions.append(d.has_action && d.kind == ActionKind::kPickPlace ? py::cast(d.pick_place)
+                                                                    : py::cast(d.action));
+  return py::make_tuple(actions, has);
 }
 
 void bind_policy(py::module_& m) {
@@ -279,7 +282,9 @@ void bind_policy(py::module_& m) {
   m.def("decide_batch", &decide_batch, py::arg("policies"), py::arg("observations"),
         py::arg("active") = py::none(), py::arg("threads") = 0,
         "every policy decides on its observation (None where inactive), in parallel without "
-        "the GIL; returns (pushes, has_action uint8 array). Each policy at most once.");
+        "the GIL; returns (actions, has_action uint8 array): each a PushAction, or a "
+        "PickPlaceAction where a stacked policy chose the suction tool. Each policy at most "
+        "once.");
 }
 
 // the bench's trace hash of a rollout driven from Python (Env, ShelfEnv, VectorShelfEnv)
@@ -334,6 +339,28 @@ void py_bind_policies(py::module_& m) {
       py::arg("observation"),
       "the candidate pushes of an observation (blade slots, free run), ordered by label, then "
       "left blade before right");
+  m.def(
+      "pick_place_candidates",
+      [](py::object o, const py::kwargs& kw) {
+        const Observation& obs = observation_arg(o, "pick_place_candidates");
+        PickPlaceOptions options;
+        apply_options_dict(pick_place_option_table(), options, kw, "pick_place_candidates",
+                           "pick_place_candidates");
+        std::vector<PickPlaceAction> out;
+        {
+          py::gil_scoped_release release;
+          for (const PickPlaceCandidate& c :
+               pick_place_candidates(obs, estimate_objects(obs), options))
+            out.push_back(c.action);
+        }
+        return out;
+      },
+      py::arg("observation"),
+      "the candidate pick-and-places of an observation (the stacked policies' generator, "
+      "docs/stacked.md: objects with nothing seen on them, to floor spots then onto other "
+      "objects' tops, each landing on the estimates and swept through seen-free space), ordered "
+      "by picked label; keywords: the pick_place options (floor_x, floor_z, restack, place_margin, "
+      "rest_tolerance; docs/options.md)");
   m.def(
       "scene_seed",
       [](py::object seed, py::object occluders, py::object scene) {

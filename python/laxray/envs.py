@@ -2,9 +2,12 @@
 
 An action is an index into `candidate_pushes(observation)` of the current observation (the
 candidate pushes are ordered by object label, left blade before right blade, at most two per
-seen object), or a `laxray.PushAction` such as the built-in policies return. The observation is
-a dict of the camera's images: "depth" (float32, metres), "labels" (uint8 occluder label, 0 =
-none) and "target_mask" (uint8, 1 where the target is seen).
+seen object), or a `laxray.PushAction` such as the built-in policies return. With
+`actions="all"` the indices go on past the pushes' block into
+`pick_place_candidates(observation)` (the suction tool's candidates, docs/stacked.md), and a
+`laxray.PickPlaceAction` is taken too. The observation is a dict of the camera's images:
+"depth" (float32, metres), "labels" (uint8 occluder label, 0 = none) and "target_mask" (uint8,
+1 where the target is seen).
 
 With gymnasium importable, `ShelfEnv` is a `gymnasium.Env` registered as `ENV_ID`
 ("laxray/Shelf-v0") and the spaces are gymnasium's; without it, a plain class with the same
@@ -26,6 +29,9 @@ ENV_ID = "laxray/Shelf-v0"
 _NO_COPY = ("a {0} cannot be copied or pickled: it drives its own core env, which a copy would "
             "share; make another {0} with the same arguments and reset it with the same seed")
 REWARDS = ("visibility", "success")
+# the actions an env offers: the blade's pushes only (the paper's), or pushes and the suction
+# tool's pick-and-places
+ACTIONS = ("pushes", "all")
 # scene seeds drawn for an episode lie in [0, 2**63)
 _SEED_RANGE = 2**63
 
@@ -89,6 +95,9 @@ class _Settings:
     noise: str
     scenario: str
     reward: str
+    actions: str = "pushes"
+    # the pick-and-place candidates' options (pick_place_candidates' keywords), sorted items
+    pick_place: tuple = ()
 
     def __post_init__(self):
         # an episode needs a push (the core's range, the protocol's row, allows 0); reveal's
@@ -98,6 +107,23 @@ class _Settings:
         _text("scenario", self.scenario)
         if self.reward not in REWARDS:
             raise _core.Error(f"reward must be one of {', '.join(REWARDS)} (got {self.reward!r})")
+        if self.actions not in ACTIONS:
+            raise _core.Error(f"actions must be one of {', '.join(ACTIONS)} "
+                              f"(got {self.actions!r})")
+        if self.pick_place and self.actions != "all":
+            raise _core.Error("pick_place: options of the pick-and-place candidates need "
+                              "actions=\"all\"")
+
+    @property
+    def picks(self):
+        """Does the env offer pick-and-places?"""
+        return self.actions == "all"
+
+    def pick_places(self, observation):
+        """The observation's candidate pick-and-places (none with actions="pushes")."""
+        if not self.picks:
+            return []
+        return _core.pick_place_candidates(observation, **dict(self.pick_place))
 
     def reward_of(self, before, after, terminated):
         """The step's reward: the visible fraction's change, or 1 on revealing (`success`)."""
@@ -144,12 +170,44 @@ def _same_configuration(who, mine, saved):
                               f"with another {name} ({saved_value!r}, this env: {value!r})")
 
 
-def _camera_size(env, occluders, scenario):
+def _camera_size(env, occluders, settings):
     # the images' (height, width): one probe scene (the most occluders: the fastest to hide
-    # the target behind)
-    env.reset(0, max(occluders), scenario)
+    # the target behind); its pick-and-places check the candidates' options at once
+    env.reset(0, max(occluders), settings.scenario)
     obs = env.observe()
+    settings.pick_places(obs)
     return obs.height, obs.width
+
+
+def _pick_place_settings(pick_place):
+    # the candidates' options, a dict of pick_place_candidates' keywords (None: the defaults)
+    if pick_place is None:
+        return ()
+    if not isinstance(pick_place, dict):
+        raise TypeError(f"pick_place must be a dict of options or None (got {pick_place!r})")
+    for key in pick_place:
+        if not isinstance(key, str):
+            raise TypeError(f"pick_place's keys must be str (got {key!r})")
+    return tuple(sorted(pick_place.items()))
+
+
+def _pick_place_slots(occluders, settings):
+    # the pick-and-place block of the action space: every seen object (at most the occluder
+    # count) to each floor spot and, restacking, onto each other object's top
+    if not settings.picks:
+        return 0
+    options = dict(settings.pick_place)
+    spots = options.get("floor_x", 3) * options.get("floor_z", 2)
+    others = occluders - 1 if options.get("restack", True) else 0
+    return occluders * (spots + others)
+
+
+def _bounded(pick_places, slots):
+    # a candidate list longer than its block would leave some out of the action space
+    if len(pick_places) > slots:
+        raise _core.Error(f"pick_place_candidates gave {len(pick_places)} candidates, more than "
+                          f"the action space's {slots} pick-and-place slots")
+    return pick_places
 
 
 def _observation_space(height, width):
@@ -161,10 +219,13 @@ def _observation_space(height, width):
     })
 
 
-def _action_mask(candidates, n):
-    # int8, as gymnasium's Discrete.sample(mask=...) wants it
+def _action_mask(candidates, n, pick_places=(), start=None):
+    # int8, as gymnasium's Discrete.sample(mask=...) wants it: the pushes' block, then the
+    # pick-and-places' from `start`
     mask = np.zeros(n, dtype=np.int8)
     mask[: len(candidates)] = 1
+    if pick_places:
+        mask[start: start + len(pick_places)] = 1
     return mask
 
 
@@ -173,11 +234,23 @@ def _index(action, n):
     try:
         index = operator.index(action)
     except TypeError:
-        raise TypeError(f"action must be a candidate index or a laxray.PushAction "
-                        f"(got {action!r})") from None
+        raise TypeError(f"action must be a candidate index, a laxray.PushAction or a "
+                        f"laxray.PickPlaceAction (got {action!r})") from None
     if not 0 <= index < n:
         raise _core.Error(f"action {index} is outside the action space [0, {n})")
     return index
+
+
+def _candidate(index, start, candidates, pick_places):
+    # the action of an index: the pushes' block below `start`, the pick-and-places' from it;
+    # None where the block has no candidate
+    if index < start:
+        return candidates[index] if index < len(candidates) else None
+    j = index - start
+    return pick_places[j] if j < len(pick_places) else None
+
+
+_ACTION_TYPES = (_core.PushAction, _core.PickPlaceAction)
 
 
 def _claimed(method):
@@ -275,6 +348,15 @@ class ShelfEnv(_Uncopyable, _gymnasium.Env if _gymnasium else _PlainEnv):
     Episode end: `terminated` when the target is revealed (visible fraction >= reveal);
     `truncated` when not, but the budget is spent or no candidate push is left.
 
+    Pick-and-places (the suction tool, docs/stacked.md): with `actions="all"` the action space
+    is `Discrete(pick_place_start + P)`: indices below `pick_place_start` (2 * max occluders)
+    are the pushes as above, index `pick_place_start + j` is `info["pick_places"][j]` (the
+    observation's `laxray.pick_place_candidates`, with the options of the dict `pick_place`),
+    and P = max occluders * (floor spots + max occluders - 1) bounds their count;
+    `info["action_mask"]` marks the valid indices of both blocks, and a
+    `laxray.PickPlaceAction` is taken as is. `truncated` then needs no candidate of either
+    kind. With `actions="pushes"` (the default) the env is the push-only env above.
+
     A ShelfEnv drives one core env: it cannot be copied or pickled (a copy would share it); make
     another ShelfEnv with the same arguments and reset it with the same seed instead. A planner
     goes back to a state with the privileged `save_state_privileged()` /
@@ -288,17 +370,22 @@ class ShelfEnv(_Uncopyable, _gymnasium.Env if _gymnasium else _PlainEnv):
 
     def __init__(self, occluders=8, max_actions=_core.DEFAULT_MAX_ACTIONS,
                  reveal=_core.DEFAULT_REVEAL, noise="", scenario="",
-                 reward="visibility", render_mode=None):
+                 reward="visibility", render_mode=None, actions="pushes", pick_place=None):
         self.render_mode = _render_mode(render_mode, self.metadata["render_modes"])
         self._occluders = _occluder_counts(occluders)
-        self._settings = _Settings(max_actions, reveal, noise, scenario, reward)
+        self._settings = _Settings(max_actions, reveal, noise, scenario, reward, actions,
+                                   _pick_place_settings(pick_place))
         self._env = _core.Env(max_actions, reveal, noise)
         self.observation_space = _observation_space(
-            *_camera_size(self._env, self._occluders, scenario))
-        self.action_space = spaces.discrete(2 * max(self._occluders))
+            *_camera_size(self._env, self._occluders, self._settings))
+        # the pushes' block, then (actions="all") the pick-and-places'
+        self.pick_place_start = 2 * max(self._occluders)
+        self._pick_place_slots = _pick_place_slots(max(self._occluders), self._settings)
+        self.action_space = spaces.discrete(self.pick_place_start + self._pick_place_slots)
         # the episode: nothing until reset()
         self._observation = None
         self._candidates = []
+        self._pick_places = []
         self._scene_seed = self._scene_occluders = None
         self._pushes = 0
         self._ended = True
@@ -312,7 +399,7 @@ class ShelfEnv(_Uncopyable, _gymnasium.Env if _gymnasium else _PlainEnv):
         drawn from `np_random` (occluders from the given list, scene seed in [0, 2**63)).
         Returns (observation, info); info: visible_fraction, scene_seed, occluders,
         observation (the laxray.Observation, for the built-in policies), action_mask,
-        candidates, pushes."""
+        candidates, pushes; with actions="all" also pick_places."""
         # checked before anything changes (gymnasium's own seed check takes True as 1)
         seed, named = _seed("seed", seed), self._named_scene(_options(options))
         super().reset(seed=seed)
@@ -347,11 +434,13 @@ class ShelfEnv(_Uncopyable, _gymnasium.Env if _gymnasium else _PlainEnv):
 
     @_claimed
     def step(self, action):
-        """Push: `action` a candidate index (see the class) or a laxray.PushAction (passed to
-        the core as is). Returns (observation, reward, terminated, truncated, info); info as
-        reset()'s, and "step" (the core's step dict; when the index had no candidate the same keys
-        with object -1, actual_distance 0, carried 0, chain [], stop "none"),
-        "action_valid". laxray.Error after the episode ended (reset first)."""
+        """Push or pick-and-place: `action` a candidate index (see the class), a
+        laxray.PushAction or a laxray.PickPlaceAction (passed to the core as is). Returns
+        (observation, reward, terminated, truncated, info); info as reset()'s, and "step" (the
+        core's step dict, a pick-and-place's with kind, outcome, reason and support; when the
+        index had no candidate a push's keys with object -1, actual_distance 0, carried 0,
+        chain [], stop "none"), "action_valid". laxray.Error after the episode ended (reset
+        first)."""
         if self._ended:
             raise _core.Error("ShelfEnv.step: the episode has ended (or never began); "
                               "call reset()")
@@ -363,7 +452,7 @@ class ShelfEnv(_Uncopyable, _gymnasium.Env if _gymnasium else _PlainEnv):
             self._look()
         terminated = bool(self._env.revealed)
         truncated = not terminated and (self._pushes >= self._settings.max_actions
-                                        or not self._candidates)
+                                        or not (self._candidates or self._pick_places))
         self._ended = terminated or truncated
         reward = float(self._settings.reward_of(before, self._env.visible_fraction, terminated))
         if result is None:
@@ -415,6 +504,8 @@ class ShelfEnv(_Uncopyable, _gymnasium.Env if _gymnasium else _PlainEnv):
         self._observation = state.observation
         self._candidates = ([] if state.observation is None
                             else _core.candidate_pushes(state.observation))
+        self._pick_places = ([] if state.observation is None
+                             else self._settings.pick_places(state.observation))
         self._scene_seed, self._scene_occluders = state.scene_seed, state.scene_occluders
         self._pushes, self._ended = state.pushes, state.ended
 
@@ -424,30 +515,36 @@ class ShelfEnv(_Uncopyable, _gymnasium.Env if _gymnasium else _PlainEnv):
             (f.name, getattr(self._settings, f.name)) for f in dataclasses.fields(_Settings))
 
     def _push_of(self, action):
-        # the PushAction to execute, None for an index beyond the candidates
-        if isinstance(action, _core.PushAction):
+        # the PushAction or PickPlaceAction to execute, None for an index with no candidate
+        if isinstance(action, _ACTION_TYPES):
             return action
         index = _index(action, self.action_space.n)
-        return self._candidates[index] if index < len(self._candidates) else None
+        return _candidate(index, self.pick_place_start, self._candidates, self._pick_places)
 
     def _look(self):
         self._observation = self._env.observe()
         self._candidates = _core.candidate_pushes(self._observation)
+        self._pick_places = _bounded(self._settings.pick_places(self._observation),
+                                     self._pick_place_slots)
 
     def _obs(self):
         o = self._observation
         return {"depth": o.depth, "labels": o.labels, "target_mask": o.target_mask}
 
     def _info(self):
-        return {
+        info = {
             "visible_fraction": self._env.visible_fraction,
             "scene_seed": self._scene_seed,
             "occluders": self._scene_occluders,
             "observation": self._observation,
-            "action_mask": _action_mask(self._candidates, self.action_space.n),
+            "action_mask": _action_mask(self._candidates, self.action_space.n,
+                                        self._pick_places, self.pick_place_start),
             "candidates": list(self._candidates),
             "pushes": self._pushes,
         }
+        if self._settings.picks:
+            info["pick_places"] = list(self._pick_places)
+        return info
 
 
 def _batched_spaces(single_observation, single_action, n):
@@ -492,6 +589,13 @@ class VectorShelfEnv(_Uncopyable, _gymnasium.vector.VectorEnv if _gymnasium else
     row that pushed nothing (an index with no candidate, or an auto-reset) has object -1,
     actual_distance 0 and carried 0.
 
+    With `actions="all"` (and `pick_place`, as ShelfEnv's), each env's action space and
+    action_mask hold the pick-and-places' block too, info has pick_places (each row's
+    candidate pick-and-places), and step's info outcome (int8: a pick-and-place's index in
+    laxray.PICK_PLACE_OUTCOMES, -1 for a push or no action); actions may also be a list of
+    laxray.PushAction and laxray.PickPlaceAction. The actions of one call run in one parallel
+    BatchEnv.step, pushes and pick-and-places alike.
+
     Auto-reset as EnvPool, gymnasium's next-step mode (`metadata["autoreset_mode"]`): an env
     whose episode ended is reset on its next step (its action ignored), which returns its new
     first observation with reward 0, terminated and truncated False. Every info key has
@@ -515,7 +619,7 @@ class VectorShelfEnv(_Uncopyable, _gymnasium.vector.VectorEnv if _gymnasium else
     def __init__(self, num_envs, occluders=8, threads=0, max_actions=_core.DEFAULT_MAX_ACTIONS,
                  reveal=_core.DEFAULT_REVEAL, noise="",
                  scenario="", reward="visibility", seed=0, render_mode=None,
-                 max_episode_steps=None):
+                 max_episode_steps=None, actions="pushes", pick_place=None):
         self.render_mode = _render_mode(render_mode, self.metadata["render_modes"])
         self.num_envs = n = _integer("num_envs", num_envs, 1)
         # each env's base seed (reset(seed=[...]) gives each its own)
@@ -525,12 +629,17 @@ class VectorShelfEnv(_Uncopyable, _gymnasium.vector.VectorEnv if _gymnasium else
         self._max_episode_steps = (None if max_episode_steps is None else
                                    _integer("max_episode_steps", max_episode_steps, 1))
         self._occluders = _occluder_counts(occluders)
-        self._settings = _Settings(max_actions, reveal, noise, scenario, reward)
+        self._settings = _Settings(max_actions, reveal, noise, scenario, reward, actions,
+                                   _pick_place_settings(pick_place))
         self._batch = _core.BatchEnv(n, _integer("threads", threads, 0), max_actions, reveal,
                                      noise)
-        height, width = _camera_size(self._batch.env(0), self._occluders, scenario)
+        height, width = _camera_size(self._batch.env(0), self._occluders, self._settings)
         self.single_observation_space = _observation_space(height, width)
-        self.single_action_space = spaces.discrete(2 * max(self._occluders))
+        # the pushes' block, then (actions="all") the pick-and-places' (ShelfEnv's)
+        self.pick_place_start = 2 * max(self._occluders)
+        self._pick_place_slots = _pick_place_slots(max(self._occluders), self._settings)
+        self.single_action_space = spaces.discrete(self.pick_place_start +
+                                                   self._pick_place_slots)
         self.observation_space, self.action_space = _batched_spaces(
             self.single_observation_space, self.single_action_space, n)
         # the images every call writes, EnvPool's preallocated output
@@ -539,6 +648,7 @@ class VectorShelfEnv(_Uncopyable, _gymnasium.vector.VectorEnv if _gymnasium else
                         "target_mask": np.zeros((n, height, width), np.uint8)}
         self._observations = [None] * n
         self._candidates = [[] for _ in range(n)]
+        self._pick_places = [[] for _ in range(n)]
         self._visible = np.zeros(n, np.float64)
         self._scene_seeds = np.zeros(n, np.uint64)
         self._scene_occluders = np.zeros(n, np.int32)
@@ -550,6 +660,7 @@ class VectorShelfEnv(_Uncopyable, _gymnasium.vector.VectorEnv if _gymnasium else
         self._object = np.zeros(n, np.int32)
         self._actual = np.zeros(n, np.float64)
         self._carried = np.zeros(n, np.int32)
+        self._pick_outcome = np.full(n, -1, np.int8)
         self._stepped_visible = np.zeros(n, np.float64)
         self._done = np.zeros(n, np.uint8)
 
@@ -631,9 +742,10 @@ class VectorShelfEnv(_Uncopyable, _gymnasium.vector.VectorEnv if _gymnasium else
     @_claimed
     def step(self, actions, env_id=None):
         """One action per env of `env_id` (default all), in its order: candidate indices (an
-        int array) or a list of laxray.PushAction. The pushes run in parallel in one
-        BatchEnv.step; envs whose episode had ended are reset instead. Returns (observation,
-        reward, terminated, truncated, info) for those envs (see the class)."""
+        int array) or a list of laxray.PushAction (and laxray.PickPlaceAction). The actions run
+        in parallel in one BatchEnv.step; envs whose episode had ended are reset instead.
+        Returns (observation, reward, terminated, truncated, info) for those envs (see the
+        class)."""
         ids = self._ids(env_id)
         if not self._ready[ids].all():
             raise _core.Error("VectorShelfEnv.step: reset() these envs first")
@@ -651,7 +763,8 @@ class VectorShelfEnv(_Uncopyable, _gymnasium.vector.VectorEnv if _gymnasium else
         # rewards and episode ends of the stepped envs; the restarted ones begin anew
         after = self._visible[ids]
         terminated = ~restart & (after >= self._settings.reveal)
-        no_push_left = np.array([not self._candidates[i] for i in ids], bool)
+        no_push_left = np.array([not (self._candidates[i] or self._pick_places[i]) for i in ids],
+                                bool)
         limit = self._settings.max_actions
         if self._max_episode_steps is not None:
             limit = min(limit, self._max_episode_steps)
@@ -659,8 +772,11 @@ class VectorShelfEnv(_Uncopyable, _gymnasium.vector.VectorEnv if _gymnasium else
         self._ended[ids] = terminated | truncated
         reward = np.where(restart, 0.0, self._settings.reward_of(before, after, terminated))
         info = self._info(ids)
-        info.update(_with_masks(dict(object=self._object[ids], actual_distance=self._actual[ids],
-                                     carried=self._carried[ids], action_valid=valid)))
+        stepped = dict(object=self._object[ids], actual_distance=self._actual[ids],
+                       carried=self._carried[ids], action_valid=valid)
+        if self._settings.picks:
+            stepped["outcome"] = np.where(valid, self._pick_outcome[ids], -1).astype(np.int8)
+        info.update(_with_masks(stepped))
         return self._obs(ids), reward, terminated, truncated, info
 
     @_claimed
@@ -681,7 +797,7 @@ class VectorShelfEnv(_Uncopyable, _gymnasium.vector.VectorEnv if _gymnasium else
     # what save_state_privileged copies besides the core envs: every per-env array
     _STATE_ARRAYS = ("_visible", "_scene_seeds", "_scene_occluders", "_episodes", "_elapsed",
                      "_ended", "_ready", "_object", "_actual", "_carried", "_stepped_visible",
-                     "_done")
+                     "_done", "_pick_outcome")
 
     @_claimed
     def save_state_privileged(self):
@@ -717,6 +833,8 @@ class VectorShelfEnv(_Uncopyable, _gymnasium.vector.VectorEnv if _gymnasium else
         self._observations = list(state.observations)
         self._candidates = [[] if o is None else _core.candidate_pushes(o)
                             for o in self._observations]
+        self._pick_places = [[] if o is None else self._settings.pick_places(o)
+                             for o in self._observations]
 
     def _configuration(self):
         # what a restored state must match: the constructor's arguments but threads and
@@ -788,10 +906,10 @@ class VectorShelfEnv(_Uncopyable, _gymnasium.vector.VectorEnv if _gymnasium else
         self._ready[ids] = True
 
     def _pushes_of(self, ids, actions):
-        # the BatchEnv's push list (one per env) and which rows push anything
+        # the BatchEnv's action list (one per env) and which rows act at all
         pushes = [_core.PushAction()] * self.num_envs
         if isinstance(actions, (list, tuple)) and actions and all(
-                isinstance(a, _core.PushAction) for a in actions):
+                isinstance(a, _ACTION_TYPES) for a in actions):
             self._check_count(actions, ids)
             for i, a in zip(ids, actions):
                 pushes[i] = a
@@ -799,14 +917,16 @@ class VectorShelfEnv(_Uncopyable, _gymnasium.vector.VectorEnv if _gymnasium else
         indices = np.asarray(actions)
         if indices.ndim != 1 or (indices.size and not np.issubdtype(indices.dtype, np.integer)):
             raise TypeError("actions must be a 1-D int array of candidate indices or a list "
-                            "of laxray.PushAction")
+                            "of laxray.PushAction (or laxray.PickPlaceAction)")
         self._check_count(indices, ids)
         valid = np.zeros(len(ids), bool)
         for row, (i, a) in enumerate(zip(ids, indices)):
             index = _index(a, self.single_action_space.n)
-            valid[row] = index < len(self._candidates[i])
+            action = _candidate(index, self.pick_place_start, self._candidates[i],
+                                self._pick_places[i])
+            valid[row] = action is not None
             if valid[row]:
-                pushes[i] = self._candidates[i][index]
+                pushes[i] = action
         return pushes, valid
 
     @staticmethod
@@ -818,9 +938,9 @@ class VectorShelfEnv(_Uncopyable, _gymnasium.vector.VectorEnv if _gymnasium else
     def _push(self, ids, pushes):
         active = np.zeros(self.num_envs, np.uint8)
         active[ids] = 1
-        # the envs not pushed report object -1, actual distance 0, carried 0
+        # the envs not pushed report object -1, actual distance 0, carried 0 (outcome -1)
         self._batch.step(pushes, active, self._object, self._stepped_visible, self._done,
-                         self._actual, self._carried)
+                         self._actual, self._carried, self._pick_outcome)
 
     def _observe(self, ids):
         # the envs' observations in parallel, copied into the buffers, with their candidates
@@ -834,6 +954,7 @@ class VectorShelfEnv(_Uncopyable, _gymnasium.vector.VectorEnv if _gymnasium else
                                ("target_mask", o.target_mask)):
                 self._images[key][i] = image
             self._candidates[i] = _core.candidate_pushes(o)
+            self._pick_places[i] = _bounded(self._settings.pick_places(o), self._pick_place_slots)
             self._visible[i] = self._batch.env(int(i)).visible_fraction
 
     def _all(self, ids):
@@ -847,8 +968,9 @@ class VectorShelfEnv(_Uncopyable, _gymnasium.vector.VectorEnv if _gymnasium else
     def _info(self, ids):
         mask = np.zeros((len(ids), self.single_action_space.n), np.int8)
         for row, i in enumerate(ids):
-            mask[row, : len(self._candidates[i])] = 1
-        return _with_masks({
+            mask[row] = _action_mask(self._candidates[i], self.single_action_space.n,
+                                     self._pick_places[i], self.pick_place_start)
+        info = {
             "env_id": ids,
             "observations": [self._observations[i] for i in ids],
             "candidates": [list(self._candidates[i]) for i in ids],
@@ -857,7 +979,10 @@ class VectorShelfEnv(_Uncopyable, _gymnasium.vector.VectorEnv if _gymnasium else
             "occluders": self._scene_occluders[ids],
             "action_mask": mask,
             "elapsed_step": self._elapsed[ids],
-        })
+        }
+        if self._settings.picks:
+            info["pick_places"] = [list(self._pick_places[i]) for i in ids]
+        return _with_masks(info)
 
 
 def _with_masks(info):
