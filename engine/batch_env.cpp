@@ -119,9 +119,8 @@ void step_batch(BatchEnv& b, const A* actions, const uint8_t* active, const Batc
     if (out.visible_fraction) out.visible_fraction[i] = s.visible_fraction;
     if (out.done) out.done[i] = s.done ? 1 : 0;
     if (out.outcome)
-      out.outcome[i] = stepped && s.kind == ActionKind::kPickPlace
-                           ? static_cast<int8_t>(s.outcome)
-                           : static_cast<int8_t>(-1);
+      out.outcome[i] = stepped && s.kind == ActionKind::kPickPlace ? static_cast<int8_t>(s.outcome)
+                                                                   : static_cast<int8_t>(-1);
   });
 }
 

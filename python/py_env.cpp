@@ -118,8 +118,7 @@ std::vector<const void*> batch_objects(const BatchEnv& b) {
 
 // the actions of a batched step: n PushAction or PickPlaceAction (None allowed where the env is
 // inactive)
-std::vector<Action> batch_actions(py::handle pushes, const std::vector<uint8_t>& active,
-                                  size_t n) {
+std::vector<Action> batch_actions(py::handle pushes, const std::vector<uint8_t>& active, size_t n) {
   if (!py::isinstance<py::sequence>(pushes) || py::isinstance<py::str>(pushes))
     throw py::type_error("BatchEnv.step: pushes must be a list of " + std::to_string(n) +
                          " laxray.PushAction or laxray.PickPlaceAction");

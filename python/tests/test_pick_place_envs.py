@@ -4,11 +4,14 @@ pick-and-place stepped through ShelfEnv, VectorShelfEnv or BatchEnv is the core 
 thread count; the built-in stacked policies driven through the envs give the bench's trace
 hashes; the push-only envs are unchanged."""
 import os
+import warnings
 
 import numpy as np
 import pytest
+# before laxray: ShelfEnv is a gymnasium.Env only when gymnasium imports with laxray
+from test_gym import gym  # noqa: F401  (the fixture: gymnasium, or a skip)
 
-import laxray
+import laxray  # noqa: E402
 
 SOURCE = os.environ.get("LAXRAY_SOURCE_DIR",
                         os.path.join(os.path.dirname(__file__), "..", ".."))
@@ -95,6 +98,25 @@ def test_the_push_only_env_is_unchanged_on_stacked_scenes(picking_scenes):
     p = both["pick_places"][0]
     _, _, _, _, stepped = pushes.step(p)
     assert stepped["step"]["kind"] == "pick_place" and stepped["action_valid"]
+
+
+def test_gymnasium_checks_the_env_with_both_kinds(gym):  # noqa: F811
+    from gymnasium.utils.env_checker import check_env
+    env = stacked_env()
+    assert isinstance(env.action_space, gym.spaces.Discrete)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(env, skip_render_check=True)
+    said = [str(w.message) for w in caught if "WARN" in str(w.message)]
+    assert all("maximum value is infinity" in s for s in said), said
+    # make_vec passes the keywords to VectorShelfEnv; the mask samples only candidates
+    envs = gym.make_vec("laxray/Shelf-v0", num_envs=2, vectorization_mode="vector_entry_point",
+                        occluders=OCCLUDERS, scenario=STACKED, actions="all")
+    _, info = envs.reset(seed=3)
+    row = info["action_mask"][0]
+    index = envs.unwrapped.single_action_space.sample(mask=row) if row.any() else 0
+    _, _, _, _, info = envs.step(np.array([index, 0]))
+    assert info["action_valid"][0] == bool(row.any())
 
 
 # --- a pick-and-place from the info is the core Env's ---------------------------------------
