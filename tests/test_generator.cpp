@@ -1,7 +1,5 @@
 // Scene generation: determinism, validity (no overlaps, wall clearance), occlusion at t = 0,
 // impossible requests, scene-file and config round trips.
-#include <stdlib.h>
-
 #include <catch2/catch.hpp>
 #include <chrono>
 #include <cmath>
@@ -17,41 +15,14 @@
 #include "laxray/engine/renderer.hpp"
 #include "laxray/io/config_json.hpp"
 #include "laxray/io/scene_io.hpp"
+#include "tests/file_helpers.hpp"
+#include "tests/generator_helpers.hpp"
 
 using namespace laxray;
+using laxray::test::scene_text;
+using laxray::test::visible_fraction;
 
 namespace {
-
-struct TempDir {
-  std::string path;
-  TempDir() {
-    char name[] = "/tmp/laxray_gen_XXXXXX";
-    REQUIRE(::mkdtemp(name) != nullptr);
-    path = name;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path, ec);
-  }
-};
-
-std::string dump(const Scene& s) {
-  return scene_to_json(s).dump();
-}
-
-GeneratorConfig with_occluders(int n) {
-  GeneratorConfig c;
-  c.occluders = n;
-  return c;
-}
-
-double visible_fraction(const Scene& s) {
-  Renderer r(s.model);
-  r.set_state(s.state);
-  Frame f;
-  r.render(f);
-  return target_visible_fraction(s.model, s.state, f);
-}
 
 // every object inside the shelf, at least `side` from the side walls, pairwise `gap` apart
 void check_layout(const Scene& s, double side, double gap) {
@@ -79,26 +50,28 @@ void check_layout(const Scene& s, double side, double gap) {
 
 // same (config, seed): byte-identical scene files; another seed or count: another scene
 TEST_CASE("generator: deterministic in (config, seed)", "[generator]") {
-  const GeneratorConfig c = with_occluders(6);
-  const std::string a = dump(generate_scene(c, 7));
-  CHECK(dump(generate_scene(c, 7)) == a);
-  CHECK(dump(generate_scene(c, 8)) != a);
-  CHECK(dump(generate_scene(with_occluders(5), 7)) != a);
+  const GeneratorConfig c = test::generator_with(6);
+  const std::string a = scene_text(generate_scene(c, 7));
+  CHECK(scene_text(generate_scene(c, 7)) == a);
+  CHECK(scene_text(generate_scene(c, 8)) != a);
+  CHECK(scene_text(generate_scene(test::generator_with(5), 7)) != a);
   // 16 seeds give 16 different scenes
   std::set<std::string> seen;
-  for (uint64_t seed = 0; seed < 16; ++seed) seen.insert(dump(generate_scene(c, seed)));
+  for (uint64_t seed = 0; seed < 16; ++seed) seen.insert(scene_text(generate_scene(c, seed)));
   CHECK(seen.size() == 16);
   // a huge seed works too
-  CHECK(dump(generate_scene(c, ~0ull)) == dump(generate_scene(c, ~0ull)));
+  CHECK(scene_text(generate_scene(c, ~0ull)) == scene_text(generate_scene(c, ~0ull)));
 }
 
 // generating in two threads at once gives the sequential scenes (one Renderer per scene)
 TEST_CASE("generator: threads give the sequential result", "[generator]") {
-  const GeneratorConfig c = with_occluders(4);
+  const GeneratorConfig c = test::generator_with(4);
   std::vector<std::string> sequential, parallel(8);
-  for (uint64_t seed = 0; seed < 8; ++seed) sequential.push_back(dump(generate_scene(c, seed)));
+  for (uint64_t seed = 0; seed < 8; ++seed)
+    sequential.push_back(scene_text(generate_scene(c, seed)));
   auto work = [&](uint64_t first) {
-    for (uint64_t seed = first; seed < 8; seed += 2) parallel[seed] = dump(generate_scene(c, seed));
+    for (uint64_t seed = first; seed < 8; seed += 2)
+      parallel[seed] = scene_text(generate_scene(c, seed));
   };
   std::thread t0(work, 0), t1(work, 1);
   t0.join();
@@ -109,7 +82,7 @@ TEST_CASE("generator: threads give the sequential result", "[generator]") {
 // what is placed: the target first (green, the requested aspect ratio), then the occluders
 // from the paper's two families
 TEST_CASE("generator: objects follow the configured families", "[generator]") {
-  const GeneratorConfig c = with_occluders(8);
+  const GeneratorConfig c = test::generator_with(8);
   int cuboids = 0, cylinders = 0;
   for (uint64_t seed = 0; seed < 10; ++seed) {
     const Scene s = generate_scene(c, seed);
@@ -154,7 +127,7 @@ TEST_CASE("generator: objects follow the configured families", "[generator]") {
 // the five target aspect ratios keep the 0.07 m cube's frontal area
 TEST_CASE("generator: target aspect ratios", "[generator]") {
   for (double r : kTargetAspectRatios) {
-    GeneratorConfig c = with_occluders(4);
+    GeneratorConfig c = test::generator_with(4);
     c.target_aspect_ratio = r;
     const Scene s = generate_scene(c, 3);
     const Box2 b = polygon_bounds(s.model.local_footprint(0));
@@ -172,13 +145,13 @@ TEST_CASE("generator: no overlaps and wall clearance", "[generator]") {
   for (int n : {2, 4, 6, 8}) {
     for (uint64_t seed = 0; seed < 6; ++seed) {
       INFO("occluders " << n << " seed " << seed);
-      GeneratorConfig c = with_occluders(n);
+      GeneratorConfig c = test::generator_with(n);
       check_layout(generate_scene(c, seed), c.blade_thickness, 0.0);
       c.random_yaw = true;
       check_layout(generate_scene(c, seed), c.blade_thickness, 0.0);
     }
   }
-  GeneratorConfig c = with_occluders(5);
+  GeneratorConfig c = test::generator_with(5);
   c.min_gap = 0.015;
   c.blade_thickness = 0.03;
   c.shelf.width = 0.7;
@@ -196,20 +169,20 @@ TEST_CASE("generator: the target is hidden at t = 0", "[generator]") {
   for (int n : {2, 4, 6, 8}) {
     for (uint64_t seed = 0; seed < 8; ++seed) {
       INFO("occluders " << n << " seed " << seed);
-      const Scene s = generate_scene(with_occluders(n), seed);
+      const Scene s = generate_scene(test::generator_with(n), seed);
       CHECK(target_alone_pixels(s.model, s.state) > 50);
       CHECK(visible_fraction(s) == 0.0);
     }
   }
   // a relaxed limit is honoured too
-  GeneratorConfig c = with_occluders(3);
+  GeneratorConfig c = test::generator_with(3);
   c.max_visible_fraction = 0.5;
   for (uint64_t seed = 0; seed < 8; ++seed) CHECK(visible_fraction(generate_scene(c, seed)) <= 0.5);
 }
 
 // requests that cannot be met fail with laxray::Error, quickly
 TEST_CASE("generator: impossible requests are errors", "[generator]") {
-  GeneratorConfig c = with_occluders(150);
+  GeneratorConfig c = test::generator_with(150);
   c.objects.cylinder_probability = 0;
   c.objects.cuboid_side_min = c.objects.cuboid_side_max = 0.10;
   const auto t0 = std::chrono::steady_clock::now();
@@ -218,11 +191,11 @@ TEST_CASE("generator: impossible requests are errors", "[generator]") {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   CHECK(seconds < 10.0);
   // no occluders: a lone target can never be hidden (few attempts: each one renders)
-  GeneratorConfig lone_hidden = with_occluders(0);
+  GeneratorConfig lone_hidden = test::generator_with(0);
   lone_hidden.max_attempts = 20;
   CHECK_THROWS_WITH(generate_scene(lone_hidden, 1), Catch::Contains("20 attempts"));
   // but may be visible if allowed
-  GeneratorConfig visible = with_occluders(0);
+  GeneratorConfig visible = test::generator_with(0);
   visible.max_visible_fraction = 1.0;
   const Scene lone = generate_scene(visible, 1);
   CHECK(lone.model.object_count() == 1);
@@ -255,13 +228,13 @@ TEST_CASE("generator: bad settings are errors", "[generator]") {
 
 // write then read: the same state, the same model, the same JSON, bit for bit
 TEST_CASE("generator: scene file round trip", "[generator][scene_io]") {
-  TempDir dir;
-  GeneratorConfig c = with_occluders(7);
+  test::Scratch dir("laxray_gen");
+  GeneratorConfig c = test::generator_with(7);
   c.random_yaw = true;  // non-trivial doubles in every footprint
   c.target_aspect_ratio = 3;
   for (uint64_t seed = 0; seed < 4; ++seed) {
     const Scene s = generate_scene(c, seed);
-    const std::string path = dir.path + "/scene" + std::to_string(seed) + ".json";
+    const std::string path = dir("scene" + std::to_string(seed) + ".json");
     write_scene_file(s, path);
     const Scene r = read_scene_file(path);
     CHECK(r.state == s.state);
@@ -280,14 +253,14 @@ TEST_CASE("generator: scene file round trip", "[generator][scene_io]") {
     CHECK(b.blade_thickness == a.blade_thickness);
     CHECK(shelf_to_json(b.shelf) == shelf_to_json(a.shelf));
     CHECK(camera_to_json(b.camera) == camera_to_json(a.camera));
-    CHECK(dump(r) == dump(s));
+    CHECK(scene_text(r) == scene_text(s));
     // the file is exactly what write_scene_file writes for the re-read scene
     std::ifstream in(path);
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     CHECK(text == scene_to_json(r).dump(1) + "\n");
   }
   // atomic writes leave no temporary files behind
-  for (const auto& e : std::filesystem::directory_iterator(dir.path))
+  for (const auto& e : std::filesystem::directory_iterator(dir.dir))
     CHECK(e.path().filename().string().find(".tmp") == std::string::npos);
 }
 

@@ -3,8 +3,6 @@
 // rule), hides the target at t = 0 from the stacked camera; deterministic per seed; the flat
 // generator's scenes unchanged (a stored hash); the crowding measure on a hand-computed scene;
 // bad settings and `laxray scene --set`.
-#include <stdlib.h>
-
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
@@ -20,25 +18,17 @@
 #include "laxray/io/scene_io.hpp"
 #include "laxray/tools/dataset.hpp"
 #include "tests/file_helpers.hpp"
+#include "tests/generator_helpers.hpp"
 #include "tests/hand_scenes.hpp"
 
 using namespace laxray;
+using laxray::test::scene_text;
+using laxray::test::visible_fraction;
 
 namespace {
 
 GeneratorConfig stacked(int occluders) {
-  GeneratorConfig c;
-  c.stacked = true;
-  c.occluders = occluders;
-  return c;
-}
-
-double visible_fraction(const Scene& s) {
-  Renderer r(s.model);
-  r.set_state(s.state);
-  Frame f;
-  r.render(f);
-  return target_visible_fraction(s.model, s.state, f);
+  return test::generator_with(occluders, true);
 }
 
 // the family's rules on one scene of `c`
@@ -135,11 +125,11 @@ TEST_CASE("stacked generator: the share, the levels and the other families",
 // same (config, seed): the same scene, on any thread; another seed: another scene
 TEST_CASE("stacked generator: deterministic per seed", "[generator][stacked]") {
   const GeneratorConfig c = stacked(12);
-  const std::string a = scene_to_json(generate_scene(c, 42)).dump();
+  const std::string a = scene_text(generate_scene(c, 42));
   std::string b;
-  std::thread([&] { b = scene_to_json(generate_scene(c, 42)).dump(); }).join();
+  std::thread([&] { b = scene_text(generate_scene(c, 42)); }).join();
   CHECK(a == b);
-  CHECK(a != scene_to_json(generate_scene(c, 43)).dump());
+  CHECK(a != scene_text(generate_scene(c, 43)));
   // the scene file keeps the supports
   const Scene s = generate_scene(c, 42);
   CHECK(scene_from_json(scene_to_json(s), "s").state == s.state);
@@ -152,11 +142,9 @@ TEST_CASE("stacked generator: the flat generator's scenes are unchanged", "[gene
   uint64_t h = kFnv1aOffset;
   for (int occluders : {2, 4, 6, 8})
     for (uint64_t seed = 0; seed < 5; ++seed) {
-      GeneratorConfig c;
-      c.occluders = occluders;
-      const Scene s = generate_scene(c, seed);
+      const Scene s = generate_scene(test::generator_with(occluders), seed);
       CHECK(s.state.support.empty());
-      const std::string text = scene_to_json(s).dump();
+      const std::string text = scene_text(s);
       h = fnv1a(text.data(), text.size(), h);
     }
   CHECK(hex16(h) == "2a1c741ac4285dad");
@@ -205,9 +193,8 @@ TEST_CASE("stacked generator: bad settings are errors", "[generator][stacked]") 
 
 // `laxray scene --set generator.KEY=VALUE` writes the stacked scene generate_scene makes
 TEST_CASE("stacked generator: laxray scene --set", "[generator][stacked][cli]") {
-  char name[] = "/tmp/laxray_stackgen_XXXXXX";
-  REQUIRE(::mkdtemp(name) != nullptr);
-  const std::string dir = name, out = dir + "/s.json";
+  const test::Scratch scratch("laxray_stackgen");
+  const std::string dir = scratch.dir.string(), out = scratch("s.json");
   const test::CliRun r = test::run_laxray(
       dir, "scene -n 10 -s 7 --set generator.stacked=true --set generator.stack_levels=2 -o '" +
                out + "'");
@@ -222,7 +209,6 @@ TEST_CASE("stacked generator: laxray scene --set", "[generator][stacked][cli]") 
   CHECK(bad.code != 0);
   CHECK(bad.err.find("generator.KEY=VALUE") != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir + "/b.json"));
-  std::filesystem::remove_all(dir);
 }
 
 // laxray dataset --stacked: both generators stacked, the camera pool around the stacked camera
