@@ -3,11 +3,14 @@
 on the same threads, in one run; writes the record (Markdown) to the given file.
 
     PYTHONPATH=build/python /usr/bin/python3 bench/perf/python_batchenv.py build/laxray \
-        [--threads 2] [--scenes 50] [--out results/bench_python.md]
+        [--threads 2] [--scenes 50] [--occluders 2,4,6,8] [--out results/bench_python.md]
 
-Both sides run the 4 x 50 scenes of Table I (2, 4, 6, 8 occluders) with the oracle perception;
-the rates count everything from scene generation to the last rollout. Python's loop: observe
-all (C++ threads), decide all (C++ threads, GIL released), step all (C++ threads).
+Both sides run the same scenes with the oracle perception: the CLI's bench runs first, and the
+Python loop plays the occluder counts and the base seed that bench's result records in its
+config (`--occluders`, passed to the CLI, changes them; without it the bench's default, Table
+I's 2, 4, 6, 8 x 50 scenes). The rates count everything from scene generation to the last
+rollout. Python's loop: observe all (C++ threads), decide all (C++ threads, GIL released),
+step all (C++ threads).
 """
 import argparse
 import json
@@ -21,24 +24,23 @@ import numpy as np
 
 import laxray
 
-OCCLUDERS = [2, 4, 6, 8]
 
-
-def run_cli(cli, threads, scenes):
+def run_cli(cli, threads, scenes, occluders):
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "dar.json")
+        extra = ["--occluders", occluders] if occluders else []
         t0 = time.perf_counter()
         subprocess.run([cli, "bench", "--policies", "dar", "--threads", str(threads),
-                        "--scenes", str(scenes), "-q", "-o", out], check=True)
+                        "--scenes", str(scenes), *extra, "-q", "-o", out], check=True)
         wall = time.perf_counter() - t0
         return json.load(open(out)), wall
 
 
-def run_batch(threads, scenes):
+def run_batch(threads, scenes, occluders, seed):
     """every rollout: (success, steps), in the bench's order (occluders, then scene)"""
     t0 = time.perf_counter()
-    occ = np.array([n for n in OCCLUDERS for _ in range(scenes)], dtype=np.int32)
-    seeds = np.array([laxray.scene_seed(0, n, k) for n in OCCLUDERS for k in range(scenes)],
+    occ = np.array([n for n in occluders for _ in range(scenes)], dtype=np.int32)
+    seeds = np.array([laxray.scene_seed(seed, n, k) for n in occluders for k in range(scenes)],
                      dtype=np.uint64)
     batch = laxray.BatchEnv(len(seeds), threads=threads)
     batch.reset(seeds, occ)
@@ -75,10 +77,15 @@ def main():
     ap.add_argument("cli")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--scenes", type=int, default=50)
+    ap.add_argument("--occluders", default="",
+                    help="occluder counts, a comma list passed to the CLI's bench (default: "
+                         "its own, 2,4,6,8)")
     ap.add_argument("--out", default="")
     a = ap.parse_args()
-    cli_result, cli_wall = run_cli(a.cli, a.threads, a.scenes)
-    rollouts, py_wall = run_batch(a.threads, a.scenes)
+    cli_result, cli_wall = run_cli(a.cli, a.threads, a.scenes, a.occluders)
+    # the scenes the CLI ran, from its result's config
+    occluders, seed = cli_result["config"]["occluders"], cli_result["config"]["seed"]
+    rollouts, py_wall = run_batch(a.threads, a.scenes, occluders, seed)
     want = [(r["success"], r["steps"]) for r in cli_result["rollouts"]]
     same = rollouts == want
     n = len(rollouts)
@@ -88,7 +95,7 @@ def main():
         "",
         f"Recorded by `bench/perf/python_batchenv.py` on {machine(cli_result)}, "
         f"{a.threads} threads, {n} rollouts "
-        f"({a.scenes} scenes x {len(OCCLUDERS)} occluder counts), one run.",
+        f"({a.scenes} scenes x occluder counts {', '.join(map(str, occluders))}), one run.",
         "",
         "| driver | wall (s) | rollouts/s |",
         "|---|---:|---:|",
