@@ -329,7 +329,9 @@ class ShelfEnv(_Uncopyable, _gymnasium.Env if _gymnasium else _PlainEnv):
     `noise` (a sensor noise JSON file, "" none), `scenario` (a scenario file whose "generator"
     to use, "" the default), `reward`, `render_mode` (None, or "rgb_array": `render()` returns
     the shaded colour picture of the shelf now, (height x width x 3) uint8, from the engine's
-    renderer).
+    renderer), `actions` ("pushes", or "all": pick-and-places too, below) and `pick_place`
+    (None, or a dict of the pick-and-place candidates' options: pick_place_candidates'
+    keywords).
 
     Observation: {"depth", "labels", "target_mask"}, each (height x width), read-only views of
     the core's Observation. Action: `Discrete(2 * max occluders)`, an index into the current
