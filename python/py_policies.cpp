@@ -181,6 +181,66 @@ void bind_perception(py::module_& m) {
       py::arg("model"), "the learned perception (an ONNX model file, its card beside it)");
 }
 
+// the pick-and-place candidates' options from keywords, through their table
+PickPlaceOptions pick_place_options(const py::kwargs& kw, const std::string& who) {
+  PickPlaceOptions options;
+  apply_options_dict(pick_place_option_table(), options, kw, who, who);
+  return options;
+}
+
+// the actions of an observation's candidate pick-and-places, in the generator's order
+std::vector<PickPlaceAction> pick_place_actions(const Observation& obs,
+                                                const PickPlaceOptions& options) {
+  std::vector<PickPlaceAction> out;
+  for (const PickPlaceCandidate& c : pick_place_candidates(obs, estimate_objects(obs), options))
+    out.push_back(c.action);
+  return out;
+}
+
+// The envs' batched candidates: each observation's (None: none), in parallel without the GIL;
+// each list depends on its observation alone, so it is the same for any thread count
+std::vector<std::vector<PickPlaceAction>> pick_place_batch(py::list observations,
+                                                           py::object threads,
+                                                           const py::kwargs& kw) {
+  const std::string who = "pick_place_candidates";
+  const int t = int_arg(threads, who + ": threads", 0, 1 << 12);
+  const PickPlaceOptions options = pick_place_options(kw, who);
+  std::vector<const Observation*> obs;
+  for (size_t k = 0; k < observations.size(); ++k)
+    obs.push_back(
+        observations[k].is_none()
+            ? nullptr
+            : &observation_arg(observations[k], who + ": observations[" + std::to_string(k) + "]"));
+  before_threads(t, who);
+  std::vector<std::vector<PickPlaceAction>> out(obs.size());
+  std::vector<std::string> errors(obs.size());
+  {
+    py::gil_scoped_release release;
+    const int threads_used = t > 0 ? t : omp_get_max_threads();
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_used)
+    for (long i = 0; i < static_cast<long>(obs.size()); ++i) {
+      const size_t k = static_cast<size_t>(i);
+      try {
+        if (obs[k]) out[k] = pick_place_actions(*obs[k], options);
+      } catch (const std::exception& e) {
+        errors[k] = e.what();
+      }
+    }
+  }
+  for (size_t k = 0; k < errors.size(); ++k)
+    if (!errors[k].empty())
+      throw Error(who + ": observations[" + std::to_string(k) + "]: " + errors[k]);
+  return out;
+}
+
+// the most candidate pick-and-places `occluders` seen objects can have: each to every floor spot
+// and, restacking, onto every other object's top (the envs' action space block)
+int pick_place_slots(py::object occluders, const py::kwargs& kw) {
+  const int n = int_arg(occluders, "pick_place_slots: occluders", 0, 1 << 12);
+  const PickPlaceOptions o = pick_place_options(kw, "pick_place_candidates");
+  return n * (o.floor_x * o.floor_z + (o.restack && n > 0 ? n - 1 : 0));
+}
+
 // every policy on its observation, in parallel without the GIL; every input is checked
 // before any policy decides, and a policy may appear once
 py::tuple decide_batch(std::vector<PyPolicy*> policies, py::list observations, py::object active,
@@ -343,17 +403,9 @@ void py_bind_policies(py::module_& m) {
       "pick_place_candidates",
       [](py::object o, const py::kwargs& kw) {
         const Observation& obs = observation_arg(o, "pick_place_candidates");
-        PickPlaceOptions options;
-        apply_options_dict(pick_place_option_table(), options, kw, "pick_place_candidates",
-                           "pick_place_candidates");
-        std::vector<PickPlaceAction> out;
-        {
-          py::gil_scoped_release release;
-          for (const PickPlaceCandidate& c :
-               pick_place_candidates(obs, estimate_objects(obs), options))
-            out.push_back(c.action);
-        }
-        return out;
+        const PickPlaceOptions options = pick_place_options(kw, "pick_place_candidates");
+        py::gil_scoped_release release;
+        return pick_place_actions(obs, options);
       },
       py::arg("observation"),
       "the candidate pick-and-places of an observation (the stacked policies' generator, "
@@ -361,6 +413,13 @@ void py_bind_policies(py::module_& m) {
       "objects' tops, each landing on the estimates and swept through seen-free space), ordered "
       "by picked label; keywords: the pick_place options (floor_x, floor_z, restack, place_margin, "
       "rest_tolerance; docs/options.md)");
+  // for the gymnasium envs (python/laxray/envs.py), not the public API
+  m.def("_pick_place_candidates_batch", &pick_place_batch, py::arg("observations"),
+        py::arg("threads") = 0,
+        "each observation's pick_place_candidates (None: none), in parallel; keywords: the "
+        "options");
+  m.def("_pick_place_slots", &pick_place_slots, py::arg("occluders"),
+        "the most candidate pick-and-places of `occluders` seen objects; keywords: the options");
   m.def(
       "scene_seed",
       [](py::object seed, py::object occluders, py::object scene) {

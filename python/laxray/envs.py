@@ -125,6 +125,12 @@ class _Settings:
             return []
         return _core.pick_place_candidates(observation, **dict(self.pick_place))
 
+    def pick_places_of(self, observations, threads):
+        """Each observation's candidate pick-and-places (None: none), in parallel."""
+        if not self.picks:
+            return [[] for _ in observations]
+        return _core._pick_place_candidates_batch(observations, threads, **dict(self.pick_place))
+
     def reward_of(self, before, after, terminated):
         """The step's reward: the visible fraction's change, or 1 on revealing (`success`)."""
         if self.reward == "success":
@@ -196,10 +202,7 @@ def _pick_place_slots(occluders, settings):
     # count) to each floor spot and, restacking, onto each other object's top
     if not settings.picks:
         return 0
-    options = dict(settings.pick_place)
-    spots = options.get("floor_x", 3) * options.get("floor_z", 2)
-    others = occluders - 1 if options.get("restack", True) else 0
-    return occluders * (spots + others)
+    return _core._pick_place_slots(occluders, **dict(settings.pick_place))
 
 
 def _bounded(pick_places, slots):
@@ -949,6 +952,7 @@ class VectorShelfEnv(_Uncopyable, _gymnasium.vector.VectorEnv if _gymnasium else
         active = np.zeros(self.num_envs, np.uint8)
         active[ids] = 1
         observations = self._batch.observe(active)
+        pick_places = self._settings.pick_places_of(observations, self._batch.threads)
         for i in ids:
             o = observations[i]
             self._observations[i] = o
@@ -956,7 +960,7 @@ class VectorShelfEnv(_Uncopyable, _gymnasium.vector.VectorEnv if _gymnasium else
                                ("target_mask", o.target_mask)):
                 self._images[key][i] = image
             self._candidates[i] = _core.candidate_pushes(o)
-            self._pick_places[i] = _bounded(self._settings.pick_places(o), self._pick_place_slots)
+            self._pick_places[i] = _bounded(pick_places[i], self._pick_place_slots)
             self._visible[i] = self._batch.env(int(i)).visible_fraction
 
     def _all(self, ids):
