@@ -197,6 +197,26 @@ void widen_hidden_sides(std::vector<Vec2>& f, const SeenShape& s, double left, d
   f = std::move(g);
 }
 
+// Squash f's back towards its front (6 times at most) until it is off p; false where it still
+// overlaps p. The samples' seen objects give way to their target and hidden objects this way.
+bool squash_off(std::vector<Vec2>& f, PolygonView p) {
+  for (int squash = 0; squash < 6 && polygons_overlap({f.data(), f.size()}, p); ++squash)
+    squash_back(f.data(), f.size(), 0.6);
+  return !polygons_overlap({f.data(), f.size()}, p);
+}
+
+// a sample's objects from their polygons, heights and labels, in that order
+void set_objects(BeliefSample& sample, const std::vector<std::vector<Vec2>>& polys,
+                 std::vector<double> heights, std::vector<uint8_t> labels) {
+  for (const std::vector<Vec2>& poly : polys) {
+    sample.offset.push_back(static_cast<uint32_t>(sample.world.size()));
+    sample.count.push_back(static_cast<uint32_t>(poly.size()));
+    sample.world.insert(sample.world.end(), poly.begin(), poly.end());
+  }
+  sample.height = std::move(heights);
+  sample.label = std::move(labels);
+}
+
 }  // namespace
 
 std::vector<BeliefSample> sample_shelves(const Observation& obs, const SceneEstimate& est,
@@ -243,9 +263,7 @@ std::vector<BeliefSample> sample_shelves(const Observation& obs, const SceneEsti
         if (options.occluded_sides && (s.hidden_left > 0 || s.hidden_right > 0))
           widen_hidden_sides(f, s, rng.uniform(0, s.hidden_left), rng.uniform(0, s.hidden_right),
                              polys);
-        for (int squash = 0; squash < 6 && polygons_overlap({f.data(), f.size()}, pt); ++squash)
-          squash_back(f.data(), f.size(), 0.6);
-        if (polygons_overlap({f.data(), f.size()}, pt)) {
+        if (!squash_off(f, pt)) {
           ok = false;
           break;
         }
@@ -299,13 +317,7 @@ std::vector<BeliefSample> sample_shelves(const Observation& obs, const SceneEsti
         break;
       }
     }
-    for (size_t i = 0; i < polys.size(); ++i) {
-      sample.offset.push_back(static_cast<uint32_t>(sample.world.size()));
-      sample.count.push_back(static_cast<uint32_t>(polys[i].size()));
-      sample.world.insert(sample.world.end(), polys[i].begin(), polys[i].end());
-    }
-    sample.height = std::move(heights);
-    sample.label = std::move(labels);
+    set_objects(sample, polys, std::move(heights), std::move(labels));
     out.push_back(std::move(sample));
   }
   return out;
@@ -326,9 +338,7 @@ std::vector<BeliefSample> refit_particles(const Observation& obs, const SceneEst
     bool ok = true;
     for (const SeenShape& s : seen) {
       std::vector<Vec2> f = s.footprint;
-      for (int squash = 0; squash < 6 && polygons_overlap({f.data(), f.size()}, pt); ++squash)
-        squash_back(f.data(), f.size(), 0.6);
-      if (polygons_overlap({f.data(), f.size()}, pt)) {
+      if (!squash_off(f, pt)) {
         ok = false;
         break;
       }
@@ -352,10 +362,7 @@ std::vector<BeliefSample> refit_particles(const Observation& obs, const SceneEst
       const PolygonView ph = p.polygon(i);
       bool clear = true;
       for (size_t j = 0; j < fits && clear; ++j) {
-        std::vector<Vec2>& f = polys[j];
-        for (int squash = 0; squash < 6 && polygons_overlap({f.data(), f.size()}, ph); ++squash)
-          squash_back(f.data(), f.size(), 0.6);
-        clear = !polygons_overlap({f.data(), f.size()}, ph);
+        clear = squash_off(polys[j], ph);
       }
       // still overlapping a fit's front: the observation now shows this object as that one
       if (!clear) continue;
@@ -364,13 +371,7 @@ std::vector<BeliefSample> refit_particles(const Observation& obs, const SceneEst
       labels.push_back(kNoObject);
       ++q.hidden;
     }
-    for (size_t i = 0; i < polys.size(); ++i) {
-      q.offset.push_back(static_cast<uint32_t>(q.world.size()));
-      q.count.push_back(static_cast<uint32_t>(polys[i].size()));
-      q.world.insert(q.world.end(), polys[i].begin(), polys[i].end());
-    }
-    q.height = std::move(heights);
-    q.label = std::move(labels);
+    set_objects(q, polys, std::move(heights), std::move(labels));
     out.push_back(std::move(q));
   }
   return out;
