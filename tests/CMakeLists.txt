@@ -103,6 +103,12 @@ if(LAXRAY_PYTHON AND NOT LAXRAY_SANITIZE)
                                      ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/python)
   set_tests_properties(doc_snippets PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION "doc_snippets ok")
 endif()
+# scripts/optimality's test of the same scenes: legacy values of keys older results lack
+if(EXISTS /usr/bin/python3 AND LAXRAY_SOURCE_CHECKS)
+  add_test(NAME optimality_script COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/optimality_test.py
+                                          ${PROJECT_SOURCE_DIR})
+  set_tests_properties(optimality_script PROPERTIES PASS_REGULAR_EXPRESSION "optimality_test: all checks passed")
+endif()
 # scripts/protocol_fit's statistics and design, and its committed result's arithmetic
 if(EXISTS /usr/bin/python3 AND LAXRAY_SOURCE_CHECKS)
   add_test(NAME protocol_fit COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/protocol_fit_test.py
