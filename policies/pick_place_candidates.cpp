@@ -99,86 +99,177 @@ std::vector<Vec2> box_footprint(const BodyEstimate& b) {
   return {{b.x_min, b.z_front}, {b.x_max, b.z_front}, {b.x_max, b.z_back}, {b.x_min, b.z_back}};
 }
 
-std::vector<PickPlaceCandidate> pick_place_candidates(const Observation& obs,
-                                                      const SceneEstimate& est,
-                                                      const PickPlaceOptions& options) {
-  const std::vector<BodyEstimate> bodies = estimate_bodies(obs, est);
-  const Shelf& shelf = obs.shelf;
-  const double c = obs.blade_thickness, m = options.margin;
-  // the seen target as one more body the landing must keep clear of
-  std::vector<BodyEstimate> obstacles = bodies;
-  if (est.target_seen) {
-    BodyEstimate t;
-    t.x_min = est.target.x_min;
-    t.x_max = est.target.x_max;
-    t.z_front = est.target.z_front;
-    t.z_back = est.target.z_back;
-    t.base = 0;
-    t.top = obs.target.height;
-    obstacles.push_back(t);
+const char* place_check_name(PlaceCheck c) {
+  switch (c) {
+    case PlaceCheck::kOk:
+      return "ok";
+    case PlaceCheck::kNotSeen:
+      return "not_seen";
+    case PlaceCheck::kCovered:
+      return "covered";
+    case PlaceCheck::kNoSupport:
+      return "no_support";
+    case PlaceCheck::kWalls:
+      return "walls";
+    case PlaceCheck::kShelfHeight:
+      return "shelf_height";
+    case PlaceCheck::kSupportFace:
+      return "support_face";
+    case PlaceCheck::kOverlap:
+      return "overlap";
+    case PlaceCheck::kUnseen:
+      return "unseen";
   }
-  // the landing on the estimates: inside the walls, on the support's top face, clear of others
-  auto lands = [&](const BodyEstimate& placed, const BodyEstimate& picked,
-                   const BodyEstimate* support) {
+  return "?";
+}
+
+namespace {
+
+// The candidates' checks of one move, on the estimates (pick_place_candidates' (1)-(3)); the
+// first that fails is the answer
+struct PlaceJudge {
+  const Observation& obs;
+  const PickPlaceOptions& options;
+  std::vector<BodyEstimate> bodies, obstacles;
+
+  PlaceJudge(const Observation& o, const SceneEstimate& est, const PickPlaceOptions& opt)
+      : obs(o), options(opt), bodies(estimate_bodies(o, est)) {
+    // the seen target as one more body the landing must keep clear of
+    obstacles = bodies;
+    if (est.target_seen) {
+      BodyEstimate t;
+      t.x_min = est.target.x_min;
+      t.x_max = est.target.x_max;
+      t.z_front = est.target.z_front;
+      t.z_back = est.target.z_back;
+      t.base = 0;
+      t.top = obs.target.height;
+      obstacles.push_back(t);
+    }
+  }
+
+  const BodyEstimate* body(uint8_t label) const {
+    for (const BodyEstimate& b : bodies)
+      if (b.label == label) return &b;
+    return nullptr;
+  }
+
+  // (1): can b be picked (nothing seen rests on it)?
+  PlaceCheck pickable(const BodyEstimate& b) const {
+    if (!(b.height() > 0)) return PlaceCheck::kNotSeen;
+    for (const BodyEstimate& o : bodies)
+      if (seen_resting_on(o, b, options.rest_tolerance)) return PlaceCheck::kCovered;
+    return PlaceCheck::kOk;
+  }
+
+  // (2) the landing on the estimates: inside the walls, on the support's top face, clear of
+  // others
+  PlaceCheck lands(const BodyEstimate& placed, const BodyEstimate& picked,
+                   const BodyEstimate* support) const {
+    const Shelf& shelf = obs.shelf;
+    const double c = obs.blade_thickness, m = options.margin;
     if (placed.x_min < -shelf.width / 2 + c || placed.x_max > shelf.width / 2 - c ||
-        placed.z_front < 0 || placed.z_back > shelf.depth || placed.top > shelf.height)
-      return false;
+        placed.z_front < 0 || placed.z_back > shelf.depth)
+      return PlaceCheck::kWalls;
+    if (placed.top > shelf.height) return PlaceCheck::kShelfHeight;
     if (support && (placed.x_min < support->x_min + m || placed.x_max > support->x_max - m ||
                     placed.z_front < support->z_front + m || placed.z_back > support->z_back - m))
-      return false;
+      return PlaceCheck::kSupportFace;
     for (const BodyEstimate& o : obstacles) {
       if (o.label == picked.label && o.label != kNoObject) continue;
       if (support && o.label == support->label) continue;
       if (ranges_meet(placed.base, placed.top, o.base, o.top) && boxes_meet(placed, o, m))
-        return false;
+        return PlaceCheck::kOverlap;
     }
-    return true;
-  };
-  std::vector<PickPlaceCandidate> out;
-  for (const BodyEstimate& b : bodies) {
-    if (!(b.height() > 0)) continue;
-    // (1) nothing seen rests on it
-    bool covered = false;
-    for (const BodyEstimate& o : bodies)
-      covered = covered || seen_resting_on(o, b, options.rest_tolerance);
-    if (covered) continue;
+    return PlaceCheck::kOk;
+  }
+
+  // (2) and (3) for b moved by (dx, dz) onto `support` (null: the floor); fills `placed`
+  PlaceCheck place(const BodyEstimate& b, double dx, double dz, const BodyEstimate* support,
+                   BodyEstimate& placed) const {
+    const double base = support ? support->top : 0.0;
+    placed = translated(b, dx, dz, base);
+    const PlaceCheck l = lands(placed, b, support);
+    if (l != PlaceCheck::kOk) return l;
     const std::vector<Vec2> fp = box_footprint(b);
+    const std::vector<SweptPiece> sweep = pick_place_sweep(
+        {fp.data(), fp.size()}, b.base, b.height(), {dx, dz}, base, obs.shelf, obs.blade_thickness);
+    return seen_free(obs, sweep) ? PlaceCheck::kOk : PlaceCheck::kUnseen;
+  }
+};
+
+}  // namespace
+
+std::vector<PickPlaceCandidate> pick_place_candidates(const Observation& obs,
+                                                      const SceneEstimate& est,
+                                                      const PickPlaceOptions& options,
+                                                      std::vector<PlaceRejection>* rejected) {
+  const PlaceJudge judge(obs, est, options);
+  const Shelf& shelf = obs.shelf;
+  const double c = obs.blade_thickness, m = options.margin;
+  std::vector<PickPlaceCandidate> out;
+  for (const BodyEstimate& b : judge.bodies) {
+    const PlaceCheck can_pick = judge.pickable(b);
+    if (can_pick != PlaceCheck::kOk) {
+      if (rejected) rejected->push_back({b.label, kNoObject, 0, 0, can_pick});
+      continue;
+    }
     const double w = b.x_max - b.x_min, d = b.z_back - b.z_front;
     const double cx = 0.5 * (b.x_min + b.x_max), cz = 0.5 * (b.z_front + b.z_back);
-    // (2) and (3) for one place: the box centred at (x, z) on `support` (null: the floor)
+    // one place: the box centred at (x, z) on `support` (null: the floor)
     auto consider = [&](double x, double z, const BodyEstimate* support) {
-      const double base = support ? support->top : 0.0;
-      const BodyEstimate placed = translated(b, x - cx, z - cz, base);
-      if (!lands(placed, b, support)) return;
-      const std::vector<SweptPiece> sweep = pick_place_sweep(
-          {fp.data(), fp.size()}, b.base, b.height(), {x - cx, z - cz}, base, shelf, c);
-      if (!seen_free(obs, sweep)) return;
       PickPlaceCandidate k;
+      const PlaceCheck r = judge.place(b, x - cx, z - cz, support, k.placed);
+      const uint8_t onto = support ? support->label : kNoObject;
+      if (r != PlaceCheck::kOk) {
+        if (rejected) rejected->push_back({b.label, onto, x - cx, z - cz, r});
+        return;
+      }
       k.action.label = b.label;
       k.action.dx = x - cx;
       k.action.dz = z - cz;
-      k.action.onto = support ? support->label : kNoObject;
-      k.placed = placed;
+      k.action.onto = onto;
       out.push_back(k);
     };
     // floor spots: a grid of box centres over the usable interior
     const double x_lo = -shelf.width / 2 + c + w / 2 + m, x_hi = shelf.width / 2 - c - w / 2 - m;
     const double z_lo = d / 2 + m, z_hi = shelf.depth - d / 2 - m;
-    if (x_lo <= x_hi && z_lo <= z_hi)
+    if (x_lo <= x_hi && z_lo <= z_hi) {
       for (int iz = 0; iz < options.floor_z; ++iz)
         for (int ix = 0; ix < options.floor_x; ++ix) {
           const double fx = options.floor_x > 1 ? ix / double(options.floor_x - 1) : 0.5;
           const double fz = options.floor_z > 1 ? iz / double(options.floor_z - 1) : 0.5;
           consider(x_lo + fx * (x_hi - x_lo), z_lo + fz * (z_hi - z_lo), nullptr);
         }
+    } else if (rejected) {
+      rejected->push_back({b.label, kNoObject, 0, 0, PlaceCheck::kWalls});
+    }
     // restacks: centred on another seen object's top
     if (options.restack)
-      for (const BodyEstimate& s : bodies) {
+      for (const BodyEstimate& s : judge.bodies) {
         if (s.label == b.label || seen_resting_on(s, b, options.rest_tolerance)) continue;
         consider(0.5 * (s.x_min + s.x_max), 0.5 * (s.z_front + s.z_back), &s);
       }
   }
   return out;
+}
+
+PlaceCheck check_pick_place(const Observation& obs, const SceneEstimate& est,
+                            const PickPlaceOptions& options, const PickPlaceAction& action) {
+  const PlaceJudge judge(obs, est, options);
+  const BodyEstimate* b = judge.body(action.label);
+  if (!b) return PlaceCheck::kNotSeen;
+  const PlaceCheck can_pick = judge.pickable(*b);
+  if (can_pick != PlaceCheck::kOk) return can_pick;
+  const BodyEstimate* support = nullptr;
+  if (action.onto != kNoObject) {
+    support = judge.body(action.onto);
+    if (!support || support->label == b->label ||
+        seen_resting_on(*support, *b, options.rest_tolerance))
+      return PlaceCheck::kNoSupport;
+  }
+  BodyEstimate placed;
+  return judge.place(*b, action.dx, action.dz, support, placed);
 }
 
 std::vector<uint8_t> placed_columns(const Observation& obs, const PickPlaceCandidate& c) {

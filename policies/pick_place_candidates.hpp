@@ -53,9 +53,35 @@ struct PickPlaceCandidate {
 // the shelf; no overlap, `margin` apart, with any other body or the seen target whose height
 // range meets its own) and (3) the swept volume of the estimated body is seen free
 // (base/suction.hpp).
-std::vector<PickPlaceCandidate> pick_place_candidates(const Observation& obs,
-                                                      const SceneEstimate& est,
-                                                      const PickPlaceOptions& options);
+// Why a move is not a candidate: the first of the checks above that fails (a diagnostic's
+// census; the policies only need the candidates)
+enum class PlaceCheck {
+  kOk,
+  kNotSeen,      // no estimated body with that label (or one of no height)
+  kCovered,      // (1) something seen rests on it
+  kNoSupport,    // the support is not a seen body, the object itself or resting on it
+  kWalls,        // (2) outside the walls (no floor spot fits)
+  kShelfHeight,  // (2) its top above the shelf
+  kSupportFace,  // (2) not within the support's top face less the margin
+  kOverlap,      // (2) meets another body or the seen target
+  kUnseen,       // (3) the swept volume is not seen free
+};
+const char* place_check_name(PlaceCheck c);
+struct PlaceRejection {
+  uint8_t label = kNoObject, onto = kNoObject;
+  double dx = 0, dz = 0;
+  PlaceCheck why = PlaceCheck::kOk;
+};
+// `rejected`, when given, receives every move considered and refused (an unpickable object
+// once, with onto 0)
+std::vector<PickPlaceCandidate> pick_place_candidates(
+    const Observation& obs, const SceneEstimate& est, const PickPlaceOptions& options,
+    std::vector<PlaceRejection>* rejected = nullptr);
+
+// the checks of pick_place_candidates on any move: its estimated body moved by (dx, dz) onto
+// `onto` (the first check that fails, or kOk)
+PlaceCheck check_pick_place(const Observation& obs, const SceneEstimate& est,
+                            const PickPlaceOptions& options, const PickPlaceAction& action);
 
 // the image columns the placed body would show in (1 per column; obs's width): pixels where
 // its box lies in front of the observed surface or where the picked object is seen now

@@ -16,6 +16,24 @@ struct PickPlaceOptions {
 // its keys (each stacked policy's section includes them)
 const OptionTable<PickPlaceOptions>& pick_place_option_table();
 
+// The stacked policies' pushes (stacked_pushes.hpp): DAR's candidate pushes read the object
+// estimates as if everything stood on the floor; these read the estimated bodies' levels.
+struct StackedPushOptions {
+  // false: DAR's candidate pushes (candidates.hpp). true: level by level on the estimated bodies:
+  // the pushed object moves with every body seen resting on it (its group); only bodies whose
+  // height range overlaps a group member's (or the seen target) limit its run and its blade's
+  // slot; a pushed upper object stops at its support's estimated edge; the blade pushes at
+  // blade_height above the object's base
+  bool levels = false;
+  // also push each object on past the first body it meets, carrying the seen bodies in its way,
+  // until the row packs against the wall (or a body it cannot carry: one it would take off its
+  // support); the run is the wall's room less the met bodies' widths
+  bool chain = false;
+};
+
+// its keys (each stacked policy's section includes them)
+const OptionTable<StackedPushOptions>& stacked_push_option_table();
+
 // the actions a stacked policy chooses among: pushes and pick-and-places, or pushes only (the
 // ablation of the pick-and-places)
 enum class StackedActions { kAll, kPushes };

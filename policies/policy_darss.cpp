@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "laxray/policies/pick_place_candidates.hpp"
 #include "laxray/policies/policy_common.hpp"
+#include "laxray/policies/stacked_choice.hpp"
 
 namespace laxray {
 
@@ -15,13 +15,31 @@ const OptionTable<DarssOptions>& darss_option_table() {
     t.choice("actions", &D::actions,
              {{"all", StackedActions::kAll}, {"pushes", StackedActions::kPushes}},
              "pushes and pick-and-places, or pushes only (the ablation)")
-        .include(&D::pick_place, pick_place_option_table());
+        .include(&D::pick_place, pick_place_option_table())
+        .include(&D::pushes, stacked_push_option_table());
     return t;
   }();
   return table;
 }
 
 namespace {
+
+// the candidate that scores higher than d's action by more than 1e-12 (the first of equals), if
+// any, becomes d's action
+void take_best(const std::vector<StackedCandidate>& candidates, Decision& d) {
+  double best = d.has_action ? d.score : -INFINITY;
+  for (const StackedCandidate& c : candidates) {
+    if (!(c.score > best + 1e-12)) continue;
+    best = c.score;
+    d.has_action = true;
+    d.score = c.score;
+    d.kind = c.kind;
+    if (c.kind == ActionKind::kPush)
+      d.action = c.push.action;
+    else
+      d.pick_place = c.pick_place.action;
+  }
+}
 
 class DarssPolicy : public MemoryPolicy {
  public:
@@ -30,33 +48,30 @@ class DarssPolicy : public MemoryPolicy {
 
   Decision decide(const Observation& obs) override {
     Decision d = perceive(perception_, obs, memory_, true, nullptr, options_.history);
-    // the pushes exactly as DAR chooses them (its cover rule and tie rule included)
-    choose_by_area_reduction(obs, memory_, options_.candidates, true, d);
-    double best = d.has_action ? d.score : -INFINITY;
-    int candidates = d.candidates;
-    const SceneEstimate est = estimate_objects(obs);
+    const StackedPushOptions& sp = options_.darss.pushes;
+    SceneEstimate est;
+    if (!sp.levels) {
+      // the pushes exactly as DAR chooses them (its cover rule and tie rule included)
+      choose_by_area_reduction(obs, memory_, options_.candidates, true, d);
+      est = estimate_objects(obs);
+    } else {
+      // the level-aware pushes, by the same rule: the best area reduction, the first of ties
+      const CandidateSet set = policy_candidates(obs, memory_, options_.candidates);
+      est = set.estimate;
+      const std::vector<StackedPush> pushes =
+          stacked_policy_pushes(obs, est, memory_, options_.candidates, sp);
+      d.candidates = static_cast<int>(pushes.size());
+      take_best(scored_pushes(est, pushes, d.history_after), d);
+      remember_push(memory_, d, est);
+    }
+    int considered = 0;
     pick_memory_.update(est);
     // then the pick-and-places: one is chosen only when strictly better (ties: the push)
-    if (options_.darss.actions == StackedActions::kAll) {
-      for (const PickPlaceCandidate& c :
-           pick_place_candidates(obs, est, options_.darss.pick_place)) {
-        if (pick_memory_.is_futile(c.action, est)) continue;
-        ++candidates;
-        const std::vector<uint8_t> cols = placed_columns(obs, c);
-        // DAR's cover rule for places: never onto columns of a partly seen target
-        if (est.target_seen && covers_target(cols, est.target)) continue;
-        const double score =
-            pick_place_area_reduction(*est.find(c.action.label), cols, d.history_after);
-        if (score > best + 1e-12) {
-          best = score;
-          d.kind = ActionKind::kPickPlace;
-          d.pick_place = c.action;
-          d.has_action = true;
-          d.score = score;
-        }
-      }
-    }
-    d.candidates = candidates;
+    if (options_.darss.actions == StackedActions::kAll)
+      take_best(scored_pick_places(obs, est, options_.darss.pick_place, &pick_memory_,
+                                   d.history_after, &considered),
+                d);
+    d.candidates += considered;
     const bool pick = d.has_action && d.kind == ActionKind::kPickPlace;
     // a pick-and-place is no push whose futility the next decision checks
     if (pick) {
@@ -76,11 +91,6 @@ class DarssPolicy : public MemoryPolicy {
   }
 
  private:
-  static bool covers_target(const std::vector<uint8_t>& cols, const ObjectEstimate& target) {
-    for (int u = target.u_min; u <= target.u_max; ++u)
-      if (target.columns[static_cast<size_t>(u)] && cols[static_cast<size_t>(u)]) return true;
-    return false;
-  }
   PickPlaceMemory pick_memory_;
 };
 

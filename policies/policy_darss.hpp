@@ -14,6 +14,7 @@ namespace laxray {
 struct DarssOptions {
   StackedActions actions = StackedActions::kAll;
   PickPlaceOptions pick_place;
+  StackedPushOptions pushes;
 };
 
 // its keys (a scenario's "darss" object, docs/options.md)

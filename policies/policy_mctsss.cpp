@@ -10,8 +10,8 @@
 #include "laxray/perception/distribution.hpp"
 #include "laxray/perception/predict.hpp"
 #include "laxray/policies/lookahead.hpp"
-#include "laxray/policies/pick_place_candidates.hpp"
 #include "laxray/policies/policy_common.hpp"
+#include "laxray/policies/stacked_choice.hpp"
 
 namespace laxray {
 
@@ -27,7 +27,8 @@ const OptionTable<MctsssOptions>& mctsss_option_table() {
         .integer("depth", &M::depth, closed(1, 10), "actions along a simulated path")
         .real("exploration", &M::exploration, at_least(0), "UCT's constant c")
         .seed("seed", &M::seed, "base seed of the expansion order's draws (keyed by observation)")
-        .include(&M::pick_place, pick_place_option_table());
+        .include(&M::pick_place, pick_place_option_table())
+        .include(&M::pushes, stacked_push_option_table());
     return t;
   }();
   return table;
@@ -35,12 +36,8 @@ const OptionTable<MctsssOptions>& mctsss_option_table() {
 
 namespace {
 
-struct TreeAction {
-  ActionKind kind = ActionKind::kPush;
-  PushAction push;
-  PickPlaceCandidate pick_place;
-  double prior = 0;  // DAR's area reduction at the node: the expansion order
-};
+// a node's action; its score (DAR's area reduction at the node) is the expansion order
+using TreeAction = StackedCandidate;
 
 struct Node {
   std::shared_ptr<const Observation> obs;
@@ -55,13 +52,6 @@ struct Node {
   int visits = 0;
   double total = 0;
 };
-
-// does a placed box show in a column of the seen target?
-bool covers_target(const std::vector<uint8_t>& cols, const ObjectEstimate& target) {
-  for (int u = target.u_min; u <= target.u_max; ++u)
-    if (target.columns[static_cast<size_t>(u)] && cols[static_cast<size_t>(u)]) return true;
-  return false;
-}
 
 class MctsssPolicy : public MemoryPolicy {
  public:
@@ -108,7 +98,7 @@ class MctsssPolicy : public MemoryPolicy {
       d.score = c.total / c.visits;
       d.kind = a.kind;
       if (a.kind == ActionKind::kPush)
-        d.action = a.push;
+        d.action = a.push.action;
       else
         d.pick_place = a.pick_place.action;
     }
@@ -141,37 +131,32 @@ class MctsssPolicy : public MemoryPolicy {
       pushes = root_set->pushes;
     } else {
       est_storage = estimate_objects(obs);
-      pushes = candidate_pushes(obs, est_storage, options_.candidates);
+      if (!options_.mctsss.pushes.levels)
+        pushes = candidate_pushes(obs, est_storage, options_.candidates);
     }
     const SceneEstimate& est = root_set ? root_set->estimate : est_storage;
-    std::vector<TreeAction> acts;
-    for (const PushAction& p : pushes) {
-      const ObjectEstimate& o = *est.find(p.label);
-      if (covers_seen_target_more(est, o, p)) continue;
-      TreeAction a;
-      a.push = p;
-      a.prior = area_reduction(o, p, node.history);
-      acts.push_back(a);
-    }
+    const StackedPushOptions& sp = options_.mctsss.pushes;
+    std::vector<StackedPush> group_pushes;
+    // futile pushes are the root's only (the search's predicted nodes have no past)
+    static const SearchMemory no_memory;
+    if (sp.levels)
+      group_pushes =
+          stacked_policy_pushes(obs, est, root_set ? memory_ : no_memory, options_.candidates, sp);
+    else
+      for (const PushAction& p : pushes) group_pushes.push_back({p, {p.label}, {p.pixel_shift}});
+    std::vector<StackedCandidate> acts = scored_pushes(est, group_pushes, node.history);
     if (options_.mctsss.actions == StackedActions::kAll)
-      for (const PickPlaceCandidate& c :
-           pick_place_candidates(obs, est, options_.mctsss.pick_place)) {
-        if (root_set && pick_memory_.is_futile(c.action, est)) continue;
-        const std::vector<uint8_t> cols = placed_columns(obs, c);
-        if (est.target_seen && covers_target(cols, est.target)) continue;
-        TreeAction a;
-        a.kind = ActionKind::kPickPlace;
-        a.pick_place = c;
-        a.prior = pick_place_area_reduction(*est.find(c.action.label), cols, node.history);
-        acts.push_back(a);
-      }
+      for (StackedCandidate& c :
+           scored_pick_places(obs, est, options_.mctsss.pick_place,
+                              root_set ? &pick_memory_ : nullptr, node.history))
+        acts.push_back(std::move(c));
     std::vector<std::pair<double, size_t>> keyed;
     std::vector<double> draw(acts.size());
     for (size_t k = 0; k < acts.size(); ++k) draw[k] = rng.uniform();
     std::vector<size_t> order(acts.size());
     for (size_t k = 0; k < order.size(); ++k) order[k] = k;
     std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-      if (std::fabs(acts[a].prior - acts[b].prior) > 1e-12) return acts[a].prior > acts[b].prior;
+      if (std::fabs(acts[a].score - acts[b].score) > 1e-12) return acts[a].score > acts[b].score;
       return draw[a] < draw[b];
     });
     node.actions.clear();
@@ -185,7 +170,7 @@ class MctsssPolicy : public MemoryPolicy {
     if (a.kind == ActionKind::kPush) {
       NextObservationModel& model =
           options_.next_observation ? *options_.next_observation : image_model_;
-      return model.next(obs, a.push, changed);
+      return model.next(obs, a.push.action, changed);
     }
     Observation next = obs;
     const PickPlaceCandidate& c = a.pick_place;

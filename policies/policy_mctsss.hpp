@@ -22,6 +22,7 @@ struct MctsssOptions {
   double exploration = 0.5;  // UCT's constant c: Q + c sqrt(ln N / n)
   uint64_t seed = 0;
   PickPlaceOptions pick_place;
+  StackedPushOptions pushes;
 };
 
 // its keys (a scenario's "mctsss" object, docs/options.md)

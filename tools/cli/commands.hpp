@@ -33,6 +33,7 @@ Run add_report_command(CLI::App& app);
 Run add_optimal_command(CLI::App& app);
 Run add_options_command(CLI::App& app);
 Run add_policies_command(CLI::App& app);
+Run add_stacked_failures_command(CLI::App& app);
 
 // trace.json and filmstrip.png of a rollout (with frames) in `out` (which exists)
 void write_rollout_files(const Scene& scene, const RolloutResult& r, const std::string& scene_path,

@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   add(laxray::cli::add_optimal_command);
   add(laxray::cli::add_options_command);
   add(laxray::cli::add_policies_command);
+  add(laxray::cli::add_stacked_failures_command);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
