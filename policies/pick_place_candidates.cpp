@@ -21,7 +21,10 @@ const OptionTable<PickPlaceOptions>& pick_place_option_table() {
         .real("place_margin", &O::margin, closed(0, 0.1),
               "m, kept inside a support's estimated top face and between estimated bodies")
         .real("rest_tolerance", &O::rest_tolerance, closed(0, 0.1),
-              "m, a body seen with its base this far below another's top or higher rests on it");
+              "m, a body seen with its base this far below another's top or higher rests on it")
+        .real("revisit_radius", &O::revisit_radius, closed(0, 0.2),
+              "m; > 0: no pick-and-place or level-aware push sets an object down within this of "
+              "a place it left earlier in the search (0: off)");
     return t;
   }();
   return table;
@@ -381,12 +384,30 @@ void PickPlaceMemory::remember(const PickPlaceAction* chosen, const SceneEstimat
   }
 }
 
+void PickPlaceMemory::visit(uint8_t label, const SceneEstimate& est) {
+  if (const ObjectEstimate* o = est.find(label))
+    visited.push_back({label, 0.5 * (o->x_min + o->x_max), o->z_front});
+}
+
+bool PickPlaceMemory::revisits(uint8_t label, double dx, double dz, double radius,
+                               const SceneEstimate& est) const {
+  if (!(radius > 0)) return false;
+  const ObjectEstimate* o = est.find(label);
+  if (!o) return false;
+  const double x = 0.5 * (o->x_min + o->x_max) + dx, z = o->z_front + dz;
+  for (const Visit& v : visited)
+    if (v.label == label && std::hypot(v.x - x, v.z - z) < radius) return true;
+  return false;
+}
+
 void PickPlaceMemory::save(std::map<std::string, std::vector<double>>& state) const {
-  std::vector<double> l, f;
+  std::vector<double> l, f, v;
   if (has_last) put(l, last);
   for (const Attempt& a : futile) put(f, a);
+  for (const Visit& x : visited) v.insert(v.end(), {double(x.label), x.x, x.z});
   state["pick_place_last"] = l;
   state["pick_place_futile"] = f;
+  state["pick_place_visited"] = v;
 }
 
 void PickPlaceMemory::restore(const std::map<std::string, std::vector<double>>& state,
@@ -406,11 +427,21 @@ void PickPlaceMemory::restore(const std::map<std::string, std::vector<double>>& 
   }
   for (size_t i = 0; i < f.size(); i += 10)
     m.futile.push_back(take(f, i, source + ".pick_place_futile"));
+  const std::vector<double>& v = state.at("pick_place_visited");
+  if (v.size() % 3 != 0) throw Error(source + ".pick_place_visited: 3 numbers per place expected");
+  for (size_t i = 0; i < v.size(); i += 3) {
+    if (!(v[i] >= 0 && v[i] <= 255) || v[i] != std::floor(v[i]))
+      throw Error(source + ".pick_place_visited: labels must be integers in [0, 255]");
+    if (!std::isfinite(v[i + 1]) || !std::isfinite(v[i + 2]))
+      throw Error(source + ".pick_place_visited: places must be finite");
+    m.visited.push_back({static_cast<uint8_t>(v[i]), v[i + 1], v[i + 2]});
+  }
   *this = std::move(m);
 }
 
 const std::vector<std::string>& PickPlaceMemory::keys() {
-  static const std::vector<std::string> k = {"pick_place_last", "pick_place_futile"};
+  static const std::vector<std::string> k = {"pick_place_last", "pick_place_futile",
+                                             "pick_place_visited"};
   return k;
 }
 

@@ -101,12 +101,25 @@ struct PickPlaceMemory {
   bool has_last = false;
   Attempt last;
   std::vector<Attempt> futile;
+  // where each moved object was seen before each of its moves in this search (label, the
+  // estimate's lateral centre and seen front), for the revisit rule (revisits)
+  struct Visit {
+    uint8_t label = kNoObject;
+    double x = 0, z = 0;
+  };
+  std::vector<Visit> visited;
+  // remember where `label` stands now (it is about to be moved)
+  void visit(uint8_t label, const SceneEstimate& est);
+  // would moving `label` by (dx, dz) set it within `radius` (lateral centre and seen front) of
+  // a place it was seen at before one of its earlier moves? (never, with radius 0)
+  bool revisits(uint8_t label, double dx, double dz, double radius, const SceneEstimate& est) const;
   // at a new observation: was the last one futile? drop those whose object's mask changed
   void update(const SceneEstimate& est);
   bool is_futile(const PickPlaceAction& a, const SceneEstimate& est) const;
   // the decision's pick-and-place (or none: a push was chosen)
   void remember(const PickPlaceAction* chosen, const SceneEstimate& est);
-  // state keys "pick_place_last" (0 or 10 numbers) and "pick_place_futile" (10 per attempt)
+  // state keys "pick_place_last" (0 or 10 numbers), "pick_place_futile" (10 per attempt) and
+  // "pick_place_visited" (3 per place: label, x, z)
   void save(std::map<std::string, std::vector<double>>& state) const;
   void restore(const std::map<std::string, std::vector<double>>& state, const std::string& source);
   static const std::vector<std::string>& keys();

@@ -11,6 +11,9 @@ struct PickPlaceOptions {
   bool restack = true;   // also the tops of other seen objects
   double margin = 0.01;  // m, kept inside a support's estimated top face and between objects
   double rest_tolerance = 0.01;  // m, how far below another's top a base may be seen and rest on it
+  // m; > 0: no move (pick-and-place, or level-aware push) that sets an object down within this
+  // of a place it left earlier in the search (PickPlaceMemory::revisits); 0: off
+  double revisit_radius = 0;
 };
 
 // its keys (each stacked policy's section includes them)

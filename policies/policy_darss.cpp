@@ -61,7 +61,8 @@ class DarssPolicy : public MemoryPolicy {
       const std::vector<StackedPush> pushes =
           stacked_policy_pushes(obs, est, memory_, options_.candidates, sp);
       d.candidates = static_cast<int>(pushes.size());
-      take_best(scored_pushes(est, pushes, d.history_after), d);
+      take_best(
+          scored_pushes(est, pushes, d.history_after, &pick_memory_, options_.darss.pick_place), d);
       remember_push(memory_, d, est);
     }
     int considered = 0;
@@ -79,6 +80,9 @@ class DarssPolicy : public MemoryPolicy {
       memory_.has_last = false;
     }
     pick_memory_.remember(pick ? &d.pick_place : nullptr, est);
+    // where the moved object stood, for the revisit rule
+    if (d.has_action && options_.darss.pick_place.revisit_radius > 0)
+      pick_memory_.visit(pick ? d.pick_place.label : d.action.label, est);
     return d;
   }
 

@@ -106,6 +106,9 @@ class MctsssPolicy : public MemoryPolicy {
     remember_push(memory_, d, set.estimate);
     if (pick) memory_.has_last = false;
     pick_memory_.remember(pick ? &d.pick_place : nullptr, set.estimate);
+    // where the moved object stood, for the revisit rule
+    if (d.has_action && m.pick_place.revisit_radius > 0)
+      pick_memory_.visit(pick ? d.pick_place.label : d.action.label, set.estimate);
     nodes_.clear();
     return d;
   }
@@ -144,7 +147,9 @@ class MctsssPolicy : public MemoryPolicy {
           stacked_policy_pushes(obs, est, root_set ? memory_ : no_memory, options_.candidates, sp);
     else
       for (const PushAction& p : pushes) group_pushes.push_back({p, {p.label}, {p.pixel_shift}});
-    std::vector<StackedCandidate> acts = scored_pushes(est, group_pushes, node.history);
+    std::vector<StackedCandidate> acts =
+        scored_pushes(est, group_pushes, node.history, root_set ? &pick_memory_ : nullptr,
+                      options_.mctsss.pick_place);
     if (options_.mctsss.actions == StackedActions::kAll)
       for (StackedCandidate& c :
            scored_pick_places(obs, est, options_.mctsss.pick_place,

@@ -21,7 +21,10 @@ std::vector<StackedCandidate> scored_pick_places(const Observation& obs, const S
   std::vector<StackedCandidate> out;
   int n = 0;
   for (const PickPlaceCandidate& c : pick_place_candidates(obs, est, options)) {
-    if (memory && memory->is_futile(c.action, est)) continue;
+    if (memory &&
+        (memory->is_futile(c.action, est) ||
+         memory->revisits(c.action.label, c.action.dx, c.action.dz, options.revisit_radius, est)))
+      continue;
     ++n;
     const std::vector<uint8_t> cols = placed_columns(obs, c);
     // DAR's cover rule for places: never onto columns of a partly seen target
@@ -38,9 +41,14 @@ std::vector<StackedCandidate> scored_pick_places(const Observation& obs, const S
 
 std::vector<StackedCandidate> scored_pushes(const SceneEstimate& est,
                                             const std::vector<StackedPush>& pushes,
-                                            const std::vector<double>& p) {
+                                            const std::vector<double>& p,
+                                            const PickPlaceMemory* memory,
+                                            const PickPlaceOptions& options) {
   std::vector<StackedCandidate> out;
   for (const StackedPush& s : pushes) {
+    if (memory &&
+        memory->revisits(s.action.label, s.action.distance, 0, options.revisit_radius, est))
+      continue;
     bool covers = false;
     for (size_t k = 0; k < s.moved.size() && !covers; ++k) {
       const ObjectEstimate* o = est.find(s.moved[k]);

@@ -20,10 +20,10 @@ struct StackedCandidate {
   double score = 0;               // DAR's area reduction on the distribution
 };
 
-// the pick-and-place candidates (pick_place_candidates) that are not futile in `memory` (none
-// dropped without one), with none whose placed box shows in a column of the partly seen target
-// (DAR's cover rule for places), scored by pick_place_area_reduction on p; `considered` counts
-// the non-futile ones
+// the pick-and-place candidates (pick_place_candidates) that are not futile in `memory` nor
+// revisits of a place (options.revisit_radius; none dropped without a memory), with none whose
+// placed box shows in a column of the partly seen target (DAR's cover rule for places), scored by
+// pick_place_area_reduction on p; `considered` counts the non-futile ones
 std::vector<StackedCandidate> scored_pick_places(const Observation& obs, const SceneEstimate& est,
                                                  const PickPlaceOptions& options,
                                                  const PickPlaceMemory* memory,
@@ -31,10 +31,14 @@ std::vector<StackedCandidate> scored_pick_places(const Observation& obs, const S
                                                  int* considered = nullptr);
 
 // the pushes `pushes` with none that moves a body in front of a partly seen target over more of
-// its columns (DAR's cover rule, for each moved body), scored by group_area_reduction on p
+// its columns (DAR's cover rule, for each moved body) and, with a memory, none that sets its
+// object back within options.revisit_radius of a place it left (revisits), scored by
+// group_area_reduction on p
 std::vector<StackedCandidate> scored_pushes(const SceneEstimate& est,
                                             const std::vector<StackedPush>& pushes,
-                                            const std::vector<double>& p);
+                                            const std::vector<double>& p,
+                                            const PickPlaceMemory* memory = nullptr,
+                                            const PickPlaceOptions& options = {});
 
 // the level-aware pushes of stacked_pushes less those candidates.futile_memory drops (the
 // memory's futile pushes: the same object and side), as policy_candidates does for DAR's

@@ -63,7 +63,10 @@ struct LevelWorld {
       if (bodies[i].base <= kRest) continue;
       // the direct support: the highest top it is seen resting on
       for (size_t j = 0; j < n; ++j)
+        // a strictly lower base keeps the supports acyclic (slivers of little seen height can
+        // each be seen resting on the other)
         if (j != i && seen_resting_on(bodies[i], bodies[j], kRest) &&
+            bodies[j].base < bodies[i].base &&
             (support[i] < 0 || bodies[j].top > bodies[static_cast<size_t>(support[i])].top))
           support[i] = static_cast<int>(j);
     }

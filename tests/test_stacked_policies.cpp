@@ -14,6 +14,7 @@
 #include "laxray/engine/env_privileged.hpp"
 #include "laxray/engine/generator.hpp"
 #include "laxray/policies/pick_place_candidates.hpp"
+#include "laxray/policies/stacked_pushes.hpp"
 
 using namespace laxray;
 using laxray::test::Builder;
@@ -103,6 +104,123 @@ TEST_CASE("candidate pick-and-places of a hand-made stacked scene", "[stacked_po
     CHECK(k.action.label == cube);
     CHECK(k.action.onto == kNoObject);
   }
+}
+
+TEST_CASE("level-aware pushes of a hand-made stacked scene", "[stacked_policies]") {
+  const Builder b = stacked_scene();
+  const Observation obs = test::observe(b.scene);
+  const SceneEstimate est = estimate_objects(obs);
+  const uint8_t base = seg_id_of_object(0), cube = seg_id_of_object(1);
+  CandidateOptions candidates;
+  // off: DAR's candidate pushes, which give the base and the cube no room (their estimated
+  // boxes overlap in the floor plane)
+  StackedPushOptions options;
+  const std::vector<PushAction> dar = candidate_pushes(obs, est, candidates);
+  const std::vector<PushAction> off = stacked_candidate_pushes(obs, est, candidates, options);
+  REQUIRE(off.size() == dar.size());
+  for (size_t k = 0; k < dar.size(); ++k) {
+    CHECK(off[k].label == dar[k].label);
+    CHECK(off[k].distance == dar[k].distance);
+    CHECK(dar[k].label != base);
+    CHECK(dar[k].label != cube);
+  }
+  // on: the base is pushed with the cube on it, the cube slides on the base up to its edge (the
+  // cube's x in [-0.14, -0.06] on the base's [-0.20, 0]: 0.06 m either way)
+  options.levels = true;
+  bool base_push = false;
+  int cube_pushes = 0;
+  for (const StackedPush& p : stacked_pushes(obs, est, candidates, options)) {
+    INFO("label " << int(p.action.label) << " distance " << p.action.distance);
+    REQUIRE(p.moved.size() == p.shifts.size());
+    CHECK(p.moved[0] == p.action.label);
+    if (p.action.label == base) {
+      base_push = true;
+      CHECK(p.moved == std::vector<uint8_t>{base, cube});
+    }
+    if (p.action.label == cube) {
+      ++cube_pushes;
+      CHECK(p.moved.size() == 1);
+      CHECK(std::fabs(p.action.distance) == Approx(0.06).margin(0.006));
+      CHECK(p.action.q_shelf[1] == Approx(0.10 + candidates.blade_height).margin(0.01));
+    }
+    // the engine moves what the push is predicted to move, and keeps every stack valid
+    Env env;
+    env.reset(b.scene, 1);
+    env.observe();
+    const EnvStep r = env.step(p.action);
+    CHECK(std::fabs(r.actual_distance) > 0.5 * std::fabs(p.action.distance));
+    CHECK(std::fabs(r.actual_distance) <= std::fabs(p.action.distance) + 1e-9);
+    CHECK(r.carried == static_cast<int>(p.moved.size()));
+    validate_scene({b.scene.model, env_state(env)});
+  }
+  CHECK(base_push);
+  CHECK(cube_pushes == 2);
+}
+
+TEST_CASE("chain pushes carry a seen row to the wall", "[stacked_policies]") {
+  // three 0.08 m wide, 0.25 m tall floor boxes 2 cm apart, the target hidden behind them
+  Builder b;
+  b.scene.model.camera = stacked_camera();
+  for (double x : {-0.18, -0.08, 0.02})
+    b.add(ObjectKind::kCuboid, box_footprint(0.08, 0.06), x, 0.10, 0.25);
+  b.target(-0.08, 0.30);
+  validate_scene(b.scene);
+  const Observation obs = test::observe(b.scene);
+  const SceneEstimate est = estimate_objects(obs);
+  CandidateOptions candidates;
+  StackedPushOptions options;
+  options.levels = true;
+  // without chains the first box runs only up to the second
+  for (const StackedPush& p : stacked_pushes(obs, est, candidates, options))
+    if (p.action.label == seg_id_of_object(0) && p.action.distance > 0)
+      CHECK(p.action.distance == Approx(0.02).margin(0.004));
+  options.chain = true;
+  const StackedPush* chain = nullptr;
+  std::vector<StackedPush> pushes = stacked_pushes(obs, est, candidates, options);
+  for (const StackedPush& p : pushes)
+    if (p.action.label == seg_id_of_object(0) && p.action.distance > 0 && p.moved.size() > 1)
+      chain = &p;
+  REQUIRE(chain);
+  // it meets the second box after 2 cm and the third after 4 cm; the row then has the third
+  // box's 0.19 m to the wall (x = 0.25): 0.23 m, the later ones moving less
+  CHECK(chain->moved.size() == 3);
+  CHECK(chain->action.distance == Approx(0.23).margin(0.008));
+  CHECK(chain->shifts[0] > chain->shifts[1]);
+  CHECK(chain->shifts[1] > chain->shifts[2]);
+  Env env;
+  env.reset(b.scene, 1);
+  env.observe();
+  const EnvStep r = env.step(chain->action);
+  CHECK(r.carried == 3);
+  CHECK(env_state(env).x[2] == Approx(0.21).margin(0.008));
+  validate_scene({b.scene.model, env_state(env)});
+}
+
+TEST_CASE("the revisit rule remembers where moved objects stood", "[stacked_policies]") {
+  const Builder b = stacked_scene();
+  const Observation obs = test::observe(b.scene);
+  const SceneEstimate est = estimate_objects(obs);
+  const uint8_t cube = seg_id_of_object(1);
+  PickPlaceMemory m;
+  CHECK_FALSE(m.revisits(cube, 0, 0, 0.03, est));
+  m.visit(cube, est);
+  // back where it stood (a move of 0 from here), within 3 cm, and not with the rule off
+  CHECK(m.revisits(cube, 0, 0, 0.03, est));
+  CHECK(m.revisits(cube, 0.02, 0.01, 0.03, est));
+  CHECK_FALSE(m.revisits(cube, 0.05, 0, 0.03, est));
+  CHECK_FALSE(m.revisits(cube, 0, 0, 0, est));
+  CHECK_FALSE(m.revisits(seg_id_of_object(0), 0, 0, 0.03, est));
+  // kept in plan --state, and refused when malformed
+  std::map<std::string, std::vector<double>> state;
+  m.save(state);
+  PickPlaceMemory back;
+  back.restore(state, "state");
+  REQUIRE(back.visited.size() == 1);
+  CHECK(back.visited[0].label == cube);
+  CHECK(back.visited[0].x == m.visited[0].x);
+  state["pick_place_visited"].push_back(1);
+  CHECK_THROWS_WITH(back.restore(state, "state"),
+                    Catch::Contains("pick_place_visited: 3 numbers per place"));
 }
 
 namespace {
@@ -219,6 +337,7 @@ TEST_CASE("darss and mctsss are deterministic across threads, and darss with pus
   // the pushes-only ablation is DAR itself
   PolicyOptions pushes = options;
   pushes.darss.actions = StackedActions::kPushes;
+  pushes.darss.pushes = StackedPushOptions{};  // DAR's candidate pushes
   const std::vector<std::string> a = serial("darss", pushes, true);
   const std::vector<std::string> b = serial("dar", options, true);
   CHECK(a == b);
