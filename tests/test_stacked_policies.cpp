@@ -115,6 +115,8 @@ TEST_CASE("level-aware pushes of a hand-made stacked scene", "[stacked_policies]
   // off: DAR's candidate pushes, which give the base and the cube no room (their estimated
   // boxes overlap in the floor plane)
   StackedPushOptions options;
+  options.levels = false;
+  options.chain = false;
   const std::vector<PushAction> dar = candidate_pushes(obs, est, candidates);
   const std::vector<PushAction> off = stacked_candidate_pushes(obs, est, candidates, options);
   REQUIRE(off.size() == dar.size());
@@ -170,6 +172,7 @@ TEST_CASE("chain pushes carry a seen row to the wall", "[stacked_policies]") {
   CandidateOptions candidates;
   StackedPushOptions options;
   options.levels = true;
+  options.chain = false;
   // without chains the first box runs only up to the second
   for (const StackedPush& p : stacked_pushes(obs, est, candidates, options))
     if (p.action.label == seg_id_of_object(0) && p.action.distance > 0)
@@ -229,8 +232,8 @@ struct Counts {
   int picks = 0, placed = 0, refused = 0;
 };
 
-// an Env loop of `policy` on generated stacked scenes: after every step the target is where it
-// was; the pick-and-places' outcomes counted
+// an Env loop of `policy` on generated stacked scenes: after every pick-and-place the target is
+// where it was before it; the pick-and-places' outcomes counted
 Counts stacked_loop(const std::string& policy, int scenes, int budget) {
   GeneratorConfig g;
   g.stacked = true;
@@ -251,9 +254,10 @@ Counts stacked_loop(const std::string& policy, int scenes, int budget) {
     for (size_t k = 0; k < scene.model.object_count(); ++k)
       if (scene.model.kind[k] == ObjectKind::kTarget) t = static_cast<int>(k);
     (void)target;
-    const double tx = scene.state.x[static_cast<size_t>(t)],
-                 tz = scene.state.z[static_cast<size_t>(t)];
     for (int s = 0; s < budget && !env.done(); ++s) {
+      // where the target is before the step (a push may carry it, as in the flat world)
+      const double tx = env_state(env).x[static_cast<size_t>(t)],
+                   tz = env_state(env).z[static_cast<size_t>(t)];
       const Decision d = p->decide(env.observe());
       if (!d.has_action) break;
       const EnvStep r = env.step(d.chosen());
@@ -337,7 +341,8 @@ TEST_CASE("darss and mctsss are deterministic across threads, and darss with pus
   // the pushes-only ablation is DAR itself
   PolicyOptions pushes = options;
   pushes.darss.actions = StackedActions::kPushes;
-  pushes.darss.pushes = StackedPushOptions{};  // DAR's candidate pushes
+  pushes.darss.pushes.levels = false;  // DAR's candidate pushes
+  pushes.darss.pushes.chain = false;
   const std::vector<std::string> a = serial("darss", pushes, true);
   const std::vector<std::string> b = serial("dar", options, true);
   CHECK(a == b);
