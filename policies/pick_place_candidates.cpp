@@ -197,6 +197,15 @@ struct PlaceJudge {
     const std::vector<Vec2> fp = box_footprint(b);
     const std::vector<SweptPiece> sweep = pick_place_sweep(
         {fp.data(), fp.size()}, b.base, b.height(), {dx, dz}, base, obs.shelf, obs.blade_thickness);
+    // First the landing slab alone: the lowering column's lowest h (its footprint and base, the
+    // picked body's height), where a place behind others is unseen. It lies inside the column,
+    // so where it is not seen free neither is the sweep (a ray meeting it meets the column and
+    // leaves the column no nearer), and the slab's few rows spare the whole sweep's pixels.
+    if (!sweep.empty() && sweep.back().base == base && sweep.back().height > b.height()) {
+      std::vector<SweptPiece> slab = {sweep.back()};
+      slab[0].height = b.height();
+      if (!seen_free(obs, slab)) return PlaceCheck::kUnseen;
+    }
     return seen_free(obs, sweep) ? PlaceCheck::kOk : PlaceCheck::kUnseen;
   }
 };

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "laxray/base/camera.hpp"
+#include "laxray/base/empty_depth_cache.hpp"
 #include "laxray/base/rng.hpp"
 #include "laxray/perception/distribution.hpp"
 #include "laxray/perception/predict.hpp"
@@ -64,7 +65,8 @@ class MctsssPolicy : public MemoryPolicy {
     const CandidateSet set = policy_candidates(obs, memory_, options_.candidates);
     pick_memory_.update(set.estimate);
     const MctsssOptions& m = options_.mctsss;
-    empty_depth_ = empty_shelf_depth(obs.camera, obs.shelf);
+    // the empty shelf behind a picked object: computed once per set-up, not per decision
+    empty_depth_ = &empty_cache_.of(obs);
     nodes_.clear();
     Node root;
     root.obs = std::make_shared<const Observation>(obs);
@@ -187,7 +189,7 @@ class MctsssPolicy : public MemoryPolicy {
         const size_t p = static_cast<size_t>(v) * W + u;
         if (next.labels[p] != c.action.label) continue;
         next.labels[p] = kNoObject;
-        next.depth[p] = empty_depth_[p];
+        next.depth[p] = (*empty_depth_)[p];
       }
     // its estimated box drawn where it lands
     const PinholeCamera cam(obs.camera);
@@ -281,7 +283,8 @@ class MctsssPolicy : public MemoryPolicy {
 
   PickPlaceMemory pick_memory_;
   ImagePrediction image_model_;
-  std::vector<float> empty_depth_;
+  EmptyDepthCache empty_cache_;
+  const std::vector<float>* empty_depth_ = nullptr;
   std::vector<Node> nodes_;
   double c0_ = 0;
 };
