@@ -134,6 +134,7 @@ struct PlaceJudge {
   const Observation& obs;
   const PickPlaceOptions& options;
   std::vector<BodyEstimate> bodies, obstacles;
+  mutable std::map<uint8_t, bool> lift_free_;  // each picked object's lift column seen free?
 
   PlaceJudge(const Observation& o, const SceneEstimate& est, const PickPlaceOptions& opt)
       : obs(o), options(opt), bodies(estimate_bodies(o, est)) {
@@ -206,7 +207,20 @@ struct PlaceJudge {
       slab[0].height = b.height();
       if (!seen_free(obs, slab)) return PlaceCheck::kUnseen;
     }
-    return seen_free(obs, sweep) ? PlaceCheck::kOk : PlaceCheck::kUnseen;
+    // The lift column (over the pick, the same for every place of the object; the sweep's first
+    // piece when the band's top is above the object's top, pick_place_sweep's own test) is
+    // tested once per object; seen_free of the sweep is that of each of its pieces.
+    std::vector<SweptPiece> rest = sweep;
+    const bool has_lift =
+        obs.shelf.height - obs.blade_thickness > b.base + b.height() && !sweep.empty();
+    if (has_lift) {
+      auto it = lift_free_.find(b.label);
+      if (it == lift_free_.end())
+        it = lift_free_.emplace(b.label, seen_free(obs, {sweep.front()})).first;
+      if (!it->second) return PlaceCheck::kUnseen;
+      rest.erase(rest.begin());
+    }
+    return seen_free(obs, rest) ? PlaceCheck::kOk : PlaceCheck::kUnseen;
   }
 };
 
