@@ -41,9 +41,9 @@ void take_best(const std::vector<StackedCandidate>& candidates, Decision& d) {
   }
 }
 
-class DarssPolicy : public MemoryPolicy {
+class DarssPolicy : public StackedPolicy {
  public:
-  using MemoryPolicy::MemoryPolicy;
+  using StackedPolicy::StackedPolicy;
   std::string name() const override { return "darss"; }
 
   Decision decide(const Observation& obs) override {
@@ -73,29 +73,9 @@ class DarssPolicy : public MemoryPolicy {
                                    d.history_after, &considered),
                 d);
     d.candidates += considered;
-    const bool pick = d.has_action && d.kind == ActionKind::kPickPlace;
-    // a pick-and-place is no push whose futility the next decision checks
-    if (pick) {
-      d.action = PushAction{};
-      memory_.has_last = false;
-    }
-    pick_memory_.remember(pick ? &d.pick_place : nullptr, est);
-    // where the moved object stood, for the revisit rule
-    if (d.has_action && options_.darss.pick_place.revisit_radius > 0)
-      pick_memory_.visit(pick ? d.pick_place.label : d.action.label, est);
+    finish_decision(d, est, options_.darss.pick_place);
     return d;
   }
-
- protected:
-  void reset_own() override { pick_memory_ = PickPlaceMemory{}; }
-  std::vector<std::string> own_keys() const override { return PickPlaceMemory::keys(); }
-  void save_own(PolicyState& s) const override { pick_memory_.save(s); }
-  void restore_own(const PolicyState& s, const std::string& source) override {
-    pick_memory_.restore(s, source);
-  }
-
- private:
-  PickPlaceMemory pick_memory_;
 };
 
 }  // namespace

@@ -54,9 +54,9 @@ struct Node {
   double total = 0;
 };
 
-class MctsssPolicy : public MemoryPolicy {
+class MctsssPolicy : public StackedPolicy {
  public:
-  using MemoryPolicy::MemoryPolicy;
+  using StackedPolicy::StackedPolicy;
   std::string name() const override { return "mctsss"; }
 
   Decision decide(const Observation& obs) override {
@@ -104,23 +104,10 @@ class MctsssPolicy : public MemoryPolicy {
       else
         d.pick_place = a.pick_place.action;
     }
-    const bool pick = d.has_action && d.kind == ActionKind::kPickPlace;
     remember_push(memory_, d, set.estimate);
-    if (pick) memory_.has_last = false;
-    pick_memory_.remember(pick ? &d.pick_place : nullptr, set.estimate);
-    // where the moved object stood, for the revisit rule
-    if (d.has_action && m.pick_place.revisit_radius > 0)
-      pick_memory_.visit(pick ? d.pick_place.label : d.action.label, set.estimate);
+    finish_decision(d, set.estimate, m.pick_place);
     nodes_.clear();
     return d;
-  }
-
- protected:
-  void reset_own() override { pick_memory_ = PickPlaceMemory{}; }
-  std::vector<std::string> own_keys() const override { return PickPlaceMemory::keys(); }
-  void save_own(PolicyState& s) const override { pick_memory_.save(s); }
-  void restore_own(const PolicyState& s, const std::string& source) override {
-    pick_memory_.restore(s, source);
   }
 
  private:
@@ -281,7 +268,6 @@ class MctsssPolicy : public MemoryPolicy {
     }
   }
 
-  PickPlaceMemory pick_memory_;
   ImagePrediction image_model_;
   EmptyDepthCache empty_cache_;
   const std::vector<float>* empty_depth_ = nullptr;

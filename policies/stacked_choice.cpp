@@ -81,4 +81,16 @@ std::vector<StackedPush> stacked_policy_pushes(const Observation& obs, const Sce
   return out;
 }
 
+void StackedPolicy::finish_decision(Decision& d, const SceneEstimate& est,
+                                    const PickPlaceOptions& options) {
+  const bool pick = d.has_action && d.kind == ActionKind::kPickPlace;
+  if (pick) {
+    d.action = PushAction{};
+    memory_.has_last = false;
+  }
+  pick_memory_.remember(pick ? &d.pick_place : nullptr, est);
+  if (d.has_action && options.revisit_radius > 0)
+    pick_memory_.visit(pick ? d.pick_place.label : d.action.label, est);
+}
+
 }  // namespace laxray

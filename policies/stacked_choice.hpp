@@ -8,6 +8,7 @@
 #include "laxray/base/observation.hpp"
 #include "laxray/perception/objects.hpp"
 #include "laxray/policies/pick_place_candidates.hpp"
+#include "laxray/policies/policy_common.hpp"
 #include "laxray/policies/search_memory.hpp"
 #include "laxray/policies/stacked_pushes.hpp"
 
@@ -46,5 +47,26 @@ std::vector<StackedPush> stacked_policy_pushes(const Observation& obs, const Sce
                                                const SearchMemory& memory,
                                                const CandidateOptions& candidates,
                                                const StackedPushOptions& options);
+
+// DARSS's and MCTSSS's base: the search memory plus the pick-and-places' (futile ones, the places
+// left), cleared, saved and restored with it
+class StackedPolicy : public MemoryPolicy {
+ public:
+  using MemoryPolicy::MemoryPolicy;
+
+ protected:
+  void reset_own() override { pick_memory_ = PickPlaceMemory{}; }
+  std::vector<std::string> own_keys() const override { return PickPlaceMemory::keys(); }
+  void save_own(PolicyState& s) const override { pick_memory_.save(s); }
+  void restore_own(const PolicyState& s, const std::string& source) override {
+    pick_memory_.restore(s, source);
+  }
+  // after the choice: a pick-and-place is no push whose futility the next decision checks (d's
+  // push cleared); the pick-and-place remembered for its futility; where the moved object stood
+  // remembered for the revisit rule (revisit_radius > 0)
+  void finish_decision(Decision& d, const SceneEstimate& est, const PickPlaceOptions& options);
+
+  PickPlaceMemory pick_memory_;
+};
 
 }  // namespace laxray
