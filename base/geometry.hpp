@@ -81,6 +81,12 @@ struct Box2 {
   double min_x = kInf, min_z = kInf, max_x = -kInf, max_z = -kInf;
 };
 Box2 polygon_bounds(PolygonView p);
+// true when the boxes are apart: a positive gap along x or z. Two convex polygons inside apart
+// boxes are apart too, so polygons_overlap is false for them at any tolerance >= 0 (a quick
+// rejection before it)
+inline bool boxes_apart(const Box2& a, const Box2& b) {
+  return a.max_x < b.min_x || b.max_x < a.min_x || a.max_z < b.min_z || b.max_z < a.min_z;
+}
 
 // A convex prism: footprint (world, CCW) extruded from y = 0 to y = height, as half-spaces
 // n.x * x + n.z * z <= c for every edge, ready for ray clipping.

@@ -1,8 +1,12 @@
 #include "laxray/base/suction.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <cstring>
 
 #include "laxray/base/camera.hpp"
+#include "laxray/base/error.hpp"
+#include "laxray/base/hash.hpp"
 
 namespace laxray {
 
@@ -109,6 +113,256 @@ bool seen_free(const Observation& obs, const std::vector<SweptPiece>& pieces, do
 bool seen_free(const Observation& obs, const std::vector<SweptPiece>& pieces,
                const SweptPiece& own_body, uint8_t own_label, double tolerance) {
   return pieces_seen_free(obs, pieces, &own_body, own_label, tolerance);
+}
+
+PixelRays::PixelRays(const Camera& k) : camera(k) {
+  const size_t n = static_cast<size_t>(k.width) * k.height;
+  x.resize(n);
+  y.resize(n);
+  z.resize(n);
+  for (int v = 0; v < k.height; ++v)
+    for (int u = 0; u < k.width; ++u) {
+      double d[3];
+      camera.ray_direction(u, v, d);
+      const size_t p = static_cast<size_t>(v) * k.width + u;
+      x[p] = d[0];
+      y[p] = d[1];
+      z[p] = d[2];
+    }
+}
+
+SeenFreeField::SeenFreeField(const PixelRays& rays, const Observation& obs)
+    : rays_(rays), obs_(obs) {
+  if (!(rays.camera.intrinsics == obs.camera))
+    throw Error("SeenFreeField: the rays are not of the observation's camera");
+  const size_t w = static_cast<size_t>(obs.width());
+  near_.resize(w);
+  far_.resize(w);
+  miss_.resize(w);
+  // each tile's nearest seen depth, -1 when a pixel of it has none
+  const int W = obs.width(), H = obs.height();
+  tiles_u_ = (W + kTile - 1) / kTile;
+  const int tiles_v = (H + kTile - 1) / kTile;
+  tile_nearest_.assign(static_cast<size_t>(tiles_u_) * tiles_v, kInf);
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const float seen = obs.depth[static_cast<size_t>(v) * W + u];
+      double& nearest = tile_nearest_[static_cast<size_t>(v / kTile) * tiles_u_ + u / kTile];
+      nearest = seen > 0 && nearest > 0 ? std::min(nearest, static_cast<double>(seen)) : -1.0;
+    }
+}
+
+bool SeenFreeField::seen_free(const std::vector<SweptPiece>& pieces, double tolerance) const {
+  return pieces_free(pieces, nullptr, kNoObject, tolerance);
+}
+
+bool SeenFreeField::seen_free(const std::vector<SweptPiece>& pieces, const SweptPiece& own_body,
+                              uint8_t own_label, double tolerance) const {
+  return pieces_free(pieces, &own_body, own_label, tolerance);
+}
+
+size_t SeenFreeField::KeyHash::operator()(const std::vector<double>& k) const {
+  return static_cast<size_t>(position_hash(k.data(), k.size()));
+}
+
+bool SeenFreeField::KeyEqual::operator()(const std::vector<double>& a,
+                                         const std::vector<double>& b) const {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+namespace {
+
+// a memo key: everything a piece's answer depends on besides the observation, bit for bit
+void append_piece(std::vector<double>& key, const SweptPiece& piece) {
+  key.push_back(piece.base);
+  key.push_back(piece.height);
+  key.push_back(static_cast<double>(piece.footprint.size()));
+  for (const Vec2& p : piece.footprint) {
+    key.push_back(p.x);
+    key.push_back(p.z);
+  }
+}
+
+}  // namespace
+
+bool SeenFreeField::pieces_free(const std::vector<SweptPiece>& pieces, const SweptPiece* own,
+                                uint8_t own_label, double tolerance) const {
+  // pieces_seen_free's rule for the own body: used only when it is a solid
+  const bool with_own = own != nullptr && own->footprint.size() >= 3 && own->height > 0;
+  Prism own_prism;
+  if (with_own)
+    own_prism = make_prism({own->footprint.data(), own->footprint.size()}, own->height, own->base);
+  std::vector<double> key;
+  for (const SweptPiece& piece : pieces) {
+    if (piece.footprint.size() < 3 || !(piece.height > 0)) continue;
+    key.assign({tolerance, with_own ? 1.0 : 0.0});
+    if (with_own) {
+      key.push_back(own_label);
+      append_piece(key, *own);
+    }
+    append_piece(key, piece);
+    auto found = memo_.find(key);
+    bool free = false;
+    if (found != memo_.end()) {
+      ++remembered_;
+      free = found->second;
+    } else {
+      ++tested_;
+      free = piece_free(piece, with_own ? &own_prism : nullptr, own_label, tolerance);
+      memo_.emplace(std::move(key), free);
+    }
+    if (!free) return false;
+  }
+  return true;
+}
+
+// A piece ready for many rays from one origin: its prism and ray_prism_span's terms that do not
+// depend on the ray (the caps' heights and each side's distance from the origin)
+struct SeenFreeField::PreparedPiece {
+  Prism prism;
+  double bottom = 0, top = 0;  // the caps' y less the origin's
+  bool between_caps = false;   // the origin's y within the caps (a level ray may meet it)
+  double dist[Prism::kMaxSides];
+
+  PreparedPiece(const SweptPiece& piece, const double o[3]) {
+    prism = make_prism({piece.footprint.data(), piece.footprint.size()}, piece.height, piece.base);
+    bottom = prism.base - o[1];
+    top = prism.base + prism.height - o[1];
+    between_caps = !(o[1] < prism.base || o[1] > prism.base + prism.height);
+    for (int i = 0; i < prism.sides; ++i)
+      dist[i] = prism.c[i] - (prism.nx[i] * o[0] + prism.nz[i] * o[2]);
+  }
+};
+
+// The certificate of a tile of pixels: an upper bound of where every ray through a pixel centre
+// of [u0, u1) x [v0, v1) leaves the piece (kInf when none is found). A ray leaves a prism at
+// most where it crosses any one side it exits through (a side facing away from it) or its exit
+// cap; such a side's crossing is dist / denom with denom affine in the pixel (the rays' direction
+// is), so over the tile it is largest at a corner, where the side must face away at all four
+// (denom > 1e-3: no grazing side, whose rounding could matter). The caps likewise.
+double SeenFreeField::tile_exit_bound(const PreparedPiece& piece, int u0, int u1, int v0,
+                                      int v1) const {
+  const PixelRays& rays = rays_;
+  const int W = obs_.width();
+  const size_t corners[4] = {static_cast<size_t>(v0) * W + u0, static_cast<size_t>(v0) * W + u1 - 1,
+                             static_cast<size_t>(v1 - 1) * W + u0,
+                             static_cast<size_t>(v1 - 1) * W + u1 - 1};
+  double bound = kInf;
+  // the caps: the ray leaves through the farther of the two (rays neither level nor changing
+  // direction inside the tile)
+  {
+    double worst = -kInf;
+    int up = 0, down = 0;
+    for (size_t c : corners) {
+      const double dy = rays.y[c];
+      up += dy > 1e-3;
+      down += dy < -1e-3;
+      worst = std::max(worst, std::max(piece.bottom / dy, piece.top / dy));
+    }
+    if (up == 4 || down == 4) bound = worst;
+  }
+  const Prism& p = piece.prism;
+  for (int i = 0; i < p.sides; ++i) {
+    double worst = -kInf;
+    bool away = true;
+    for (size_t c : corners) {
+      const double denom = p.nx[i] * rays.x[c] + p.nz[i] * rays.z[c];
+      away = away && denom > 1e-3;
+      worst = std::max(worst, piece.dist[i] / denom);
+    }
+    if (away) bound = std::min(bound, worst);
+  }
+  return bound;
+}
+
+bool SeenFreeField::piece_free(const SweptPiece& piece, const Prism* own, uint8_t own_label,
+                               double tolerance) const {
+  const PinholeCamera& cam = rays_.camera;
+  if (!piece_in_image(cam, piece)) return false;
+  const double o[3] = {cam.origin[0], cam.origin[1], cam.origin[2]};
+  const int W = obs_.width(), H = obs_.height();
+  const PolygonView fp{piece.footprint.data(), piece.footprint.size()};
+  const PixelRect r = prism_screen_rect(cam, fp, piece.height, piece.base);
+  if (r.u0 >= r.u1 || r.v0 >= r.v1) return true;
+  const PreparedPiece prepared(piece, o);
+  // tile by tile: a tile whose exit bound (plus a margin far above any rounding of the
+  // per-pixel spans) is before its nearest valid depth (plus the tolerance) passes every pixel
+  // test, one with a missing depth never; the others are tested pixel by pixel
+  for (int tv = r.v0 / kTile; tv * kTile < r.v1; ++tv)
+    for (int tu = r.u0 / kTile; tu * kTile < r.u1; ++tu) {
+      const int u0 = tu * kTile, u1 = std::min(W, u0 + kTile);
+      const int v0 = tv * kTile, v1 = std::min(H, v0 + kTile);
+      const double nearest = tile_nearest_[static_cast<size_t>(tv) * tiles_u_ + tu];
+      if (nearest > 0) {
+        const double bound = tile_exit_bound(prepared, u0, u1, v0, v1);
+        if (bound < kInf && bound + 1e-9 * std::abs(bound) + 1e-9 <= nearest + tolerance) continue;
+      }
+      const PixelRect sub{std::max(u0, r.u0), std::max(v0, r.v0), std::min(u1, r.u1),
+                          std::min(v1, r.v1)};
+      if (!pixels_free(prepared, sub, own, own_label, tolerance)) return false;
+    }
+  return true;
+}
+
+bool SeenFreeField::pixels_free(const PreparedPiece& piece, const PixelRect& r, const Prism* own,
+                                uint8_t own_label, double tolerance) const {
+  const PinholeCamera& cam = rays_.camera;
+  const double o[3] = {cam.origin[0], cam.origin[1], cam.origin[2]};
+  const int W = obs_.width();
+  const Prism& prism = piece.prism;
+  const int n = r.u1 - r.u0;
+  double* tn = near_.data();
+  double* tf = far_.data();
+  uint8_t* miss = miss_.data();
+  for (int v = r.v0; v < r.v1; ++v) {
+    const size_t row = static_cast<size_t>(v) * W + r.u0;
+    const double* dx = rays_.x.data() + row;
+    const double* dy = rays_.y.data() + row;
+    const double* dz = rays_.z.data() + row;
+    // ray_prism_span for the row's rays, side by side: the same operations on the same doubles
+    for (int k = 0; k < n; ++k) {
+      double t_near = 0, t_far = kInf;
+      uint8_t m = 0;
+      if (std::abs(dy[k]) < 1e-15) {
+        m = !piece.between_caps;
+      } else {
+        double ta = piece.bottom / dy[k], tb = piece.top / dy[k];
+        if (ta > tb) std::swap(ta, tb);
+        t_near = std::max(t_near, ta);
+        t_far = std::min(t_far, tb);
+      }
+      tn[k] = t_near;
+      tf[k] = t_far;
+      miss[k] = m;
+    }
+    for (int i = 0; i < prism.sides; ++i) {
+      const double nx = prism.nx[i], nz = prism.nz[i], di = piece.dist[i];
+      const uint8_t outside = di < 0;
+      for (int k = 0; k < n; ++k) {
+        const double denom = nx * dx[k] + nz * dz[k];
+        const double t = di / denom;
+        const bool flat = std::abs(denom) < 1e-15;
+        miss[k] |= static_cast<uint8_t>(flat & outside);
+        tn[k] = !flat && denom < 0 ? std::max(tn[k], t) : tn[k];
+        tf[k] = !flat && !(denom < 0) ? std::min(tf[k], t) : tf[k];
+      }
+    }
+    // the pixels whose ray meets the piece: seen, and the piece ends before the surface
+    for (int k = 0; k < n; ++k) {
+      if (miss[k] || tn[k] > tf[k] || !(tf[k] < kInf)) continue;
+      const size_t p = row + static_cast<size_t>(k);
+      const float seen = obs_.depth[p];
+      if (!(seen > 0)) return false;
+      double limit = static_cast<double>(seen);
+      if (own != nullptr && p < obs_.labels.size() && obs_.labels[p] == own_label) {
+        const double d[3] = {dx[k], dy[k], dz[k]};
+        const RaySpan body = ray_prism_span(*own, o, d);
+        if (body.hit()) limit = std::max(limit, body.t_out);
+      }
+      if (tf[k] > limit + tolerance) return false;
+    }
+  }
+  return true;
 }
 
 }  // namespace laxray

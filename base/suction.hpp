@@ -8,8 +8,11 @@
 // c the blade thickness, h the object's height) to above the place, and lowers it straight down.
 // It reaches in from the opening at the band's height, so the band's volume is the convex hull
 // of the footprint at the pick and at the place and of both slid towards the opening to z = 0.
+#include <cstdint>
+#include <unordered_map>
 #include <vector>
 
+#include "laxray/base/camera.hpp"
 #include "laxray/base/geometry.hpp"
 #include "laxray/base/observation.hpp"
 
@@ -50,5 +53,61 @@ bool seen_free(const Observation& obs, const std::vector<SweptPiece>& pieces,
 bool seen_free(const Observation& obs, const std::vector<SweptPiece>& pieces,
                const SweptPiece& own_body, uint8_t own_label,
                double tolerance = kSeenFreeTolerance);
+
+// The ray through every pixel of one camera (PinholeCamera::ray_direction's doubles, computed
+// once), shared by the SeenFreeFields of every observation that camera takes.
+struct PixelRays {
+  explicit PixelRays(const Camera& camera);
+  PinholeCamera camera;
+  std::vector<double> x, y, z;  // (height x width) the ray directions' components
+};
+
+// One observation prepared for many seen-free tests: a planner tests every place of every object
+// against one state's observation. Its answers are seen_free's, bit for bit: the same arithmetic
+// per pixel (the rays precomputed, each side's origin term once per piece, a row of pixels at a
+// time), and a piece tested before (the same footprint, base, height, own body and tolerance)
+// gives its remembered answer: the lift column is the same in every place of one object.
+// `rays` must be obs.camera's; both must outlive the field. Not thread-safe (its memo).
+class SeenFreeField {
+ public:
+  SeenFreeField(const PixelRays& rays, const Observation& obs);
+
+  bool seen_free(const std::vector<SweptPiece>& pieces,
+                 double tolerance = kSeenFreeTolerance) const;
+  bool seen_free(const std::vector<SweptPiece>& pieces, const SweptPiece& own_body,
+                 uint8_t own_label, double tolerance = kSeenFreeTolerance) const;
+
+  // pieces tested pixel by pixel, and answered from the memo (for the benchmark's counters)
+  long pieces_tested() const { return tested_; }
+  long pieces_remembered() const { return remembered_; }
+
+ private:
+  bool pieces_free(const std::vector<SweptPiece>& pieces, const SweptPiece* own, uint8_t own_label,
+                   double tolerance) const;
+  bool piece_free(const SweptPiece& piece, const Prism* own, uint8_t own_label,
+                  double tolerance) const;
+  struct PreparedPiece;
+  bool pixels_free(const PreparedPiece& piece, const PixelRect& rect, const Prism* own,
+                   uint8_t own_label, double tolerance) const;
+  double tile_exit_bound(const PreparedPiece& piece, int u0, int u1, int v0, int v1) const;
+
+  static constexpr int kTile = 8;  // pixels a side of the tiles the certificate covers
+
+  struct KeyHash {
+    size_t operator()(const std::vector<double>& k) const;
+  };
+  struct KeyEqual {
+    bool operator()(const std::vector<double>& a, const std::vector<double>& b) const;
+  };
+
+  const PixelRays& rays_;
+  const Observation& obs_;
+  mutable std::unordered_map<std::vector<double>, bool, KeyHash, KeyEqual> memo_;
+  mutable std::vector<double> near_, far_;  // (width) a row's ray spans
+  mutable std::vector<uint8_t> miss_;       // (width)
+  int tiles_u_ = 0;
+  std::vector<double> tile_nearest_;  // (tiles) the nearest seen depth, -1 where one is missing
+  mutable long tested_ = 0, remembered_ = 0;
+};
 
 }  // namespace laxray

@@ -4,6 +4,7 @@
 // on the floor or on another object's top face. Checked in this order, and nothing moves when a
 // check fails: something rests on the object; the swept volume not seen free in the last
 // observation; the landing invalid; the swept volume meeting another object.
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -42,5 +43,25 @@ PickPlaceResult pick_and_place(const SceneModel& model, SceneState& state, int o
 // move itself is still pick_and_place's.
 PickPlaceResult pick_place_geometry_check(const SceneModel& model, const SceneState& state,
                                           int object, Vec2 translation, int new_support);
+
+// Many pick-and-places tried from one state against one observation (a planner's): placed()
+// is true exactly when pick_and_place places the object (outcome kPlaced), and gives the state
+// pick_and_place leaves. The same checks in a cheaper order (those without pixels first: nothing
+// on it, the landing, the swept volume against the true geometry; then the seen-free test on the
+// prepared observation, base/suction.hpp), with the state's geometry computed once. `state` and
+// `seen` must outlive it.
+class PickPlaceTrials {
+ public:
+  PickPlaceTrials(const SceneModel& model, const SceneState& state, const SeenFreeField& seen);
+  ~PickPlaceTrials();
+  bool placed(int object, Vec2 translation, int new_support, SceneState& out) const;
+
+ private:
+  struct Geometry;
+  const SceneModel& model_;
+  const SceneState& state_;
+  const SeenFreeField& seen_;
+  std::unique_ptr<const Geometry> geometry_;
+};
 
 }  // namespace laxray

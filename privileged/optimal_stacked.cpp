@@ -25,16 +25,13 @@ std::vector<char> labels_seen(const Observation& obs) {
   return seen;
 }
 
-// a pick-and-place of `object` by `t` onto `onto`, when the engine executes it at `state`:
-// the geometric checks first (no pixels), then the engine's whole execution on a copy
-void try_pick_place(const SceneModel& m, const SceneState& state, const Observation& obs,
-                    int object, Vec2 t, int onto, std::vector<OptimalPush>& out) {
-  if (pick_place_geometry_check(m, state, object, t, onto).outcome !=
-      PickPlaceResult::Outcome::kPlaced)
-    return;
-  SceneState moved = state;
-  if (pick_and_place(m, moved, object, t, onto, obs).outcome != PickPlaceResult::Outcome::kPlaced)
-    return;
+// a pick-and-place of `object` by `t` onto `onto`, when the engine executes it at the trials'
+// state (PickPlaceTrials: pick_and_place's checks, those without pixels first), with the state
+// it leads to when `children` is given
+void try_pick_place(const PickPlaceTrials& trials, int object, Vec2 t, int onto,
+                    std::vector<OptimalPush>& out, std::vector<SceneState>* children) {
+  SceneState moved;
+  if (!trials.placed(object, t, onto, moved)) return;
   OptimalPush p;
   p.object = object;
   p.kind = ActionKind::kPickPlace;
@@ -45,26 +42,29 @@ void try_pick_place(const SceneModel& m, const SceneState& state, const Observat
   p.onto = onto;
   p.source = onto < 0 ? "destack" : "restack";
   out.push_back(std::move(p));
+  if (children) children->push_back(std::move(moved));
 }
 
-}  // namespace
-
-std::vector<OptimalPush> optimal_pick_places(const SceneModel& m, const SceneState& state,
-                                             const Observation& obs,
-                                             const OptimalOptions& options) {
-  std::vector<OptimalPush> out;
+// optimal_pick_places on a prepared observation, only of the objects `pickable` marks (null:
+// all), with the states they lead to when `children` is given
+void pick_places(const SceneModel& m, const SceneState& state, const Observation& obs,
+                 const SeenFreeField& field, const OptimalOptions& options,
+                 const std::vector<char>* pickable, std::vector<OptimalPush>& out,
+                 std::vector<SceneState>* children) {
   const std::vector<char> seen = labels_seen(obs);
+  const PickPlaceTrials trials(m, state, field);
   const Box2 in = shelf_interior(m.shelf);
   const double g = options.place_grid;
   const size_t n = m.object_count();
   for (size_t i = 0; i < n; ++i) {
     const int object = static_cast<int>(i);
     if (object == m.target || !seen[seg_id_of_object(object)]) continue;
+    if (pickable && !(*pickable)[i]) continue;
     if (!objects_above(state, i).empty()) continue;
     // (a) the floor: origins on the grid over the interior
     for (double z = in.min_z + g / 2; z < in.max_z; z += g)
       for (double x = in.min_x + g / 2; x < in.max_x; x += g)
-        try_pick_place(m, state, obs, object, {x - state.x[i], z - state.z[i]}, -1, out);
+        try_pick_place(trials, object, {x - state.x[i], z - state.z[i]}, -1, out, children);
     // (b) the top face of every other object, bounds' centres aligned
     const std::vector<Vec2> fp = world_footprint(m, state, i);
     const Box2 b = polygon_bounds({fp.data(), fp.size()});
@@ -74,9 +74,20 @@ std::vector<OptimalPush> optimal_pick_places(const SceneModel& m, const SceneSta
       const Box2 c = polygon_bounds({top.data(), top.size()});
       const Vec2 t{(c.min_x + c.max_x) / 2 - (b.min_x + b.max_x) / 2,
                    (c.min_z + c.max_z) / 2 - (b.min_z + b.max_z) / 2};
-      try_pick_place(m, state, obs, object, t, static_cast<int>(j), out);
+      try_pick_place(trials, object, t, static_cast<int>(j), out, children);
     }
   }
+}
+
+}  // namespace
+
+std::vector<OptimalPush> optimal_pick_places(const SceneModel& m, const SceneState& state,
+                                             const Observation& obs,
+                                             const OptimalOptions& options) {
+  const PixelRays rays(obs.camera);
+  const SeenFreeField field(rays, obs);
+  std::vector<OptimalPush> out;
+  pick_places(m, state, obs, field, options, nullptr, out, nullptr);
   return out;
 }
 
@@ -107,11 +118,13 @@ struct StackedSearch {
   double reveal;
   OptimalResult& result;
   Renderer renderer;
+  PixelRays rays;  // the camera's, for every expansion's seen-free tests
   Frame frame;
   std::vector<SceneState> states;
   std::vector<int32_t> parent;
   std::vector<OptimalPush> move;  // (states) the move from the parent (unused at the root)
   std::vector<float> visible_of;
+  std::vector<SceneState> placed;  // an expansion's pick-and-places' states
   std::unordered_map<std::vector<double>, uint32_t, KeyHash> index;
 
   StackedSearch(const Scene& scene, const OptimalOptions& o, int budget, double r,
@@ -121,7 +134,8 @@ struct StackedSearch {
         max_actions(budget),
         reveal(r),
         result(out),
-        renderer(scene.model) {}
+        renderer(scene.model),
+        rays(scene.model.camera) {}
 
   bool add(const SceneState& s, int32_t from, const OptimalPush& m, double visible) {
     if (!index.emplace(state_key(s), static_cast<uint32_t>(states.size())).second) return false;
@@ -172,17 +186,21 @@ struct StackedSearch {
         }
       in_front[static_cast<size_t>(model.target)] = 1;  // a push may carry it into view
       std::vector<OptimalPush> actions = optimal_actions(model, s, obs, options);
-      for (OptimalPush& p : optimal_pick_places(model, s, obs, options))
-        actions.push_back(std::move(p));
-      for (const OptimalPush& a : actions) {
+      const size_t pushes = actions.size();
+      // the pick-and-places with the states they lead to (a pick-and-place moves the picked
+      // object only: at the last level only those of objects over the target's rectangle can
+      // reveal it, the others' children would be skipped below)
+      const SeenFreeField field(rays, obs);
+      placed.clear();
+      pick_places(model, s, obs, field, options, depth == max_actions ? &in_front : nullptr,
+                  actions, &placed);
+      for (size_t k = 0; k < actions.size(); ++k) {
+        const OptimalPush& a = actions[k];
         SceneState child = s;
-        if (a.kind == ActionKind::kPush) {
+        if (a.kind == ActionKind::kPush)
           push_lateral(model, child, a.object, a.action.distance);
-        } else {
-          const PickPlaceResult r = pick_and_place(model, child, a.object,
-                                                   {a.pick_place.dx, a.pick_place.dz}, a.onto, obs);
-          if (r.outcome != PickPlaceResult::Outcome::kPlaced) continue;
-        }
+        else
+          child = placed[k - pushes];
         bool may_reveal = false, moved = false;
         for (size_t i = 0; i < child.x.size(); ++i)
           if (child.x[i] != s.x[i] || child.z[i] != s.z[i]) {
