@@ -132,13 +132,31 @@ PixelRays::PixelRays(const Camera& k) : camera(k) {
 }
 
 SeenFreeField::SeenFreeField(const PixelRays& rays, const Observation& obs)
-    : rays_(rays), obs_(obs) {
+    : rays_(rays),
+      seen_(std::shared_ptr<void>(), &obs),
+      obs_(obs),
+      own_memo_(std::make_unique<SeenFreeMemo>()),
+      memo_(own_memo_.get()) {
+  prepare();
+}
+
+SeenFreeField::SeenFreeField(const PixelRays& rays, std::shared_ptr<const Observation> seen,
+                             SeenFreeMemo& memo)
+    : rays_(rays), seen_(std::move(seen)), obs_(*seen_), memo_(&memo) {
+  prepare();
+}
+
+void SeenFreeField::prepare() {
+  const PixelRays& rays = rays_;
+  const Observation& obs = obs_;
   if (!(rays.camera.intrinsics == obs.camera))
     throw Error("SeenFreeField: the rays are not of the observation's camera");
+  if (!memo_->camera_) memo_->camera_ = std::make_unique<Camera>(obs.camera);
+  if (!(*memo_->camera_ == obs.camera))
+    throw Error("SeenFreeField: the memo holds answers for another camera");
   const size_t w = static_cast<size_t>(obs.width());
   near_.resize(w);
   far_.resize(w);
-  miss_.resize(w);
   // each tile's nearest seen depth, -1 when a pixel of it has none
   const int W = obs.width(), H = obs.height();
   tiles_u_ = (W + kTile - 1) / kTile;
@@ -161,12 +179,12 @@ bool SeenFreeField::seen_free(const std::vector<SweptPiece>& pieces, const Swept
   return pieces_free(pieces, &own_body, own_label, tolerance);
 }
 
-size_t SeenFreeField::KeyHash::operator()(const std::vector<double>& k) const {
+size_t SeenFreeMemo::KeyHash::operator()(const std::vector<double>& k) const {
   return static_cast<size_t>(position_hash(k.data(), k.size()));
 }
 
-bool SeenFreeField::KeyEqual::operator()(const std::vector<double>& a,
-                                         const std::vector<double>& b) const {
+bool SeenFreeMemo::KeyEqual::operator()(const std::vector<double>& a,
+                                        const std::vector<double>& b) const {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 
@@ -201,15 +219,22 @@ bool SeenFreeField::pieces_free(const std::vector<SweptPiece>& pieces, const Swe
       append_piece(key, *own);
     }
     append_piece(key, piece);
-    auto found = memo_.find(key);
-    bool free = false;
-    if (found != memo_.end()) {
-      ++remembered_;
-      free = found->second;
+    const PixelRect rect = prism_screen_rect(
+        rays_.camera, {piece.footprint.data(), piece.footprint.size()}, piece.height, piece.base);
+    std::vector<SeenFreeMemo::Answer>& answers = memo_->answers_[std::move(key)];
+    bool free = false, found = false;
+    for (size_t k = answers.size(); k-- > 0 && !found;)
+      if (answers[k].seen == seen_ || same_pixels(*answers[k].seen, rect)) {
+        found = true;
+        free = answers[k].free;
+      }
+    if (found) {
+      ++memo_->remembered_;
     } else {
-      ++tested_;
-      free = piece_free(piece, with_own ? &own_prism : nullptr, own_label, tolerance);
-      memo_.emplace(std::move(key), free);
+      ++memo_->tested_;
+      free = piece_free(piece, rect, with_own ? &own_prism : nullptr, own_label, tolerance);
+      if (answers.size() == SeenFreeMemo::kKept) answers.erase(answers.begin());
+      answers.push_back({seen_, free});
     }
     if (!free) return false;
   }
@@ -275,32 +300,56 @@ double SeenFreeField::tile_exit_bound(const PreparedPiece& piece, int u0, int u1
   return bound;
 }
 
-bool SeenFreeField::piece_free(const SweptPiece& piece, const Prism* own, uint8_t own_label,
-                               double tolerance) const {
+bool SeenFreeField::same_pixels(const Observation& other, const PixelRect& r) const {
+  const Observation& mine = obs_;
+  if (other.depth.size() != mine.depth.size() || other.labels.size() != mine.labels.size())
+    return false;
+  const size_t W = static_cast<size_t>(obs_.width());
+  const bool labelled = mine.labels.size() == mine.depth.size();
+  const size_t n = static_cast<size_t>(std::max(0, r.u1 - r.u0));
+  for (int v = r.v0; v < r.v1; ++v) {
+    const size_t row = static_cast<size_t>(v) * W + static_cast<size_t>(r.u0);
+    if (std::memcmp(&mine.depth[row], &other.depth[row], n * sizeof(float)) != 0) return false;
+    if (labelled && std::memcmp(&mine.labels[row], &other.labels[row], n) != 0) return false;
+  }
+  return true;
+}
+
+bool SeenFreeField::piece_free(const SweptPiece& piece, const PixelRect& r, const Prism* own,
+                               uint8_t own_label, double tolerance) const {
   const PinholeCamera& cam = rays_.camera;
   if (!piece_in_image(cam, piece)) return false;
   const double o[3] = {cam.origin[0], cam.origin[1], cam.origin[2]};
   const int W = obs_.width(), H = obs_.height();
-  const PolygonView fp{piece.footprint.data(), piece.footprint.size()};
-  const PixelRect r = prism_screen_rect(cam, fp, piece.height, piece.base);
   if (r.u0 >= r.u1 || r.v0 >= r.v1) return true;
   const PreparedPiece prepared(piece, o);
   // tile by tile: a tile whose exit bound (plus a margin far above any rounding of the
   // per-pixel spans) is before its nearest valid depth (plus the tolerance) passes every pixel
-  // test, one with a missing depth never; the others are tested pixel by pixel
-  for (int tv = r.v0 / kTile; tv * kTile < r.v1; ++tv)
-    for (int tu = r.u0 / kTile; tu * kTile < r.u1; ++tu) {
-      const int u0 = tu * kTile, u1 = std::min(W, u0 + kTile);
-      const int v0 = tv * kTile, v1 = std::min(H, v0 + kTile);
-      const double nearest = tile_nearest_[static_cast<size_t>(tv) * tiles_u_ + tu];
-      if (nearest > 0) {
-        const double bound = tile_exit_bound(prepared, u0, u1, v0, v1);
-        if (bound < kInf && bound + 1e-9 * std::abs(bound) + 1e-9 <= nearest + tolerance) continue;
+  // test, one with a missing depth never; the others are tested pixel by pixel, each run of them
+  // along a row of tiles at once
+  const int tu0 = r.u0 / kTile, tu1 = (r.u1 + kTile - 1) / kTile;
+  for (int tv = r.v0 / kTile; tv * kTile < r.v1; ++tv) {
+    const int v0 = std::max(r.v0, tv * kTile), v1 = std::min({H, tv * kTile + kTile, r.v1});
+    int run = -1;  // the first tile of the current run of uncertified tiles
+    for (int tu = tu0; tu <= tu1; ++tu) {
+      bool certified = tu == tu1;  // (past the last tile: ends a run)
+      if (!certified) {
+        const double nearest = tile_nearest_[static_cast<size_t>(tv) * tiles_u_ + tu];
+        if (nearest > 0) {
+          const double bound =
+              tile_exit_bound(prepared, tu * kTile, std::min(W, tu * kTile + kTile), tv * kTile,
+                              std::min(H, tv * kTile + kTile));
+          certified = bound < kInf && bound + 1e-9 * std::abs(bound) + 1e-9 <= nearest + tolerance;
+        }
       }
-      const PixelRect sub{std::max(u0, r.u0), std::max(v0, r.v0), std::min(u1, r.u1),
-                          std::min(v1, r.v1)};
-      if (!pixels_free(prepared, sub, own, own_label, tolerance)) return false;
+      if (!certified && run < 0) run = tu;
+      if (certified && run >= 0) {
+        const PixelRect sub{std::max(r.u0, run * kTile), v0, std::min(r.u1, tu * kTile), v1};
+        if (!pixels_free(prepared, sub, own, own_label, tolerance)) return false;
+        run = -1;
+      }
     }
+  }
   return true;
 }
 
@@ -313,43 +362,37 @@ bool SeenFreeField::pixels_free(const PreparedPiece& piece, const PixelRect& r, 
   const int n = r.u1 - r.u0;
   double* tn = near_.data();
   double* tf = far_.data();
-  uint8_t* miss = miss_.data();
+  const double level_near = piece.between_caps ? 0.0 : kInf;
   for (int v = r.v0; v < r.v1; ++v) {
     const size_t row = static_cast<size_t>(v) * W + r.u0;
     const double* dx = rays_.x.data() + row;
     const double* dy = rays_.y.data() + row;
     const double* dz = rays_.z.data() + row;
-    // ray_prism_span for the row's rays, side by side: the same operations on the same doubles
+    // ray_prism_span for the row's rays, side by side: the same operations on the same doubles,
+    // without branches (vectorised); a ray that misses keeps t_near = kInf (no hit)
     for (int k = 0; k < n; ++k) {
-      double t_near = 0, t_far = kInf;
-      uint8_t m = 0;
-      if (std::abs(dy[k]) < 1e-15) {
-        m = !piece.between_caps;
-      } else {
-        double ta = piece.bottom / dy[k], tb = piece.top / dy[k];
-        if (ta > tb) std::swap(ta, tb);
-        t_near = std::max(t_near, ta);
-        t_far = std::min(t_far, tb);
-      }
-      tn[k] = t_near;
-      tf[k] = t_far;
-      miss[k] = m;
+      const double ta = piece.bottom / dy[k], tb = piece.top / dy[k];
+      const bool level = std::abs(dy[k]) < 1e-15;
+      const double lo = ta > tb ? tb : ta, hi = ta > tb ? ta : tb;
+      tn[k] = level ? level_near : (0.0 < lo ? lo : 0.0);
+      tf[k] = level ? kInf : (hi < kInf ? hi : kInf);
     }
     for (int i = 0; i < prism.sides; ++i) {
       const double nx = prism.nx[i], nz = prism.nz[i], di = piece.dist[i];
-      const uint8_t outside = di < 0;
+      // a side level with the ray: the ray misses when its origin is outside the side
+      const double flat_near = di < 0 ? kInf : 0.0;
       for (int k = 0; k < n; ++k) {
         const double denom = nx * dx[k] + nz * dz[k];
         const double t = di / denom;
         const bool flat = std::abs(denom) < 1e-15;
-        miss[k] |= static_cast<uint8_t>(flat & outside);
-        tn[k] = !flat && denom < 0 ? std::max(tn[k], t) : tn[k];
-        tf[k] = !flat && !(denom < 0) ? std::min(tf[k], t) : tf[k];
+        const double entering = denom < 0 && tn[k] < t ? t : tn[k];
+        tn[k] = flat ? (flat_near > tn[k] ? flat_near : tn[k]) : entering;
+        tf[k] = !flat && !(denom < 0) && t < tf[k] ? t : tf[k];
       }
     }
     // the pixels whose ray meets the piece: seen, and the piece ends before the surface
     for (int k = 0; k < n; ++k) {
-      if (miss[k] || tn[k] > tf[k] || !(tf[k] < kInf)) continue;
+      if (tn[k] > tf[k] || !(tf[k] < kInf)) continue;
       const size_t p = row + static_cast<size_t>(k);
       const float seen = obs_.depth[p];
       if (!(seen > 0)) return false;

@@ -9,6 +9,7 @@
 // It reaches in from the opening at the band's height, so the band's volume is the convex hull
 // of the footprint at the pick and at the place and of both slid towards the opening to z = 0.
 #include <cstdint>
+#include <memory>
 #include <unordered_map>
 #include <vector>
 
@@ -62,52 +63,84 @@ struct PixelRays {
   std::vector<double> x, y, z;  // (height x width) the ray directions' components
 };
 
-// One observation prepared for many seen-free tests: a planner tests every place of every object
-// against one state's observation. Its answers are seen_free's, bit for bit: the same arithmetic
-// per pixel (the rays precomputed, each side's origin term once per piece, a row of pixels at a
-// time), and a piece tested before (the same footprint, base, height, own body and tolerance)
-// gives its remembered answer: the lift column is the same in every place of one object.
-// `rays` must be obs.camera's; both must outlive the field. Not thread-safe (its memo).
-class SeenFreeField {
+// Seen-free answers remembered across the observations of one search (a planner's states, a
+// SeenFreeField on each): a piece's answer depends only on the piece (its footprint, base and
+// height, the own body and label, the tolerance) and on the depth and labels of the pixels of
+// its screen rectangle, so an answer found on one observation is given on another whose pixels
+// there are the same, byte for byte (compared). Keeps the last kKept answers of each piece.
+// Every observation it serves must be of one camera (a field of another camera is refused).
+// Not thread-safe.
+class SeenFreeMemo {
  public:
-  SeenFreeField(const PixelRays& rays, const Observation& obs);
+  static constexpr size_t kKept = 4;
 
-  bool seen_free(const std::vector<SweptPiece>& pieces,
-                 double tolerance = kSeenFreeTolerance) const;
-  bool seen_free(const std::vector<SweptPiece>& pieces, const SweptPiece& own_body,
-                 uint8_t own_label, double tolerance = kSeenFreeTolerance) const;
-
-  // pieces tested pixel by pixel, and answered from the memo (for the benchmark's counters)
+  // pieces tested pixel by pixel, and answered from the memo (the benchmark's counters)
   long pieces_tested() const { return tested_; }
   long pieces_remembered() const { return remembered_; }
 
  private:
-  bool pieces_free(const std::vector<SweptPiece>& pieces, const SweptPiece* own, uint8_t own_label,
-                   double tolerance) const;
-  bool piece_free(const SweptPiece& piece, const Prism* own, uint8_t own_label,
-                  double tolerance) const;
-  struct PreparedPiece;
-  bool pixels_free(const PreparedPiece& piece, const PixelRect& rect, const Prism* own,
-                   uint8_t own_label, double tolerance) const;
-  double tile_exit_bound(const PreparedPiece& piece, int u0, int u1, int v0, int v1) const;
-
-  static constexpr int kTile = 8;  // pixels a side of the tiles the certificate covers
-
+  friend class SeenFreeField;
+  struct Answer {
+    std::shared_ptr<const Observation> seen;  // the observation it was found on
+    bool free = false;
+  };
   struct KeyHash {
     size_t operator()(const std::vector<double>& k) const;
   };
   struct KeyEqual {
     bool operator()(const std::vector<double>& a, const std::vector<double>& b) const;
   };
+  std::unordered_map<std::vector<double>, std::vector<Answer>, KeyHash, KeyEqual> answers_;
+  std::unique_ptr<Camera> camera_;  // the camera of its fields' observations (the first one's)
+  long tested_ = 0, remembered_ = 0;
+};
+
+// One observation prepared for many seen-free tests: a planner tests every place of every object
+// against one state's observation. Its answers are seen_free's, bit for bit: the same arithmetic
+// per pixel (the rays precomputed, each side's origin term once per piece, a row of pixels at a
+// time), a certificate that passes whole tiles of pixels without changing any answer, and
+// answers remembered (SeenFreeMemo: the lift column is the same in every place of one object,
+// and a state's child shows most pixels as it does). `rays` must be obs.camera's and outlive the
+// field. Not thread-safe.
+class SeenFreeField {
+ public:
+  // with a memo of its own (`obs` must outlive the field)
+  SeenFreeField(const PixelRays& rays, const Observation& obs);
+  // with a memo shared with the fields of other observations (kept there with the answers found
+  // on it; `memo` must outlive the field)
+  SeenFreeField(const PixelRays& rays, std::shared_ptr<const Observation> obs, SeenFreeMemo& memo);
+
+  bool seen_free(const std::vector<SweptPiece>& pieces,
+                 double tolerance = kSeenFreeTolerance) const;
+  bool seen_free(const std::vector<SweptPiece>& pieces, const SweptPiece& own_body,
+                 uint8_t own_label, double tolerance = kSeenFreeTolerance) const;
+
+  const SeenFreeMemo& memo() const { return *memo_; }
+
+ private:
+  // the checks of the camera, and the tiles' nearest depths
+  void prepare();
+  bool pieces_free(const std::vector<SweptPiece>& pieces, const SweptPiece* own, uint8_t own_label,
+                   double tolerance) const;
+  bool piece_free(const SweptPiece& piece, const PixelRect& rect, const Prism* own,
+                  uint8_t own_label, double tolerance) const;
+  struct PreparedPiece;
+  bool pixels_free(const PreparedPiece& piece, const PixelRect& rect, const Prism* own,
+                   uint8_t own_label, double tolerance) const;
+  double tile_exit_bound(const PreparedPiece& piece, int u0, int u1, int v0, int v1) const;
+  // whether the remembered answer's pixels are this observation's over `rect`
+  bool same_pixels(const Observation& other, const PixelRect& rect) const;
+
+  static constexpr int kTile = 8;  // pixels a side of the tiles the certificate covers
 
   const PixelRays& rays_;
+  std::shared_ptr<const Observation> seen_;  // (not owned with a memo of its own)
   const Observation& obs_;
-  mutable std::unordered_map<std::vector<double>, bool, KeyHash, KeyEqual> memo_;
+  std::unique_ptr<SeenFreeMemo> own_memo_;  // when no memo is given
+  SeenFreeMemo* memo_;
   mutable std::vector<double> near_, far_;  // (width) a row's ray spans
-  mutable std::vector<uint8_t> miss_;       // (width)
   int tiles_u_ = 0;
   std::vector<double> tile_nearest_;  // (tiles) the nearest seen depth, -1 where one is missing
-  mutable long tested_ = 0, remembered_ = 0;
 };
 
 }  // namespace laxray

@@ -118,13 +118,22 @@ struct StackedSearch {
   double reveal;
   OptimalResult& result;
   Renderer renderer;
-  PixelRays rays;  // the camera's, for every expansion's seen-free tests
+  PixelRays rays;     // the camera's, for every expansion's seen-free tests
+  SeenFreeMemo memo;  // their answers, across the expanded states
+  ~StackedSearch() {
+    fprintf(stderr, "memo tested %ld remembered %ld\n", memo.pieces_tested(),
+            memo.pieces_remembered());
+  }
   Frame frame;
   std::vector<SceneState> states;
   std::vector<int32_t> parent;
   std::vector<OptimalPush> move;  // (states) the move from the parent (unused at the root)
   std::vector<float> visible_of;
   std::vector<SceneState> placed;  // an expansion's pick-and-places' states
+  // the target's rectangle and pixel count alone at (target_x, target_z); alone -1: none yet
+  PixelRect rect;
+  int alone = -1;
+  double target_x = 0, target_z = 0;
   std::unordered_map<std::vector<double>, uint32_t, KeyHash> index;
 
   StackedSearch(const Scene& scene, const OptimalOptions& o, int budget, double r,
@@ -137,8 +146,10 @@ struct StackedSearch {
         renderer(scene.model),
         rays(scene.model.camera) {}
 
-  bool add(const SceneState& s, int32_t from, const OptimalPush& m, double visible) {
-    if (!index.emplace(state_key(s), static_cast<uint32_t>(states.size())).second) return false;
+  // a state unless one with its key is kept; true when added
+  bool add(std::vector<double> key, const SceneState& s, int32_t from, const OptimalPush& m,
+           double visible) {
+    if (!index.emplace(std::move(key), static_cast<uint32_t>(states.size())).second) return false;
     states.push_back(s);
     parent.push_back(from);
     move.push_back(m);
@@ -148,9 +159,8 @@ struct StackedSearch {
 
   // the target's visible fraction, re-tracing its pixel rectangle only
   double visible_fraction(const SceneState& s) {
-    const int alone = target_alone_pixels(model, s);
+    follow_target(s);
     if (alone == 0) return 0.0;
-    const PixelRect rect = target_pixel_rect(model, s);
     renderer.set_state(s);
     if (frame.seg.empty()) renderer.render(frame);
     renderer.render_region(frame, rect);
@@ -163,6 +173,17 @@ struct StackedSearch {
     return static_cast<double>(visible) / alone;
   }
 
+  // the target's pixel rectangle and its pixel count alone at `s` (they follow the target, which
+  // only a push carrying it moves)
+  void follow_target(const SceneState& s) {
+    const size_t t = static_cast<size_t>(model.target);
+    if (alone >= 0 && s.x[t] == target_x && s.z[t] == target_z) return;
+    alone = target_alone_pixels(model, s);
+    rect = target_pixel_rect(model, s);
+    target_x = s.x[t];
+    target_z = s.z[t];
+  }
+
   // The new children of `layer`, most visible first, into `next`; the first child that reveals
   // (-1: none). `limit` becomes true when `cap` states are kept.
   int32_t expand(const std::vector<uint32_t>& layer, int depth, long cap,
@@ -172,29 +193,33 @@ struct StackedSearch {
       const SceneState s = states[node];
       renderer.set_state(s);
       renderer.render(frame);
-      const Observation obs = make_observation(model, frame);
+      const auto seen = std::make_shared<const Observation>(make_observation(model, frame));
+      const Observation& obs = *seen;
       ++result.expansions;
       // the objects seen over the target's rectangle: only moving one of them (or the target)
       // can reveal more of it (an object hidden there hides nothing there)
       std::vector<char> in_front(model.object_count(), 0);
-      const PixelRect rect = target_pixel_rect(model, s);
+      const PixelRect over = target_pixel_rect(model, s);
       const int W = model.camera.width;
-      for (int v = rect.v0; v < rect.v1; ++v)
-        for (int u = rect.u0; u < rect.u1; ++u) {
+      for (int v = over.v0; v < over.v1; ++v)
+        for (int u = over.u0; u < over.u1; ++u) {
           const int i = object_of_label(frame.seg[static_cast<size_t>(v) * W + u]);
           if (i >= 0) in_front[static_cast<size_t>(i)] = 1;
         }
       in_front[static_cast<size_t>(model.target)] = 1;  // a push may carry it into view
+      // the pushes first, then the pick-and-places with the states they lead to, enumerated
+      // only when no push's child ended the search (a pick-and-place moves the picked object
+      // only: at the last level only those of objects over the target's rectangle can reveal
+      // it, the others' children would be skipped below)
       std::vector<OptimalPush> actions = optimal_actions(model, s, obs, options);
       const size_t pushes = actions.size();
-      // the pick-and-places with the states they lead to (a pick-and-place moves the picked
-      // object only: at the last level only those of objects over the target's rectangle can
-      // reveal it, the others' children would be skipped below)
-      const SeenFreeField field(rays, obs);
+      const SeenFreeField field(rays, seen, memo);
       placed.clear();
-      pick_places(model, s, obs, field, options, depth == max_actions ? &in_front : nullptr,
-                  actions, &placed);
-      for (size_t k = 0; k < actions.size(); ++k) {
+      for (size_t k = 0;; ++k) {
+        if (k == pushes)
+          pick_places(model, s, obs, field, options, depth == max_actions ? &in_front : nullptr,
+                      actions, &placed);
+        if (k == actions.size()) break;
         const OptimalPush& a = actions[k];
         SceneState child = s;
         if (a.kind == ActionKind::kPush)
@@ -209,9 +234,12 @@ struct StackedSearch {
           }
         if (!moved) continue;  // nothing moved
         if (!may_reveal && depth == max_actions) continue;
+        // a state kept before is not added again: its visibility is not needed
+        std::vector<double> key = state_key(child);
+        if (index.count(key)) continue;
         const double visible = may_reveal ? visible_fraction(child) : visible_of[node];
         if (may_reveal) ++result.visibility_tests;
-        if (!add(child, static_cast<int32_t>(node), a, visible)) continue;
+        add(std::move(key), child, static_cast<int32_t>(node), a, visible);
         const uint32_t id = static_cast<uint32_t>(states.size() - 1);
         if (visible >= reveal) {
           result.final_visible_fraction = visible;
@@ -252,7 +280,7 @@ OptimalResult plan_optimal_stacked(const Scene& scene, int max_actions, double r
   StackedSearch search(scene, options, max_actions, reveal, result);
   result.initial_visible_fraction = search.visible_fraction(scene.state);
   result.final_visible_fraction = result.initial_visible_fraction;
-  search.add(scene.state, -1, {}, result.initial_visible_fraction);
+  search.add(state_key(scene.state), scene.state, -1, {}, result.initial_visible_fraction);
 
   int32_t solved = result.initial_visible_fraction >= reveal ? 0 : -1;
   std::vector<uint32_t> layer{0}, next;

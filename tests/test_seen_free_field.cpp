@@ -109,7 +109,7 @@ TEST_CASE("SeenFreeField answers as seen_free on every place the stacked optimum
         }
       }
       // the memo answered the lift columns the places of one object share
-      CHECK(field.pieces_remembered() > 0);
+      CHECK(field.memo().pieces_remembered() > 0);
     }
   }
   // both answers occur often, so the comparison can fail either way
