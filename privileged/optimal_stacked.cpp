@@ -120,10 +120,6 @@ struct StackedSearch {
   Renderer renderer;
   PixelRays rays;     // the camera's, for every expansion's seen-free tests
   SeenFreeMemo memo;  // their answers, across the expanded states
-  ~StackedSearch() {
-    fprintf(stderr, "memo tested %ld remembered %ld\n", memo.pieces_tested(),
-            memo.pieces_remembered());
-  }
   Frame frame;
   std::vector<SceneState> states;
   std::vector<int32_t> parent;
