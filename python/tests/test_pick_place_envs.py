@@ -173,7 +173,7 @@ def stacked_rollout(name, k):
 
 
 def test_darss_through_the_env_gives_the_bench_traces():
-    result = laxray.bench(policies=["darss"], config=STACKED, occluders=[OCCLUDERS], scenes=4,
+    result = laxray.bench(policies=["darss"], config=STACKED, occluders=[OCCLUDERS], scenes=8,
                           threads=2)
     picked = 0
     for want in result["rollouts"]:
