@@ -1,7 +1,7 @@
 #pragma once
 // The hand-made stacked scene of the suction tool's tests (test_suction.cpp,
-// test_suction_sweep.cpp): the stacked protocol's camera and a base box carrying a cube beside a
-// tall box that hides the target.
+// test_suction_sweep.cpp, test_stacked_policies.cpp): the stacked protocol's camera and a base box
+// carrying a cube beside a tall box that hides the target.
 #include <cstdint>
 
 #include "laxray/base/camera.hpp"

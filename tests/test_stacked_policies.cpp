@@ -15,32 +15,15 @@
 #include "laxray/engine/generator.hpp"
 #include "laxray/policies/pick_place_candidates.hpp"
 #include "laxray/policies/stacked_pushes.hpp"
+#include "suction_scenes.hpp"
 
 using namespace laxray;
 using laxray::test::Builder;
+using laxray::test::stacked_camera;
+using laxray::test::stacked_scene;
 using Outcome = PickPlaceResult::Outcome;
 
 namespace {
-
-Camera stacked_camera() {
-  Camera c;
-  c.position = {0.0, 0.34, -0.45};
-  c.pitch_deg = 20;
-  return c;
-}
-
-// objects 0: a 0.20 x 0.10 base box (z in [0.10, 0.20], top at 0.10), 1: a 0.08 cube on it, 2: a
-// 0.20 tall box at the back right hiding 3: the target behind it (test_suction's scene)
-Builder stacked_scene() {
-  Builder b;
-  b.scene.model.camera = stacked_camera();
-  b.box(-0.20, 0.00, 0.15, 0.10);
-  b.on(0, ObjectKind::kCuboid, box_footprint(0.08, 0.08), -0.10, 0.15, 0.08);
-  b.add(ObjectKind::kCuboid, box_footprint(0.14, 0.06), 0.15, 0.36, 0.20);
-  b.target(0.15, 0.45);
-  validate_scene(b.scene);
-  return b;
-}
 
 std::shared_ptr<const SilhouetteCache> cache_for(const Camera& camera) {
   return std::make_shared<const SilhouetteCache>(camera, Shelf{}, TargetShape{}, PoseGrid{});
