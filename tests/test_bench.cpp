@@ -120,6 +120,23 @@ TEST_CASE("bench: shards merged equal the unsharded run", "[bench][cli]") {
         std::string::npos);
 }
 
+// the stacked protocol's policies (pick-and-places, the optimum's pick-and-place search) split
+// over shards and threads: the merged result is the unsharded run's, byte for byte
+TEST_CASE("bench: stacked shards and threads merged equal the unsharded run", "[bench][cli]") {
+  Scratch s("stacked_shards");
+  const std::string stacked = " --config " + std::string(LAXRAY_SOURCE_DIR) +
+                              "/scenarios/stacked.json --policies darss,mctsss,optimal" +
+                              " --occluders 5,8 --scenes 2 --quiet";
+  REQUIRE(run_cli("bench" + stacked + " --threads 1 -o " + s("all.json")) == 0);
+  for (int i = 0; i < 2; ++i)
+    REQUIRE(run_cli("bench" + stacked + " --threads 2 --shard " + std::to_string(i) + "/2 -o " +
+                    s("s" + std::to_string(i) + ".json")) == 0);
+  REQUIRE(run_cli("merge " + s("s1.json") + " " + s("s0.json") + " -q -o " + s("merged.json")) ==
+          0);
+  CHECK(before_timing(s("merged.json")) == before_timing(s("all.json")));
+  CHECK(read_json_file(s("all.json"))["rollouts"].size() == 12);
+}
+
 TEST_CASE("merge: duplicate, missing and mismatched shards are clear errors", "[bench][cli]") {
   Scratch s("merge_errors");
   REQUIRE(run_cli("bench" + kSmall + " --shard 0/2 -o " + s("s0.json")) == 0);
