@@ -176,11 +176,16 @@ Prism make_prism(PolygonView f, double height, double base) {
   return prism;
 }
 
-double ray_prism_entry(const Prism& p, const double o[3], const double d[3]) {
-  // clip the ray against the two caps (slab in y) and each side plane
-  double t_near = 0, t_far = kInf;
+namespace {
+
+// Clips the ray against the two caps (slab in y) and each side plane, shrinking [t_near, t_far];
+// false as soon as the ray misses (the interval only shrinks, so an early miss stays a miss)
+bool clip_ray_prism(const Prism& p, const double o[3], const double d[3], double& t_near,
+                    double& t_far) {
+  t_near = 0;
+  t_far = kInf;
   if (std::abs(d[1]) < 1e-15) {
-    if (o[1] < p.base || o[1] > p.base + p.height) return kInf;
+    if (o[1] < p.base || o[1] > p.base + p.height) return false;
   } else {
     double ta = (p.base - o[1]) / d[1], tb = (p.base + p.height - o[1]) / d[1];
     if (ta > tb) std::swap(ta, tb);
@@ -191,7 +196,7 @@ double ray_prism_entry(const Prism& p, const double o[3], const double d[3]) {
     const double denom = p.nx[i] * d[0] + p.nz[i] * d[2];
     const double dist = p.c[i] - (p.nx[i] * o[0] + p.nz[i] * o[2]);
     if (std::abs(denom) < 1e-15) {
-      if (dist < 0) return kInf;
+      if (dist < 0) return false;
       continue;
     }
     const double t = dist / denom;
@@ -199,36 +204,22 @@ double ray_prism_entry(const Prism& p, const double o[3], const double d[3]) {
       t_near = std::max(t_near, t);  // entering through this face
     else
       t_far = std::min(t_far, t);
-    if (t_near > t_far) return kInf;
+    if (t_near > t_far) return false;
   }
-  return t_near;
+  return true;
+}
+
+}  // namespace
+
+double ray_prism_entry(const Prism& p, const double o[3], const double d[3]) {
+  double t_near, t_far;
+  return clip_ray_prism(p, o, d, t_near, t_far) ? t_near : kInf;
 }
 
 RaySpan ray_prism_span(const Prism& p, const double o[3], const double d[3]) {
-  // the same clipping as ray_prism_entry, keeping the far end too
-  double t_near = 0, t_far = kInf;
-  if (std::abs(d[1]) < 1e-15) {
-    if (o[1] < p.base || o[1] > p.base + p.height) return {};
-  } else {
-    double ta = (p.base - o[1]) / d[1], tb = (p.base + p.height - o[1]) / d[1];
-    if (ta > tb) std::swap(ta, tb);
-    t_near = std::max(t_near, ta);
-    t_far = std::min(t_far, tb);
-  }
-  for (int i = 0; i < p.sides; ++i) {
-    const double denom = p.nx[i] * d[0] + p.nz[i] * d[2];
-    const double dist = p.c[i] - (p.nx[i] * o[0] + p.nz[i] * o[2]);
-    if (std::abs(denom) < 1e-15) {
-      if (dist < 0) return {};
-      continue;
-    }
-    const double t = dist / denom;
-    if (denom < 0)
-      t_near = std::max(t_near, t);
-    else
-      t_far = std::min(t_far, t);
-  }
-  if (t_near > t_far || !(t_far < kInf)) return {};
+  // the same clipping as ray_prism_entry, keeping the far end too (a finite one only)
+  double t_near, t_far;
+  if (!clip_ray_prism(p, o, d, t_near, t_far) || t_near > t_far || !(t_far < kInf)) return {};
   return {t_near, t_far};
 }
 
