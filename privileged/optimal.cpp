@@ -17,6 +17,7 @@
 #include "laxray/engine/renderer.hpp"
 #include "laxray/perception/objects.hpp"
 #include "laxray/policies/unveil.hpp"
+#include "laxray/privileged/optimal_layers.hpp"
 
 namespace laxray {
 
@@ -353,8 +354,7 @@ struct Search {
 OptimalResult plan_optimal(const Scene& scene, int max_actions, double reveal,
                            const OptimalOptions& options) {
   const auto t0 = Clock::now();
-  if (max_actions < 0) throw Error("optimal: max_actions must be >= 0");
-  if (!(reveal > 0 && reveal <= 1)) throw Error("optimal: reveal must be in (0, 1]");
+  check_optimal_request(max_actions, reveal);
   if (options.max_states < 1) throw Error("optimal: max_states must be >= 1");
   if (options.beam_width < 0) throw Error("optimal: beam_width must be >= 0");
   // a stacked scene: the search over pushes and pick-and-places (optimal_stacked.cpp); a flat
@@ -368,40 +368,7 @@ OptimalResult plan_optimal(const Scene& scene, int max_actions, double reveal,
   search.store.add(scene.state.x, -1, 0);
   search.visible_of.push_back(static_cast<float>(result.initial_visible_fraction));
 
-  // breadth first: every state of depth d before any of depth d + 1
-  int32_t solved = result.initial_visible_fraction >= reveal ? 0 : -1;
-  std::vector<uint32_t> layer{0}, next;
-  bool limit = false;
-  int depth = 1;
-  for (; depth <= max_actions && solved < 0 && !limit && !layer.empty(); ++depth) {
-    solved = search.expand(layer, depth, options.max_states, next, limit);
-    if (solved < 0 && !limit) result.depth = depth;
-    layer.swap(next);
-  }
-  if (solved >= 0) {
-    result.status = OptimalStatus::kSolved;
-  } else if (!limit) {
-    result.status = OptimalStatus::kUnsolvable;
-  } else {
-    // Gave up: a beam over the deeper levels from the states kept so far (the most visible
-    // beam_width of each level) may still find a plan; not proven shortest
-    result.status = OptimalStatus::kLimit;
-    std::vector<uint32_t> beam = layer;  // the partial level the limit interrupted, sorted
-    std::stable_sort(beam.begin(), beam.end(), [&](uint32_t a, uint32_t b) {
-      return search.visible_of[a] > search.visible_of[b];
-    });
-    for (int d = depth; d <= max_actions && solved < 0 && options.beam_width > 0; ++d) {
-      if (beam.size() > static_cast<size_t>(options.beam_width))
-        beam.resize(static_cast<size_t>(options.beam_width));
-      if (beam.empty()) break;
-      bool ignored = false;
-      solved = search.expand(beam, d, std::numeric_limits<long>::max(), next, ignored);
-      beam.swap(next);
-    }
-    if (solved >= 0) result.status = OptimalStatus::kBound;
-  }
-  if (solved >= 0) result.plan = search.plan_to(solved);
-  if (result.status == OptimalStatus::kSolved) result.depth = static_cast<int>(result.plan.size());
+  search_in_layers(search, max_actions, reveal, options.max_states, options.beam_width, result);
   result.states = static_cast<long>(search.store.size());
   result.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return result;

@@ -13,6 +13,7 @@
 #include "laxray/engine/push.hpp"
 #include "laxray/engine/renderer.hpp"
 #include "laxray/privileged/optimal.hpp"
+#include "laxray/privileged/optimal_layers.hpp"
 
 namespace laxray {
 
@@ -267,8 +268,7 @@ struct StackedSearch {
 OptimalResult plan_optimal_stacked(const Scene& scene, int max_actions, double reveal,
                                    const OptimalOptions& options) {
   const auto t0 = Clock::now();
-  if (max_actions < 0) throw Error("optimal: max_actions must be >= 0");
-  if (!(reveal > 0 && reveal <= 1)) throw Error("optimal: reveal must be in (0, 1]");
+  check_optimal_request(max_actions, reveal);
   if (options.stacked_max_states < 1) throw Error("optimal: stacked_max_states must be >= 1");
   if (options.stacked_beam_width < 0) throw Error("optimal: stacked_beam_width must be >= 0");
   if (!(options.place_grid > 0)) throw Error("optimal: place_grid must be > 0");
@@ -278,38 +278,8 @@ OptimalResult plan_optimal_stacked(const Scene& scene, int max_actions, double r
   result.final_visible_fraction = result.initial_visible_fraction;
   search.add(state_key(scene.state), scene.state, -1, {}, result.initial_visible_fraction);
 
-  int32_t solved = result.initial_visible_fraction >= reveal ? 0 : -1;
-  std::vector<uint32_t> layer{0}, next;
-  bool limit = false;
-  int depth = 1;
-  for (; depth <= max_actions && solved < 0 && !limit && !layer.empty(); ++depth) {
-    solved = search.expand(layer, depth, options.stacked_max_states, next, limit);
-    if (solved < 0 && !limit) result.depth = depth;
-    layer.swap(next);
-  }
-  if (solved >= 0) {
-    result.status = OptimalStatus::kSolved;
-  } else if (!limit) {
-    result.status = OptimalStatus::kUnsolvable;
-  } else {
-    // gave up: a beam over the deeper levels (the most visible of each); not proven shortest
-    result.status = OptimalStatus::kLimit;
-    std::vector<uint32_t> beam = layer;
-    std::stable_sort(beam.begin(), beam.end(), [&](uint32_t a, uint32_t b) {
-      return search.visible_of[a] > search.visible_of[b];
-    });
-    for (int d = depth; d <= max_actions && solved < 0 && options.stacked_beam_width > 0; ++d) {
-      if (beam.size() > static_cast<size_t>(options.stacked_beam_width))
-        beam.resize(static_cast<size_t>(options.stacked_beam_width));
-      if (beam.empty()) break;
-      bool ignored = false;
-      solved = search.expand(beam, d, std::numeric_limits<long>::max(), next, ignored);
-      beam.swap(next);
-    }
-    if (solved >= 0) result.status = OptimalStatus::kBound;
-  }
-  if (solved >= 0) result.plan = search.plan_to(solved);
-  if (result.status == OptimalStatus::kSolved) result.depth = static_cast<int>(result.plan.size());
+  search_in_layers(search, max_actions, reveal, options.stacked_max_states,
+                   options.stacked_beam_width, result);
   result.states = static_cast<long>(search.states.size());
   result.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return result;
