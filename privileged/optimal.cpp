@@ -315,21 +315,12 @@ struct Search {
           visible = view.visible_fraction(child);
         }
         visible_of.push_back(static_cast<float>(visible));
-        if (visible >= reveal) {
-          result.final_visible_fraction = visible;
-          return static_cast<int32_t>(id);
-        }
-        next.push_back(id);
-        if (static_cast<long>(store.size()) >= cap) {
-          limit = true;
-          return -1;
-        }
+        int32_t answer = -1;
+        if (child_ends_layer(id, visible, reveal, store.size(), cap, next, limit, result, answer))
+          return answer;
       }
     }
-    // any order finds a shortest plan; the most visible first tends to find it early in the
-    // layer that holds it
-    std::stable_sort(next.begin(), next.end(),
-                     [&](uint32_t a, uint32_t b) { return visible_of[a] > visible_of[b]; });
+    most_visible_first(next, visible_of);
     return -1;
   }
 

@@ -18,6 +18,35 @@ inline void check_optimal_request(int max_actions, double reveal) {
   if (!(reveal > 0 && reveal <= 1)) throw Error("optimal: reveal must be in (0, 1]");
 }
 
+// What a search does with a child it has just kept as state `id` (`kept` states in all): a child
+// that shows `reveal` of the target ends the layer with it (its visibility into result); else it
+// joins `next`, and at `cap` kept states the layer ends without one (`limit`). Returns whether the
+// layer ends, with expand's answer in `answer`.
+inline bool child_ends_layer(uint32_t id, double visible, double reveal, size_t kept, long cap,
+                             std::vector<uint32_t>& next, bool& limit, OptimalResult& result,
+                             int32_t& answer) {
+  if (visible >= reveal) {
+    result.final_visible_fraction = visible;
+    answer = static_cast<int32_t>(id);
+    return true;
+  }
+  next.push_back(id);
+  if (static_cast<long>(kept) >= cap) {
+    limit = true;
+    answer = -1;
+    return true;
+  }
+  return false;
+}
+
+// any order finds a shortest plan; the most visible first tends to find it early in the layer
+// that holds it
+template <class Visible>
+void most_visible_first(std::vector<uint32_t>& states, const Visible& visible_of) {
+  std::stable_sort(states.begin(), states.end(),
+                   [&](uint32_t a, uint32_t b) { return visible_of[a] > visible_of[b]; });
+}
+
 // Breadth first from the root (state 0): every state of depth d before any of depth d + 1, until
 // one shows `reveal` of the target, none is left or `max_states` are kept. At that limit a beam
 // over the deeper levels from the states kept so far (the most visible `beam_width` of each
@@ -43,9 +72,7 @@ void search_in_layers(Search& search, int max_actions, double reveal, long max_s
   } else {
     result.status = OptimalStatus::kLimit;
     std::vector<uint32_t> beam = layer;  // the partial level the limit interrupted, sorted
-    std::stable_sort(beam.begin(), beam.end(), [&](uint32_t a, uint32_t b) {
-      return search.visible_of[a] > search.visible_of[b];
-    });
+    most_visible_first(beam, search.visible_of);
     for (int d = depth; d <= max_actions && solved < 0 && beam_width > 0; ++d) {
       if (beam.size() > static_cast<size_t>(beam_width))
         beam.resize(static_cast<size_t>(beam_width));

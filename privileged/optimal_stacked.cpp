@@ -238,19 +238,12 @@ struct StackedSearch {
         if (may_reveal) ++result.visibility_tests;
         add(std::move(key), child, static_cast<int32_t>(node), a, visible);
         const uint32_t id = static_cast<uint32_t>(states.size() - 1);
-        if (visible >= reveal) {
-          result.final_visible_fraction = visible;
-          return static_cast<int32_t>(id);
-        }
-        next.push_back(id);
-        if (static_cast<long>(states.size()) >= cap) {
-          limit = true;
-          return -1;
-        }
+        int32_t answer = -1;
+        if (child_ends_layer(id, visible, reveal, states.size(), cap, next, limit, result, answer))
+          return answer;
       }
     }
-    std::stable_sort(next.begin(), next.end(),
-                     [&](uint32_t a, uint32_t b) { return visible_of[a] > visible_of[b]; });
+    most_visible_first(next, visible_of);
     return -1;
   }
 
