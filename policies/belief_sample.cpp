@@ -205,6 +205,23 @@ bool squash_off(std::vector<Vec2>& f, PolygonView p) {
   return !polygons_overlap({f.data(), f.size()}, p);
 }
 
+// Append the seen shapes (footprint, height, label) squashed off the target p, each first
+// passed to `widen` (which may read the polygons appended so far); false where one stays on p.
+template <class Widen>
+bool add_seen_shapes(const std::vector<SeenShape>& seen, PolygonView p, Widen widen,
+                     std::vector<std::vector<Vec2>>& polys, std::vector<double>& heights,
+                     std::vector<uint8_t>& labels) {
+  for (const SeenShape& s : seen) {
+    std::vector<Vec2> f = s.footprint;
+    widen(f, s);
+    if (!squash_off(f, p)) return false;
+    polys.push_back(std::move(f));
+    heights.push_back(s.height);
+    labels.push_back(s.label);
+  }
+  return true;
+}
+
 // a sample's objects from their polygons, heights and labels, in that order
 void set_objects(BeliefSample& sample, const std::vector<std::vector<Vec2>>& polys,
                  std::vector<double> heights, std::vector<uint8_t> labels) {
@@ -257,21 +274,12 @@ std::vector<BeliefSample> sample_shelves(const Observation& obs, const SceneEsti
       polys.clear();
       heights.clear();
       labels.clear();
-      bool ok = true;
-      for (const SeenShape& s : seen) {
-        std::vector<Vec2> f = s.footprint;
+      const auto widen = [&](std::vector<Vec2>& f, const SeenShape& s) {
         if (options.occluded_sides && (s.hidden_left > 0 || s.hidden_right > 0))
           widen_hidden_sides(f, s, rng.uniform(0, s.hidden_left), rng.uniform(0, s.hidden_right),
                              polys);
-        if (!squash_off(f, pt)) {
-          ok = false;
-          break;
-        }
-        polys.push_back(std::move(f));
-        heights.push_back(s.height);
-        labels.push_back(s.label);
-      }
-      if (!ok) continue;
+      };
+      if (!add_seen_shapes(seen, pt, widen, polys, heights, labels)) continue;
       polys.push_back(std::move(target));
       heights.push_back(obs.target.height);
       labels.push_back(kNoObject);
@@ -335,18 +343,8 @@ std::vector<BeliefSample> refit_particles(const Observation& obs, const SceneEst
     std::vector<std::vector<Vec2>> polys;
     std::vector<double> heights;
     std::vector<uint8_t> labels;
-    bool ok = true;
-    for (const SeenShape& s : seen) {
-      std::vector<Vec2> f = s.footprint;
-      if (!squash_off(f, pt)) {
-        ok = false;
-        break;
-      }
-      polys.push_back(std::move(f));
-      heights.push_back(s.height);
-      labels.push_back(s.label);
-    }
-    if (!ok) continue;
+    const auto as_fitted = [](std::vector<Vec2>&, const SeenShape&) {};
+    if (!add_seen_shapes(seen, pt, as_fitted, polys, heights, labels)) continue;
     const size_t fits = polys.size();
     polys.emplace_back(pt.v, pt.v + pt.n);
     heights.push_back(p.height[static_cast<size_t>(p.target)]);

@@ -298,28 +298,34 @@ PlaceCheck check_pick_place(const Observation& obs, const SceneEstimate& est,
   return judge.place(*b, action.dx, action.dz, support, placed);
 }
 
-std::vector<uint8_t> placed_columns(const Observation& obs, const PickPlaceCandidate& c) {
-  const PinholeCamera cam(obs.camera);
+PixelRect for_each_placed_pixel(const Camera& camera, int width, const PickPlaceCandidate& c,
+                                const std::function<bool(size_t, int, double)>& visit) {
+  const PinholeCamera cam(camera);
   const std::vector<Vec2> fp = box_footprint(c.placed);
   const PolygonView view{fp.data(), fp.size()};
   const Prism prism = make_prism(view, c.placed.height(), c.placed.base);
   const PixelRect r = prism_screen_rect(cam, view, c.placed.height(), c.placed.base);
   const double o[3] = {cam.origin[0], cam.origin[1], cam.origin[2]};
-  const int W = obs.width();
-  std::vector<uint8_t> cols(static_cast<size_t>(W), 0);
   for (int u = r.u0; u < r.u1; ++u)
     for (int v = r.v0; v < r.v1; ++v) {
-      const size_t p = static_cast<size_t>(v) * W + u;
       double dir[3];
       cam.ray_direction(u, v, dir);
       const RaySpan span = ray_prism_span(prism, o, dir);
-      if (!span.hit()) continue;
-      const float seen = obs.depth[p];
-      if (obs.labels[p] == c.action.label || !(seen > 0) || span.t_in < seen) {
-        cols[static_cast<size_t>(u)] = 1;
-        break;
-      }
+      if (span.hit() && visit(static_cast<size_t>(v) * width + u, u, span.t_in)) break;
     }
+  return r;
+}
+
+std::vector<uint8_t> placed_columns(const Observation& obs, const PickPlaceCandidate& c) {
+  std::vector<uint8_t> cols(static_cast<size_t>(obs.width()), 0);
+  // a column counts at its first pixel where the box is in front of what is seen (or where the
+  // picked object is seen now)
+  for_each_placed_pixel(obs.camera, obs.width(), c, [&](size_t p, int u, double t_in) {
+    const float seen = obs.depth[p];
+    if (obs.labels[p] != c.action.label && seen > 0 && !(t_in < seen)) return false;
+    cols[static_cast<size_t>(u)] = 1;
+    return true;
+  });
   return cols;
 }
 

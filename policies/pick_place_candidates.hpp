@@ -6,11 +6,13 @@
 // deep as it is wide) unless its top face is seen deeper than 1 cm (then the top face's far
 // edge), its top the highest seen point and its base the lowest seen point.
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
 
 #include "laxray/base/action.hpp"
+#include "laxray/base/camera.hpp"
 #include "laxray/base/geometry.hpp"
 #include "laxray/base/observation.hpp"
 #include "laxray/perception/objects.hpp"
@@ -86,6 +88,12 @@ PlaceCheck check_pick_place(const Observation& obs, const SceneEstimate& est,
 // the image columns the placed body would show in (1 per column; obs's width): pixels where
 // its box lies in front of the observed surface or where the picked object is seen now
 std::vector<uint8_t> placed_columns(const Observation& obs, const PickPlaceCandidate& c);
+
+// The pixels whose rays meet c's placed box (its estimated box where it lands): `visit(p, u,
+// t_in)` for each (pixel index, column, the ray's entry distance), column by column, top row
+// first; a visit that returns true ends its column. Returns the box's screen rectangle.
+PixelRect for_each_placed_pixel(const Camera& camera, int width, const PickPlaceCandidate& c,
+                                const std::function<bool(size_t, int, double)>& visit);
 
 // Futile pick-and-places (as candidates.futile_memory does for pushes): one after which the
 // picked object's mask stayed the same (its columns and pixel count: the engine refused it as

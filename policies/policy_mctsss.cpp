@@ -179,24 +179,13 @@ class MctsssPolicy : public StackedPolicy {
         next.depth[p] = (*empty_depth_)[p];
       }
     // its estimated box drawn where it lands
-    const PinholeCamera cam(obs.camera);
-    const std::vector<Vec2> fp = box_footprint(c.placed);
-    const PolygonView view{fp.data(), fp.size()};
-    const Prism prism = make_prism(view, c.placed.height(), c.placed.base);
-    const PixelRect r = prism_screen_rect(cam, view, c.placed.height(), c.placed.base);
-    const double o[3] = {cam.origin[0], cam.origin[1], cam.origin[2]};
-    for (int v = r.v0; v < r.v1; ++v)
-      for (int u = r.u0; u < r.u1; ++u) {
-        const size_t p = static_cast<size_t>(v) * W + u;
-        double dir[3];
-        cam.ray_direction(u, v, dir);
-        const RaySpan span = ray_prism_span(prism, o, dir);
-        if (!span.hit()) continue;
-        if (next.depth[p] > 0 && !(span.t_in < next.depth[p])) continue;
-        next.depth[p] = static_cast<float>(span.t_in);
-        next.labels[p] = c.action.label;
-        next.target_mask[p] = 0;
-      }
+    const PixelRect r = for_each_placed_pixel(obs.camera, W, c, [&](size_t p, int, double t_in) {
+      if (next.depth[p] > 0 && !(t_in < next.depth[p])) return false;
+      next.depth[p] = static_cast<float>(t_in);
+      next.labels[p] = c.action.label;
+      next.target_mask[p] = 0;
+      return false;
+    });
     changed = box;
     if (box.empty())
       changed = r;

@@ -427,10 +427,11 @@ BENCHMARK(BM_GenerateStackedScene)
 
 // push_lateral on the 8-occluder scene: each iteration restores the initial state (a copy into
 // preallocated vectors) and pushes the next occluder by 5 cm, alternating left and right
-void BM_PushLateral(benchmark::State& state) {
-  const Scene& s = scene_for(static_cast<int>(state.range(0)));
+// 5 cm pushes of each of the first `objects` objects but the target in turn, alternating left
+// and right, each from the scene's state
+void time_pushes(benchmark::State& state, const Scene& s, int objects) {
   std::vector<int> occluders;
-  for (int i = 0; i < static_cast<int>(s.model.object_count()); ++i)
+  for (int i = 0; i < objects; ++i)
     if (i != s.model.target) occluders.push_back(i);
   laxray::SceneState work = s.state;
   size_t i = 0;
@@ -443,6 +444,11 @@ void BM_PushLateral(benchmark::State& state) {
     benchmark::DoNotOptimize(laxray::push_lateral(s.model, work, object, d).moved);
     ++i;
   }
+}
+
+void BM_PushLateral(benchmark::State& state) {
+  const Scene& s = scene_for(static_cast<int>(state.range(0)));
+  time_pushes(state, s, static_cast<int>(s.model.object_count()));
 }
 BENCHMARK(BM_PushLateral)->ArgName("occluders")->Arg(8)->Unit(benchmark::kMicrosecond);
 
@@ -473,23 +479,12 @@ const Scene& stacked_scene_for(int occluders) {
 }
 
 void BM_PushLateralStacked(benchmark::State& state) {
-  const Scene& s = stacked_scene_for(static_cast<int>(state.range(0)));
-  std::vector<int> occluders;
-  for (int i = 0;
-       i < static_cast<int>(scene_for(static_cast<int>(state.range(0))).model.object_count()); ++i)
-    if (i != s.model.target) occluders.push_back(i);
-  laxray::SceneState work = s.state;
-  size_t i = 0;
-  for (auto _ : state) {
-    work.x = s.state.x;
-    work.z = s.state.z;
-    work.yaw = s.state.yaw;
-    const int object = occluders[i % occluders.size()];
-    const double d = (i / occluders.size()) & 1 ? -0.05 : 0.05;
-    benchmark::DoNotOptimize(laxray::push_lateral(s.model, work, object, d).moved);
-    ++i;
-  }
+  // the floor objects only (the cubes on them ride along)
+  const int occluders = static_cast<int>(state.range(0));
+  time_pushes(state, stacked_scene_for(occluders),
+              static_cast<int>(scene_for(occluders).model.object_count()));
 }
+
 BENCHMARK(BM_PushLateralStacked)->ArgName("occluders")->Arg(8)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
