@@ -26,10 +26,18 @@ Json bench_result_json(const BenchResult& r) {
 }
 
 BenchConfig bench_config_from_result(const Json& result, const std::string& src) {
-  if (!result.is_object() || result.value("format", "") != kBenchFormat)
+  if (!result.is_object() || result.value("format", Json()) != kBenchFormat)
     throw Error(src + ": not a bench result (format " + kBenchFormat + ")");
+  // the fields compare, merge and the report read besides the config and the rollouts
+  if (result.contains("complete") && !result["complete"].is_boolean())
+    throw Error(src + ".complete must be true or false");
+  if (result.contains("timing") && !result["timing"].is_object())
+    throw Error(src + ".timing must be a JSON object");
+  const Json& config = require_key(result, "config", src);
+  if (config.is_object() && config.contains("version") && !config["version"].is_string())
+    throw Error(src + ".config.version must be a string");
   BenchConfig c;
-  apply_bench_config_json(c, require_key(result, "config", src), src + ".config");
+  apply_bench_config_json(c, config, src + ".config");
   finalize_bench_config(c);
   return c;
 }
@@ -97,7 +105,7 @@ Json merge_bench_results(const std::vector<Json>& parts, const std::vector<std::
       from[it->second] = static_cast<int>(i);
     }
     const Json t = parts[i].value("timing", Json::object());
-    const double w = t.value("wall_seconds", 0.0);
+    const double w = get_number_or(t, "wall_seconds", sources[i] + ".timing", 0.0);
     wall_sum += w;
     wall_max = std::max(wall_max, w);
     shards.push_back(Json{{"source", recorded_path(sources[i])},

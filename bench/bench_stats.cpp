@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <set>
 
 #include "laxray/base/error.hpp"
 #include "laxray/bench/bench.hpp"
@@ -27,10 +28,32 @@ Json rollout_record_to_json(const RolloutRecord& r) {
 }
 
 RolloutRecord rollout_record_from_json(const Json& j, const std::string& path) {
+  // every field as rollout_record_to_json writes it: a record reads back to the same JSON
+  static const std::set<std::string> keys = {"policy",
+                                             "occluders",
+                                             "scene",
+                                             "scene_seed",
+                                             "success",
+                                             "steps",
+                                             "final_visible_fraction",
+                                             "termination",
+                                             "trace_hash",
+                                             "perception_iou"};
+  check_keys(j, keys, path);
+  auto fraction = [&](const char* key) {
+    const double f = get_number(j, key, path);
+    if (!(f >= 0 && f <= 1)) throw Error(path + "." + key + " must be in [0, 1]");
+    return f;
+  };
+  auto count = [&](const char* key) {
+    const int n = get_int(j, key, path);
+    if (n < 0) throw Error(path + "." + key + " must be >= 0");
+    return n;
+  };
   RolloutRecord r;
   r.policy = get_string(j, "policy", path);
-  r.occluders = get_int(j, "occluders", path);
-  r.scene = get_int(j, "scene", path);
+  r.occluders = count("occluders");
+  r.scene = count("scene");
   const Json& seed = require_key(j, "scene_seed", path);
   if (!seed.is_number_unsigned() && !(seed.is_number_integer() && seed.get<int64_t>() >= 0))
     throw Error(path + ".scene_seed must be a non-negative integer");
@@ -38,11 +61,11 @@ RolloutRecord rollout_record_from_json(const Json& j, const std::string& path) {
   const Json& success = require_key(j, "success", path);
   if (!success.is_boolean()) throw Error(path + ".success must be true or false");
   r.success = success.get<bool>();
-  r.steps = get_int(j, "steps", path);
-  r.final_visible_fraction = get_number(j, "final_visible_fraction", path);
+  r.steps = count("steps");
+  r.final_visible_fraction = fraction("final_visible_fraction");
   r.termination = get_string(j, "termination", path);
   r.trace_hash = get_string(j, "trace_hash", path);
-  if (j.contains("perception_iou")) r.perception_iou = get_number(j, "perception_iou", path);
+  if (j.contains("perception_iou")) r.perception_iou = fraction("perception_iou");
   return r;
 }
 

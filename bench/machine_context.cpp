@@ -105,7 +105,8 @@ std::string machine_line(const Json& c) {
     return it != c.end() && it->is_string() ? it->get<std::string>() : std::string("?");
   };
   const auto it = c.find("num_cpus");
-  const std::string cpus = it != c.end() && it->is_number() ? std::to_string(it->get<long>()) : "?";
+  const std::string cpus =
+      it != c.end() && it->is_number_integer() ? std::to_string(it->get<long>()) : "?";
   return text("cpu_model") + ", " + cpus + " CPUs (" + text("cpu_simd") + "), " + text("compiler") +
          ", " + text("build_type");
 }

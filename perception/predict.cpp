@@ -34,7 +34,7 @@ Observation predict_after_push(const Observation& obs, const std::vector<float>&
 void predict_after_push_into(const Observation& obs, const std::vector<float>& empty_depth,
                              const PushAction& a, const PixelRect* box, Observation& next,
                              PixelRect* changed) {
-  const int W = obs.width(), H = obs.height();
+  const int W = obs.width();
   // the object's bounding box: nothing outside it and its shifted copy changes
   const PixelRect b = box ? *box : label_box(obs, a.label);
   const int u0 = b.u0, v0 = b.v0, u1 = b.u1, v1 = b.v1;

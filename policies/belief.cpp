@@ -224,8 +224,9 @@ BeliefPlanner::Scores BeliefPlanner::score(const std::vector<BeliefSample>& samp
   const Box2 inside{-0.5 * obs_.shelf.width, 0.0, 0.5 * obs_.shelf.width, obs_.shelf.depth};
   const std::vector<double> grid = push_distance_grid(min_push_, obs_.shelf.width);
   for (const BeliefSample& s : samples) {
-    SampleSearch search{s,         cam,           options_, obs_.reveal,  inside,      blade_,
-                        min_push_, blade_margin_, {},       {kInf, kInf}, evaluations_};
+    SampleSearch search{s,           cam,           options_, obs_.reveal,  inside,       blade_,
+                        min_push_,   blade_margin_, {},       {kInf, kInf}, evaluations_, {},
+                        {kInf, kInf}};
     std::vector<double> z(s.object_count(), 0.0);
     std::vector<double> values(first.size());
     std::vector<std::vector<Vec2>> worlds(first.size(), s.world);

@@ -68,7 +68,7 @@ std::string markdown(py::handle report) {
     throw py::type_error("compare_markdown: report must be the dict laxray.compare returns");
   const Json j = parse_json_text(
       py::module_::import("json").attr("dumps")(report).cast<std::string>(), "compare_markdown");
-  if (j.value("format", "") != kCompareFormat)
+  if (j.value("format", Json()) != kCompareFormat)
     throw Error(std::string("compare_markdown: report is not a ") + kCompareFormat + " report");
   // a dict with the format but not the report's fields (or of other types) is bad input too
   try {

@@ -332,3 +332,51 @@ TEST_CASE("compare, merge: a configuration far larger than its rollouts is refus
   CHECK_THROWS_WITH(merge_bench_results({huge}, {"huge.json"}),
                     Catch::Contains("far more than the 120 it holds"));
 }
+
+// found by fuzz_result: fields of the wrong JSON type reached nlohmann's throwing accessors
+TEST_CASE("result loader: a field of the wrong type is one error naming it",
+          "[compare][bad_input]") {
+  const BenchConfig c = small_config();
+  const Json good = result_with(c, base_fails);
+  auto loader_error = [](const Json& bad) {
+    try {
+      (void)bench_config_from_result(bad, "r.json");
+      (void)merge_bench_results({bad}, {"r.json"});
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  Json format = good;
+  format["format"] = Json::object();
+  CHECK(loader_error(format).find("r.json: not a bench result") != std::string::npos);
+  CHECK(error_of(good, format).find("is not laxray.bench/1") != std::string::npos);
+  Json complete = good;
+  complete["complete"] = "yes";
+  CHECK(loader_error(complete) == "r.json.complete must be true or false");
+  Json timing = good;
+  timing["timing"] = 3;
+  CHECK(loader_error(timing) == "r.json.timing must be a JSON object");
+  Json version = good;
+  version["config"]["version"] = Json::array();
+  CHECK(loader_error(version) == "r.json.config.version must be a string");
+  CHECK(error_of(good, version).find("cand.json.config.version must be a string") !=
+        std::string::npos);
+  Json wall = good;
+  wall["timing"]["wall_seconds"] = "long";
+  CHECK(loader_error(wall) == "r.json.timing.wall_seconds must be a number");
+  // a rollout record reads back to the JSON it came from, or is refused
+  Json extra = good;
+  extra["rollouts"][1]["stepscene"] = 0;
+  CHECK(loader_error(extra) == "r.json.rollouts[1]: unknown key \"stepscene\"");
+  Json iou = good;
+  iou["rollouts"][0]["perception_iou"] = -0.5;
+  CHECK(loader_error(iou) == "r.json.rollouts[0].perception_iou must be in [0, 1]");
+  Json visible = good;
+  visible["rollouts"][0]["final_visible_fraction"] = 1.5;
+  CHECK(loader_error(visible) == "r.json.rollouts[0].final_visible_fraction must be in [0, 1]");
+  Json steps = good;
+  steps["rollouts"][3]["steps"] = -1;
+  CHECK(loader_error(steps) == "r.json.rollouts[3].steps must be >= 0");
+  CHECK(loader_error(good).empty());
+}

@@ -93,7 +93,7 @@ Json predicted_result(const std::vector<double>& iou, const std::vector<uint8_t>
 // dataset.json, which must name the dataset format
 Json read_dataset_summary(const std::string& data) {
   Json summary = read_json_file(data + "/dataset.json");
-  if (!summary.is_object() || summary.value("format", "") != kDatasetFormat)
+  if (!summary.is_object() || summary.value("format", Json()) != kDatasetFormat)
     throw Error(data + "/dataset.json: not a " + std::string(kDatasetFormat) + " dataset");
   return summary;
 }

@@ -222,11 +222,11 @@ PlanState read_plan_state(const PlanRequest& rq, const std::string& policy_name,
   PlanState state;
   if (!std::filesystem::exists(rq.state)) return state;
   const Json st = read_json_file(rq.state);
-  if (st.is_object() && st.value("format", "") == "laxray.plan-state/1")
+  if (st.is_object() && st.value("format", Json()) == "laxray.plan-state/1")
     throw Error(rq.state +
                 ": a state file of an earlier laxray (laxray.plan-state/1, one memory "
                 "layout for every policy); start the search with a new state file");
-  if (!st.is_object() || st.value("format", "") != kPlanStateFormat)
+  if (!st.is_object() || st.value("format", Json()) != kPlanStateFormat)
     throw Error(rq.state + ": not a plan state file (format " + kPlanStateFormat + ")");
   const std::string p = get_string(st, "policy", rq.state);
   if (p != policy_name)
