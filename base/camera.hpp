@@ -49,6 +49,14 @@ struct PixelRect {
   bool empty() const { return u0 >= u1 || v0 >= v1; }
 };
 
+// the smallest rectangle holding both (an empty one holds nothing)
+inline PixelRect united(const PixelRect& a, const PixelRect& b) {
+  if (a.empty()) return b;
+  if (b.empty()) return a;
+  return {a.u0 < b.u0 ? a.u0 : b.u0, a.v0 < b.v0 ? a.v0 : b.v0, a.u1 > b.u1 ? a.u1 : b.u1,
+          a.v1 > b.v1 ? a.v1 : b.v1};
+}
+
 // the image rectangle that holds every pixel whose centre ray can hit a prism (world footprint
 // extruded from `base` to base + `height`); the whole image when a vertex is at or behind the
 // camera plane

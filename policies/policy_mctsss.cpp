@@ -164,7 +164,7 @@ class MctsssPolicy : public StackedPolicy {
     if (a.kind == ActionKind::kPush) {
       NextObservationModel& model =
           options_.next_observation ? *options_.next_observation : image_model_;
-      return model.next(obs, a.push.action, changed);
+      return predict_stacked_push(model, obs, a.push, changed);
     }
     Observation next = obs;
     const PickPlaceCandidate& c = a.pick_place;
@@ -186,15 +186,7 @@ class MctsssPolicy : public StackedPolicy {
       next.target_mask[p] = 0;
       return false;
     });
-    changed = box;
-    if (box.empty())
-      changed = r;
-    else if (!r.empty()) {
-      changed.u0 = std::min(box.u0, r.u0);
-      changed.v0 = std::min(box.v0, r.v0);
-      changed.u1 = std::max(box.u1, r.u1);
-      changed.v1 = std::max(box.v1, r.v1);
-    }
+    changed = united(box, r);
     return next;
   }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "laxray/base/camera.hpp"
+#include "laxray/policies/lookahead.hpp"
 #include "laxray/policies/pick_place_candidates.hpp"
 
 namespace laxray {
@@ -251,6 +252,20 @@ double group_area_reduction(const SceneEstimate& est, const StackedPush& push,
     gain += (double(before[static_cast<size_t>(u)]) - after[static_cast<size_t>(u)]) *
             p[static_cast<size_t>(u)];
   return gain;
+}
+
+Observation predict_stacked_push(NextObservationModel& model, const Observation& obs,
+                                 const StackedPush& push, PixelRect& changed) {
+  Observation next = model.next(obs, push.action, changed);
+  for (size_t k = 1; k < push.moved.size() && k < push.shifts.size(); ++k) {
+    PushAction carried = push.action;
+    carried.label = push.moved[k];
+    carried.pixel_shift = push.shifts[k];
+    PixelRect r;
+    next = model.next(next, carried, r);
+    changed = united(changed, r);
+  }
+  return next;
 }
 
 }  // namespace laxray

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "laxray/base/action.hpp"
+#include "laxray/base/camera.hpp"
 #include "laxray/base/observation.hpp"
 #include "laxray/base/options.hpp"
 #include "laxray/perception/objects.hpp"
@@ -15,6 +16,8 @@
 #include "laxray/policies/pick_place_options.hpp"
 
 namespace laxray {
+
+class NextObservationModel;  // lookahead.hpp
 
 // one candidate push and the labels it is predicted to move (the pushed object first)
 struct StackedPush {
@@ -32,6 +35,12 @@ std::vector<StackedPush> stacked_pushes(const Observation& obs, const SceneEstim
 std::vector<PushAction> stacked_candidate_pushes(const Observation& obs, const SceneEstimate& est,
                                                  const CandidateOptions& candidates,
                                                  const StackedPushOptions& options);
+
+// the observation after `push` as `model` predicts it: the pushed object moved by its shift,
+// then each body it is predicted to carry (on top of it, or met by a chain) by its own, one after
+// the other; `changed` receives the rectangle outside which it equals `obs`
+Observation predict_stacked_push(NextObservationModel& model, const Observation& obs,
+                                 const StackedPush& push, PixelRect& changed);
 
 // DAR's area reduction of a push that moves every object of `moved` by the push's pixel shift:
 // the mass under the union of their mask columns before, less after the shift (area_reduction

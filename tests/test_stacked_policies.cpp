@@ -13,6 +13,7 @@
 #include "laxray/engine/env.hpp"
 #include "laxray/engine/env_privileged.hpp"
 #include "laxray/engine/generator.hpp"
+#include "laxray/policies/lookahead.hpp"
 #include "laxray/policies/pick_place_candidates.hpp"
 #include "laxray/policies/stacked_pushes.hpp"
 #include "suction_scenes.hpp"
@@ -329,4 +330,54 @@ TEST_CASE("darss and mctsss are deterministic across threads, and darss with pus
   const std::vector<std::string> a = serial("darss", pushes, true);
   const std::vector<std::string> b = serial("dar", options, true);
   CHECK(a == b);
+}
+
+// MCTSSS's model of a level-aware push: the cube on the base moves with it, as the engine moves it
+TEST_CASE("a predicted stacked push moves what it carries", "[stacked_policies]") {
+  const Builder b = stacked_scene();
+  const Observation obs = test::observe(b.scene);
+  const SceneEstimate est = estimate_objects(obs);
+  const uint8_t base = seg_id_of_object(0), cube = seg_id_of_object(1);
+  StackedPushOptions options;
+  options.chain = false;
+  int checked = 0;
+  for (const StackedPush& p : stacked_pushes(obs, est, CandidateOptions{}, options)) {
+    if (p.action.label != base) continue;
+    REQUIRE(p.moved == std::vector<uint8_t>{base, cube});
+    ImagePrediction model;
+    PixelRect changed, alone_changed;
+    const Observation predicted = predict_stacked_push(model, obs, p, changed);
+    const Observation alone = model.next(obs, p.action, alone_changed);
+    Env env;
+    env.reset(b.scene, 1);
+    env.observe();
+    env.step(p.action);
+    const Observation actual = env.observe();
+    // the cube's pixels: where the engine puts them, against each prediction
+    auto agree = [&](const Observation& o) {
+      int both = 0, either = 0;
+      for (size_t q = 0; q < o.labels.size(); ++q) {
+        const bool a = actual.labels[q] == cube, e = o.labels[q] == cube;
+        both += a && e;
+        either += a || e;
+      }
+      return either ? static_cast<double>(both) / either : 0.0;
+    };
+    INFO("side " << p.action.side << " shifts " << p.shifts[0] << ", " << p.shifts[1]);
+    CHECK(p.shifts[1] != 0);
+    CHECK(agree(predicted) > 0.8);
+    CHECK(agree(alone) < agree(predicted) - 0.3);
+    // the changed rectangle holds both moves, and the prediction equals obs outside it
+    CHECK(changed.u0 <= alone_changed.u0);
+    CHECK(changed.u1 >= alone_changed.u1);
+    const int W = obs.width();
+    for (size_t q = 0; q < obs.labels.size(); ++q) {
+      const int u = static_cast<int>(q % W), v = static_cast<int>(q / W);
+      if (u >= changed.u0 && u < changed.u1 && v >= changed.v0 && v < changed.v1) continue;
+      REQUIRE(predicted.labels[q] == obs.labels[q]);
+      REQUIRE(predicted.depth[q] == obs.depth[q]);
+    }
+    ++checked;
+  }
+  CHECK(checked == 2);
 }
