@@ -2,7 +2,9 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 
+#include "laxray/io/atomic_file.hpp"
 #include "laxray/io/fcn_model_card.hpp"
+#include "laxray/io/json_util.hpp"
 #include "laxray/io/npy.hpp"
 #include "laxray/perception/fcn_perception.hpp"
 #include "laxray/tools/dataset.hpp"
@@ -90,5 +92,16 @@ TEST_CASE("eval-perception scores real tuples with the paper's IoU, predicted on
   const std::filesystem::path cwd = std::filesystem::current_path();
   CHECK(r["data"] == std::filesystem::path(dir).lexically_relative(cwd).string());
   CHECK(r["model"].get<std::string>().front() != '/');
+  // a dataset.json field of the wrong type is one error naming it
+  const Json summary = read_json_file(dir + "/dataset.json");
+  auto refused = [&](const char* key, const Json& value, const std::string& expected) {
+    Json bad = summary;
+    bad[key] = value;
+    write_file_atomic(dir + "/dataset.json", bad.dump());
+    CHECK_THROWS_WITH(evaluate_perception(o), Catch::Contains(expected));
+  };
+  refused("width", "128", "dataset.json.width must be an integer");
+  refused("aspect_ratios", Json::array({0.5, "1"}),
+          "dataset.json.aspect_ratios[1] must be a number");
   std::filesystem::remove_all(dir);
 }

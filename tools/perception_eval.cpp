@@ -103,10 +103,15 @@ Json read_dataset_summary(const std::string& data) {
 std::vector<double> check_dataset_fits_model(const std::string& data, const Json& summary,
                                              const FcnModel& model) {
   const int w = model.width(), h = model.height();
-  if (summary.value("width", 0) != w || summary.value("height", 0) != h)
+  const std::string src = data + "/dataset.json";
+  if (get_int(summary, "width", src) != w || get_int(summary, "height", src) != h)
     throw Error(data + ": dataset images are not the model's " + std::to_string(w) + "x" +
                 std::to_string(h) + " input");
-  const std::vector<double> ratios = summary.at("aspect_ratios").get<std::vector<double>>();
+  const Json& listed = require_key(summary, "aspect_ratios", src);
+  if (!listed.is_array()) throw Error(src + ".aspect_ratios must be an array of numbers");
+  std::vector<double> ratios;
+  for (size_t i = 0; i < listed.size(); ++i)
+    ratios.push_back(as_number(listed[i], src + ".aspect_ratios[" + std::to_string(i) + "]"));
   if (ratios != model.aspect_ratios())
     throw Error(data + ": dataset aspect ratios differ from the model card's");
   return ratios;
