@@ -7,6 +7,7 @@ scenes (a generator ablation) are unpaired (Fisher's exact test).
 """
 import json
 import math
+import statistics
 
 POLICY_NAMES = {"scan": "Scan", "gupta": "Gupta-2013", "mdar": "M-DAR", "dar": "DAR",
                 "der1": "DER-1", "der2": "DER-2", "der3": "DER-3"}
@@ -63,6 +64,16 @@ def load_steps(path):
         result = json.load(f)
     return {(r["policy"], r["occluders"], r["scene"]): r["steps"]
             for r in result["rollouts"] if r["success"]}
+
+
+def quartiles(values):
+    """(median, Q1, Q3) with the 'inclusive' quantile rule; None when empty."""
+    if not values:
+        return None
+    if len(values) == 1:
+        return (values[0], values[0], values[0])
+    q = statistics.quantiles(values, n=4, method="inclusive")
+    return (statistics.median(values), q[0], q[2])
 
 
 def binom_two_sided(k, n):
