@@ -103,5 +103,20 @@ TEST_CASE("eval-perception scores real tuples with the paper's IoU, predicted on
   refused("width", "128", "dataset.json.width must be an integer");
   refused("aspect_ratios", Json::array({0.5, "1"}),
           "dataset.json.aspect_ratios[1] must be a number");
+  write_file_atomic(dir + "/dataset.json", summary.dump());
+  // and so is a tuple field of meta.json
+  const Json meta = read_json_file(dir + "/val/meta.json");
+  auto refused_tuple = [&](const char* key, const Json& value, const std::string& expected) {
+    Json bad = meta;
+    bad["tuples"][0][key] = value;
+    write_file_atomic(dir + "/val/meta.json", bad.dump());
+    CHECK_THROWS_WITH(evaluate_perception(o), Catch::Contains(expected));
+  };
+  refused_tuple("visible_fraction", "0.5",
+                "tuple 0: meta.json.tuples[0].visible_fraction must be a number");
+  refused_tuple("kind", "guessed",
+                "meta.json.tuples[0].kind must be \"observed\" or \"predicted\"");
+  write_file_atomic(dir + "/val/meta.json", meta.dump());
+  CHECK_NOTHROW(evaluate_perception(o));
   std::filesystem::remove_all(dir);
 }

@@ -136,7 +136,7 @@ SplitData read_split(const std::string& dir, int w, int h, size_t k) {
   d.label = read_npy(dir + "/label.npy");
   expect_shape(d.label, "|u1", {total, static_cast<int64_t>(k), h, w}, dir + "/label.npy");
   d.meta = read_json_file(dir + "/meta.json");
-  const Json& tuples = d.meta.at("tuples");
+  const Json& tuples = require_key(d.meta, "tuples", dir + "/meta.json");
   if (!tuples.is_array() || static_cast<int64_t>(tuples.size()) != total)
     throw Error(dir + "/meta.json: tuple count differs from the arrays'");
   return d;
@@ -197,11 +197,15 @@ void score_tuple(const ScoreContext& c, int64_t i, TupleScores& s) {
     s.peak[ir] = *std::max_element(out.data() + r * plane, out.data() + (r + 1) * plane);
   }
   const Json& t = c.tuples[static_cast<size_t>(i)];
-  const int own_channel = model.channel_for(t.at("target_aspect_ratio").get<double>());
+  const std::string where = "meta.json.tuples[" + std::to_string(i) + "]";
+  const int own_channel = model.channel_for(get_number(t, "target_aspect_ratio", where));
   s.own[static_cast<size_t>(i)] =
       s.iou[static_cast<size_t>(i) * k + static_cast<size_t>(own_channel)];
-  s.seen[static_cast<size_t>(i)] = t.at("visible_fraction").get<double>() > 0;
-  s.predicted[static_cast<size_t>(i)] = t.value("kind", "observed") == "predicted";
+  s.seen[static_cast<size_t>(i)] = get_number(t, "visible_fraction", where) > 0;
+  const std::string kind = t.contains("kind") ? get_string(t, "kind", where) : "observed";
+  if (kind != "observed" && kind != "predicted")
+    throw Error(where + ".kind must be \"observed\" or \"predicted\" (got \"" + kind + "\")");
+  s.predicted[static_cast<size_t>(i)] = kind == "predicted";
 }
 
 // the split's first n tuples scored in parallel; the first failed tuple (by index) is thrown
