@@ -347,36 +347,30 @@ TEST_CASE("result loader: a field of the wrong type is one error naming it",
     }
     return std::string();
   };
-  Json format = good;
-  format["format"] = Json::object();
+  // `good` with the value at a JSON pointer replaced
+  auto with = [&](const char* pointer, const Json& value) {
+    Json bad = good;
+    bad[Json::json_pointer(pointer)] = value;
+    return bad;
+  };
+  const Json format = with("/format", Json::object());
   CHECK(loader_error(format).find("r.json: not a bench result") != std::string::npos);
   CHECK(error_of(good, format).find("is not laxray.bench/1") != std::string::npos);
-  Json complete = good;
-  complete["complete"] = "yes";
-  CHECK(loader_error(complete) == "r.json.complete must be true or false");
-  Json timing = good;
-  timing["timing"] = 3;
-  CHECK(loader_error(timing) == "r.json.timing must be a JSON object");
-  Json version = good;
-  version["config"]["version"] = Json::array();
+  CHECK(loader_error(with("/complete", "yes")) == "r.json.complete must be true or false");
+  CHECK(loader_error(with("/timing", 3)) == "r.json.timing must be a JSON object");
+  const Json version = with("/config/version", Json::array());
   CHECK(loader_error(version) == "r.json.config.version must be a string");
   CHECK(error_of(good, version).find("cand.json.config.version must be a string") !=
         std::string::npos);
-  Json wall = good;
-  wall["timing"]["wall_seconds"] = "long";
-  CHECK(loader_error(wall) == "r.json.timing.wall_seconds must be a number");
+  CHECK(loader_error(with("/timing/wall_seconds", "long")) ==
+        "r.json.timing.wall_seconds must be a number");
   // a rollout record reads back to the JSON it came from, or is refused
-  Json extra = good;
-  extra["rollouts"][1]["stepscene"] = 0;
-  CHECK(loader_error(extra) == "r.json.rollouts[1]: unknown key \"stepscene\"");
-  Json iou = good;
-  iou["rollouts"][0]["perception_iou"] = -0.5;
-  CHECK(loader_error(iou) == "r.json.rollouts[0].perception_iou must be in [0, 1]");
-  Json visible = good;
-  visible["rollouts"][0]["final_visible_fraction"] = 1.5;
-  CHECK(loader_error(visible) == "r.json.rollouts[0].final_visible_fraction must be in [0, 1]");
-  Json steps = good;
-  steps["rollouts"][3]["steps"] = -1;
-  CHECK(loader_error(steps) == "r.json.rollouts[3].steps must be >= 0");
+  CHECK(loader_error(with("/rollouts/1/stepscene", 0)) ==
+        "r.json.rollouts[1]: unknown key \"stepscene\"");
+  CHECK(loader_error(with("/rollouts/0/perception_iou", -0.5)) ==
+        "r.json.rollouts[0].perception_iou must be in [0, 1]");
+  CHECK(loader_error(with("/rollouts/0/final_visible_fraction", 1.5)) ==
+        "r.json.rollouts[0].final_visible_fraction must be in [0, 1]");
+  CHECK(loader_error(with("/rollouts/3/steps", -1)) == "r.json.rollouts[3].steps must be >= 0");
   CHECK(loader_error(good).empty());
 }

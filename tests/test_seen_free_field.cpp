@@ -6,11 +6,10 @@
 #include <catch2/catch.hpp>
 #include <vector>
 
+#include "hand_scenes.hpp"
 #include "laxray/base/suction.hpp"
 #include "laxray/engine/generator.hpp"
-#include "laxray/engine/observe.hpp"
 #include "laxray/engine/pick_place.hpp"
-#include "laxray/engine/renderer.hpp"
 #include "laxray/privileged/optimal.hpp"
 
 using namespace laxray;
@@ -50,14 +49,6 @@ std::vector<Move> optimum_moves(const SceneModel& m, const SceneState& s) {
   return out;
 }
 
-Observation observe(const Scene& scene) {
-  Renderer r(scene.model);
-  r.set_state(scene.state);
-  Frame f;
-  r.render(f);
-  return make_observation(scene.model, f);
-}
-
 std::vector<Scene> stacked_scenes() {
   std::vector<Scene> out;
   GeneratorConfig g;
@@ -76,7 +67,7 @@ TEST_CASE("SeenFreeField answers as seen_free on every place the stacked optimum
   int agree = 0, free = 0, unseen = 0, free_pieces = 0, unseen_pieces = 0;
   for (const Scene& scene : stacked_scenes()) {
     const SceneModel& m = scene.model;
-    const Observation clean = observe(scene);
+    const Observation clean = test::observe(scene);
     // the same with every 23rd pixel's depth missing: pieces over them are never seen free
     Observation dropped = clean;
     for (size_t p = 0; p < dropped.depth.size(); p += 23) dropped.depth[p] = 0;
@@ -127,7 +118,7 @@ TEST_CASE("PickPlaceTrials places exactly what pick_and_place places, with the s
   int placed = 0, refused = 0;
   for (const Scene& scene : stacked_scenes()) {
     const SceneModel& m = scene.model;
-    const Observation obs = observe(scene);
+    const Observation obs = test::observe(scene);
     const PixelRays rays(m.camera);
     const SeenFreeField field(rays, obs);
     const PickPlaceTrials trials(m, scene.state, field);
@@ -175,7 +166,7 @@ TEST_CASE("SeenFreeField refuses the rays of another camera", "[suction]") {
   g.stacked = true;
   g.occluders = 5;
   const Scene scene = generate_scene(g, 7);
-  const Observation obs = observe(scene);
+  const Observation obs = test::observe(scene);
   Camera other = scene.model.camera;
   other.pitch_deg += 1;
   const PixelRays rays(other);
